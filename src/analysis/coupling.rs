@@ -1,0 +1,210 @@
+//! Coupled vs decoupled half cars: the evaluation indexes of Zhang et al. 2016 §5.2 for each
+//! design (front tyre excited, rear road still), the coupling coefficient and dynamic index, and
+//! how much of the front excitation reaches the rear. Plots and reports consume these results.
+
+use serde::Serialize;
+
+use crate::analysis::transmissibility::{harmonic_rms, magnitude, refined_peak, Peak};
+use crate::error::Result;
+use crate::lti::FrequencyGrid;
+use crate::model::{HalfCar, HalfCarDesign};
+
+/// One of the paper's Fig. 7 panels: which output, how it is scaled, what it is called.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct IndexSpec {
+    /// Key in data files, e.g. `t_g`.
+    pub key: &'static str,
+    /// The output channel it is computed from, per unit `road_front`.
+    pub output: &'static str,
+    pub title: &'static str,
+    pub unit: &'static str,
+    /// True for RMS a_φ: |H|·X/√2 instead of |H|.
+    pub harmonic_rms: bool,
+}
+
+/// Fig. 7 (a)–(f). Acceleration transmissibility |x''_out / x''_if| equals the displacement
+/// ratio |X_out / X_if| (both sides carry the factor −ω²), so it is computed from displacements,
+/// which keeps it defined at 0 Hz.
+pub const ZHANG_INDEXES: [IndexSpec; 6] = [
+    IndexSpec {
+        key: "t_g",
+        output: "body_disp",
+        title: "Body-centre acceleration transmissibility T_g",
+        unit: "1",
+        harmonic_rms: false,
+    },
+    IndexSpec {
+        key: "rms_a_phi",
+        output: "pitch_accel",
+        title: "RMS pitch acceleration a_phi",
+        unit: "rad/s^2",
+        harmonic_rms: true,
+    },
+    IndexSpec {
+        key: "t_sf",
+        output: "front_body_disp",
+        title: "Front sprung-mass acceleration transmissibility T_sf",
+        unit: "1",
+        harmonic_rms: false,
+    },
+    IndexSpec {
+        key: "t_sr",
+        output: "rear_body_disp",
+        title: "Rear sprung-mass acceleration transmissibility T_sr",
+        unit: "1",
+        harmonic_rms: false,
+    },
+    IndexSpec {
+        key: "t_df",
+        output: "front_travel",
+        title: "Front travel transmissibility T_df",
+        unit: "1",
+        harmonic_rms: false,
+    },
+    IndexSpec {
+        key: "t_dr",
+        output: "rear_travel",
+        title: "Rear travel transmissibility T_dr",
+        unit: "1",
+        harmonic_rms: false,
+    },
+];
+
+/// The excited input of the study: the front tyre only (x_ir = 0).
+pub const EXCITED_INPUT: &str = "road_front";
+
+/// Harmonic amplitude of Zhang §5.1 (2.5 cm), used for RMS a_φ.
+pub const ZHANG_AMPLITUDE_M: f64 = 0.025;
+
+/// One index of one design over the grid, with its peak.
+#[derive(Debug, Clone, Serialize)]
+pub struct IndexCurve {
+    pub key: &'static str,
+    pub values: Vec<f64>,
+    pub peak: Peak,
+}
+
+/// All six indexes of one design.
+#[derive(Debug, Clone, Serialize)]
+pub struct DesignIndexes {
+    pub design: HalfCarDesign,
+    pub label: &'static str,
+    pub indexes: Vec<IndexCurve>,
+}
+
+impl DesignIndexes {
+    pub fn index(&self, key: &str) -> &IndexCurve {
+        self.indexes
+            .iter()
+            .find(|c| c.key == key)
+            .expect("every design carries every index")
+    }
+}
+
+/// The scalar coupling metrics of a half car.
+#[derive(Debug, Clone, Serialize)]
+pub struct CouplingMetrics {
+    /// K_c = (a b M_g − J_φ)/(a + b), kg m.
+    pub coupling_coefficient: f64,
+    pub coupling_coefficient_unit: &'static str,
+    /// DI = J_φ/(M_g a b); 1 means front and rear are uncoupled.
+    pub dynamic_index: f64,
+    pub wheelbase_m: f64,
+    pub equivalent_sprung_mass_front_kg: f64,
+    pub equivalent_sprung_mass_rear_kg: f64,
+    pub dual_damper_gain_kg_m: f64,
+}
+
+impl CouplingMetrics {
+    pub fn of(h: &HalfCar) -> CouplingMetrics {
+        let (msf, msr) = h.equivalent_sprung_masses_kg();
+        CouplingMetrics {
+            coupling_coefficient: h.coupling_coefficient_kg_m(),
+            coupling_coefficient_unit: "kg m",
+            dynamic_index: h.dynamic_index(),
+            wheelbase_m: h.wheelbase_m(),
+            equivalent_sprung_mass_front_kg: msf,
+            equivalent_sprung_mass_rear_kg: msr,
+            dual_damper_gain_kg_m: h.dual_damper_gain(),
+        }
+    }
+}
+
+/// How far the front excitation reaches the rear, per design.
+#[derive(Debug, Clone, Serialize)]
+pub struct RearLeakage {
+    pub design: HalfCarDesign,
+    /// Peak of T_sr = |X_sr / X_if| over the band.
+    pub peak_rear_body_transmissibility: Peak,
+    /// Peak of T_dr = |(X_sr − X_ur) / X_if|.
+    pub peak_rear_travel_transmissibility: Peak,
+    /// Peak T_sr relative to the coupled car's (1 = no better, 0 = decoupled).
+    pub rear_body_relative_to_coupled: f64,
+}
+
+/// Everything the report shows: the three designs' indexes on one grid plus the metrics.
+#[derive(Debug, Clone, Serialize)]
+pub struct DesignComparison {
+    pub excited_input: &'static str,
+    pub amplitude_m: f64,
+    pub freq_hz: Vec<f64>,
+    pub metrics: CouplingMetrics,
+    pub designs: Vec<DesignIndexes>,
+    pub rear_leakage: Vec<RearLeakage>,
+}
+
+/// Computes the six indexes of every design on `grid` (which must be increasing) under
+/// harmonic excitation of the front tyre with amplitude `amplitude_m` (for RMS a_φ).
+pub fn compare_designs(
+    h: &HalfCar,
+    grid: &FrequencyGrid,
+    amplitude_m: f64,
+) -> Result<DesignComparison> {
+    let f = grid.freq_hz();
+    let mut designs = Vec::new();
+    for design in HalfCarDesign::ALL {
+        let sys = h.state_space(design)?;
+        let mut indexes = Vec::new();
+        for spec in ZHANG_INDEXES {
+            let mag = magnitude(&sys, spec.output, EXCITED_INPUT, f)?;
+            let mut peak = refined_peak(&sys, spec.output, EXCITED_INPUT, f)?;
+            let values = if spec.harmonic_rms {
+                peak.value = harmonic_rms(&[peak.value], amplitude_m)[0];
+                harmonic_rms(&mag, amplitude_m)
+            } else {
+                mag
+            };
+            indexes.push(IndexCurve {
+                key: spec.key,
+                values,
+                peak,
+            });
+        }
+        designs.push(DesignIndexes {
+            design,
+            label: design.label(),
+            indexes,
+        });
+    }
+    let coupled_peak = designs[0].index("t_sr").peak.value;
+    let rear_leakage = designs
+        .iter()
+        .map(|d| {
+            let t_sr = d.index("t_sr").peak;
+            RearLeakage {
+                design: d.design,
+                peak_rear_body_transmissibility: t_sr,
+                peak_rear_travel_transmissibility: d.index("t_dr").peak,
+                rear_body_relative_to_coupled: t_sr.value / coupled_peak,
+            }
+        })
+        .collect();
+    Ok(DesignComparison {
+        excited_input: EXCITED_INPUT,
+        amplitude_m,
+        freq_hz: f.to_vec(),
+        metrics: CouplingMetrics::of(h),
+        designs,
+        rear_leakage,
+    })
+}

@@ -1,0 +1,88 @@
+//! The library's one error type. Every variant says what was wrong in words a user can act on;
+//! the CLI maps [`Error::is_user_error`] to exit code 2.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong between a model file and a report.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A model-file value broke a rule: names the file, the field path, the value and the rule.
+    #[error("{file}: {field} = {value}: {rule}")]
+    InvalidField {
+        file: String,
+        field: String,
+        value: String,
+        rule: String,
+    },
+    /// The model file is not valid JSON or does not have the documented shape.
+    #[error("{file}: {message}")]
+    Parse { file: String, message: String },
+    /// A command-line or API argument broke a rule.
+    #[error("{name} = {value}: {rule}")]
+    InvalidArgument {
+        name: String,
+        value: String,
+        rule: String,
+    },
+    /// A channel name that the model does not have.
+    #[error("unknown {kind} '{name}' (available: {available})")]
+    UnknownChannel {
+        kind: &'static str,
+        name: String,
+        available: String,
+    },
+    /// A design name the model does not offer.
+    #[error("unknown design '{name}' for a {vehicle} (available: {available})")]
+    UnknownDesign {
+        name: String,
+        vehicle: &'static str,
+        available: String,
+    },
+    /// A frequency of the grid lies on a pole: the response is infinite there.
+    #[error(
+        "frequency {freq_hz} Hz lies on a pole of the system ({pole_re} {pole_im:+}j rad/s): \
+         the response is infinite there; move the grid point"
+    )]
+    PoleOnGrid {
+        freq_hz: f64,
+        pole_re: f64,
+        pole_im: f64,
+    },
+    /// A numerical step failed or produced a non-finite number.
+    #[error("numerical failure: {0}")]
+    Numerical(String),
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A plot could not be drawn.
+    #[error("plot '{name}': {message}")]
+    Plot { name: String, message: String },
+}
+
+impl Error {
+    /// True when the error comes from the user's input (model file, arguments), not from the tool.
+    pub fn is_user_error(&self) -> bool {
+        !matches!(self, Error::Numerical(_) | Error::Plot { .. })
+    }
+
+    pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.into(),
+            source,
+        }
+    }
+
+    pub(crate) fn argument(name: &str, value: impl std::fmt::Display, rule: &str) -> Self {
+        Error::InvalidArgument {
+            name: name.to_string(),
+            value: value.to_string(),
+            rule: rule.to_string(),
+        }
+    }
+}
+
+pub type Result<T> = std::result::Result<T, Error>;

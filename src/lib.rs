@@ -1,0 +1,20 @@
+//! ridelab: frequency-domain analysis of vehicle suspensions.
+//!
+//! Data flows one way: [`model`] (model file → vehicle → M, C, K) → [`lti`] (state space,
+//! frequency response) → [`analysis`] (transmissibility, peaks, design comparison) →
+//! [`plot`] and [`report`] (SVG, JSON/CSV, Markdown, HTML). The `ridelab` binary is thin glue
+//! over this library; nothing here knows about the command line.
+
+pub mod analysis;
+pub mod atomic;
+pub mod channel;
+pub mod error;
+pub mod lti;
+pub mod model;
+pub mod plot;
+pub mod report;
+
+pub use channel::Channel;
+pub use error::{Error, Result};
+pub use lti::{freqresp, FrequencyGrid, FrequencyResponse, StateSpace};
+pub use model::{HalfCar, HalfCarDesign, Model, QuarterCar, Vehicle};

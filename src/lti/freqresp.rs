@@ -1,0 +1,99 @@
+//! MIMO frequency response `H(jω) = C (jωI − A)⁻¹ B + D + jω E` by one complex LU solve per
+//! frequency — never through polynomials. Grids live in `lti::grid`; what the responses mean
+//! physically (transmissibility, RMS) lives in `analysis`.
+
+use faer::prelude::*;
+use faer::{c64, Mat};
+use serde::Serialize;
+
+use crate::channel::Channel;
+use crate::error::{Error, Result};
+use crate::lti::state_space::StateSpace;
+
+/// Complex responses on a grid, `H[k](output, input)` in SI units per unit input.
+#[derive(Debug, Clone, Serialize)]
+pub struct FrequencyResponse {
+    pub freq_hz: Vec<f64>,
+    pub inputs: Vec<Channel>,
+    pub outputs: Vec<Channel>,
+    /// Row-major `[frequency][output][input]`.
+    #[serde(skip)]
+    values: Vec<c64>,
+}
+
+impl FrequencyResponse {
+    /// H at grid point `k` from input `input` to output `output` (indices).
+    pub fn at(&self, k: usize, output: usize, input: usize) -> c64 {
+        let (ny, nu) = (self.outputs.len(), self.inputs.len());
+        self.values[(k * ny + output) * nu + input]
+    }
+
+    /// One channel over the grid, by name.
+    pub fn channel(&self, output: &str, input: &str) -> Result<Vec<c64>> {
+        let i = index_of(&self.outputs, output, "output")?;
+        let j = index_of(&self.inputs, input, "input")?;
+        Ok((0..self.freq_hz.len()).map(|k| self.at(k, i, j)).collect())
+    }
+}
+
+fn index_of(channels: &[Channel], name: &str, kind: &'static str) -> Result<usize> {
+    channels
+        .iter()
+        .position(|c| c.name == name)
+        .ok_or_else(|| Error::UnknownChannel {
+            kind,
+            name: name.to_string(),
+            available: crate::channel::names(channels),
+        })
+}
+
+/// Evaluates the response at every frequency (Hz) of `freq_hz`.
+///
+/// A frequency within `1e-12 · (1 + ‖A‖_max)` rad/s of a pole — closer than the eigenvalues
+/// themselves are known — is refused with [`Error::PoleOnGrid`] naming it; any non-finite result
+/// is refused too, so no inf/NaN ever leaves this function.
+pub fn freqresp(sys: &StateSpace, freq_hz: &[f64]) -> Result<FrequencyResponse> {
+    let n = sys.n_states();
+    let (ny, nu) = (sys.outputs.len(), sys.inputs.len());
+    let poles = sys.poles()?;
+    let pole_tol = 1e-12 * (1.0 + sys.a.norm_max());
+    let b = Mat::<c64>::from_fn(n, nu, |i, j| c64::new(sys.b[(i, j)], 0.0));
+    let c = Mat::<c64>::from_fn(ny, n, |i, j| c64::new(sys.c[(i, j)], 0.0));
+
+    let mut values = Vec::with_capacity(freq_hz.len() * ny * nu);
+    for &f in freq_hz {
+        let w = 2.0 * std::f64::consts::PI * f;
+        let s = c64::new(0.0, w);
+        if let Some(p) = poles.iter().find(|p| (s - **p).norm() <= pole_tol) {
+            return Err(Error::PoleOnGrid {
+                freq_hz: f,
+                pole_re: p.re,
+                pole_im: p.im,
+            });
+        }
+        let z = Mat::<c64>::from_fn(n, n, |i, j| {
+            let diag = if i == j { s } else { c64::new(0.0, 0.0) };
+            diag - c64::new(sys.a[(i, j)], 0.0)
+        });
+        let x = z.partial_piv_lu().solve(&b);
+        let h = &c * &x;
+        for i in 0..ny {
+            for j in 0..nu {
+                let v = h[(i, j)] + sys.d[(i, j)] + s * sys.e[(i, j)];
+                if !(v.re.is_finite() && v.im.is_finite()) {
+                    return Err(Error::Numerical(format!(
+                        "non-finite response at {f} Hz from {} to {}",
+                        sys.inputs[j].name, sys.outputs[i].name
+                    )));
+                }
+                values.push(v);
+            }
+        }
+    }
+    Ok(FrequencyResponse {
+        freq_hz: freq_hz.to_vec(),
+        inputs: sys.inputs.clone(),
+        outputs: sys.outputs.clone(),
+        values,
+    })
+}

@@ -1,0 +1,265 @@
+//! The JSON model file: parsing with field paths in every error, the value rules, and the
+//! `assumptions` map that marks values a paper does not give. The format is documented in the
+//! README; vehicles themselves live in `model::quarter_car` and `model::half_car`.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::model::half_car::{Corner, HalfCar};
+use crate::model::quarter_car::QuarterCar;
+use crate::model::{Model, Vehicle};
+
+/// Model files are small; anything bigger than this is refused before it is parsed.
+pub const MAX_MODEL_FILE_BYTES: u64 = 1 << 20;
+
+#[derive(Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawModel {
+    name: Option<String>,
+    source: Option<String>,
+    notes: Option<String>,
+    #[serde(default)]
+    assumptions: BTreeMap<String, String>,
+    half_car: Option<HalfCar>,
+    quarter_car: Option<QuarterCar>,
+}
+
+/// A rule on a numeric field: an inclusive or exclusive lower bound and an upper bound.
+struct Rule {
+    positive: bool,
+    max: f64,
+    what: &'static str,
+}
+
+const MASS: Rule = Rule {
+    positive: true,
+    max: 1e6,
+    what: "a mass in kg",
+};
+const INERTIA: Rule = Rule {
+    positive: true,
+    max: 1e7,
+    what: "a pitch inertia in kg m^2",
+};
+const LENGTH: Rule = Rule {
+    positive: true,
+    max: 100.0,
+    what: "a length in m",
+};
+const STIFFNESS: Rule = Rule {
+    positive: true,
+    max: 1e12,
+    what: "a stiffness in N/m",
+};
+const DAMPING: Rule = Rule {
+    positive: false,
+    max: 1e9,
+    what: "a damping coefficient in N s/m",
+};
+
+impl Model {
+    /// Reads and validates a model file; errors name the file, the field, the value and the rule.
+    pub fn from_file(path: &Path) -> Result<Model> {
+        let label = path.display().to_string();
+        let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+        if meta.len() > MAX_MODEL_FILE_BYTES {
+            return Err(Error::Parse {
+                file: label,
+                message: format!(
+                    "file is {} bytes; a model file may be at most {MAX_MODEL_FILE_BYTES} bytes",
+                    meta.len()
+                ),
+            });
+        }
+        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        let text = String::from_utf8(bytes).map_err(|e| Error::Parse {
+            file: label.clone(),
+            message: format!(
+                "not UTF-8 text (invalid byte at offset {})",
+                e.utf8_error().valid_up_to()
+            ),
+        })?;
+        Model::from_json_str(&text, &label)
+    }
+
+    /// Parses model-file text; `file` is the name used in error messages.
+    pub fn from_json_str(text: &str, file: &str) -> Result<Model> {
+        let de = &mut serde_json::Deserializer::from_str(text);
+        let raw: RawModel = serde_path_to_error::deserialize(de).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner();
+            let message = if path == "." || path.is_empty() {
+                inner.to_string()
+            } else {
+                format!("{path}: {inner}")
+            };
+            Error::Parse {
+                file: file.to_string(),
+                message,
+            }
+        })?;
+        let vehicle =
+            match (raw.half_car, raw.quarter_car) {
+                (Some(h), None) => Vehicle::HalfCar(h),
+                (None, Some(q)) => Vehicle::QuarterCar(q),
+                (Some(_), Some(_)) => return Err(Error::Parse {
+                    file: file.to_string(),
+                    message:
+                        "has both 'half_car' and 'quarter_car'; a model file describes one vehicle"
+                            .into(),
+                }),
+                (None, None) => {
+                    return Err(Error::Parse {
+                        file: file.to_string(),
+                        message: "needs a 'half_car' or a 'quarter_car' object".into(),
+                    })
+                }
+            };
+        let fields = numeric_fields(&vehicle);
+        for (path, value, rule) in &fields {
+            check(file, path, *value, rule)?;
+        }
+        if let Vehicle::HalfCar(h) = &vehicle {
+            if let Some(g) = h.dual_damper_gain_kg_m {
+                if !g.is_finite() || g.abs() > 1e9 {
+                    return Err(invalid(
+                        file,
+                        "half_car.dual_damper_gain_kg_m",
+                        g,
+                        "must be a finite gain with |g| <= 1e9 kg m",
+                    ));
+                }
+            }
+        }
+        for key in raw.assumptions.keys() {
+            if !fields.iter().any(|(p, _, _)| p == key) {
+                return Err(invalid(
+                    file,
+                    &format!("assumptions.{key}"),
+                    "(a note)",
+                    "must name a numeric field of this model, e.g. 'quarter_car.sprung_mass_kg'",
+                ));
+            }
+        }
+        Ok(Model {
+            name: raw.name.unwrap_or_else(|| file.to_string()),
+            source: raw.source,
+            notes: raw.notes,
+            assumptions: raw.assumptions,
+            vehicle,
+        })
+    }
+
+    /// The model as it would be written to a file (canonical key order, defaults filled in).
+    pub fn to_json(&self) -> serde_json::Value {
+        let (half_car, quarter_car) = match &self.vehicle {
+            Vehicle::HalfCar(h) => (Some(h.clone()), None),
+            Vehicle::QuarterCar(q) => (None, Some(q.clone())),
+        };
+        let raw = RawModel {
+            name: Some(self.name.clone()),
+            source: self.source.clone(),
+            notes: self.notes.clone(),
+            assumptions: self.assumptions.clone(),
+            half_car,
+            quarter_car,
+        };
+        serde_json::to_value(raw).expect("a model always serialises")
+    }
+}
+
+fn numeric_fields(vehicle: &Vehicle) -> Vec<(String, f64, &'static Rule)> {
+    let mut v: Vec<(String, f64, &'static Rule)> = Vec::new();
+    let mut push = |p: &str, x: f64, r: &'static Rule| v.push((p.to_string(), x, r));
+    match vehicle {
+        Vehicle::QuarterCar(q) => {
+            push("quarter_car.sprung_mass_kg", q.sprung_mass_kg, &MASS);
+            push("quarter_car.unsprung_mass_kg", q.unsprung_mass_kg, &MASS);
+            push(
+                "quarter_car.spring_stiffness_n_per_m",
+                q.spring_stiffness_n_per_m,
+                &STIFFNESS,
+            );
+            push(
+                "quarter_car.damping_n_s_per_m",
+                q.damping_n_s_per_m,
+                &DAMPING,
+            );
+            push(
+                "quarter_car.tyre_stiffness_n_per_m",
+                q.tyre_stiffness_n_per_m,
+                &STIFFNESS,
+            );
+            push(
+                "quarter_car.tyre_damping_n_s_per_m",
+                q.tyre_damping_n_s_per_m,
+                &DAMPING,
+            );
+        }
+        Vehicle::HalfCar(h) => {
+            push("half_car.body_mass_kg", h.body_mass_kg, &MASS);
+            push(
+                "half_car.pitch_inertia_kg_m2",
+                h.pitch_inertia_kg_m2,
+                &INERTIA,
+            );
+            push("half_car.cg_to_front_axle_m", h.cg_to_front_axle_m, &LENGTH);
+            push("half_car.cg_to_rear_axle_m", h.cg_to_rear_axle_m, &LENGTH);
+            for (axle, c) in [("front", &h.front), ("rear", &h.rear)] {
+                corner_fields(&mut push, axle, c);
+            }
+        }
+    }
+    v
+}
+
+fn corner_fields(push: &mut impl FnMut(&str, f64, &'static Rule), axle: &str, c: &Corner) {
+    let p = |k: &str| format!("half_car.{axle}.{k}");
+    push(&p("unsprung_mass_kg"), c.unsprung_mass_kg, &MASS);
+    push(
+        &p("spring_stiffness_n_per_m"),
+        c.spring_stiffness_n_per_m,
+        &STIFFNESS,
+    );
+    push(&p("damping_n_s_per_m"), c.damping_n_s_per_m, &DAMPING);
+    push(
+        &p("tyre_stiffness_n_per_m"),
+        c.tyre_stiffness_n_per_m,
+        &STIFFNESS,
+    );
+    push(
+        &p("tyre_damping_n_s_per_m"),
+        c.tyre_damping_n_s_per_m,
+        &DAMPING,
+    );
+}
+
+fn check(file: &str, path: &str, value: f64, rule: &Rule) -> Result<()> {
+    let bound = if rule.positive { "> 0" } else { ">= 0" };
+    let below = if rule.positive {
+        value <= 0.0
+    } else {
+        value < 0.0
+    };
+    if !value.is_finite() || below || value > rule.max {
+        return Err(invalid(
+            file,
+            path,
+            value,
+            &format!("must be {bound} and <= {:e} ({})", rule.max, rule.what),
+        ));
+    }
+    Ok(())
+}
+
+fn invalid(file: &str, field: &str, value: impl std::fmt::Display, rule: &str) -> Error {
+    Error::InvalidField {
+        file: file.to_string(),
+        field: field.to_string(),
+        value: value.to_string(),
+        rule: rule.to_string(),
+    }
+}

@@ -1,0 +1,155 @@
+//! Second-order mechanical systems `M q'' + C q' + K q = K_i u + C_i u'` with named degrees of
+//! freedom, inputs and outputs. Vehicles (quarter car, half car) are built on this; the first-order
+//! realisation (A, B, C, D) lives in `lti::state_space`.
+
+use faer::Mat;
+
+use crate::channel::Channel;
+use crate::error::{Error, Result};
+
+/// An output as a linear combination of q, q', q'', u and u' (all coefficient rows are dense).
+///
+/// Writing outputs on the mechanical level keeps their physical meaning visible
+/// (travel = body point − wheel is `on_disp(&[1, -a, -1, 0])`), and lets the state-space layer
+/// derive C, D and the input-rate term E exactly.
+#[derive(Debug, Clone)]
+pub struct OutputDef {
+    pub channel: Channel,
+    pub disp: Vec<f64>,
+    pub vel: Vec<f64>,
+    pub accel: Vec<f64>,
+    pub input: Vec<f64>,
+    pub input_rate: Vec<f64>,
+}
+
+impl OutputDef {
+    /// An output that is zero until coefficients are added.
+    pub fn new(channel: Channel, n_dofs: usize, n_inputs: usize) -> Self {
+        OutputDef {
+            channel,
+            disp: vec![0.0; n_dofs],
+            vel: vec![0.0; n_dofs],
+            accel: vec![0.0; n_dofs],
+            input: vec![0.0; n_inputs],
+            input_rate: vec![0.0; n_inputs],
+        }
+    }
+    pub fn on_disp(mut self, row: &[f64]) -> Self {
+        self.disp.copy_from_slice(row);
+        self
+    }
+    pub fn on_vel(mut self, row: &[f64]) -> Self {
+        self.vel.copy_from_slice(row);
+        self
+    }
+    pub fn on_accel(mut self, row: &[f64]) -> Self {
+        self.accel.copy_from_slice(row);
+        self
+    }
+    pub fn on_input(mut self, row: &[f64]) -> Self {
+        self.input.copy_from_slice(row);
+        self
+    }
+    pub fn on_input_rate(mut self, row: &[f64]) -> Self {
+        self.input_rate.copy_from_slice(row);
+        self
+    }
+}
+
+/// `M q'' + C q' + K q = K_i u + C_i u'`, with named DOFs, inputs and outputs.
+///
+/// Inputs are road displacements (K_i = tyre stiffness, C_i = tyre damping) or forces
+/// (K_i = the force's direction in q, C_i = 0): one mechanism serves both.
+#[derive(Debug, Clone)]
+pub struct MechanicalSystem {
+    pub dofs: Vec<Channel>,
+    pub inputs: Vec<Channel>,
+    pub outputs: Vec<OutputDef>,
+    pub mass: Mat<f64>,
+    pub damping: Mat<f64>,
+    pub stiffness: Mat<f64>,
+    pub input_stiffness: Mat<f64>,
+    pub input_damping: Mat<f64>,
+}
+
+impl MechanicalSystem {
+    pub fn n_dofs(&self) -> usize {
+        self.dofs.len()
+    }
+
+    pub fn n_inputs(&self) -> usize {
+        self.inputs.len()
+    }
+
+    /// Checks that every matrix and output row has the size the names imply and is finite.
+    pub fn validate(&self) -> Result<()> {
+        let (n, p) = (self.n_dofs(), self.n_inputs());
+        let shapes = [
+            ("mass", &self.mass, n, n),
+            ("damping", &self.damping, n, n),
+            ("stiffness", &self.stiffness, n, n),
+            ("input_stiffness", &self.input_stiffness, n, p),
+            ("input_damping", &self.input_damping, n, p),
+        ];
+        for (name, m, r, c) in shapes {
+            if m.nrows() != r || m.ncols() != c {
+                return Err(Error::Numerical(format!(
+                    "{name} matrix is {}x{}, expected {r}x{c}",
+                    m.nrows(),
+                    m.ncols()
+                )));
+            }
+            if !all_finite(m) {
+                return Err(Error::Numerical(format!(
+                    "{name} matrix has a non-finite entry"
+                )));
+            }
+        }
+        for o in &self.outputs {
+            let ok = o.disp.len() == n
+                && o.vel.len() == n
+                && o.accel.len() == n
+                && o.input.len() == p
+                && o.input_rate.len() == p;
+            if !ok {
+                return Err(Error::Numerical(format!(
+                    "output '{}' has coefficient rows of the wrong length",
+                    o.channel.name
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// Adds a force input acting on the DOFs along `direction` (generalised force per newton).
+    pub fn with_force_input(mut self, channel: Channel, direction: &[f64]) -> Self {
+        let n = self.n_dofs();
+        let p = self.n_inputs();
+        let ks = Mat::from_fn(n, p + 1, |i, j| {
+            if j < p {
+                self.input_stiffness[(i, j)]
+            } else {
+                direction[i]
+            }
+        });
+        let cs = Mat::from_fn(n, p + 1, |i, j| {
+            if j < p {
+                self.input_damping[(i, j)]
+            } else {
+                0.0
+            }
+        });
+        self.input_stiffness = ks;
+        self.input_damping = cs;
+        self.inputs.push(channel);
+        for o in &mut self.outputs {
+            o.input.push(0.0);
+            o.input_rate.push(0.0);
+        }
+        self
+    }
+}
+
+pub(crate) fn all_finite(m: &Mat<f64>) -> bool {
+    (0..m.ncols()).all(|j| (0..m.nrows()).all(|i| m[(i, j)].is_finite()))
+}
