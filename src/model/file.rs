@@ -18,12 +18,17 @@ pub const MAX_MODEL_FILE_BYTES: u64 = 1 << 20;
 #[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct RawModel {
+    #[serde(skip_serializing_if = "Option::is_none")]
     name: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     source: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     notes: Option<String>,
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     assumptions: BTreeMap<String, String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     half_car: Option<HalfCar>,
+    #[serde(skip_serializing_if = "Option::is_none")]
     quarter_car: Option<QuarterCar>,
 }
 

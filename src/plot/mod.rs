@@ -1,1 +1,10 @@
-//! SVG plots.
+//! SVG plots drawn from analysis results (plain data in, SVG text out). Writing files is the
+//! report's job; computing what is drawn is the analysis layer's.
+//!
+//! Pattern: a plot function takes a result struct, builds a [`LineChart`] (titles with units,
+//! one labelled series per design) and renders it with [`render_svg`].
+
+pub mod line_chart;
+pub mod transmissibility;
+
+pub use line_chart::{render_svg, LineChart, Series};

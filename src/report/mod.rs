@@ -1,1 +1,84 @@
-//! Reports.
+//! Reports: the coupled vs decoupled study of Zhang et al. 2016 written as SVG panels, JSON and
+//! CSV data, `summary.md` and a self-contained `index.html`. Every file is rendered in memory
+//! first and then written atomically, so a failure never leaves a half-written report.
+
+pub mod data;
+pub mod html;
+pub mod summary;
+
+use std::path::{Path, PathBuf};
+
+use crate::analysis::coupling::{compare_designs, DesignComparison, ZHANG_AMPLITUDE_M};
+use crate::atomic;
+use crate::error::{Error, Result};
+use crate::lti::FrequencyGrid;
+use crate::model::{Model, Vehicle};
+use crate::plot::transmissibility::fig7_panels;
+
+/// The report's frequency band and resolution: 0–20 Hz, 0.02 Hz steps (peaks are refined).
+pub const REPORT_FMAX_HZ: f64 = 20.0;
+pub const REPORT_POINTS: usize = 1001;
+
+/// The default output directory of `ridelab report`.
+pub const DEFAULT_REPORT_DIR: &str = "reports/zhang2016";
+
+/// What a report run produced.
+#[derive(Debug, Clone)]
+pub struct WrittenReport {
+    pub dir: PathBuf,
+    pub files: Vec<String>,
+    pub comparison: DesignComparison,
+}
+
+/// All report files as (name, contents), rendered in memory.
+pub fn render_coupling_report(model: &Model) -> Result<(DesignComparison, Vec<(String, Vec<u8>)>)> {
+    let Vehicle::HalfCar(h) = &model.vehicle else {
+        return Err(Error::argument(
+            "model",
+            &model.name,
+            "the coupling report needs a half car (this model is a quarter car)",
+        ));
+    };
+    let grid = FrequencyGrid::linear(0.0, REPORT_FMAX_HZ, REPORT_POINTS)?;
+    let cmp = compare_designs(h, &grid, ZHANG_AMPLITUDE_M)?;
+    let panels = fig7_panels(&cmp)?;
+    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+    let svg_names: Vec<String> = panels
+        .iter()
+        .map(|p| format!("{}.svg", p.file_stem))
+        .collect();
+    for (p, name) in panels.iter().zip(&svg_names) {
+        files.push((name.clone(), p.svg.clone().into_bytes()));
+    }
+    let doc = data::comparison_json(model, &cmp)?;
+    let json =
+        serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))? + "\n";
+    files.push(("data.json".into(), json.into_bytes()));
+    files.push((
+        "indexes.csv".into(),
+        data::comparison_csv(&cmp).into_bytes(),
+    ));
+    files.push((
+        "summary.md".into(),
+        summary::summary_markdown(model, &cmp, &svg_names).into_bytes(),
+    ));
+    files.push((
+        "index.html".into(),
+        html::index_html(model, &cmp, &panels).into_bytes(),
+    ));
+    Ok((cmp, files))
+}
+
+/// Renders the report and writes it into `dir` (created if missing), each file atomically.
+pub fn write_coupling_report(model: &Model, dir: &Path) -> Result<WrittenReport> {
+    let (comparison, files) = render_coupling_report(model)?;
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    for (name, bytes) in &files {
+        atomic::write(&dir.join(name), bytes)?;
+    }
+    Ok(WrittenReport {
+        dir: dir.to_path_buf(),
+        files: files.into_iter().map(|(n, _)| n).collect(),
+        comparison,
+    })
+}

@@ -1,0 +1,59 @@
+//! `ridelab check`: validate a model file and print what was understood.
+
+use std::path::PathBuf;
+
+use ridelab::Result;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Model file (JSON); default: the built-in Zhang et al. 2016 half car.
+    #[arg(long)]
+    model: Option<PathBuf>,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let model = super::load_model(a.model.as_deref())?;
+    println!("ok: '{}' is a valid {} model", model.name, model.kind());
+    if let Some(s) = &model.source {
+        println!("source: {s}");
+    }
+    let params = model.to_json();
+    let body = params
+        .get("half_car")
+        .or_else(|| params.get("quarter_car"))
+        .cloned()
+        .unwrap_or_default();
+    println!("parameters (SI):");
+    print_fields(&body, "  ");
+    for (field, why) in &model.assumptions {
+        println!("assumed: {field}: {why}");
+    }
+    for design in model.design_names() {
+        let ss = model.state_space(Some(design))?;
+        println!("design {design}: {} states", ss.n_states());
+        if design == model.design_names()[0] {
+            let list = |cs: &[ridelab::Channel]| {
+                cs.iter()
+                    .map(|c| format!("{} [{}]", c.name, c.unit))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            println!("  inputs: {}", list(&ss.inputs));
+            println!("  outputs: {}", list(&ss.outputs));
+        }
+    }
+    Ok(())
+}
+
+fn print_fields(v: &serde_json::Value, indent: &str) {
+    if let Some(obj) = v.as_object() {
+        for (k, x) in obj {
+            if x.is_object() {
+                println!("{indent}{k}:");
+                print_fields(x, &format!("{indent}  "));
+            } else {
+                println!("{indent}{k} = {x}");
+            }
+        }
+    }
+}

@@ -1,0 +1,88 @@
+//! `ridelab coupling`: K_c, dynamic index and how far front excitation reaches the rear.
+
+use std::path::PathBuf;
+
+use clap::ValueEnum;
+use serde_json::json;
+
+use ridelab::analysis::compare_designs;
+use ridelab::analysis::coupling::ZHANG_AMPLITUDE_M;
+use ridelab::report::data::ensure_no_null;
+use ridelab::report::{REPORT_FMAX_HZ, REPORT_POINTS};
+use ridelab::{Error, FrequencyGrid, Result, Vehicle};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Model file (JSON); default: the built-in Zhang et al. 2016 half car.
+    #[arg(long)]
+    model: Option<PathBuf>,
+    #[arg(long, value_enum, default_value = "table")]
+    format: Format,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum Format {
+    Table,
+    Json,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let model = super::load_model(a.model.as_deref())?;
+    let Vehicle::HalfCar(h) = &model.vehicle else {
+        return Err(Error::InvalidArgument {
+            name: "--model".into(),
+            value: model.name.clone(),
+            rule: "coupling metrics need a half car (this model is a quarter car)".into(),
+        });
+    };
+    let grid = FrequencyGrid::linear(0.0, REPORT_FMAX_HZ, REPORT_POINTS)?;
+    let cmp = compare_designs(h, &grid, ZHANG_AMPLITUDE_M)?;
+    let m = &cmp.metrics;
+    match a.format {
+        Format::Json => {
+            let doc = json!({
+                "model": model.name,
+                "coupling_coefficient": m.coupling_coefficient,
+                "coupling_coefficient_unit": m.coupling_coefficient_unit,
+                "dynamic_index": m.dynamic_index,
+                "wheelbase_m": m.wheelbase_m,
+                "equivalent_sprung_mass_front_kg": m.equivalent_sprung_mass_front_kg,
+                "equivalent_sprung_mass_rear_kg": m.equivalent_sprung_mass_rear_kg,
+                "dual_damper_gain_kg_m": m.dual_damper_gain_kg_m,
+                "band_hz": [0.0, REPORT_FMAX_HZ],
+                "excited_input": cmp.excited_input,
+                "rear_leakage": cmp.rear_leakage,
+            });
+            ensure_no_null(&doc, "$")?;
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))?
+            );
+        }
+        Format::Table => {
+            println!("model: {}", model.name);
+            println!(
+                "coupling coefficient K_c = (a b M_g - J)/(a + b) = {:.6} kg m",
+                m.coupling_coefficient
+            );
+            println!("dynamic index J/(M_g a b) = {:.6}", m.dynamic_index);
+            println!("rear response to the front road over 0-{REPORT_FMAX_HZ} Hz:");
+            println!(
+                "{:<18} {:>14} {:>10} {:>14} {:>10} {:>12}",
+                "design", "peak T_sr", "at [Hz]", "peak T_dr", "at [Hz]", "T_sr/coupled"
+            );
+            for r in &cmp.rear_leakage {
+                println!(
+                    "{:<18} {:>14.6} {:>10.4} {:>14.6} {:>10.4} {:>12.4}",
+                    r.design.name(),
+                    r.peak_rear_body_transmissibility.value,
+                    r.peak_rear_body_transmissibility.freq_hz,
+                    r.peak_rear_travel_transmissibility.value,
+                    r.peak_rear_travel_transmissibility.freq_hz,
+                    r.rear_body_relative_to_coupled
+                );
+            }
+        }
+    }
+    Ok(())
+}

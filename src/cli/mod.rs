@@ -1,0 +1,69 @@
+//! Command-line arguments (clap derive) and the dispatch to one function per subcommand.
+
+mod check;
+mod coupling;
+mod freqresp;
+mod report;
+
+use std::path::{Path, PathBuf};
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+use ridelab::{atomic, Model, Result};
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "ridelab",
+    version,
+    about = "Frequency-domain analysis of vehicle suspensions"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Write the coupled vs decoupled half-car report (Zhang et al. 2016 Fig. 7 and tables).
+    Report(report::Args),
+    /// Complex frequency response H(j2πf) of chosen channels, as JSON or CSV.
+    Freqresp(freqresp::Args),
+    /// Coupling coefficient, dynamic index and rear leakage of a half car.
+    Coupling(coupling::Args),
+    /// Validate a model file and print what was understood.
+    Check(check::Args),
+}
+
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Report(a) => report::run(a),
+        Command::Freqresp(a) => freqresp::run(a),
+        Command::Coupling(a) => coupling::run(a),
+        Command::Check(a) => check::run(a),
+    }
+}
+
+/// The model named by `--model`, or the built-in Zhang 2016 half car.
+fn load_model(path: Option<&Path>) -> Result<Model> {
+    match path {
+        Some(p) => Model::from_file(p),
+        None => Ok(Model::zhang2016()),
+    }
+}
+
+/// Writes to `--out` atomically, or to stdout.
+fn emit(out: Option<&PathBuf>, text: &str) -> Result<()> {
+    match out {
+        Some(p) => atomic::write(p, text.as_bytes()),
+        None => {
+            print!("{text}");
+            Ok(())
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum DataFormat {
+    Json,
+    Csv,
+}

@@ -1,0 +1,35 @@
+//! `ridelab report`: the coupled vs decoupled study written under `reports/`.
+
+use std::path::PathBuf;
+
+use ridelab::report::{write_coupling_report, DEFAULT_REPORT_DIR};
+use ridelab::Result;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Model file (JSON); default: the built-in Zhang et al. 2016 Table 1 half car.
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// Output directory.
+    #[arg(long, default_value = DEFAULT_REPORT_DIR)]
+    out: PathBuf,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let model = super::load_model(a.model.as_deref())?;
+    eprintln!(
+        "ridelab: computing 3 designs x 6 indexes for '{}' ...",
+        model.name
+    );
+    let written = write_coupling_report(&model, &a.out)?;
+    let m = &written.comparison.metrics;
+    println!(
+        "wrote {} files to {} (K_c = {:.4} kg m, dynamic index {:.4}); open {}/index.html",
+        written.files.len(),
+        written.dir.display(),
+        m.coupling_coefficient,
+        m.dynamic_index,
+        written.dir.display()
+    );
+    Ok(())
+}

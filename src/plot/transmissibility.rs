@@ -1,0 +1,59 @@
+//! The six panels of Zhang et al. 2016 Fig. 7, one SVG each, with every design overlaid.
+
+use crate::analysis::coupling::{DesignComparison, IndexSpec, ZHANG_INDEXES};
+use crate::error::Result;
+use crate::plot::line_chart::{render_svg, LineChart, Series};
+
+/// One rendered panel: the index it shows and its SVG text.
+#[derive(Debug, Clone)]
+pub struct Panel {
+    pub spec: IndexSpec,
+    pub file_stem: String,
+    pub svg: String,
+}
+
+/// Renders Fig. 7 (a)–(f) from a comparison.
+pub fn fig7_panels(cmp: &DesignComparison) -> Result<Vec<Panel>> {
+    let letters = ["a", "b", "c", "d", "e", "f"];
+    ZHANG_INDEXES
+        .iter()
+        .zip(letters)
+        .map(|(spec, letter)| {
+            let series = cmp
+                .designs
+                .iter()
+                .map(|d| Series {
+                    label: d.label.to_string(),
+                    points: cmp.freq_hz.iter().copied().zip(d.index(spec.key).values.iter().copied()).collect(),
+                })
+                .collect();
+            let y_label = if spec.harmonic_rms {
+                format!("RMS a_phi [{}]", spec.unit)
+            } else {
+                "transmissibility [-]".to_string()
+            };
+            let note = if spec.harmonic_rms {
+                format!(
+                    "front tyre excited, harmonic amplitude X = {} cm, rear road still; RMS = |H|·X/√2",
+                    cmp.amplitude_m * 100.0
+                )
+            } else {
+                "front tyre excited (x_ir = 0); |output / x_if|".to_string()
+            };
+            let chart = LineChart {
+                title: format!("Fig. 7({letter}) {}", spec.title),
+                x_label: "frequency [Hz]".to_string(),
+                y_label,
+                series,
+                x_log: false,
+                note: Some(note),
+                size_px: (760, 460),
+            };
+            Ok(Panel {
+                spec: *spec,
+                file_stem: format!("fig7{letter}_{}", spec.key),
+                svg: render_svg(&chart)?,
+            })
+        })
+        .collect()
+}

@@ -1,0 +1,127 @@
+//! `index.html`: one self-contained page (inline CSS and SVG, no external files) with the
+//! findings, the tables and the Fig. 7 panels.
+
+use std::fmt::Write;
+
+use crate::analysis::coupling::DesignComparison;
+use crate::model::Model;
+use crate::plot::transmissibility::Panel;
+use crate::report::summary::{findings, peak_rows};
+
+/// Escapes text for HTML element content and attribute values.
+pub fn escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&#39;"),
+            _ => out.push(c),
+        }
+    }
+    out
+}
+
+/// The two inline marks the findings use: `code` and **bold**.
+fn inline_markdown(s: &str) -> String {
+    let mut out = String::new();
+    for (i, part) in escape(s).split('`').enumerate() {
+        if i % 2 == 1 {
+            let _ = write!(out, "<code>{part}</code>");
+        } else {
+            for (j, p) in part.split("**").enumerate() {
+                if j % 2 == 1 {
+                    let _ = write!(out, "<strong>{p}</strong>");
+                } else {
+                    out.push_str(p);
+                }
+            }
+        }
+    }
+    out
+}
+
+pub fn index_html(model: &Model, cmp: &DesignComparison, panels: &[Panel]) -> String {
+    let m = &cmp.metrics;
+    let mut h = String::new();
+    let title = format!("ridelab: coupled vs decoupled half car, {}", model.name);
+    let _ = write!(
+        h,
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n<style>\n\
+         body{{font-family:sans-serif;max-width:1600px;margin:2em auto;padding:0 1em;color:#222}}\n\
+         table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #ccc;padding:3px 9px;text-align:right}}\n\
+         th{{background:#f3f3f3}}td:first-child,th:first-child{{text-align:left}}\n\
+         .panels{{display:grid;grid-template-columns:repeat(auto-fill,minmax(760px,1fr));gap:12px}}\n\
+         code{{background:#f3f3f3;padding:0 3px}}\n</style>\n</head>\n<body>\n<h1>{}</h1>\n",
+        escape(&title),
+        escape(&title)
+    );
+    if let Some(src) = &model.source {
+        let _ = writeln!(h, "<p>Source: {}</p>", escape(src));
+    }
+    let _ = writeln!(
+        h,
+        "<p>Front tyre excited harmonically, rear road still, {}–{} Hz on {} points.</p>\n<h2>Findings</h2>\n<ul>",
+        cmp.freq_hz.first().copied().unwrap_or(0.0),
+        cmp.freq_hz.last().copied().unwrap_or(0.0),
+        cmp.freq_hz.len()
+    );
+    for f in findings(cmp) {
+        let _ = writeln!(h, "<li>{}</li>", inline_markdown(&f));
+    }
+    let _ = writeln!(
+        h,
+        "</ul>\n<h2>Coupling metrics</h2>\n<table>\n<tr><th>quantity</th><th>value</th></tr>"
+    );
+    for (k, v) in [
+        (
+            "coupling coefficient K_c",
+            format!("{:.4} kg m", m.coupling_coefficient),
+        ),
+        (
+            "dynamic index J/(M_g a b)",
+            format!("{:.4}", m.dynamic_index),
+        ),
+        ("wheelbase", format!("{:.3} m", m.wheelbase_m)),
+        (
+            "m_sf, m_sr (eq. 18)",
+            format!(
+                "{:.2} kg, {:.2} kg",
+                m.equivalent_sprung_mass_front_kg, m.equivalent_sprung_mass_rear_kg
+            ),
+        ),
+        (
+            "dual-damper gain g",
+            format!("{:.4} kg m", m.dual_damper_gain_kg_m),
+        ),
+    ] {
+        let _ = writeln!(h, "<tr><td>{}</td><td>{}</td></tr>", escape(k), escape(&v));
+    }
+    let _ = writeln!(
+        h,
+        "</table>\n<h2>Peaks over the band</h2>\n<table>\n<tr><th>design</th><th>index</th><th>peak</th><th>unit</th><th>at [Hz]</th></tr>"
+    );
+    for r in peak_rows(cmp) {
+        let _ = write!(h, "<tr>");
+        for c in &r {
+            let _ = write!(h, "<td>{}</td>", escape(c));
+        }
+        let _ = writeln!(h, "</tr>");
+    }
+    let _ = writeln!(
+        h,
+        "</table>\n<h2>Fig. 7 panels</h2>\n<div class=\"panels\">"
+    );
+    for p in panels {
+        let _ = writeln!(
+            h,
+            "<figure id=\"{}\">\n{}\n</figure>",
+            escape(&p.file_stem),
+            p.svg
+        );
+    }
+    let _ = writeln!(h, "</div>\n</body>\n</html>");
+    h
+}

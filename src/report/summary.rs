@@ -1,0 +1,182 @@
+//! `summary.md`: what the numbers say about each design's decoupling, written from the numbers
+//! (so a changed model changes the conclusions), plus the tables the HTML page repeats.
+
+use std::fmt::Write;
+
+use crate::analysis::coupling::{DesignComparison, ZHANG_INDEXES};
+use crate::model::{HalfCarDesign, Model};
+
+/// Below this, a transmissibility is "no motion at all" (it is exactly 0 for `ideal_decoupled`).
+const MOTIONLESS: f64 = 1e-12;
+
+/// Findings as sentences, one per design question, derived from the comparison.
+pub fn findings(cmp: &DesignComparison) -> Vec<String> {
+    let m = &cmp.metrics;
+    let peak = |d: HalfCarDesign, key: &str| {
+        cmp.designs
+            .iter()
+            .find(|x| x.design == d)
+            .expect("all designs")
+            .index(key)
+            .peak
+    };
+    let mut out = Vec::new();
+    let coupled_state = if (m.dynamic_index - 1.0).abs() < 1e-9 {
+        "so front and rear are uncoupled already (DI = 1)"
+    } else {
+        "so the front and rear of the conventional car are coupled (DI ≠ 1)"
+    };
+    out.push(format!(
+        "Coupling coefficient K_c = {:.4} kg m and dynamic index DI = J/(M a b) = {:.4}, {coupled_state}.",
+        m.coupling_coefficient, m.dynamic_index
+    ));
+    let c_sr = peak(HalfCarDesign::Coupled, "t_sr");
+    let i_sr = peak(HalfCarDesign::IdealDecoupled, "t_sr");
+    let i_dr = peak(HalfCarDesign::IdealDecoupled, "t_dr");
+    out.push(if i_sr.value < MOTIONLESS && i_dr.value < MOTIONLESS {
+        format!(
+            "`ideal_decoupled` (eq. 18): with only the front tyre excited the rear does not move at all \
+             (peak T_sr = {:.1e}, T_dr = {:.1e}), against peak T_sr = {:.4} at {:.3} Hz for the coupled car. \
+             This is what the paper's Figs. 7(d) and 7(f) show.",
+            i_sr.value, i_dr.value, c_sr.value, c_sr.freq_hz
+        )
+    } else {
+        format!(
+            "`ideal_decoupled` (eq. 18): the rear still moves (peak T_sr = {:.4}); the model is not decoupled.",
+            i_sr.value
+        )
+    });
+    let d_sr = peak(HalfCarDesign::DualDamper, "t_sr");
+    let d_dr = peak(HalfCarDesign::DualDamper, "t_dr");
+    let c_dr = peak(HalfCarDesign::Coupled, "t_dr");
+    out.push(if d_sr.value < MOTIONLESS {
+        "`dual_damper`: the rear does not move for front excitation; the design decouples the car.".to_string()
+    } else {
+        format!(
+            "`dual_damper` (the full 4-DOF equations with the controller F_uf = -F_ur = g φ'', g = {:.4} kg m): \
+             the rear is **not** motionless. Peak T_sr = {:.4} at {:.3} Hz ({:.1} % of the coupled car's) and \
+             peak T_dr = {:.4} ({:.1} % of coupled). The paper's claim that this design makes the rear \
+             stand still does not hold for its own equations; its figures match the idealised model (18) instead.",
+            m.dual_damper_gain_kg_m,
+            d_sr.value,
+            d_sr.freq_hz,
+            100.0 * d_sr.value / c_sr.value,
+            d_dr.value,
+            100.0 * d_dr.value / c_dr.value
+        )
+    });
+    let rms: Vec<_> = HalfCarDesign::ALL
+        .iter()
+        .map(|&d| peak(d, "rms_a_phi"))
+        .collect();
+    out.push(format!(
+        "Pitch: peak RMS a_φ (X = {} cm) is {:.3} rad/s² at {:.2} Hz for the coupled car, {:.3} at {:.2} Hz \
+         with the dual dampers ({:+.1} %) and {:.3} at {:.2} Hz for the ideal decoupled model ({:+.1} %). \
+         The paper's claim of a lower pitch acceleration {}.",
+        cmp.amplitude_m * 100.0,
+        rms[0].value,
+        rms[0].freq_hz,
+        rms[1].value,
+        rms[1].freq_hz,
+        100.0 * (rms[1].value / rms[0].value - 1.0),
+        rms[2].value,
+        rms[2].freq_hz,
+        100.0 * (rms[2].value / rms[0].value - 1.0),
+        if rms[1].value < rms[0].value { "holds for the peak (at wheel hop)" } else { "does not hold" }
+    ));
+    let tg: Vec<_> = HalfCarDesign::ALL.iter().map(|&d| peak(d, "t_g")).collect();
+    let spread = tg.iter().map(|p| p.value).fold(f64::NEG_INFINITY, f64::max)
+        / tg.iter().map(|p| p.value).fold(f64::INFINITY, f64::min)
+        - 1.0;
+    out.push(format!(
+        "Body centre: peak T_g is {:.4} / {:.4} / {:.4} (coupled / dual damper / ideal decoupled), a spread of {:.2} %: \
+         {}.",
+        tg[0].value,
+        tg[1].value,
+        tg[2].value,
+        100.0 * spread,
+        if spread < 0.02 { "T_g is essentially unchanged, as the paper says" } else { "T_g changes with the design" }
+    ));
+    out
+}
+
+/// The peak table: one row per design and index.
+pub fn peak_rows(cmp: &DesignComparison) -> Vec<[String; 5]> {
+    let mut rows = Vec::new();
+    for d in &cmp.designs {
+        for spec in ZHANG_INDEXES {
+            let p = d.index(spec.key).peak;
+            rows.push([
+                d.design.name().to_string(),
+                spec.key.to_string(),
+                format!("{:.5}", p.value),
+                spec.unit.to_string(),
+                format!("{:.3}", p.freq_hz),
+            ]);
+        }
+    }
+    rows
+}
+
+/// The whole `summary.md`.
+pub fn summary_markdown(model: &Model, cmp: &DesignComparison, svg_files: &[String]) -> String {
+    let m = &cmp.metrics;
+    let mut s = String::new();
+    let _ = writeln!(s, "# Coupled vs decoupled half car: {}\n", model.name);
+    if let Some(src) = &model.source {
+        let _ = writeln!(s, "Source: {src}\n");
+    }
+    let _ = writeln!(
+        s,
+        "Front tyre excited harmonically over {}–{} Hz ({} grid points; peaks located to {:.0e} Hz), rear road still. \
+         Generated by `ridelab report`; the numbers are in `data.json` and `indexes.csv`.\n",
+        cmp.freq_hz.first().copied().unwrap_or(0.0),
+        cmp.freq_hz.last().copied().unwrap_or(0.0),
+        cmp.freq_hz.len(),
+        crate::analysis::transmissibility::PEAK_FREQ_TOL_HZ
+    );
+    let _ = writeln!(s, "## Findings\n");
+    for f in findings(cmp) {
+        let _ = writeln!(s, "- {f}");
+    }
+    let _ = writeln!(s, "\n## Coupling metrics\n");
+    let _ = writeln!(s, "| quantity | value |\n|---|---|");
+    let _ = writeln!(
+        s,
+        "| coupling coefficient K_c = (a b M_g − J)/(a + b) | {:.4} kg m |",
+        m.coupling_coefficient
+    );
+    let _ = writeln!(
+        s,
+        "| dynamic index DI = J/(M_g a b) | {:.4} |",
+        m.dynamic_index
+    );
+    let _ = writeln!(s, "| wheelbase a + b | {:.3} m |", m.wheelbase_m);
+    let _ = writeln!(
+        s,
+        "| equivalent sprung masses m_sf, m_sr (eq. 18) | {:.2} kg, {:.2} kg |",
+        m.equivalent_sprung_mass_front_kg, m.equivalent_sprung_mass_rear_kg
+    );
+    let _ = writeln!(
+        s,
+        "| dual-damper gain g | {:.4} kg m |",
+        m.dual_damper_gain_kg_m
+    );
+    let _ = writeln!(s, "\n## Peaks over the band\n");
+    let _ = writeln!(
+        s,
+        "| design | index | peak | unit | at [Hz] |\n|---|---|---|---|---|"
+    );
+    for r in peak_rows(cmp) {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} |",
+            r[0], r[1], r[2], r[3], r[4]
+        );
+    }
+    let _ = writeln!(s, "\n## Plots (Fig. 7 of the paper)\n");
+    for f in svg_files {
+        let _ = writeln!(s, "![{f}]({f})");
+    }
+    s
+}
