@@ -93,7 +93,7 @@ pub struct DesignIndexes {
 }
 
 impl DesignIndexes {
-    pub fn index(&self, key: &str) -> &IndexCurve {
+    pub fn curve(&self, key: &str) -> &IndexCurve {
         self.indexes
             .iter()
             .find(|c| c.key == key)
@@ -186,15 +186,15 @@ pub fn compare_designs(
             indexes,
         });
     }
-    let coupled_peak = designs[0].index("t_sr").peak.value;
+    let coupled_peak = designs[0].curve("t_sr").peak.value;
     let rear_leakage = designs
         .iter()
         .map(|d| {
-            let t_sr = d.index("t_sr").peak;
+            let t_sr = d.curve("t_sr").peak;
             RearLeakage {
                 design: d.design,
                 peak_rear_body_transmissibility: t_sr,
-                peak_rear_travel_transmissibility: d.index("t_dr").peak,
+                peak_rear_travel_transmissibility: d.curve("t_dr").peak,
                 rear_body_relative_to_coupled: t_sr.value / coupled_peak,
             }
         })

@@ -92,6 +92,7 @@ impl Model {
 
     /// Parses model-file text; `file` is the name used in error messages.
     pub fn from_json_str(text: &str, file: &str) -> Result<Model> {
+        check_nesting(text, file)?;
         let de = &mut serde_json::Deserializer::from_str(text);
         let raw: RawModel = serde_path_to_error::deserialize(de).map_err(|e| {
             let path = e.path().to_string();
@@ -174,6 +175,36 @@ impl Model {
         };
         serde_json::to_value(raw).expect("a model always serialises")
     }
+}
+
+/// serde accepts a JSON array for a struct (fields by position); the format does not, so
+/// every place that holds a group of named fields must be an object.
+fn check_nesting(text: &str, file: &str) -> Result<()> {
+    let Ok(v) = serde_json::from_str::<serde_json::Value>(text) else {
+        return Ok(()); // syntax errors are reported by the typed parse, with their position
+    };
+    let objects = ["", "half_car", "half_car.front", "half_car.rear", "quarter_car", "assumptions"];
+    for path in objects {
+        let mut cur = Some(&v);
+        for key in path.split('.').filter(|k| !k.is_empty()) {
+            cur = cur.and_then(|c| c.get(key));
+        }
+        if let Some(x) = cur {
+            if !x.is_object() {
+                let shown = if path.is_empty() { "(the whole file)" } else { path };
+                let kind = match x {
+                    serde_json::Value::Array(_) => "an array",
+                    serde_json::Value::String(_) => "a string",
+                    serde_json::Value::Number(_) => "a number",
+                    serde_json::Value::Bool(_) => "a boolean",
+                    serde_json::Value::Null => "null",
+                    serde_json::Value::Object(_) => unreachable!(),
+                };
+                return Err(invalid(file, shown, kind, "must be a JSON object of named fields"));
+            }
+        }
+    }
+    Ok(())
 }
 
 fn numeric_fields(vehicle: &Vehicle) -> Vec<(String, f64, &'static Rule)> {

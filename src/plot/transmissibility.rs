@@ -24,7 +24,7 @@ pub fn fig7_panels(cmp: &DesignComparison) -> Result<Vec<Panel>> {
                 .iter()
                 .map(|d| Series {
                     label: d.label.to_string(),
-                    points: cmp.freq_hz.iter().copied().zip(d.index(spec.key).values.iter().copied()).collect(),
+                    points: cmp.freq_hz.iter().copied().zip(d.curve(spec.key).values.iter().copied()).collect(),
                 })
                 .collect();
             let y_label = if spec.harmonic_rms {

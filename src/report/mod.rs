@@ -30,8 +30,11 @@ pub struct WrittenReport {
     pub comparison: DesignComparison,
 }
 
-/// All report files as (name, contents), rendered in memory.
-pub fn render_coupling_report(model: &Model) -> Result<(DesignComparison, Vec<(String, Vec<u8>)>)> {
+/// One report file rendered in memory: (file name, contents).
+pub type RenderedFile = (String, Vec<u8>);
+
+/// All report files, rendered in memory, with the comparison they show.
+pub fn render_coupling_report(model: &Model) -> Result<(DesignComparison, Vec<RenderedFile>)> {
     let Vehicle::HalfCar(h) = &model.vehicle else {
         return Err(Error::argument(
             "model",
@@ -42,7 +45,7 @@ pub fn render_coupling_report(model: &Model) -> Result<(DesignComparison, Vec<(S
     let grid = FrequencyGrid::linear(0.0, REPORT_FMAX_HZ, REPORT_POINTS)?;
     let cmp = compare_designs(h, &grid, ZHANG_AMPLITUDE_M)?;
     let panels = fig7_panels(&cmp)?;
-    let mut files: Vec<(String, Vec<u8>)> = Vec::new();
+    let mut files: Vec<RenderedFile> = Vec::new();
     let svg_names: Vec<String> = panels
         .iter()
         .map(|p| format!("{}.svg", p.file_stem))

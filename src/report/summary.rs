@@ -17,7 +17,7 @@ pub fn findings(cmp: &DesignComparison) -> Vec<String> {
             .iter()
             .find(|x| x.design == d)
             .expect("all designs")
-            .index(key)
+            .curve(key)
             .peak
     };
     let mut out = Vec::new();
@@ -105,7 +105,7 @@ pub fn peak_rows(cmp: &DesignComparison) -> Vec<[String; 5]> {
     let mut rows = Vec::new();
     for d in &cmp.designs {
         for spec in ZHANG_INDEXES {
-            let p = d.index(spec.key).peak;
+            let p = d.curve(spec.key).peak;
             rows.push([
                 d.design.name().to_string(),
                 spec.key.to_string(),
