@@ -9,22 +9,37 @@ use common::*;
 use serde_json::Value;
 
 fn run(args: &[&str]) -> Output {
-    Command::new(bin()).args(args).current_dir(repo_path("")).output().unwrap()
+    Command::new(bin())
+        .args(args)
+        .current_dir(repo_path(""))
+        .output()
+        .unwrap()
 }
 
 fn ok_stdout(args: &[&str]) -> String {
     let out = run(args);
-    assert!(out.status.success(), "{args:?} failed: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     String::from_utf8(out.stdout).unwrap()
 }
 
 fn fails_with(args: &[&str], wants: &[&str]) {
     let out = run(args);
     let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{args:?} should exit 2; stderr: {err}");
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{args:?} should exit 2; stderr: {err}"
+    );
     assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
     for w in wants {
-        assert!(err.contains(w), "{args:?}: stderr '{err}' should contain '{w}'");
+        assert!(
+            err.contains(w),
+            "{args:?}: stderr '{err}' should contain '{w}'"
+        );
     }
 }
 
@@ -34,37 +49,94 @@ fn report_writes_every_file_and_nothing_else() {
     let out_dir = dir.join("r");
     let stdout = ok_stdout(&["report", "--out", out_dir.to_str().unwrap()]);
     assert!(stdout.contains("K_c = 113.1971"), "{stdout}");
-    let mut names: Vec<String> = std::fs::read_dir(&out_dir).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    let mut names: Vec<String> = std::fs::read_dir(&out_dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
     names.sort();
-    let want = ["data.json", "fig7a_t_g.svg", "fig7b_rms_a_phi.svg", "fig7c_t_sf.svg", "fig7d_t_sr.svg", "fig7e_t_df.svg", "fig7f_t_dr.svg", "index.html", "indexes.csv", "summary.md"];
+    let want = [
+        "data.json",
+        "fig7a_t_g.svg",
+        "fig7b_rms_a_phi.svg",
+        "fig7c_t_sf.svg",
+        "fig7d_t_sr.svg",
+        "fig7e_t_df.svg",
+        "fig7f_t_dr.svg",
+        "index.html",
+        "indexes.csv",
+        "summary.md",
+    ];
     assert_eq!(names, want, "exactly the report files, no temporaries");
-    let data: Value = serde_json::from_str(&std::fs::read_to_string(out_dir.join("data.json")).unwrap()).unwrap();
-    assert!((data["comparison"]["metrics"]["coupling_coefficient"].as_f64().unwrap() - 113.197080).abs() < 1e-6);
+    let data: Value =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("data.json")).unwrap()).unwrap();
+    assert!(
+        (data["comparison"]["metrics"]["coupling_coefficient"]
+            .as_f64()
+            .unwrap()
+            - 113.197080)
+            .abs()
+            < 1e-6
+    );
 }
 
 #[test]
 fn report_refuses_a_quarter_car() {
     let dir = scratch_dir("cli-report-q");
     let out_dir = dir.join("r");
-    fails_with(&["report", "--model", "data/patil2012_lab_rig.json", "--out", out_dir.to_str().unwrap()], &["needs a half car"]);
+    fails_with(
+        &[
+            "report",
+            "--model",
+            "data/patil2012_lab_rig.json",
+            "--out",
+            out_dir.to_str().unwrap(),
+        ],
+        &["needs a half car"],
+    );
     assert!(!out_dir.exists(), "nothing written on error");
 }
 
 #[test]
 fn freqresp_json_contract_and_values() {
-    let text = ok_stdout(&["freqresp", "--design", "dual_damper", "--inputs", "road_front", "--outputs", "body_accel,rear_travel", "--freq-hz", "0,1.5,9.3"]);
+    let text = ok_stdout(&[
+        "freqresp",
+        "--design",
+        "dual_damper",
+        "--inputs",
+        "road_front",
+        "--outputs",
+        "body_accel,rear_travel",
+        "--freq-hz",
+        "0,1.5,9.3",
+    ]);
     let v: Value = serde_json::from_str(&text).unwrap();
     assert_eq!(v["design"], "dual_damper");
     assert_eq!(v["model"], "Zhang et al. 2016, Table 1");
     assert_eq!(v["freq_hz"], serde_json::json!([0.0, 1.5, 9.3]));
     let r = v["responses"].as_array().unwrap();
     assert_eq!(r.len(), 2);
-    assert_eq!((r[0]["input"].as_str(), r[0]["output"].as_str(), r[0]["unit"].as_str()), (Some("road_front"), Some("body_accel"), Some("m/s^2 per m")));
+    assert_eq!(
+        (
+            r[0]["input"].as_str(),
+            r[0]["output"].as_str(),
+            r[0]["unit"].as_str()
+        ),
+        (Some("road_front"), Some("body_accel"), Some("m/s^2 per m"))
+    );
     assert_eq!(r[1]["unit"], "1");
     // the same numbers as the library
-    let h = zhang().state_space(ridelab::HalfCarDesign::DualDamper).unwrap();
-    let lib = ridelab::freqresp(&h.select(&["road_front"], &["rear_travel"]).unwrap(), &[0.0, 1.5, 9.3]).unwrap();
-    let (re, im) = (r[1]["re"].as_array().unwrap(), r[1]["im"].as_array().unwrap());
+    let h = zhang()
+        .state_space(ridelab::HalfCarDesign::DualDamper)
+        .unwrap();
+    let lib = ridelab::freqresp(
+        &h.select(&["road_front"], &["rear_travel"]).unwrap(),
+        &[0.0, 1.5, 9.3],
+    )
+    .unwrap();
+    let (re, im) = (
+        r[1]["re"].as_array().unwrap(),
+        r[1]["im"].as_array().unwrap(),
+    );
     for (k, (x, y)) in re.iter().zip(im).enumerate() {
         // the CLI selected two outputs, the library one: same math, other summation order
         let z = num_complex::Complex64::new(x.as_f64().unwrap(), y.as_f64().unwrap());
@@ -76,10 +148,31 @@ fn freqresp_json_contract_and_values() {
 fn freqresp_csv_and_spaced_grids() {
     let dir = scratch_dir("cli-csv");
     let out = dir.join("h.csv");
-    ok_stdout(&["freqresp", "--model", "data/ali2023_quarter_car.json", "--outputs", "body_accel,tyre_load", "--fmin-hz", "0.1", "--fmax-hz", "100", "--points", "31", "--spacing", "log", "--format", "csv", "--out", out.to_str().unwrap()]);
+    ok_stdout(&[
+        "freqresp",
+        "--model",
+        "data/ali2023_quarter_car.json",
+        "--outputs",
+        "body_accel,tyre_load",
+        "--fmin-hz",
+        "0.1",
+        "--fmax-hz",
+        "100",
+        "--points",
+        "31",
+        "--spacing",
+        "log",
+        "--format",
+        "csv",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     let text = std::fs::read_to_string(&out).unwrap();
     let mut lines = text.lines();
-    assert_eq!(lines.next().unwrap(), "freq_hz,body_accel:road:re,body_accel:road:im,tyre_load:road:re,tyre_load:road:im");
+    assert_eq!(
+        lines.next().unwrap(),
+        "freq_hz,body_accel:road:re,body_accel:road:im,tyre_load:road:re,tyre_load:road:im"
+    );
     let rows: Vec<&str> = lines.collect();
     assert_eq!(rows.len(), 31);
     assert!(rows[0].starts_with("0.1,") && rows[30].starts_with("100,"));
@@ -93,7 +186,10 @@ fn coupling_json_keys() {
     let leak = v["rear_leakage"].as_array().unwrap();
     assert_eq!(leak.len(), 3);
     assert_eq!(leak[2]["design"], "ideal_decoupled");
-    assert_eq!(leak[2]["peak_rear_body_transmissibility"]["value"].as_f64(), Some(0.0));
+    assert_eq!(
+        leak[2]["peak_rear_body_transmissibility"]["value"].as_f64(),
+        Some(0.0)
+    );
     let table = ok_stdout(&["coupling"]);
     assert!(table.contains("113.197080") && table.contains("dual_damper"));
 }
@@ -101,7 +197,12 @@ fn coupling_json_keys() {
 #[test]
 fn check_prints_what_it_understood() {
     let text = ok_stdout(&["check", "--model", "data/ali2023_quarter_car.json"]);
-    for w in ["valid quarter car", "sprung_mass_kg = 250.0", "assumed: quarter_car.tyre_damping_n_s_per_m", "outputs: body_disp [m]"] {
+    for w in [
+        "valid quarter car",
+        "sprung_mass_kg = 250.0",
+        "assumed: quarter_car.tyre_damping_n_s_per_m",
+        "outputs: body_disp [m]",
+    ] {
         assert!(text.contains(w), "{text}");
     }
     let text = ok_stdout(&["check"]);
@@ -113,30 +214,122 @@ fn bad_arguments_exit_2_and_write_nothing() {
     let dir = scratch_dir("cli-bad");
     let out = dir.join("never.json");
     let o = out.to_str().unwrap();
-    fails_with(&["freqresp", "--fmin-hz", "5", "--fmax-hz", "1", "--points", "10", "--out", o], &["fmax_hz = 1", "must be greater than fmin_hz = 5"]);
-    fails_with(&["freqresp", "--fmin-hz", "0", "--fmax-hz", "10", "--points", "10", "--spacing", "log", "--out", o], &["fmin_hz = 0", "logarithmic"]);
-    fails_with(&["freqresp", "--fmin-hz", "0", "--fmax-hz", "10", "--out", o], &["--points", "missing"]);
-    fails_with(&["freqresp", "--freq-hz", "1,-2", "--out", o], &["freq_hz[1] = -2", ">= 0 Hz"]);
-    fails_with(&["freqresp", "--freq-hz", "1", "--outputs", "body_acel", "--out", o], &["unknown output 'body_acel'", "body_accel"]);
-    fails_with(&["freqresp", "--freq-hz", "1", "--inputs", "road", "--out", o], &["unknown input 'road'", "road_front"]);
-    fails_with(&["freqresp", "--freq-hz", "1", "--design", "decoupled", "--out", o], &["unknown design 'decoupled'", "ideal_decoupled"]);
-    fails_with(&["freqresp", "--freq-hz", "abc", "--out", o], &["invalid value 'abc'"]);
+    fails_with(
+        &[
+            "freqresp",
+            "--fmin-hz",
+            "5",
+            "--fmax-hz",
+            "1",
+            "--points",
+            "10",
+            "--out",
+            o,
+        ],
+        &["fmax_hz = 1", "must be greater than fmin_hz = 5"],
+    );
+    fails_with(
+        &[
+            "freqresp",
+            "--fmin-hz",
+            "0",
+            "--fmax-hz",
+            "10",
+            "--points",
+            "10",
+            "--spacing",
+            "log",
+            "--out",
+            o,
+        ],
+        &["fmin_hz = 0", "logarithmic"],
+    );
+    fails_with(
+        &["freqresp", "--fmin-hz", "0", "--fmax-hz", "10", "--out", o],
+        &["--points", "missing"],
+    );
+    fails_with(
+        &["freqresp", "--freq-hz", "1,-2", "--out", o],
+        &["freq_hz[1] = -2", ">= 0 Hz"],
+    );
+    fails_with(
+        &[
+            "freqresp",
+            "--freq-hz",
+            "1",
+            "--outputs",
+            "body_acel",
+            "--out",
+            o,
+        ],
+        &["unknown output 'body_acel'", "body_accel"],
+    );
+    fails_with(
+        &["freqresp", "--freq-hz", "1", "--inputs", "road", "--out", o],
+        &["unknown input 'road'", "road_front"],
+    );
+    fails_with(
+        &[
+            "freqresp",
+            "--freq-hz",
+            "1",
+            "--design",
+            "decoupled",
+            "--out",
+            o,
+        ],
+        &["unknown design 'decoupled'", "ideal_decoupled"],
+    );
+    fails_with(
+        &["freqresp", "--freq-hz", "abc", "--out", o],
+        &["invalid value 'abc'"],
+    );
     fails_with(&["freqresp", "--points", "-3", "--out", o], &["'-3'"]);
-    fails_with(&["freqresp", "--freq-hz", "1", "--model", "data/nope.json", "--out", o], &["data/nope.json"]);
-    fails_with(&["coupling", "--model", "data/patil2012_lab_rig.json"], &["need a half car"]);
+    fails_with(
+        &[
+            "freqresp",
+            "--freq-hz",
+            "1",
+            "--model",
+            "data/nope.json",
+            "--out",
+            o,
+        ],
+        &["data/nope.json"],
+    );
+    fails_with(
+        &["coupling", "--model", "data/patil2012_lab_rig.json"],
+        &["need a half car"],
+    );
     fails_with(&["report", "--frobnicate"], &["--frobnicate"]);
-    assert!(std::fs::read_dir(&dir).unwrap().next().is_none(), "no output or temporary file left behind");
+    assert!(
+        std::fs::read_dir(&dir).unwrap().next().is_none(),
+        "no output or temporary file left behind"
+    );
 }
 
 #[test]
 fn bad_model_files_exit_2_with_the_field() {
     let dir = scratch_dir("cli-bad-model");
     let path = dir.join("neg.json");
-    let text = ridelab::model::ZHANG2016_JSON.replace("\"body_mass_kg\": 575.0", "\"body_mass_kg\": -575.0");
+    let text = ridelab::model::ZHANG2016_JSON
+        .replace("\"body_mass_kg\": 575.0", "\"body_mass_kg\": -575.0");
     std::fs::write(&path, text).unwrap();
     let p = path.to_str().unwrap();
-    fails_with(&["check", "--model", p], &["neg.json", "half_car.body_mass_kg = -575", "must be > 0"]);
-    fails_with(&["report", "--model", p, "--out", dir.join("r").to_str().unwrap()], &["half_car.body_mass_kg"]);
+    fails_with(
+        &["check", "--model", p],
+        &["neg.json", "half_car.body_mass_kg = -575", "must be > 0"],
+    );
+    fails_with(
+        &[
+            "report",
+            "--model",
+            p,
+            "--out",
+            dir.join("r").to_str().unwrap(),
+        ],
+        &["half_car.body_mass_kg"],
+    );
     assert!(!dir.join("r").exists());
 }
 
@@ -147,7 +340,13 @@ fn a_pole_on_the_grid_exits_2_naming_the_frequency() {
     std::fs::write(&path, r#"{"name": "undamped", "quarter_car": {"sprung_mass_kg": 1, "unsprung_mass_kg": 1, "spring_stiffness_n_per_m": 1, "damping_n_s_per_m": 0, "tyre_stiffness_n_per_m": 2}}"#).unwrap();
     // ω² roots of ω⁴ − 4ω² + 2 = 0: ω² = 2 − √2 → f = ω/2π
     let f = (2.0f64 - 2.0f64.sqrt()).sqrt() / (2.0 * std::f64::consts::PI);
-    let out = run(&["freqresp", "--model", path.to_str().unwrap(), "--freq-hz", &format!("{f}")]);
+    let out = run(&[
+        "freqresp",
+        "--model",
+        path.to_str().unwrap(),
+        "--freq-hz",
+        &format!("{f}"),
+    ]);
     let err = String::from_utf8_lossy(&out.stderr);
     if out.status.success() {
         // f printed with 17 digits may miss the computed pole by more than the tolerance;
@@ -156,6 +355,21 @@ fn a_pole_on_the_grid_exits_2_naming_the_frequency() {
         assert!(v["responses"][0]["re"][0].as_f64().unwrap().abs() > 1e6);
     } else {
         assert_eq!(out.status.code(), Some(2));
-        assert!(err.contains("lies on a pole") && err.contains("Hz"), "{err}");
+        assert!(
+            err.contains("lies on a pole") && err.contains("Hz"),
+            "{err}"
+        );
     }
+}
+
+#[test]
+fn readme_library_example_is_the_compiled_example() {
+    let readme = std::fs::read_to_string(repo_path("README.md")).unwrap();
+    let example = std::fs::read_to_string(repo_path("examples/library.rs")).unwrap();
+    let start = readme.find("```rust\n").unwrap() + 8;
+    let snippet = &readme[start..start + readme[start..].find("```").unwrap()];
+    assert!(
+        example.ends_with(snippet),
+        "README snippet and examples/library.rs differ"
+    );
 }

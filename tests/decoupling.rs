@@ -26,12 +26,27 @@ fn ideal_decoupled_rear_is_exactly_zero_for_the_front_road() {
     let sys = zhang().state_space(HalfCarDesign::IdealDecoupled).unwrap();
     let f: Vec<f64> = (0..=200).map(|k| k as f64 * 0.1).collect();
     let fr = freqresp(&sys, &f).unwrap();
-    for rear in ["rear_body_disp", "rear_body_accel", "rear_travel", "rear_wheel_disp", "rear_wheel_accel", "rear_tyre_deflection", "rear_tyre_load"] {
+    for rear in [
+        "rear_body_disp",
+        "rear_body_accel",
+        "rear_travel",
+        "rear_wheel_disp",
+        "rear_wheel_accel",
+        "rear_tyre_deflection",
+        "rear_tyre_load",
+    ] {
         let h = fr.channel(rear, "road_front").unwrap();
-        assert!(h.iter().all(|z| z.re == 0.0 && z.im == 0.0), "{rear} / road_front must be exactly 0");
+        assert!(
+            h.iter().all(|z| z.re == 0.0 && z.im == 0.0),
+            "{rear} / road_front must be exactly 0"
+        );
     }
     // and the front does move
-    assert!(fr.channel("front_body_disp", "road_front").unwrap().iter().all(|z| z.norm() > 0.0));
+    assert!(fr
+        .channel("front_body_disp", "road_front")
+        .unwrap()
+        .iter()
+        .all(|z| z.norm() > 0.0));
 }
 
 #[test]
@@ -47,18 +62,33 @@ fn each_half_of_ideal_decoupled_is_the_standalone_quarter_car() {
         let model = Model::from_file(&repo_path(file)).unwrap();
         let qsys = model.state_space(None).unwrap();
         let qfr = freqresp(&qsys, &f).unwrap();
-        for (half_name, q_name) in [("body_disp", "body_disp"), ("body_accel", "body_accel"), ("travel", "travel"), ("wheel_accel", "wheel_accel"), ("tyre_deflection", "tyre_deflection")] {
+        for (half_name, q_name) in [
+            ("body_disp", "body_disp"),
+            ("body_accel", "body_accel"),
+            ("travel", "travel"),
+            ("wheel_accel", "wheel_accel"),
+            ("tyre_deflection", "tyre_deflection"),
+        ] {
             let half = fr.channel(&format!("{prefix}_{half_name}"), input).unwrap();
             let quarter = qfr.channel(q_name, "road").unwrap();
             for (k, (a, b)) in half.iter().zip(&quarter).enumerate() {
-                assert!((a - b).norm() <= 1e-10 * b.norm() + 1e-14, "{prefix}_{half_name} at {} Hz: {a} vs quarter car {b}", f[k]);
+                assert!(
+                    (a - b).norm() <= 1e-10 * b.norm() + 1e-14,
+                    "{prefix}_{half_name} at {} Hz: {a} vs quarter car {b}",
+                    f[k]
+                );
             }
         }
     }
     // the data files' sprung masses are the eq. (18) values
     let (msf, msr) = h.equivalent_sprung_masses_kg();
-    for (file, m) in [("data/zhang2016_front_quarter.json", msf), ("data/zhang2016_rear_quarter.json", msr)] {
-        let Vehicle::QuarterCar(q) = Model::from_file(&repo_path(file)).unwrap().vehicle else { panic!() };
+    for (file, m) in [
+        ("data/zhang2016_front_quarter.json", msf),
+        ("data/zhang2016_rear_quarter.json", msr),
+    ] {
+        let Vehicle::QuarterCar(q) = Model::from_file(&repo_path(file)).unwrap().vehicle else {
+            panic!()
+        };
         assert!((q.sprung_mass_kg - m).abs() < 1e-9);
     }
 }
@@ -71,9 +101,15 @@ fn dual_damper_does_not_stop_the_rear_but_cuts_pitch() {
     let peak = |d: usize, key: &str| cmp.designs[d].curve(key).peak.value;
     assert_eq!(cmp.designs[1].design, HalfCarDesign::DualDamper);
     let ratio = peak(1, "t_sr") / peak(0, "t_sr");
-    assert!(ratio > 0.5, "dual damper rear body peak is {ratio} of coupled: not decoupled");
+    assert!(
+        ratio > 0.5,
+        "dual damper rear body peak is {ratio} of coupled: not decoupled"
+    );
     assert_eq!(peak(2, "t_sr"), 0.0);
-    assert!(peak(1, "rms_a_phi") < 0.8 * peak(0, "rms_a_phi"), "dual dampers lower peak pitch acceleration");
+    assert!(
+        peak(1, "rms_a_phi") < 0.8 * peak(0, "rms_a_phi"),
+        "dual dampers lower peak pitch acceleration"
+    );
     // T_g barely changes between designs (the paper's Fig. 7(a) claim holds).
     for d in 1..3 {
         assert!((peak(d, "t_g") / peak(0, "t_g") - 1.0).abs() < 0.01);
@@ -90,7 +126,9 @@ fn dual_damper_with_zero_gain_is_the_coupled_car() {
     for k in 0..f.len() {
         for i in 0..a.outputs.len() {
             for j in 0..2 {
-                assert!((a.at(k, i, j) - b.at(k, i, j)).norm() <= 1e-12 * (1.0 + b.at(k, i, j).norm()));
+                assert!(
+                    (a.at(k, i, j) - b.at(k, i, j)).norm() <= 1e-12 * (1.0 + b.at(k, i, j).norm())
+                );
             }
         }
     }
@@ -107,5 +145,8 @@ fn zero_coupling_coefficient_decouples_the_coupled_car() {
     let rear = fr.channel("rear_body_disp", "road_front").unwrap();
     let front = fr.channel("front_body_disp", "road_front").unwrap();
     let peak_front = front.iter().map(|z| z.norm()).fold(0.0, f64::max);
-    assert!(rear.iter().all(|z| z.norm() < 1e-9 * peak_front), "rear moves although DI = 1");
+    assert!(
+        rear.iter().all(|z| z.norm() < 1e-9 * peak_front),
+        "rear moves although DI = 1"
+    );
 }

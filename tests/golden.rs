@@ -19,15 +19,25 @@ fn comparison() -> ridelab::analysis::DesignComparison {
 #[test]
 fn report_curves_at_selected_frequencies() {
     let cmp = comparison();
-    let picks: Vec<usize> = [0.0, 0.5, 1.0, 1.14, 1.26, 1.5, 2.0, 4.0, 6.3, 8.0, 9.24, 9.34, 12.0, 16.0, 20.0]
-        .iter()
-        .map(|f: &f64| cmp.freq_hz.iter().position(|x| (x - f).abs() < 1e-9).expect("on the report grid"))
-        .collect();
+    let picks: Vec<usize> = [
+        0.0, 0.5, 1.0, 1.14, 1.26, 1.5, 2.0, 4.0, 6.3, 8.0, 9.24, 9.34, 12.0, 16.0, 20.0,
+    ]
+    .iter()
+    .map(|f: &f64| {
+        cmp.freq_hz
+            .iter()
+            .position(|x| (x - f).abs() < 1e-9)
+            .expect("on the report grid")
+    })
+    .collect();
     let mut designs = serde_json::Map::new();
     for d in &cmp.designs {
         let mut idx = serde_json::Map::new();
         for c in &d.indexes {
-            idx.insert(c.key.to_string(), json!(picks.iter().map(|&k| c.values[k]).collect::<Vec<_>>()));
+            idx.insert(
+                c.key.to_string(),
+                json!(picks.iter().map(|&k| c.values[k]).collect::<Vec<_>>()),
+            );
         }
         designs.insert(d.design.name().to_string(), Value::Object(idx));
     }

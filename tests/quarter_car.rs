@@ -20,16 +20,34 @@ fn check_closed_form(q: &QuarterCar) {
     let sys = ridelab::StateSpace::from_mechanical(&q.mechanical()).unwrap();
     let f: Vec<f64> = (0..=400).map(|k| k as f64 * 0.05).collect();
     let fr = freqresp(&sys, &f).unwrap();
-    let ib = fr.outputs.iter().position(|c| c.name == "body_disp").unwrap();
-    let iw = fr.outputs.iter().position(|c| c.name == "wheel_disp").unwrap();
-    let ia = fr.outputs.iter().position(|c| c.name == "body_accel").unwrap();
+    let ib = fr
+        .outputs
+        .iter()
+        .position(|c| c.name == "body_disp")
+        .unwrap();
+    let iw = fr
+        .outputs
+        .iter()
+        .position(|c| c.name == "wheel_disp")
+        .unwrap();
+    let ia = fr
+        .outputs
+        .iter()
+        .position(|c| c.name == "body_accel")
+        .unwrap();
     let it = fr.outputs.iter().position(|c| c.name == "travel").unwrap();
-    let id = fr.outputs.iter().position(|c| c.name == "tyre_deflection").unwrap();
+    let id = fr
+        .outputs
+        .iter()
+        .position(|c| c.name == "tyre_deflection")
+        .unwrap();
     // Absolute floor: 1e-12 of the channel's peak, for points where the response is ~0
     // (accelerations at 0 Hz come out as C x + D cancelling to ~1e-13).
     let accel_peak = f
         .iter()
-        .map(|&fk| (2.0 * std::f64::consts::PI * fk).powi(2) * quarter_car_closed_form(q, fk).0.norm())
+        .map(|&fk| {
+            (2.0 * std::f64::consts::PI * fk).powi(2) * quarter_car_closed_form(q, fk).0.norm()
+        })
         .fold(1.0, f64::max);
     for (k, &fk) in f.iter().enumerate() {
         let (xs, xu) = quarter_car_closed_form(q, fk);
@@ -43,26 +61,40 @@ fn check_closed_form(q: &QuarterCar) {
         ];
         for (name, got, want) in cases {
             let err = (got - want).norm();
-            assert!(err <= 1e-10 * want.norm() + 1e-12 * accel_peak, "{name} at {fk} Hz: {got} vs closed form {want}");
+            assert!(
+                err <= 1e-10 * want.norm() + 1e-12 * accel_peak,
+                "{name} at {fk} Hz: {got} vs closed form {want}"
+            );
         }
     }
 }
 
 #[test]
 fn every_quarter_car_in_data_matches_the_closed_form() {
-    for p in ["data/ali2023_quarter_car.json", "data/patil2012_lab_rig.json", "data/zhang2016_front_quarter.json", "data/zhang2016_rear_quarter.json"] {
+    for p in [
+        "data/ali2023_quarter_car.json",
+        "data/patil2012_lab_rig.json",
+        "data/zhang2016_front_quarter.json",
+        "data/zhang2016_rear_quarter.json",
+    ] {
         check_closed_form(&quarter(p));
     }
 }
 
 #[test]
 fn dc_gains_are_exact() {
-    for p in ["data/ali2023_quarter_car.json", "data/zhang2016_front_quarter.json"] {
+    for p in [
+        "data/ali2023_quarter_car.json",
+        "data/zhang2016_front_quarter.json",
+    ] {
         let q = quarter(p);
         let sys = ridelab::StateSpace::from_mechanical(&q.mechanical()).unwrap();
         let fr = freqresp(&sys, &[0.0]).unwrap();
         let get = |n: &str| fr.channel(n, "road").unwrap()[0];
-        assert!((get("body_disp") - 1.0).norm() < 1e-12, "body follows the road statically");
+        assert!(
+            (get("body_disp") - 1.0).norm() < 1e-12,
+            "body follows the road statically"
+        );
         assert!((get("wheel_disp") - 1.0).norm() < 1e-12);
         assert!(get("travel").norm() < 1e-12 && get("tyre_deflection").norm() < 1e-12);
         assert!(get("body_accel").norm() < 1e-9 && get("tyre_load").norm() < 1e-6);
@@ -75,19 +107,39 @@ fn undamped_frequencies_match_the_two_dof_closed_form() {
     // m_s m_u ω⁴ − (m_s (k_s + k_t) + m_u k_s) ω² + k_s k_t = 0.
     let mut q = quarter("data/zhang2016_front_quarter.json");
     q.damping_n_s_per_m = 0.0;
-    let (ms, mu, ks, kt) = (q.sprung_mass_kg, q.unsprung_mass_kg, q.spring_stiffness_n_per_m, q.tyre_stiffness_n_per_m);
+    let (ms, mu, ks, kt) = (
+        q.sprung_mass_kg,
+        q.unsprung_mass_kg,
+        q.spring_stiffness_n_per_m,
+        q.tyre_stiffness_n_per_m,
+    );
     let (a, b, c) = (ms * mu, -(ms * (ks + kt) + mu * ks), ks * kt);
     let disc = (b * b - 4.0 * a * c).sqrt();
-    let mut want = [((-b - disc) / (2.0 * a)).sqrt(), ((-b + disc) / (2.0 * a)).sqrt()];
+    let mut want = [
+        ((-b - disc) / (2.0 * a)).sqrt(),
+        ((-b + disc) / (2.0 * a)).sqrt(),
+    ];
     want.sort_by(f64::total_cmp);
     let sys = ridelab::StateSpace::from_mechanical(&q.mechanical()).unwrap();
-    let mut got: Vec<f64> = sys.poles().unwrap().iter().filter(|p| p.im > 0.0).map(|p| p.im).collect();
+    let mut got: Vec<f64> = sys
+        .poles()
+        .unwrap()
+        .iter()
+        .filter(|p| p.im > 0.0)
+        .map(|p| p.im)
+        .collect();
     got.sort_by(f64::total_cmp);
     assert_eq!(got.len(), 2);
     for (g, w) in got.iter().zip(want) {
-        assert!((g / w - 1.0).abs() < 1e-10, "undamped frequency {g} vs closed form {w}");
+        assert!(
+            (g / w - 1.0).abs() < 1e-10,
+            "undamped frequency {g} vs closed form {w}"
+        );
     }
     for p in sys.poles().unwrap() {
-        assert!(p.re.abs() < 1e-9 * p.norm(), "undamped poles lie on the imaginary axis: {p}");
+        assert!(
+            p.re.abs() < 1e-9 * p.norm(),
+            "undamped poles lie on the imaginary axis: {p}"
+        );
     }
 }

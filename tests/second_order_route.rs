@@ -25,17 +25,29 @@ fn check_design(car: &HalfCar, design: HalfCarDesign) {
     let sys = car.state_space(design).unwrap();
     let f = grid();
     let fr = freqresp(&sys, &f).unwrap();
-    let unit = |j: usize, k: usize| if k == j { C::new(1.0, 0.0) } else { C::new(0.0, 0.0) };
+    let unit = |j: usize, k: usize| {
+        if k == j {
+            C::new(1.0, 0.0)
+        } else {
+            C::new(0.0, 0.0)
+        }
+    };
     // direct[j][k]: physical phasors for a unit input j at frequency k
     let direct: Vec<Vec<_>> = (0..fr.inputs.len())
         .map(|j| {
             f.iter()
                 .map(|&fk| match design {
                     HalfCarDesign::Coupled => coupled_direct(car, None, fk, unit(j, 0), unit(j, 1)),
-                    HalfCarDesign::DualDamper => {
-                        coupled_direct(car, Some(car.dual_damper_gain()), fk, unit(j, 0), unit(j, 1))
+                    HalfCarDesign::DualDamper => coupled_direct(
+                        car,
+                        Some(car.dual_damper_gain()),
+                        fk,
+                        unit(j, 0),
+                        unit(j, 1),
+                    ),
+                    HalfCarDesign::IdealDecoupled => {
+                        decoupled_direct(car, fk, unit(j, 0), unit(j, 1))
                     }
-                    HalfCarDesign::IdealDecoupled => decoupled_direct(car, fk, unit(j, 0), unit(j, 1)),
                 })
                 .collect()
         })
@@ -44,7 +56,12 @@ fn check_design(car: &HalfCar, design: HalfCarDesign) {
     for (i, output) in fr.outputs.iter().enumerate() {
         let want: Vec<Vec<C>> = direct
             .iter()
-            .map(|d| f.iter().zip(d).map(|(&fk, p)| half_car_output(p, car, &output.name, fk)).collect())
+            .map(|d| {
+                f.iter()
+                    .zip(d)
+                    .map(|(&fk, p)| half_car_output(p, car, &output.name, fk))
+                    .collect()
+            })
             .collect();
         // The output's scale over both inputs: the floor for responses that are ~0.
         let peak = want.iter().flatten().map(|z| z.norm()).fold(0.0, f64::max);
@@ -103,12 +120,27 @@ fn an_asymmetric_car_matches_too() {
 fn tyre_damping_makes_wheel_acceleration_improper_not_wrong() {
     let car = with_tyre_damping(zhang(), 180.0, 0.0);
     let sys = car.state_space(HalfCarDesign::Coupled).unwrap();
-    assert!(!sys.is_proper(), "with tyre damping, wheel accel / road has an input-rate term");
+    assert!(
+        !sys.is_proper(),
+        "with tyre damping, wheel accel / road has an input-rate term"
+    );
     let clean = zhang().state_space(HalfCarDesign::Coupled).unwrap();
-    assert!(clean.is_proper(), "without tyre damping the model is proper");
+    assert!(
+        clean.is_proper(),
+        "without tyre damping the model is proper"
+    );
     // At high frequency |wheel accel / road| → c_t ω / m_u (the tyre damper drives the wheel).
     let f = 2000.0;
-    let h = freqresp(&sys.select(&["road_front"], &["front_wheel_accel"]).unwrap(), &[f]).unwrap().at(0, 0, 0);
+    let h = freqresp(
+        &sys.select(&["road_front"], &["front_wheel_accel"]).unwrap(),
+        &[f],
+    )
+    .unwrap()
+    .at(0, 0, 0);
     let asymptote = 180.0 * 2.0 * std::f64::consts::PI * f / 60.0;
-    assert!((h.norm() / asymptote - 1.0).abs() < 0.01, "|H| = {}, asymptote {asymptote}", h.norm());
+    assert!(
+        (h.norm() / asymptote - 1.0).abs() < 0.01,
+        "|H| = {}, asymptote {asymptote}",
+        h.norm()
+    );
 }

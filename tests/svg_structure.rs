@@ -6,7 +6,19 @@ use ridelab::report::render_coupling_report;
 use ridelab::Model;
 
 fn texts(svg: &str) -> Vec<String> {
-    svg.split("<text").skip(1).map(|t| t.split_once('>').unwrap().1.split("</text>").next().unwrap().trim().to_string()).collect()
+    svg.split("<text")
+        .skip(1)
+        .map(|t| {
+            t.split_once('>')
+                .unwrap()
+                .1
+                .split("</text>")
+                .next()
+                .unwrap()
+                .trim()
+                .to_string()
+        })
+        .collect()
 }
 
 #[test]
@@ -17,26 +29,61 @@ fn six_panels_with_three_labelled_series() {
     let palette = ["#1F77B4", "#D62728", "#2CA02C"];
     for (name, bytes) in &svgs {
         let svg = std::str::from_utf8(bytes).unwrap();
-        assert!(svg.starts_with("<svg"), "{name}: inline-able SVG (no XML prolog)");
+        assert!(
+            svg.starts_with("<svg"),
+            "{name}: inline-able SVG (no XML prolog)"
+        );
         let t = texts(svg);
-        for label in ["coupled (eqs. 2-5)", "dual damper, g = K_c (eqs. 16, 19)", "ideal decoupled (eq. 18)", "frequency [Hz]"] {
-            assert!(t.iter().any(|x| x == label), "{name}: missing text '{label}' in {t:?}");
+        for label in [
+            "coupled (eqs. 2-5)",
+            "dual damper, g = K_c (eqs. 16, 19)",
+            "ideal decoupled (eq. 18)",
+            "frequency [Hz]",
+        ] {
+            assert!(
+                t.iter().any(|x| x == label),
+                "{name}: missing text '{label}' in {t:?}"
+            );
         }
         assert!(t.iter().any(|x| x.starts_with("Fig. 7(")), "{name}: title");
-        assert!(t.iter().any(|x| x.contains("[-]") || x.contains("[rad/s^2]")), "{name}: y label with unit");
+        assert!(
+            t.iter()
+                .any(|x| x.contains("[-]") || x.contains("[rad/s^2]")),
+            "{name}: y label with unit"
+        );
         assert!(t.iter().any(|x| x == "20"), "{name}: x axis reaches 20 Hz");
         for color in palette {
-            let n = svg.matches(&format!("<polyline fill=\"none\" opacity=\"1\" stroke=\"{color}\"")).count();
-            assert!(n >= 2, "{name}: series {color} drawn and in the legend ({n} polylines)");
+            let n = svg
+                .matches(&format!(
+                    "<polyline fill=\"none\" opacity=\"1\" stroke=\"{color}\""
+                ))
+                .count();
+            assert!(
+                n >= 2,
+                "{name}: series {color} drawn and in the legend ({n} polylines)"
+            );
         }
         if name.contains("rms_a_phi") {
-            assert!(t.iter().any(|x| x.contains("X = 2.5 cm")), "RMS panel states the amplitude");
+            assert!(
+                t.iter().any(|x| x.contains("X = 2.5 cm")),
+                "RMS panel states the amplitude"
+            );
         }
     }
-    let html = std::str::from_utf8(&files.iter().find(|(n, _)| n == "index.html").unwrap().1).unwrap();
+    let html =
+        std::str::from_utf8(&files.iter().find(|(n, _)| n == "index.html").unwrap().1).unwrap();
     assert_eq!(html.matches("<svg").count(), 6, "all panels inlined");
-    assert!(!html.contains("src=\"") && !html.contains("href=\""), "self-contained: no external references");
-    for w in ["113.1971 kg m", "0.7126", "<table>", "Findings", "not</strong> motionless"] {
+    assert!(
+        !html.contains("src=\"") && !html.contains("href=\""),
+        "self-contained: no external references"
+    );
+    for w in [
+        "113.1971 kg m",
+        "0.7126",
+        "<table>",
+        "Findings",
+        "not</strong> motionless",
+    ] {
         assert!(html.contains(w), "index.html lacks '{w}'");
     }
 }
@@ -47,7 +94,10 @@ fn non_finite_points_are_refused_not_drawn() {
         title: "t".into(),
         x_label: "x".into(),
         y_label: "y".into(),
-        series: vec![Series { label: "s".into(), points: vec![(0.0, 1.0), (1.0, f64::NAN)] }],
+        series: vec![Series {
+            label: "s".into(),
+            points: vec![(0.0, 1.0), (1.0, f64::NAN)],
+        }],
         x_log: false,
         note: None,
         size_px: (300, 200),

@@ -183,7 +183,14 @@ fn check_nesting(text: &str, file: &str) -> Result<()> {
     let Ok(v) = serde_json::from_str::<serde_json::Value>(text) else {
         return Ok(()); // syntax errors are reported by the typed parse, with their position
     };
-    let objects = ["", "half_car", "half_car.front", "half_car.rear", "quarter_car", "assumptions"];
+    let objects = [
+        "",
+        "half_car",
+        "half_car.front",
+        "half_car.rear",
+        "quarter_car",
+        "assumptions",
+    ];
     for path in objects {
         let mut cur = Some(&v);
         for key in path.split('.').filter(|k| !k.is_empty()) {
@@ -191,7 +198,11 @@ fn check_nesting(text: &str, file: &str) -> Result<()> {
         }
         if let Some(x) = cur {
             if !x.is_object() {
-                let shown = if path.is_empty() { "(the whole file)" } else { path };
+                let shown = if path.is_empty() {
+                    "(the whole file)"
+                } else {
+                    path
+                };
                 let kind = match x {
                     serde_json::Value::Array(_) => "an array",
                     serde_json::Value::String(_) => "a string",
@@ -200,7 +211,12 @@ fn check_nesting(text: &str, file: &str) -> Result<()> {
                     serde_json::Value::Null => "null",
                     serde_json::Value::Object(_) => unreachable!(),
                 };
-                return Err(invalid(file, shown, kind, "must be a JSON object of named fields"));
+                return Err(invalid(
+                    file,
+                    shown,
+                    kind,
+                    "must be a JSON object of named fields",
+                ));
             }
         }
     }

@@ -54,7 +54,13 @@ pub struct HalfCarPhasors {
 /// residual(Q) = 0 written out term by term, with the dual-damper forces F_uf = g φ'',
 /// F_ur = −g φ'' when `dual_gain` is given. The matrix is assembled by evaluating the residual
 /// on unit vectors, so no mass/stiffness matrix from the library is involved.
-pub fn coupled_direct(h: &HalfCar, dual_gain: Option<f64>, f_hz: f64, xif: C, xir: C) -> HalfCarPhasors {
+pub fn coupled_direct(
+    h: &HalfCar,
+    dual_gain: Option<f64>,
+    f_hz: f64,
+    xif: C,
+    xir: C,
+) -> HalfCarPhasors {
     let w = 2.0 * std::f64::consts::PI * f_hz;
     let jw = C::new(0.0, w);
     let (a, b) = (h.cg_to_front_axle_m, h.cg_to_rear_axle_m);
@@ -66,10 +72,14 @@ pub fn coupled_direct(h: &HalfCar, dual_gain: Option<f64>, f_hz: f64, xif: C, xi
         let xsf = xg - phi * a;
         let xsr = xg + phi * b;
         // suspension forces on the body (spring + damper), positive when extended upward pull
-        let fsf = (xsf - xuf) * fr.spring_stiffness_n_per_m + jw * (xsf - xuf) * fr.damping_n_s_per_m;
-        let fsr = (xsr - xur) * rr.spring_stiffness_n_per_m + jw * (xsr - xur) * rr.damping_n_s_per_m;
-        let ftf = (xuf - xi_f) * fr.tyre_stiffness_n_per_m + jw * (xuf - xi_f) * fr.tyre_damping_n_s_per_m;
-        let ftr = (xur - xi_r) * rr.tyre_stiffness_n_per_m + jw * (xur - xi_r) * rr.tyre_damping_n_s_per_m;
+        let fsf =
+            (xsf - xuf) * fr.spring_stiffness_n_per_m + jw * (xsf - xuf) * fr.damping_n_s_per_m;
+        let fsr =
+            (xsr - xur) * rr.spring_stiffness_n_per_m + jw * (xsr - xur) * rr.damping_n_s_per_m;
+        let ftf = (xuf - xi_f) * fr.tyre_stiffness_n_per_m
+            + jw * (xuf - xi_f) * fr.tyre_damping_n_s_per_m;
+        let ftr = (xur - xi_r) * rr.tyre_stiffness_n_per_m
+            + jw * (xur - xi_r) * rr.tyre_damping_n_s_per_m;
         let g = dual_gain.unwrap_or(0.0);
         [
             acc(xg) * h.body_mass_kg + fsf + fsr,
@@ -78,8 +88,18 @@ pub fn coupled_direct(h: &HalfCar, dual_gain: Option<f64>, f_hz: f64, xif: C, xi
             acc(xur) * rr.unsprung_mass_kg - fsr + ftr + acc(phi) * g,
         ]
     };
-    let q = solve_linear(|q| residual(q, [C::new(0.0, 0.0); 2]), residual([C::new(0.0, 0.0); 4], [xif, xir]));
-    HalfCarPhasors { xg: q[0], phi: q[1], xuf: q[2], xur: q[3], xif, xir }
+    let q = solve_linear(
+        |q| residual(q, [C::new(0.0, 0.0); 2]),
+        residual([C::new(0.0, 0.0); 4], [xif, xir]),
+    );
+    HalfCarPhasors {
+        xg: q[0],
+        phi: q[1],
+        xuf: q[2],
+        xur: q[3],
+        xif,
+        xir,
+    }
 }
 
 /// Eq. (18) solved directly: two quarter cars with m_sf = b/L M_g and m_sr = a/L M_g, body
@@ -106,7 +126,14 @@ pub fn decoupled_direct(h: &HalfCar, f_hz: f64, xif: C, xir: C) -> HalfCarPhasor
     let (xsf, xuf) = quarter_car_closed_form(&qf, f_hz);
     let (xsr, xur) = quarter_car_closed_form(&qr, f_hz);
     let (xsf, xuf, xsr, xur) = (xsf * xif, xuf * xif, xsr * xir, xur * xir);
-    HalfCarPhasors { xg: (xsf * b + xsr * a) / l, phi: (xsr - xsf) / l, xuf, xur, xif, xir }
+    HalfCarPhasors {
+        xg: (xsf * b + xsr * a) / l,
+        phi: (xsr - xsf) / l,
+        xuf,
+        xur,
+        xif,
+        xir,
+    }
 }
 
 /// Closed-form quarter-car receptances (X_s/X_i, X_u/X_i) with Z_s = k_s + jωc_s,
@@ -167,8 +194,14 @@ pub fn half_car_output(h: &HalfCarPhasors, car: &HalfCar, name: &str, f_hz: f64)
         "rear_travel" => xsr - h.xur,
         "front_tyre_deflection" => h.xuf - h.xif,
         "rear_tyre_deflection" => h.xur - h.xir,
-        "front_tyre_load" => (h.xif - h.xuf) * C::new(fr.tyre_stiffness_n_per_m, 0.0) + jw * (h.xif - h.xuf) * fr.tyre_damping_n_s_per_m,
-        "rear_tyre_load" => (h.xir - h.xur) * C::new(rr.tyre_stiffness_n_per_m, 0.0) + jw * (h.xir - h.xur) * rr.tyre_damping_n_s_per_m,
+        "front_tyre_load" => {
+            (h.xif - h.xuf) * C::new(fr.tyre_stiffness_n_per_m, 0.0)
+                + jw * (h.xif - h.xuf) * fr.tyre_damping_n_s_per_m
+        }
+        "rear_tyre_load" => {
+            (h.xir - h.xur) * C::new(rr.tyre_stiffness_n_per_m, 0.0)
+                + jw * (h.xir - h.xur) * rr.tyre_damping_n_s_per_m
+        }
         other => panic!("the direct route does not know output {other}"),
     }
 }
@@ -202,7 +235,9 @@ fn walk(got: &Value, want: &Value, path: &str, rel: f64, abs: f64, out: &mut Vec
             for k in g.keys().chain(w.keys()) {
                 match (g.get(k), w.get(k)) {
                     (Some(x), Some(y)) => walk(x, y, &format!("{path}.{k}"), rel, abs, out),
-                    _ if out.iter().any(|m| m.ends_with(&format!("{path}.{k}: missing on one side"))) => {}
+                    _ if out
+                        .iter()
+                        .any(|m| m.ends_with(&format!("{path}.{k}: missing on one side"))) => {}
                     _ => out.push(format!("{path}.{k}: missing on one side")),
                 }
             }
@@ -216,13 +251,26 @@ fn walk(got: &Value, want: &Value, path: &str, rel: f64, abs: f64, out: &mut Vec
 pub fn check_golden(name: &str, got: &Value, rel: f64, abs: f64) {
     let path = repo_path(&format!("tests/golden/{name}"));
     if std::env::var_os("UPDATE_GOLDEN").is_some() {
-        assert!(std::env::var_os("CI").is_none(), "UPDATE_GOLDEN is refused under CI");
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "UPDATE_GOLDEN is refused under CI"
+        );
         std::fs::write(&path, serde_json::to_string_pretty(got).unwrap() + "\n").unwrap();
         return;
     }
-    let text = std::fs::read_to_string(&path)
-        .unwrap_or_else(|e| panic!("{}: {e} (run UPDATE_GOLDEN=1 cargo test to create it)", path.display()));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e} (run UPDATE_GOLDEN=1 cargo test to create it)",
+            path.display()
+        )
+    });
     let want: Value = serde_json::from_str(&text).unwrap();
     let bad = json_mismatches(got, &want, rel, abs);
-    assert!(bad.is_empty(), "{} differs from the golden ({} mismatches):\n{}", name, bad.len(), bad[..bad.len().min(20)].join("\n"));
+    assert!(
+        bad.is_empty(),
+        "{} differs from the golden ({} mismatches):\n{}",
+        name,
+        bad.len(),
+        bad[..bad.len().min(20)].join("\n")
+    );
 }
