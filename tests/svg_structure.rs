@@ -101,6 +101,7 @@ fn non_finite_points_are_refused_not_drawn() {
         x_log: false,
         note: None,
         size_px: (300, 200),
+        y_from_zero: true,
     };
     let err = render_svg(&chart).unwrap_err().to_string();
     assert!(err.contains("non-finite"), "{err}");

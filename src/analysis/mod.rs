@@ -2,7 +2,9 @@
 //! decoupled comparison. Raw responses come from `lti`; pictures and documents from `plot` and
 //! `report`, which consume these results as plain data.
 
+pub mod bode;
 pub mod coupling;
+pub mod modes;
 pub mod transmissibility;
 
 pub use coupling::{

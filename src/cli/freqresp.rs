@@ -2,14 +2,14 @@
 
 use std::path::PathBuf;
 
-use clap::ValueEnum;
 use serde_json::json;
 
 use ridelab::channel::ratio_unit;
-use ridelab::lti::{freqresp, FrequencyGrid, Spacing};
+use ridelab::lti::freqresp;
 use ridelab::report::data::ensure_no_null;
 use ridelab::{Error, Result};
 
+use super::grid::GridArgs;
 use super::DataFormat;
 
 #[derive(Debug, clap::Args)]
@@ -26,32 +26,13 @@ pub struct Args {
     /// Outputs, comma separated (default: all).
     #[arg(long, value_delimiter = ',')]
     outputs: Vec<String>,
-    /// Explicit frequencies in Hz, comma separated.
-    #[arg(long = "freq-hz", value_delimiter = ',', conflicts_with_all = ["fmin_hz", "fmax_hz", "points"])]
-    freq_hz: Vec<f64>,
-    /// Lowest frequency of a spaced grid, Hz.
-    #[arg(long = "fmin-hz")]
-    fmin_hz: Option<f64>,
-    /// Highest frequency of a spaced grid, Hz.
-    #[arg(long = "fmax-hz")]
-    fmax_hz: Option<f64>,
-    /// Number of grid points.
-    #[arg(long)]
-    points: Option<usize>,
-    /// Grid spacing.
-    #[arg(long, value_enum, default_value = "linear")]
-    spacing: SpacingArg,
+    #[command(flatten)]
+    grid: GridArgs,
     #[arg(long, value_enum, default_value = "json")]
     format: DataFormat,
     /// Write to this file (atomically) instead of stdout.
     #[arg(long)]
     out: Option<PathBuf>,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum SpacingArg {
-    Linear,
-    Log,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -68,7 +49,7 @@ pub fn run(a: Args) -> Result<()> {
         a.outputs.clone()
     };
     let sys = full.select(&inputs, &outputs)?;
-    let grid = grid(&a)?;
+    let grid = a.grid.grid(None)?;
     let fr = freqresp(&sys, grid.freq_hz())?;
     let design = a
         .design
@@ -114,23 +95,4 @@ pub fn run(a: Args) -> Result<()> {
         }
     };
     super::emit(a.out.as_ref(), &text)
-}
-
-fn grid(a: &Args) -> Result<FrequencyGrid> {
-    if !a.freq_hz.is_empty() {
-        return FrequencyGrid::list(a.freq_hz.clone());
-    }
-    let missing = |name: &str| Error::InvalidArgument {
-        name: name.to_string(),
-        value: "(missing)".to_string(),
-        rule: "give --freq-hz f1,f2,... or all of --fmin-hz, --fmax-hz and --points".to_string(),
-    };
-    let fmin = a.fmin_hz.ok_or_else(|| missing("--fmin-hz"))?;
-    let fmax = a.fmax_hz.ok_or_else(|| missing("--fmax-hz"))?;
-    let points = a.points.ok_or_else(|| missing("--points"))?;
-    let spacing = match a.spacing {
-        SpacingArg::Linear => Spacing::Linear,
-        SpacingArg::Log => Spacing::Log,
-    };
-    FrequencyGrid::spaced(fmin, fmax, points, spacing)
 }

@@ -1,9 +1,13 @@
 //! Command-line arguments (clap derive) and the dispatch to one function per subcommand.
 
+mod bode;
 mod check;
 mod coupling;
 mod freqresp;
+mod grid;
+mod modes;
 mod report;
+mod tf;
 
 use std::path::{Path, PathBuf};
 
@@ -30,6 +34,12 @@ enum Command {
     Freqresp(freqresp::Args),
     /// Coupling coefficient, dynamic index and rear leakage of a half car.
     Coupling(coupling::Args),
+    /// Eigen-modes: frequencies (Hz and rad/s), damping, kinds, shapes, pitch centres.
+    Modes(modes::Args),
+    /// Poles, zeros, gain and polynomials of one channel (for display).
+    Tf(tf::Args),
+    /// Bode plot (magnitude and phase) of one channel as SVG.
+    Bode(bode::Args),
     /// Validate a model file and print what was understood.
     Check(check::Args),
 }
@@ -39,6 +49,9 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Report(a) => report::run(a),
         Command::Freqresp(a) => freqresp::run(a),
         Command::Coupling(a) => coupling::run(a),
+        Command::Modes(a) => modes::run(a),
+        Command::Tf(a) => tf::run(a),
+        Command::Bode(a) => bode::run(a),
         Command::Check(a) => check::run(a),
     }
 }

@@ -36,6 +36,29 @@ impl FrequencyResponse {
     }
 }
 
+/// H(s) at one complex point (`outputs × inputs`), by one LU solve; `s` must not be a pole.
+pub fn evaluate_at(sys: &StateSpace, s: c64) -> Result<Mat<c64>> {
+    let n = sys.n_states();
+    let z = Mat::<c64>::from_fn(n, n, |i, j| {
+        let diag = if i == j { s } else { c64::new(0.0, 0.0) };
+        diag - c64::new(sys.a[(i, j)], 0.0)
+    });
+    let b = Mat::<c64>::from_fn(n, sys.inputs.len(), |i, j| c64::new(sys.b[(i, j)], 0.0));
+    let x = z.partial_piv_lu().solve(&b);
+    let h = Mat::<c64>::from_fn(sys.outputs.len(), sys.inputs.len(), |i, j| {
+        let cx: c64 = (0..n).map(|k| x[(k, j)] * sys.c[(i, k)]).sum();
+        cx + sys.d[(i, j)] + s * sys.e[(i, j)]
+    });
+    let finite = (0..h.ncols())
+        .all(|j| (0..h.nrows()).all(|i| h[(i, j)].re.is_finite() && h[(i, j)].im.is_finite()));
+    if !finite {
+        return Err(Error::Numerical(format!(
+            "H(s) is not finite at s = {s} (a pole?)"
+        )));
+    }
+    Ok(h)
+}
+
 fn index_of(channels: &[Channel], name: &str, kind: &'static str) -> Result<usize> {
     channels
         .iter()

@@ -5,8 +5,28 @@ pub mod feedback;
 pub mod freqresp;
 pub mod grid;
 pub mod state_space;
+pub mod transfer_function;
+pub mod zeros;
+
+use faer::c64;
+use serde::Serialize;
 
 pub use feedback::close_static_loop;
-pub use freqresp::{freqresp, FrequencyResponse};
+pub use freqresp::{evaluate_at, freqresp, FrequencyResponse};
 pub use grid::{FrequencyGrid, Spacing};
 pub use state_space::StateSpace;
+pub use transfer_function::TransferFunction;
+pub use zeros::{transmission_zeros, Zeros};
+
+/// A complex number as JSON `{"re": .., "im": ..}`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ComplexValue {
+    pub re: f64,
+    pub im: f64,
+}
+
+impl From<c64> for ComplexValue {
+    fn from(z: c64) -> Self {
+        ComplexValue { re: z.re, im: z.im }
+    }
+}

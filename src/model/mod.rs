@@ -18,6 +18,17 @@ use crate::lti::StateSpace;
 /// The built-in default: Zhang et al. 2016, Table 1 (the same text as `data/zhang2016_table1.json`).
 pub const ZHANG2016_JSON: &str = include_str!("../../data/zhang2016_table1.json");
 
+/// A physical coordinate in which mode shapes are reported: an output name of the state space
+/// (a displacement), the inertia that weighs its kinetic energy (kg, or kg m² for pitch), and
+/// the mode kind it stands for when it carries the most energy of its group.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModalCoordinate {
+    pub output: &'static str,
+    pub inertia: f64,
+    pub group: &'static str,
+    pub kind: &'static str,
+}
+
 /// A vehicle described by a model file.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Vehicle {
@@ -55,6 +66,65 @@ impl Model {
         match self.vehicle {
             Vehicle::QuarterCar(_) => QUARTER_CAR_DESIGNS.to_vec(),
             Vehicle::HalfCar(_) => HalfCarDesign::ALL.iter().map(|d| d.name()).collect(),
+        }
+    }
+
+    /// The physical coordinates of mode shapes: (x_g, φ, x_uf, x_ur) or (x_s, x_u).
+    pub fn modal_coordinates(&self) -> Vec<ModalCoordinate> {
+        let c = |output, inertia, group, kind| ModalCoordinate {
+            output,
+            inertia,
+            group,
+            kind,
+        };
+        match &self.vehicle {
+            Vehicle::QuarterCar(q) => vec![
+                c("body_disp", q.sprung_mass_kg, "body", "body"),
+                c("wheel_disp", q.unsprung_mass_kg, "wheel", "wheel_hop"),
+            ],
+            Vehicle::HalfCar(h) => vec![
+                c("body_disp", h.body_mass_kg, "body", "body_bounce"),
+                c("pitch", h.pitch_inertia_kg_m2, "body", "body_pitch"),
+                c(
+                    "front_wheel_disp",
+                    h.front.unsprung_mass_kg,
+                    "wheel",
+                    "front_wheel_hop",
+                ),
+                c(
+                    "rear_wheel_disp",
+                    h.rear.unsprung_mass_kg,
+                    "wheel",
+                    "rear_wheel_hop",
+                ),
+            ],
+        }
+    }
+
+    /// The same model with every damper (suspension and tyre) removed: its modes are the
+    /// undamped modes, the solutions of K φ = ω² M φ (with the design's feedback, if any).
+    pub fn without_damping(&self) -> Model {
+        let mut m = self.clone();
+        match &mut m.vehicle {
+            Vehicle::QuarterCar(q) => {
+                q.damping_n_s_per_m = 0.0;
+                q.tyre_damping_n_s_per_m = 0.0;
+            }
+            Vehicle::HalfCar(h) => {
+                for c in [&mut h.front, &mut h.rear] {
+                    c.damping_n_s_per_m = 0.0;
+                    c.tyre_damping_n_s_per_m = 0.0;
+                }
+            }
+        }
+        m
+    }
+
+    /// (a, b): CG to front and rear axle, for half cars (pitch-centre positions).
+    pub fn axle_distances_m(&self) -> Option<(f64, f64)> {
+        match &self.vehicle {
+            Vehicle::HalfCar(h) => Some((h.cg_to_front_axle_m, h.cg_to_rear_axle_m)),
+            Vehicle::QuarterCar(_) => None,
         }
     }
 

@@ -4,7 +4,10 @@
 //! Pattern: a plot function takes a result struct, builds a [`LineChart`] (titles with units,
 //! one labelled series per design) and renders it with [`render_svg`].
 
+pub mod bode;
 pub mod line_chart;
+pub mod mode_shape;
+pub mod pole_zero;
 pub mod transmissibility;
 
-pub use line_chart::{render_svg, LineChart, Series};
+pub use line_chart::{draw_chart, render_stacked_svg, render_svg, LineChart, Series};

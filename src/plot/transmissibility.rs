@@ -48,6 +48,7 @@ pub fn fig7_panels(cmp: &DesignComparison) -> Result<Vec<Panel>> {
                 x_log: false,
                 note: Some(note),
                 size_px: (760, 460),
+                y_from_zero: true,
             };
             Ok(Panel {
                 spec: *spec,

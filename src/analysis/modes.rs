@@ -1,0 +1,363 @@
+//! Eigen-modes of a design: natural and damped frequencies (Hz and rad/s), damping ratios,
+//! mode shapes in physical coordinates, a classification by kinetic energy, and the pitch
+//! centre of half-car body modes. Eigenvalues come from faer (via `lti`); tables and plots of
+//! modes live in `report` and `plot`.
+//!
+//! Classification measure: the modal kinetic energy share of each physical coordinate,
+//! e_i = m_i |q_i|² / Σ m_j |q_j|² (m_i = M_g, J_φ, m_uf, m_ur or m_s, m_u). A mode belongs
+//! to the group (body or wheel) holding most energy, and takes the kind of the coordinate with
+//! the most energy in that group (bounce vs pitch, front vs rear wheel). When a group has as
+//! many modes as coordinates (the usual case: two body and two wheel modes of a half car), the
+//! kinds are assigned as the one-to-one matching with the largest total energy share, so that
+//! nearly degenerate, mixed modes (equal front and rear wheels) still get one kind each.
+
+use faer::c64;
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::lti::{ComplexValue, StateSpace};
+use crate::model::{ModalCoordinate, Model};
+
+/// One coordinate of a mode shape, normalised so the most energetic coordinate is 1 + 0j.
+#[derive(Debug, Clone, Serialize)]
+pub struct ShapeComponent {
+    pub coordinate: String,
+    pub unit: String,
+    pub amplitude: f64,
+    pub phase_deg: f64,
+    pub re: f64,
+    pub im: f64,
+    pub energy_fraction: f64,
+}
+
+/// Where a half-car body mode's node (pitch centre) sits along the body.
+#[derive(Debug, Clone, Serialize)]
+pub struct PitchCentre {
+    /// Distance from the centre of mass, positive rearward (x(s) = x_g + s φ).
+    pub from_cg_rearward_m: f64,
+    pub from_front_axle_m: f64,
+    /// 0 = front axle, 1 = rear axle.
+    pub fraction_of_wheelbase: f64,
+    pub location: &'static str,
+}
+
+/// One mode: a conjugate pair of eigenvalues (or a real pole) with its shape.
+#[derive(Debug, Clone, Serialize)]
+pub struct Mode {
+    pub natural_freq_hz: f64,
+    pub natural_freq_rad_s: f64,
+    pub damped_freq_hz: f64,
+    pub damped_freq_rad_s: f64,
+    pub damping_ratio: f64,
+    /// −1/Re λ, s; absent for a mode that does not decay (undamped or unstable).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_constant_s: Option<f64>,
+    /// The eigenvalue with Im ≥ 0 (its conjugate is implied), rad/s.
+    pub eigenvalue: ComplexValue,
+    /// False for a real (overdamped) pole.
+    pub oscillatory: bool,
+    pub kind: String,
+    pub shape: Vec<ShapeComponent>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub pitch_centre: Option<PitchCentre>,
+    /// ‖A v − λ v‖ / (‖A‖ ‖v‖): accuracy evidence for the eigenpair.
+    pub eigen_residual: f64,
+}
+
+/// The modes of a state space, sorted by natural frequency (ties: by kind).
+pub fn modes(
+    sys: &StateSpace,
+    coords: &[ModalCoordinate],
+    axles: Option<(f64, f64)>,
+) -> Result<Vec<Mode>> {
+    let n = sys.n_states();
+    let evd = sys
+        .a
+        .eigen()
+        .map_err(|e| Error::Numerical(format!("eigendecomposition of A: {e:?}")))?;
+    let lambdas: Vec<c64> = evd.S().column_vector().iter().copied().collect();
+    let u = evd.U();
+    let rows: Vec<usize> = coords
+        .iter()
+        .map(|c| sys.output_index(c.output))
+        .collect::<Result<_>>()?;
+    let a_norm = frobenius(&sys.a);
+
+    let mut out = Vec::new();
+    for (k, &lam) in lambdas.iter().enumerate() {
+        if lam.im < 0.0 {
+            continue; // the conjugate of a pair already taken
+        }
+        let v: Vec<c64> = (0..n).map(|i| u[(i, k)]).collect();
+        let residual = {
+            let av_minus: f64 = (0..n)
+                .map(|i| {
+                    let av: c64 = (0..n).map(|j| v[j] * sys.a[(i, j)]).sum();
+                    (av - lam * v[i]).norm_sqr()
+                })
+                .sum::<f64>()
+                .sqrt();
+            let vn = v.iter().map(|z| z.norm_sqr()).sum::<f64>().sqrt();
+            av_minus / (a_norm * vn).max(f64::MIN_POSITIVE)
+        };
+        let q: Vec<c64> = rows
+            .iter()
+            .map(|&r| (0..n).map(|j| v[j] * sys.c[(r, j)]).sum())
+            .collect();
+        let energy: Vec<f64> = q
+            .iter()
+            .zip(coords)
+            .map(|(z, c)| c.inertia * z.norm_sqr())
+            .collect();
+        let total: f64 = energy.iter().sum();
+        if total <= 0.0 {
+            return Err(Error::Numerical(format!(
+                "mode at {lam} rad/s does not move any physical coordinate"
+            )));
+        }
+        let dom = argmax(&energy);
+        let scale = q[dom];
+        let shape: Vec<ShapeComponent> = q
+            .iter()
+            .zip(coords)
+            .zip(&energy)
+            .map(|((z, c), e)| {
+                let zn = z / scale;
+                ShapeComponent {
+                    coordinate: c.output.to_string(),
+                    unit: sys.outputs[sys.output_index(c.output).expect("checked")]
+                        .unit
+                        .clone(),
+                    amplitude: zn.norm(),
+                    phase_deg: zn.arg().to_degrees(),
+                    re: zn.re,
+                    im: zn.im,
+                    energy_fraction: e / total,
+                }
+            })
+            .collect();
+        let kind = classify(coords, &energy);
+        let wn = lam.norm();
+        let pitch_centre = match axles {
+            Some((a, b))
+                if coords
+                    .iter()
+                    .find(|c| c.kind == kind)
+                    .is_some_and(|c| c.group == "body") =>
+            {
+                pitch_centre(&shape, a, b)
+            }
+            _ => None,
+        };
+        out.push(Mode {
+            natural_freq_hz: wn / std::f64::consts::TAU,
+            natural_freq_rad_s: wn,
+            damped_freq_hz: lam.im / std::f64::consts::TAU,
+            damped_freq_rad_s: lam.im,
+            damping_ratio: if wn > 0.0 { -lam.re / wn } else { 0.0 },
+            time_constant_s: (lam.re < 0.0).then(|| -1.0 / lam.re),
+            eigenvalue: lam.into(),
+            oscillatory: lam.im > 0.0,
+            kind: kind.to_string(),
+            shape,
+            pitch_centre,
+            eigen_residual: residual,
+        });
+    }
+    assign_kinds_one_to_one(&mut out, coords);
+    out.sort_by(|x, y| {
+        x.natural_freq_hz
+            .total_cmp(&y.natural_freq_hz)
+            .then(x.kind.cmp(&y.kind))
+    });
+    Ok(out)
+}
+
+/// Within each group, re-assigns kinds by the best one-to-one matching of modes to coordinates
+/// (total energy share), when the group has exactly as many modes as coordinates (≤ 6).
+fn assign_kinds_one_to_one(modes: &mut [Mode], coords: &[ModalCoordinate]) {
+    let groups: Vec<&str> = coords.iter().map(|c| c.group).fold(Vec::new(), |mut g, x| {
+        if !g.contains(&x) {
+            g.push(x);
+        }
+        g
+    });
+    for g in groups {
+        let kinds: Vec<usize> = (0..coords.len())
+            .filter(|&i| coords[i].group == g)
+            .collect();
+        let members: Vec<usize> = (0..modes.len())
+            .filter(|&m| kinds.iter().any(|&i| coords[i].kind == modes[m].kind))
+            .collect();
+        if members.len() != kinds.len() || kinds.len() > 6 {
+            continue;
+        }
+        let share = |m: usize, i: usize| modes[m].shape[i].energy_fraction;
+        let mut best: Option<(f64, Vec<usize>)> = None;
+        for perm in permutations(kinds.len()) {
+            let total: f64 = perm
+                .iter()
+                .enumerate()
+                .map(|(j, &p)| share(members[j], kinds[p]))
+                .sum();
+            if best.as_ref().is_none_or(|(b, _)| total > *b) {
+                best = Some((total, perm));
+            }
+        }
+        if let Some((_, perm)) = best {
+            for (j, &p) in perm.iter().enumerate() {
+                modes[members[j]].kind = coords[kinds[p]].kind.to_string();
+            }
+        }
+    }
+}
+
+fn permutations(n: usize) -> Vec<Vec<usize>> {
+    if n == 0 {
+        return vec![Vec::new()];
+    }
+    let mut out = Vec::new();
+    for p in permutations(n - 1) {
+        for pos in 0..=p.len() {
+            let mut q = p.clone();
+            q.insert(pos, n - 1);
+            out.push(q);
+        }
+    }
+    out
+}
+
+/// Undamped natural modes: the modes of the same design with every damper removed.
+/// Returns (frequency Hz, kind, real shape normalised as in [`modes`]) per mode.
+pub fn undamped_modes(model: &Model, design: Option<&str>) -> Result<Vec<UndampedMode>> {
+    let bare = model.without_damping();
+    let sys = bare.state_space(design)?;
+    let coords = model.modal_coordinates();
+    let evd = sys
+        .a
+        .eigen()
+        .map_err(|e| Error::Numerical(format!("eigendecomposition of A: {e:?}")))?;
+    let rows: Vec<usize> = coords
+        .iter()
+        .map(|c| sys.output_index(c.output))
+        .collect::<Result<_>>()?;
+    let n = sys.n_states();
+    let mut out: Vec<UndampedMode> = Vec::new();
+    for (k, lam) in evd.S().column_vector().iter().enumerate() {
+        if lam.im <= 0.0 {
+            continue;
+        }
+        let q: Vec<c64> = rows
+            .iter()
+            .map(|&r| (0..n).map(|j| evd.U()[(j, k)] * sys.c[(r, j)]).sum())
+            .collect();
+        let energy: Vec<f64> = q
+            .iter()
+            .zip(&coords)
+            .map(|(z, c)| c.inertia * z.norm_sqr())
+            .collect();
+        let scale = q[argmax(&energy)];
+        out.push(UndampedMode {
+            natural_freq_hz: lam.norm() / std::f64::consts::TAU,
+            natural_freq_rad_s: lam.norm(),
+            kind: classify(&coords, &energy).to_string(),
+            shape: q.iter().map(|z| (z / scale).re).collect(),
+        });
+    }
+    out.sort_by(|x, y| x.natural_freq_hz.total_cmp(&y.natural_freq_hz));
+    Ok(out)
+}
+
+/// A mode of the undamped system (K φ = ω² M φ); its shape is real.
+#[derive(Debug, Clone, Serialize)]
+pub struct UndampedMode {
+    pub natural_freq_hz: f64,
+    pub natural_freq_rad_s: f64,
+    pub kind: String,
+    /// In the order of [`Model::modal_coordinates`].
+    pub shape: Vec<f64>,
+}
+
+fn classify(coords: &[ModalCoordinate], energy: &[f64]) -> &'static str {
+    let group_energy = |g: &str| -> f64 {
+        coords
+            .iter()
+            .zip(energy)
+            .filter(|(c, _)| c.group == g)
+            .map(|(_, e)| e)
+            .sum()
+    };
+    let group = if group_energy("body") >= group_energy("wheel") {
+        "body"
+    } else {
+        "wheel"
+    };
+    let (c, _) = coords
+        .iter()
+        .zip(energy)
+        .filter(|(c, _)| c.group == group)
+        .max_by(|x, y| x.1.total_cmp(y.1))
+        .expect("every group has a coordinate");
+    c.kind
+}
+
+/// The least-squares node of x(s) = x_g + s φ along the body, if the mode pitches at all.
+fn pitch_centre(shape: &[ShapeComponent], a: f64, b: f64) -> Option<PitchCentre> {
+    let get = |name: &str| {
+        shape
+            .iter()
+            .find(|s| s.coordinate == name)
+            .map(|s| c64::new(s.re, s.im))
+    };
+    let (xg, phi) = (get("body_disp")?, get("pitch")?);
+    if phi.norm() <= 1e-9 * xg.norm() {
+        return None; // pure bounce: the node is at infinity
+    }
+    let s = -(xg * phi.conj()).re / phi.norm_sqr();
+    let from_front = a + s;
+    let l = a + b;
+    let location = if from_front < 0.0 {
+        "ahead of the front axle"
+    } else if from_front > l {
+        "behind the rear axle"
+    } else {
+        "within the wheelbase"
+    };
+    Some(PitchCentre {
+        from_cg_rearward_m: s,
+        from_front_axle_m: from_front,
+        fraction_of_wheelbase: from_front / l,
+        location,
+    })
+}
+
+/// "pitch centre 1.405 m behind the front axle (51.3 % of the wheelbase)" and the like.
+pub fn describe_pitch_centre(pc: &PitchCentre) -> String {
+    let d = pc.from_front_axle_m;
+    if d < 0.0 {
+        format!(
+            "pitch centre {:.3} m ahead of the front axle (outside the wheelbase)",
+            -d
+        )
+    } else {
+        format!(
+            "pitch centre {d:.3} m behind the front axle ({:.1} % of the wheelbase, {})",
+            100.0 * pc.fraction_of_wheelbase,
+            pc.location
+        )
+    }
+}
+
+fn argmax(v: &[f64]) -> usize {
+    v.iter()
+        .enumerate()
+        .fold(0, |best, (i, x)| if *x > v[best] { i } else { best })
+}
+
+fn frobenius(m: &faer::Mat<f64>) -> f64 {
+    (0..m.ncols())
+        .flat_map(|j| (0..m.nrows()).map(move |i| (i, j)))
+        .map(|(i, j)| m[(i, j)] * m[(i, j)])
+        .sum::<f64>()
+        .sqrt()
+}

@@ -1,0 +1,84 @@
+//! `ridelab bode`: magnitude and phase of one channel as an SVG (and optionally the data).
+
+use std::path::PathBuf;
+
+use clap::ValueEnum;
+
+use ridelab::analysis::bode::bode;
+use ridelab::lti::Spacing;
+use ridelab::plot::bode::bode_svg;
+use ridelab::report::data::ensure_no_null;
+use ridelab::{atomic, Error, Result};
+
+use super::grid::GridArgs;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Model file (JSON); default: the built-in Zhang et al. 2016 half car.
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// Design; `all` overlays every design of the model.
+    #[arg(long)]
+    design: Option<String>,
+    #[arg(long)]
+    input: String,
+    #[arg(long)]
+    output: String,
+    /// Grid (default 0.1–20 Hz, 400 log-spaced points).
+    #[command(flatten)]
+    grid: GridArgs,
+    /// Frequency axis of the plot.
+    #[arg(long, value_enum, default_value = "log")]
+    axis: Axis,
+    /// The SVG file to write.
+    #[arg(long)]
+    out: PathBuf,
+    /// Also write the Bode data as JSON here.
+    #[arg(long)]
+    data: Option<PathBuf>,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum Axis {
+    Log,
+    Linear,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let model = super::load_model(a.model.as_deref())?;
+    let grid = a.grid.grid(Some((0.1, 20.0, 400, Spacing::Log)))?;
+    let designs: Vec<String> = match a.design.as_deref() {
+        Some("all") => model.design_names().iter().map(|s| s.to_string()).collect(),
+        Some(d) => vec![d.to_string()],
+        None => vec![model.design_names()[0].to_string()],
+    };
+    let mut data = Vec::new();
+    for d in &designs {
+        let sys = model.state_space(Some(d))?;
+        data.push((d.clone(), bode(&sys, &a.input, &a.output, grid.freq_hz())?));
+    }
+    let log_axis = matches!(a.axis, Axis::Log);
+    if log_axis && grid.freq_hz().iter().any(|&f| f <= 0.0) {
+        return Err(Error::InvalidArgument {
+            name: "--axis".into(),
+            value: "log".into(),
+            rule:
+                "a logarithmic axis needs every frequency > 0 (use --axis linear or --fmin-hz > 0)"
+                    .into(),
+        });
+    }
+    let curves: Vec<(String, &_)> = data.iter().map(|(d, b)| (d.clone(), b)).collect();
+    let svg = bode_svg(&curves, log_axis)?;
+    if let Some(p) = &a.data {
+        let v = serde_json::json!({"model": model.name, "bode": data.iter().map(|(d, b)| serde_json::json!({"design": d, "data": b})).collect::<Vec<_>>()});
+        ensure_no_null(&v, "$")?;
+        atomic::write(
+            p,
+            (serde_json::to_string_pretty(&v).map_err(|e| Error::Numerical(e.to_string()))? + "\n")
+                .as_bytes(),
+        )?;
+    }
+    atomic::write(&a.out, svg.as_bytes())?;
+    println!("wrote {}", a.out.display());
+    Ok(())
+}

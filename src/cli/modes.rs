@@ -1,0 +1,110 @@
+//! `ridelab modes`: the damping report with mode kinds, shapes and pitch centres.
+
+use std::fmt::Write;
+use std::path::PathBuf;
+
+use clap::ValueEnum;
+use serde_json::json;
+
+use ridelab::analysis::modes::{describe_pitch_centre, modes, undamped_modes, Mode, UndampedMode};
+use ridelab::report::data::ensure_no_null;
+use ridelab::{Error, Model, Result};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Model file (JSON); default: the built-in Zhang et al. 2016 half car.
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// Design (half car: coupled, dual_damper, ideal_decoupled; quarter car: passive).
+    #[arg(long)]
+    design: Option<String>,
+    #[arg(long, value_enum, default_value = "table")]
+    format: Format,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum Format {
+    Table,
+    Json,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let model = super::load_model(a.model.as_deref())?;
+    let design = a
+        .design
+        .clone()
+        .unwrap_or_else(|| model.design_names()[0].to_string());
+    let sys = model.state_space(Some(&design))?;
+    let ms = modes(&sys, &model.modal_coordinates(), model.axle_distances_m())?;
+    let um = undamped_modes(&model, Some(&design))?;
+    match a.format {
+        Format::Json => {
+            let doc =
+                json!({"model": model.name, "design": design, "modes": ms, "undamped_modes": um});
+            ensure_no_null(&doc, "$")?;
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))?
+            );
+        }
+        Format::Table => print!("{}", table(&model, &design, &ms, &um)),
+    }
+    Ok(())
+}
+
+/// ControlSystems.jl `dampreport` columns (Hz beside rad/s), plus kind, energy and node.
+pub fn table(model: &Model, design: &str, ms: &[Mode], um: &[UndampedMode]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "modes of '{}', design {design}", model.name);
+    let _ = writeln!(
+        s,
+        "{:<26} {:>8} {:>10} {:>10} {:>10} {:>10}  {:<16} {}",
+        "eigenvalue [rad/s]",
+        "damping",
+        "f_n [Hz]",
+        "w_n [rad/s]",
+        "f_d [Hz]",
+        "tau [s]",
+        "kind",
+        "kinetic energy share"
+    );
+    for m in ms {
+        let ev = if m.oscillatory {
+            format!("{:.4} ± {:.4}j", m.eigenvalue.re, m.eigenvalue.im)
+        } else {
+            format!("{:.4} (real)", m.eigenvalue.re)
+        };
+        let tau = m
+            .time_constant_s
+            .map_or_else(|| "-".to_string(), |t| format!("{t:.4}"));
+        let energy: Vec<String> = m
+            .shape
+            .iter()
+            .map(|c| format!("{} {:.1}%", c.coordinate, 100.0 * c.energy_fraction))
+            .collect();
+        let _ = writeln!(
+            s,
+            "{:<26} {:>8.4} {:>10.4} {:>10.4} {:>10.4} {:>10}  {:<16} {}",
+            ev,
+            m.damping_ratio,
+            m.natural_freq_hz,
+            m.natural_freq_rad_s,
+            m.damped_freq_hz,
+            tau,
+            m.kind,
+            energy.join(", ")
+        );
+        if let Some(pc) = &m.pitch_centre {
+            let _ = writeln!(s, "{:<26} {}", "", describe_pitch_centre(pc));
+        }
+    }
+    let _ = writeln!(s, "undamped (K phi = w^2 M phi):");
+    for u in um {
+        let _ = writeln!(
+            s,
+            "  {:>10.4} Hz {:>10.4} rad/s  {}",
+            u.natural_freq_hz, u.natural_freq_rad_s, u.kind
+        );
+    }
+    s
+}

@@ -1,0 +1,108 @@
+//! `ridelab tf`: zero-pole-gain form and polynomials of one channel (for display).
+
+use std::fmt::Write;
+use std::path::PathBuf;
+
+use clap::ValueEnum;
+
+use ridelab::lti::{ComplexValue, TransferFunction};
+use ridelab::report::data::ensure_no_null;
+use ridelab::{Error, Result};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Model file (JSON); default: the built-in Zhang et al. 2016 half car.
+    #[arg(long)]
+    model: Option<PathBuf>,
+    #[arg(long)]
+    design: Option<String>,
+    /// Input channel, e.g. road_front.
+    #[arg(long)]
+    input: String,
+    /// Output channel, e.g. pitch_accel.
+    #[arg(long)]
+    output: String,
+    #[arg(long, value_enum, default_value = "text")]
+    format: Format,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum Format {
+    Text,
+    Json,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let model = super::load_model(a.model.as_deref())?;
+    let sys = model.state_space(a.design.as_deref())?;
+    let tf = TransferFunction::of_channel(&sys, &a.input, &a.output)?;
+    match a.format {
+        Format::Json => {
+            let v = serde_json::to_value(&tf).map_err(|e| Error::Numerical(e.to_string()))?;
+            ensure_no_null(&v, "$")?;
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&v).map_err(|e| Error::Numerical(e.to_string()))?
+            );
+        }
+        Format::Text => print!("{}", text(&tf)),
+    }
+    Ok(())
+}
+
+fn roots(v: &[ComplexValue]) -> String {
+    if v.is_empty() {
+        return "  (none)\n".into();
+    }
+    v.iter()
+        .map(|z| {
+            format!(
+                "  {:>14.6} {:+14.6}j rad/s   |s|/2π = {:.4} Hz\n",
+                z.re,
+                z.im,
+                z.re.hypot(z.im) / std::f64::consts::TAU
+            )
+        })
+        .collect()
+}
+
+fn poly(c: &[f64]) -> String {
+    let deg = c.len().saturating_sub(1);
+    c.iter()
+        .enumerate()
+        .map(|(i, x)| match deg - i {
+            0 => format!("{x:.6e}"),
+            1 => format!("{x:.6e} s"),
+            p => format!("{x:.6e} s^{p}"),
+        })
+        .collect::<Vec<_>>()
+        .join(" + ")
+}
+
+fn text(tf: &TransferFunction) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "H(s) = {} / {}  [{}]", tf.output, tf.input, tf.unit);
+    if tf.identically_zero {
+        let _ = writeln!(s, "identically zero: this input does not reach this output");
+        return s;
+    }
+    let _ = writeln!(s, "gain: {:.9e}", tf.gain);
+    let _ = write!(s, "zeros ({}):\n{}", tf.zeros.len(), roots(&tf.zeros));
+    let _ = write!(s, "poles ({}):\n{}", tf.poles.len(), roots(&tf.poles));
+    if tf.cancelled_pairs > 0 {
+        let _ = writeln!(
+            s,
+            "{} pole-zero pairs cancelled (modes this channel cannot see or excite)",
+            tf.cancelled_pairs
+        );
+    }
+    if let (Some(n), Some(d)) = (&tf.numerator, &tf.denominator) {
+        let _ = writeln!(s, "numerator:   {}", poly(n));
+        let _ = writeln!(s, "denominator: {}", poly(d));
+    }
+    let _ = writeln!(
+        s,
+        "(for display: ridelab computes responses from the state space, not from these)"
+    );
+    s
+}

@@ -1,0 +1,112 @@
+//! Transmission zeros from the system pencil — never from polynomial roots. For a square
+//! selection, P(s) = [[A − sI, B], [C, D + E s]] loses rank exactly at the zeros, so they are
+//! the finite generalised eigenvalues of ([[A, B], [C, D]], [[I, 0], [0, −E]]).
+
+use faer::{c64, Mat};
+
+use crate::error::{Error, Result};
+use crate::lti::freqresp::evaluate_at;
+use crate::lti::state_space::StateSpace;
+
+/// The zeros of a square system, or the statement that it is identically zero.
+#[derive(Debug, Clone)]
+pub struct Zeros {
+    pub finite: Vec<c64>,
+    /// Generalised eigenvalues at infinity (relative degree, for SISO).
+    pub at_infinity: usize,
+    /// H(s) ≡ 0: every s is a zero, none is listed.
+    pub identically_zero: bool,
+}
+
+/// |β| ≤ this · |α| counts as an eigenvalue at infinity.
+const INFINITE_EIGENVALUE_RATIO: f64 = 1e-12;
+
+pub fn transmission_zeros(sys: &StateSpace) -> Result<Zeros> {
+    let (n, m, p) = (sys.n_states(), sys.inputs.len(), sys.outputs.len());
+    if m != p || m == 0 {
+        return Err(Error::argument(
+            "channels",
+            format!("{p} outputs x {m} inputs"),
+            "transmission zeros need as many outputs as inputs (choose one of each for a channel)",
+        ));
+    }
+    if is_identically_zero(sys)? {
+        return Ok(Zeros {
+            finite: Vec::new(),
+            at_infinity: 0,
+            identically_zero: true,
+        });
+    }
+    let k = n + m;
+    let p0 = Mat::<f64>::from_fn(k, k, |i, j| match (i < n, j < n) {
+        (true, true) => sys.a[(i, j)],
+        (true, false) => sys.b[(i, j - n)],
+        (false, true) => sys.c[(i - n, j)],
+        (false, false) => sys.d[(i - n, j - n)],
+    });
+    let p1 = Mat::<f64>::from_fn(k, k, |i, j| match (i < n, j < n) {
+        (true, true) => f64::from(u8::from(i == j)),
+        (false, false) => -sys.e[(i - n, j - n)],
+        _ => 0.0,
+    });
+    let gevd = p0.generalized_eigen(&p1).map_err(|e| {
+        Error::Numerical(format!(
+            "generalised eigenvalues of the system pencil: {e:?}"
+        ))
+    })?;
+    let (alpha, beta) = (gevd.S_a(), gevd.S_b());
+    let mut finite = Vec::new();
+    let mut at_infinity = 0;
+    for i in 0..k {
+        let (a, b) = (alpha.column_vector()[i], beta.column_vector()[i]);
+        if b.norm() <= INFINITE_EIGENVALUE_RATIO * a.norm() || b.norm() == 0.0 {
+            at_infinity += 1;
+        } else {
+            finite.push(a / b);
+        }
+    }
+    // Zeros at the origin (accelerations) and real zeros come out with ~1e-11·‖A‖ noise; snap
+    // them to the exact values they stand for, so displays read 0 and real numbers.
+    let snap = ZERO_SNAP * (1.0 + sys.a.norm_max());
+    for z in &mut finite {
+        if z.norm() <= snap {
+            *z = c64::new(0.0, 0.0);
+        } else if z.im.abs() <= ZERO_SNAP * z.norm() {
+            z.im = 0.0;
+        }
+    }
+    Ok(Zeros {
+        finite,
+        at_infinity,
+        identically_zero: false,
+    })
+}
+
+/// Relative size below which a zero is the origin (× (1 + ‖A‖_max)) or a zero's imaginary
+/// part is nil (× |z|). Tests check H ≈ 0 at every reported zero.
+pub const ZERO_SNAP: f64 = 1e-8;
+
+/// True when H vanishes (to 1e-13 of the system's scale) at three generic points.
+pub fn is_identically_zero(sys: &StateSpace) -> Result<bool> {
+    let scale = 1.0 + sys.a.norm_max();
+    let probes = [
+        c64::new(0.37, 1.3),
+        c64::new(-0.21, 2.9),
+        c64::new(1.7, -0.6),
+    ]
+    .map(|z| z * scale);
+    let size = |m: &Mat<f64>| m.norm_max();
+    let gain_scale = (size(&sys.b) * size(&sys.c) / scale + size(&sys.d) + size(&sys.e) * scale)
+        .max(f64::MIN_POSITIVE);
+    for s in probes {
+        let h = evaluate_at(sys, s)?;
+        let hmax = (0..h.ncols())
+            .flat_map(|j| (0..h.nrows()).map(move |i| (i, j)))
+            .map(|(i, j)| h[(i, j)].norm())
+            .fold(0.0, f64::max);
+        if hmax > 1e-13 * gain_scale {
+            return Ok(false);
+        }
+    }
+    Ok(true)
+}

@@ -1,0 +1,196 @@
+//! Mode-shape diagrams. Half car: the body as a bar over the two axles and the wheels below it,
+//! each drawn at rest (grey) and displaced by the mode's shape (colour), with the pitch centre
+//! marked. Quarter car: body and wheel blocks. Shapes use the real part of the normalised
+//! shape, scaled so the largest displacement is a fixed drawing height.
+
+use plotters::prelude::*;
+
+use crate::analysis::modes::Mode;
+use crate::error::{Error, Result};
+
+const BODY_Y: f64 = 1.0;
+const WHEEL_Y: f64 = 0.35;
+const SWING: f64 = 0.22;
+
+/// One panel per mode, side by side. `axles` = (a, b) for a half car, `None` for a quarter car.
+pub fn mode_shapes_svg(title: &str, modes: &[Mode], axles: Option<(f64, f64)>) -> Result<String> {
+    let fail = |e: &dyn std::fmt::Display| Error::Plot {
+        name: title.to_string(),
+        message: e.to_string(),
+    };
+    if modes.is_empty() {
+        return Err(fail(&"no modes to draw"));
+    }
+    let width = 250 * modes.len() as u32;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (width.max(500), 330)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| fail(&e))?;
+        let (head, body) = root.split_vertically(34);
+        head.draw(&Text::new(title, (12, 8), ("sans-serif", 18).into_font()))
+            .map_err(|e| fail(&e))?;
+        for (area, m) in body.split_evenly((1, modes.len())).iter().zip(modes) {
+            draw_mode(area, m, axles).map_err(|e| fail(&e))?;
+        }
+        root.present().map_err(|e| fail(&e))?;
+    }
+    Ok(svg)
+}
+
+fn component(m: &Mode, name: &str) -> f64 {
+    m.shape
+        .iter()
+        .find(|s| s.coordinate == name)
+        .map_or(0.0, |s| s.re)
+}
+
+fn draw_mode<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    m: &Mode,
+    axles: Option<(f64, f64)>,
+) -> std::result::Result<(), String> {
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    let caption = format!(
+        "{} {:.3} Hz, ζ = {:.3}",
+        m.kind.replace('_', " "),
+        m.natural_freq_hz,
+        m.damping_ratio
+    );
+    let grey = RGBColor(170, 170, 170);
+    let body_style = ShapeStyle::from(&RGBColor(31, 119, 180)).stroke_width(4);
+    let wheel_style = ShapeStyle::from(&RGBColor(214, 39, 40)).stroke_width(3);
+    match axles {
+        Some((a, b)) => {
+            let l = a + b;
+            let mut chart = ChartBuilder::on(area)
+                .caption(caption, ("sans-serif", 13))
+                .margin(10)
+                .build_cartesian_2d(-0.15 * l..1.15 * l, 0.0..1.45)
+                .map_err(e)?;
+            // x along the car from the front axle (left) to the rear axle (right)
+            let (xg, phi) = (component(m, "body_disp"), component(m, "pitch"));
+            let (uf, ur) = (
+                component(m, "front_wheel_disp"),
+                component(m, "rear_wheel_disp"),
+            );
+            let body_at = |x: f64| xg + (x - a) * phi; // s = x − a from the CG, rearward
+            let peak = [body_at(0.0), body_at(l), uf, ur]
+                .iter()
+                .fold(0.0f64, |acc, v| acc.max(v.abs()))
+                .max(1e-300);
+            let k = SWING / peak;
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(-0.1 * l, 0.05), (1.1 * l, 0.05)],
+                    grey,
+                )))
+                .map_err(e)?;
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(0.0, BODY_Y), (l, BODY_Y)],
+                    grey.stroke_width(4),
+                )))
+                .map_err(e)?;
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![
+                        (0.0, BODY_Y + k * body_at(0.0)),
+                        (l, BODY_Y + k * body_at(l)),
+                    ],
+                    body_style,
+                )))
+                .map_err(e)?;
+            for (x, u) in [(0.0, uf), (l, ur)] {
+                chart
+                    .draw_series(std::iter::once(Circle::new(
+                        (x, WHEEL_Y),
+                        9,
+                        grey.stroke_width(2),
+                    )))
+                    .map_err(e)?;
+                chart
+                    .draw_series(std::iter::once(Circle::new(
+                        (x, WHEEL_Y + k * u),
+                        9,
+                        wheel_style,
+                    )))
+                    .map_err(e)?;
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        vec![(x, WHEEL_Y + k * u), (x, BODY_Y + k * body_at(x))],
+                        ShapeStyle::from(&BLACK.mix(0.4)).stroke_width(1),
+                    )))
+                    .map_err(e)?;
+            }
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    "CG",
+                    (a, BODY_Y + 0.3),
+                    ("sans-serif", 11),
+                )))
+                .map_err(e)?;
+            chart
+                .draw_series(std::iter::once(Cross::new(
+                    (a, BODY_Y + 0.25),
+                    4,
+                    BLACK.mix(0.6),
+                )))
+                .map_err(e)?;
+            if let Some(pc) = &m.pitch_centre {
+                let x = pc.from_front_axle_m.clamp(-0.12 * l, 1.12 * l);
+                let label = if (-0.12 * l..=1.12 * l).contains(&pc.from_front_axle_m) {
+                    format!("node {:.2} m", pc.from_front_axle_m)
+                } else {
+                    format!("node {:.1} m (off-axis)", pc.from_front_axle_m)
+                };
+                chart
+                    .draw_series(std::iter::once(TriangleMarker::new(
+                        (x, BODY_Y - 0.06),
+                        6,
+                        ShapeStyle::from(&BLACK).filled(),
+                    )))
+                    .map_err(e)?;
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        label,
+                        (x.clamp(-0.1 * l, 0.6 * l), BODY_Y - 0.2),
+                        ("sans-serif", 11),
+                    )))
+                    .map_err(e)?;
+            }
+        }
+        None => {
+            let mut chart = ChartBuilder::on(area)
+                .caption(caption, ("sans-serif", 13))
+                .margin(10)
+                .build_cartesian_2d(0.0..1.0, 0.0..1.45)
+                .map_err(e)?;
+            let (xs, xu) = (component(m, "body_disp"), component(m, "wheel_disp"));
+            let k = SWING / xs.abs().max(xu.abs()).max(1e-300);
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(0.1, 0.05), (0.9, 0.05)],
+                    grey,
+                )))
+                .map_err(e)?;
+            for (y0, v, style, w) in [
+                (BODY_Y, xs, body_style, 0.25),
+                (WHEEL_Y, xu, wheel_style, 0.15),
+            ] {
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(0.5 - w, y0 - 0.06), (0.5 + w, y0 + 0.06)],
+                        grey.stroke_width(2),
+                    )))
+                    .map_err(e)?;
+                chart
+                    .draw_series(std::iter::once(Rectangle::new(
+                        [(0.5 - w, y0 - 0.06 + k * v), (0.5 + w, y0 + 0.06 + k * v)],
+                        style,
+                    )))
+                    .map_err(e)?;
+            }
+        }
+    }
+    Ok(())
+}
