@@ -227,6 +227,30 @@ fn permutations(n: usize) -> Vec<Vec<usize>> {
     out
 }
 
+/// The damped and undamped modes of one design.
+#[derive(Debug, Clone, Serialize)]
+pub struct DesignModes {
+    pub design: String,
+    pub modes: Vec<Mode>,
+    pub undamped_modes: Vec<UndampedMode>,
+}
+
+/// Modes of every design a model offers, default design first.
+pub fn design_modes(model: &Model) -> Result<Vec<DesignModes>> {
+    model
+        .design_names()
+        .into_iter()
+        .map(|d| {
+            let sys = model.state_space(Some(d))?;
+            Ok(DesignModes {
+                design: d.to_string(),
+                modes: modes(&sys, &model.modal_coordinates(), model.axle_distances_m())?,
+                undamped_modes: undamped_modes(model, Some(d))?,
+            })
+        })
+        .collect()
+}
+
 /// Undamped natural modes: the modes of the same design with every damper removed.
 /// Returns (frequency Hz, kind, real shape normalised as in [`modes`]) per mode.
 pub fn undamped_modes(model: &Model, design: Option<&str>) -> Result<Vec<UndampedMode>> {

@@ -150,5 +150,5 @@ fn expand(roots: &[c64], k: f64) -> Vec<f64> {
         }
         c = next;
     }
-    c.into_iter().map(|x| x.re * k).collect()
+    c.into_iter().map(|x| x.re * k + 0.0).collect() // + 0.0 turns −0 into 0
 }

@@ -1,6 +1,13 @@
 //! Transmission zeros from the system pencil — never from polynomial roots. For a square
 //! selection, P(s) = [[A − sI, B], [C, D + E s]] loses rank exactly at the zeros, so they are
 //! the finite generalised eigenvalues of ([[A, B], [C, D]], [[I, 0], [0, −E]]).
+//!
+//! Telling finite from infinite eigenvalues: a pencil with a Jordan block of size k at infinity
+//! returns k huge finite-looking values (~ε^(−1/k)), so a ratio test is not enough. For a
+//! single channel the count is known exactly — n − r finite zeros for relative degree r
+//! (r = −1 with an input-rate term E, 0 with feedthrough D, else the first non-zero Markov
+//! parameter C A^(r−1) B) — and the n − r eigenvalues of smallest modulus are kept. For a
+//! square MIMO selection, eigenvalues beyond 1e6·(1 + ‖A‖) rad/s count as infinite.
 
 use faer::{c64, Mat};
 
@@ -55,18 +62,26 @@ pub fn transmission_zeros(sys: &StateSpace) -> Result<Zeros> {
         ))
     })?;
     let (alpha, beta) = (gevd.S_a(), gevd.S_b());
-    let mut finite = Vec::new();
-    let mut at_infinity = 0;
+    let mut candidates: Vec<c64> = Vec::new();
     for i in 0..k {
         let (a, b) = (alpha.column_vector()[i], beta.column_vector()[i]);
-        if b.norm() <= INFINITE_EIGENVALUE_RATIO * a.norm() || b.norm() == 0.0 {
-            at_infinity += 1;
-        } else {
-            finite.push(a / b);
+        if b.norm() > INFINITE_EIGENVALUE_RATIO * a.norm() && b.norm() != 0.0 {
+            candidates.push(a / b);
         }
     }
-    // Zeros at the origin (accelerations) and real zeros come out with ~1e-11·‖A‖ noise; snap
-    // them to the exact values they stand for, so displays read 0 and real numbers.
+    candidates.sort_by(|x, y| x.norm().total_cmp(&y.norm()));
+    let n_finite = if m == 1 {
+        n.checked_add_signed(-relative_degree(sys))
+            .unwrap_or(0)
+            .min(candidates.len())
+    } else {
+        let limit = 1e6 * (1.0 + sys.a.norm_max());
+        candidates.iter().filter(|z| z.norm() <= limit).count()
+    };
+    let mut finite: Vec<c64> = candidates.into_iter().take(n_finite).collect();
+    let at_infinity = k - finite.len() - m; // the pencil has n + m eigenvalues; m belong to no zero
+                                            // Zeros at the origin (accelerations) and real zeros come out with ~1e-11·‖A‖ noise; snap
+                                            // them to the exact values they stand for, so displays read 0 and real numbers.
     let snap = ZERO_SNAP * (1.0 + sys.a.norm_max());
     for z in &mut finite {
         if z.norm() <= snap {
@@ -85,6 +100,31 @@ pub fn transmission_zeros(sys: &StateSpace) -> Result<Zeros> {
 /// Relative size below which a zero is the origin (× (1 + ‖A‖_max)) or a zero's imaginary
 /// part is nil (× |z|). Tests check H ≈ 0 at every reported zero.
 pub const ZERO_SNAP: f64 = 1e-8;
+
+/// Relative degree of a SISO channel: −1 with an input-rate term, 0 with feedthrough, else the
+/// first k with C A^(k−1) B ≠ 0 (relative to ‖C‖ ‖A‖^(k−1) ‖B‖). Call only when H ≢ 0.
+fn relative_degree(sys: &StateSpace) -> isize {
+    let scale = |m: &Mat<f64>| m.norm_max().max(f64::MIN_POSITIVE);
+    if sys.e[(0, 0)] != 0.0 {
+        return -1;
+    }
+    if sys.d[(0, 0)].abs() > 1e-13 * scale(&sys.c) * scale(&sys.b) {
+        return 0;
+    }
+    let n = sys.n_states();
+    let mut v = sys.b.clone(); // A^(k−1) B
+    let (cn, an) = (scale(&sys.c), scale(&sys.a) * n as f64);
+    let mut vn = scale(&sys.b);
+    for k in 1..=n {
+        let markov: f64 = (0..n).map(|j| sys.c[(0, j)] * v[(j, 0)]).sum();
+        if markov.abs() > 1e-10 * cn * vn * n as f64 {
+            return k as isize;
+        }
+        v = &sys.a * &v;
+        vn *= an;
+    }
+    n as isize
+}
 
 /// True when H vanishes (to 1e-13 of the system's scale) at three generic points.
 pub fn is_identically_zero(sys: &StateSpace) -> Result<bool> {

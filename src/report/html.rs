@@ -43,7 +43,13 @@ fn inline_markdown(s: &str) -> String {
     out
 }
 
-pub fn index_html(model: &Model, cmp: &DesignComparison, panels: &[Panel]) -> String {
+/// The page; `modes_section` is ready-made HTML from `report::modes`.
+pub fn index_html(
+    model: &Model,
+    cmp: &DesignComparison,
+    panels: &[Panel],
+    modes_section: &str,
+) -> String {
     let m = &cmp.metrics;
     let mut h = String::new();
     let title = format!("ridelab: coupled vs decoupled half car, {}", model.name);
@@ -122,6 +128,6 @@ pub fn index_html(model: &Model, cmp: &DesignComparison, panels: &[Panel]) -> St
             p.svg
         );
     }
-    let _ = writeln!(h, "</div>\n</body>\n</html>");
+    let _ = writeln!(h, "</div>\n{modes_section}</body>\n</html>");
     h
 }

@@ -4,11 +4,15 @@
 
 pub mod data;
 pub mod html;
+pub mod modes;
 pub mod summary;
 
 use std::path::{Path, PathBuf};
 
-use crate::analysis::coupling::{compare_designs, DesignComparison, ZHANG_AMPLITUDE_M};
+use crate::analysis::coupling::{
+    compare_designs, DesignComparison, EXCITED_INPUT, ZHANG_AMPLITUDE_M,
+};
+use crate::analysis::modes::design_modes;
 use crate::atomic;
 use crate::error::{Error, Result};
 use crate::lti::FrequencyGrid;
@@ -53,21 +57,33 @@ pub fn render_coupling_report(model: &Model) -> Result<(DesignComparison, Vec<Re
     for (p, name) in panels.iter().zip(&svg_names) {
         files.push((name.clone(), p.svg.clone().into_bytes()));
     }
+    let all_modes = design_modes(model)?;
+    let mode_svgs = modes::modes_svgs(model, &all_modes, (EXCITED_INPUT, "body_disp"))?;
+    for (name, svg) in &mode_svgs {
+        files.push((name.clone(), svg.clone().into_bytes()));
+    }
+    let mode_svg_names: Vec<String> = mode_svgs.iter().map(|(n, _)| n.clone()).collect();
     let doc = data::comparison_json(model, &cmp)?;
     let json =
         serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))? + "\n";
     files.push(("data.json".into(), json.into_bytes()));
+    let modes_doc = serde_json::json!({"model": model.name, "designs": all_modes});
+    data::ensure_no_null(&modes_doc, "$")?;
+    let modes_json = serde_json::to_string_pretty(&modes_doc)
+        .map_err(|e| Error::Numerical(e.to_string()))?
+        + "\n";
+    files.push(("modes.json".into(), modes_json.into_bytes()));
     files.push((
         "indexes.csv".into(),
         data::comparison_csv(&cmp).into_bytes(),
     ));
-    files.push((
-        "summary.md".into(),
-        summary::summary_markdown(model, &cmp, &svg_names).into_bytes(),
-    ));
+    let summary = summary::summary_markdown(model, &cmp, &svg_names)
+        + &modes::modes_markdown(&all_modes, &mode_svg_names);
+    files.push(("summary.md".into(), summary.into_bytes()));
+    let modes_html = modes::modes_html(&all_modes, &mode_svgs);
     files.push((
         "index.html".into(),
-        html::index_html(model, &cmp, &panels).into_bytes(),
+        html::index_html(model, &cmp, &panels, &modes_html).into_bytes(),
     ));
     Ok((cmp, files))
 }
