@@ -64,6 +64,11 @@ fn report_writes_every_file_and_nothing_else() {
         "fig7f_t_dr.svg",
         "index.html",
         "indexes.csv",
+        "modes.json",
+        "modes_coupled.svg",
+        "modes_dual_damper.svg",
+        "modes_ideal_decoupled.svg",
+        "pole_zero_map.svg",
         "summary.md",
     ];
     assert_eq!(names, want, "exactly the report files, no temporaries");
@@ -372,4 +377,181 @@ fn readme_library_example_is_the_compiled_example() {
         example.ends_with(snippet),
         "README snippet and examples/library.rs differ"
     );
+}
+
+#[test]
+fn modes_json_contract() {
+    let v: Value = serde_json::from_str(&ok_stdout(&["modes", "--format", "json"])).unwrap();
+    let modes = v["modes"].as_array().unwrap();
+    assert_eq!(modes.len(), 4);
+    for key in [
+        "natural_freq_hz",
+        "natural_freq_rad_s",
+        "damped_freq_hz",
+        "damping_ratio",
+        "eigenvalue",
+        "kind",
+        "shape",
+    ] {
+        assert!(modes.iter().all(|m| !m[key].is_null()), "modes[].{key}");
+    }
+    assert!(modes[0]["eigenvalue"]["re"].is_f64() && modes[0]["eigenvalue"]["im"].is_f64());
+    let f: Vec<f64> = modes
+        .iter()
+        .map(|m| m["natural_freq_hz"].as_f64().unwrap())
+        .collect();
+    assert!(
+        f.windows(2).all(|w| w[0] <= w[1]),
+        "sorted by natural_freq_hz"
+    );
+    assert_eq!(modes[1]["kind"], "body_pitch");
+    assert!(v["undamped_modes"].as_array().unwrap().len() == 4);
+    let table = ok_stdout(&["modes", "--design", "ideal_decoupled"]);
+    for w in [
+        "f_n [Hz]",
+        "w_n [rad/s]",
+        "front_wheel_hop",
+        "pitch centre",
+        "undamped",
+    ] {
+        assert!(table.contains(w), "{table}");
+    }
+    let q = ok_stdout(&["modes", "--model", "data/patil2012_lab_rig.json"]);
+    assert!(q.contains("wheel_hop") && q.contains("body"));
+    fails_with(
+        &["modes", "--design", "passive"],
+        &["unknown design 'passive'"],
+    );
+}
+
+#[test]
+fn tf_text_and_json() {
+    let text = ok_stdout(&[
+        "tf",
+        "--model",
+        "data/ali2023_quarter_car.json",
+        "--input",
+        "road",
+        "--output",
+        "travel",
+    ]);
+    assert!(
+        text.contains("zeros (3)") && text.contains("poles (4)") && text.contains("-1333.333333"),
+        "{text}"
+    );
+    assert!(text.contains("numerator:") && text.contains("denominator:"));
+    let v: Value = serde_json::from_str(&ok_stdout(&[
+        "tf",
+        "--input",
+        "road_front",
+        "--output",
+        "pitch_accel",
+        "--format",
+        "json",
+    ]))
+    .unwrap();
+    assert_eq!(v["poles"].as_array().unwrap().len(), 8);
+    assert_eq!(v["zeros"].as_array().unwrap().len(), 7);
+    assert!(v["gain"].as_f64().unwrap() < 0.0);
+    let zero = ok_stdout(&[
+        "tf",
+        "--design",
+        "ideal_decoupled",
+        "--input",
+        "road_front",
+        "--output",
+        "rear_travel",
+    ]);
+    assert!(zero.contains("identically zero"));
+    fails_with(
+        &["tf", "--input", "road_front", "--output", "nope"],
+        &["unknown output 'nope'"],
+    );
+    fails_with(&["tf", "--input", "road_front"], &["--output"]);
+}
+
+#[test]
+fn bode_writes_svg_and_data() {
+    let dir = scratch_dir("cli-bode");
+    let svg = dir.join("b.svg");
+    let data = dir.join("b.json");
+    ok_stdout(&[
+        "bode",
+        "--design",
+        "all",
+        "--input",
+        "road_front",
+        "--output",
+        "body_accel",
+        "--out",
+        svg.to_str().unwrap(),
+        "--data",
+        data.to_str().unwrap(),
+    ]);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.starts_with("<svg")
+            && text.contains("Bode magnitude body_accel / road_front")
+            && text.contains("phase [deg]")
+    );
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&data).unwrap()).unwrap();
+    assert_eq!(v["bode"].as_array().unwrap().len(), 3);
+    assert_eq!(
+        v["bode"][0]["data"]["freq_hz"].as_array().unwrap().len(),
+        400
+    );
+    let lin = dir.join("lin.svg");
+    ok_stdout(&[
+        "bode",
+        "--input",
+        "road_front",
+        "--output",
+        "body_accel",
+        "--fmin-hz",
+        "0",
+        "--fmax-hz",
+        "20",
+        "--points",
+        "50",
+        "--spacing",
+        "linear",
+        "--axis",
+        "linear",
+        "--out",
+        lin.to_str().unwrap(),
+    ]);
+    let never = dir.join("never.svg");
+    fails_with(
+        &[
+            "bode",
+            "--input",
+            "road_front",
+            "--output",
+            "body_accel",
+            "--fmin-hz",
+            "0",
+            "--spacing",
+            "linear",
+            "--axis",
+            "log",
+            "--out",
+            never.to_str().unwrap(),
+        ],
+        &["logarithmic axis"],
+    );
+    fails_with(
+        &[
+            "bode",
+            "--design",
+            "ideal_decoupled",
+            "--input",
+            "road_front",
+            "--output",
+            "rear_travel",
+            "--out",
+            never.to_str().unwrap(),
+        ],
+        &["exactly 0"],
+    );
+    assert!(!never.exists());
 }

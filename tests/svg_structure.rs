@@ -24,7 +24,10 @@ fn texts(svg: &str) -> Vec<String> {
 #[test]
 fn six_panels_with_three_labelled_series() {
     let (_, files) = render_coupling_report(&Model::zhang2016()).unwrap();
-    let svgs: Vec<_> = files.iter().filter(|(n, _)| n.ends_with(".svg")).collect();
+    let svgs: Vec<_> = files
+        .iter()
+        .filter(|(n, _)| n.starts_with("fig7") && n.ends_with(".svg"))
+        .collect();
     assert_eq!(svgs.len(), 6);
     let palette = ["#1F77B4", "#D62728", "#2CA02C"];
     for (name, bytes) in &svgs {
@@ -72,7 +75,11 @@ fn six_panels_with_three_labelled_series() {
     }
     let html =
         std::str::from_utf8(&files.iter().find(|(n, _)| n == "index.html").unwrap().1).unwrap();
-    assert_eq!(html.matches("<svg").count(), 6, "all panels inlined");
+    assert_eq!(
+        html.matches("<svg").count(),
+        6 + 3 + 1,
+        "all panels, mode shapes and the pole-zero map inlined"
+    );
     assert!(
         !html.contains("src=\"") && !html.contains("href=\""),
         "self-contained: no external references"
@@ -105,4 +112,44 @@ fn non_finite_points_are_refused_not_drawn() {
     };
     let err = render_svg(&chart).unwrap_err().to_string();
     assert!(err.contains("non-finite"), "{err}");
+}
+
+#[test]
+fn mode_shape_and_pole_zero_plots() {
+    let (_, files) = render_coupling_report(&Model::zhang2016()).unwrap();
+    let get = |n: &str| {
+        std::str::from_utf8(&files.iter().find(|(f, _)| f == n).unwrap().1)
+            .unwrap()
+            .to_string()
+    };
+    for d in ["coupled", "dual_damper", "ideal_decoupled"] {
+        let svg = get(&format!("modes_{d}.svg"));
+        let t = texts(&svg);
+        for kind in [
+            "body bounce",
+            "body pitch",
+            "front wheel hop",
+            "rear wheel hop",
+        ] {
+            assert!(
+                t.iter().any(|x| x.starts_with(kind)),
+                "modes_{d}.svg: a panel per mode ({kind}) in {t:?}"
+            );
+        }
+        assert!(
+            t.iter().filter(|x| x.starts_with("node")).count() == 2,
+            "modes_{d}.svg: pitch centres of both body modes"
+        );
+        assert_eq!(
+            svg.matches("<circle").count(),
+            4 * 4,
+            "two wheels at rest and displaced per mode"
+        );
+    }
+    let pz = get("pole_zero_map.svg");
+    let t = texts(&pz);
+    for d in ["coupled", "dual_damper", "ideal_decoupled"] {
+        assert!(t.iter().any(|x| x == &format!("{d} poles (x)")), "{t:?}");
+    }
+    assert!(t.iter().any(|x| x == "Re s [rad/s]"));
 }

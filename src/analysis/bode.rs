@@ -26,10 +26,14 @@ pub fn bode(sys: &StateSpace, input: &str, output: &str, freq_hz: &[f64]) -> Res
     let fr = freqresp(&one, freq_hz)?;
     let h: Vec<_> = (0..freq_hz.len()).map(|k| fr.at(k, 0, 0)).collect();
     if let Some(k) = h.iter().position(|z| z.norm() == 0.0) {
-        return Err(Error::Numerical(format!(
-            "|{output}/{input}| is exactly 0 at {} Hz, so it has no dB value (is the channel identically zero?)",
-            freq_hz[k]
-        )));
+        return Err(Error::argument(
+            "channel",
+            format!("{output}/{input}"),
+            &format!(
+                "is exactly 0 at {} Hz, so it has no dB value (is the channel identically zero?)",
+                freq_hz[k]
+            ),
+        ));
     }
     let magnitude: Vec<f64> = h.iter().map(|z| z.norm()).collect();
     Ok(BodeData {

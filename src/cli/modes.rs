@@ -58,15 +58,8 @@ pub fn table(model: &Model, design: &str, ms: &[Mode], um: &[UndampedMode]) -> S
     let _ = writeln!(s, "modes of '{}', design {design}", model.name);
     let _ = writeln!(
         s,
-        "{:<26} {:>8} {:>10} {:>10} {:>10} {:>10}  {:<16} {}",
-        "eigenvalue [rad/s]",
-        "damping",
-        "f_n [Hz]",
-        "w_n [rad/s]",
-        "f_d [Hz]",
-        "tau [s]",
-        "kind",
-        "kinetic energy share"
+        "{:<26} {:>8} {:>10} {:>10} {:>10} {:>10}  {:<16} kinetic energy share",
+        "eigenvalue [rad/s]", "damping", "f_n [Hz]", "w_n [rad/s]", "f_d [Hz]", "tau [s]", "kind",
     );
     for m in ms {
         let ev = if m.oscillatory {

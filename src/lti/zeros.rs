@@ -19,7 +19,7 @@ use crate::lti::state_space::StateSpace;
 #[derive(Debug, Clone)]
 pub struct Zeros {
     pub finite: Vec<c64>,
-    /// Generalised eigenvalues at infinity (relative degree, for SISO).
+    /// Pencil eigenvalues that are not finite zeros (at infinity).
     pub at_infinity: usize,
     /// H(s) ≡ 0: every s is a zero, none is listed.
     pub identically_zero: bool,
@@ -79,15 +79,20 @@ pub fn transmission_zeros(sys: &StateSpace) -> Result<Zeros> {
         candidates.iter().filter(|z| z.norm() <= limit).count()
     };
     let mut finite: Vec<c64> = candidates.into_iter().take(n_finite).collect();
-    let at_infinity = k - finite.len() - m; // the pencil has n + m eigenvalues; m belong to no zero
-                                            // Zeros at the origin (accelerations) and real zeros come out with ~1e-11·‖A‖ noise; snap
-                                            // them to the exact values they stand for, so displays read 0 and real numbers.
+    let at_infinity = k - finite.len();
+    // Zeros at the origin (accelerations) and real zeros come out with ~1e-11·‖A‖ noise; snap
+    // them to the exact values they stand for, so displays read 0 and real numbers.
     let snap = ZERO_SNAP * (1.0 + sys.a.norm_max());
     for z in &mut finite {
         if z.norm() <= snap {
             *z = c64::new(0.0, 0.0);
-        } else if z.im.abs() <= ZERO_SNAP * z.norm() {
-            z.im = 0.0;
+        } else {
+            if z.im.abs() <= ZERO_SNAP * z.norm() {
+                z.im = 0.0;
+            }
+            if z.re.abs() <= ZERO_SNAP * z.norm() {
+                z.re = 0.0; // an antiresonance on the imaginary axis
+            }
         }
     }
     Ok(Zeros {
@@ -97,12 +102,12 @@ pub fn transmission_zeros(sys: &StateSpace) -> Result<Zeros> {
     })
 }
 
-/// Relative size below which a zero is the origin (× (1 + ‖A‖_max)) or a zero's imaginary
-/// part is nil (× |z|). Tests check H ≈ 0 at every reported zero.
+/// Relative size below which a zero is the origin (× (1 + ‖A‖_max)) or a zero's real or
+/// imaginary part is nil (× |z|). Tests check H ≈ 0 at every reported zero.
 pub const ZERO_SNAP: f64 = 1e-8;
 
 /// Relative degree of a SISO channel: −1 with an input-rate term, 0 with feedthrough, else the
-/// first k with C A^(k−1) B ≠ 0 (relative to ‖C‖ ‖A‖^(k−1) ‖B‖). Call only when H ≢ 0.
+/// first k with C A^(k−1) B ≠ 0 (relative to ‖C‖ ‖A^(k−1) B‖). Call only when H ≢ 0.
 fn relative_degree(sys: &StateSpace) -> isize {
     let scale = |m: &Mat<f64>| m.norm_max().max(f64::MIN_POSITIVE);
     if sys.e[(0, 0)] != 0.0 {
@@ -112,16 +117,16 @@ fn relative_degree(sys: &StateSpace) -> isize {
         return 0;
     }
     let n = sys.n_states();
+    let cn = (0..n).map(|j| sys.c[(0, j)].powi(2)).sum::<f64>().sqrt();
     let mut v = sys.b.clone(); // A^(k−1) B
-    let (cn, an) = (scale(&sys.c), scale(&sys.a) * n as f64);
-    let mut vn = scale(&sys.b);
     for k in 1..=n {
+        // relative to ‖C‖ ‖A^(k−1) B‖: a structural zero cancels to round-off of that size
         let markov: f64 = (0..n).map(|j| sys.c[(0, j)] * v[(j, 0)]).sum();
-        if markov.abs() > 1e-10 * cn * vn * n as f64 {
+        let vn = (0..n).map(|j| v[(j, 0)].powi(2)).sum::<f64>().sqrt();
+        if markov.abs() > 1e-10 * cn * vn {
             return k as isize;
         }
         v = &sys.a * &v;
-        vn *= an;
     }
     n as isize
 }
