@@ -3,8 +3,13 @@
 //! `report`, which consume these results as plain data.
 
 pub mod bode;
+pub mod comfort;
 pub mod coupling;
 pub mod modes;
+pub mod quadrature;
+pub mod random_response;
+pub mod ride;
+pub mod road;
 pub mod transmissibility;
 
 pub use coupling::{

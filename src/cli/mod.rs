@@ -7,6 +7,7 @@ mod freqresp;
 mod grid;
 mod modes;
 mod report;
+mod rms;
 mod tf;
 
 use std::path::{Path, PathBuf};
@@ -40,6 +41,8 @@ enum Command {
     Tf(tf::Args),
     /// Bode plot (magnitude and phase) of one channel as SVG.
     Bode(bode::Args),
+    /// RMS of every output on an ISO 8608 random road, with ISO 2631-1 comfort values.
+    Rms(rms::Args),
     /// Validate a model file and print what was understood.
     Check(check::Args),
 }
@@ -52,6 +55,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Modes(a) => modes::run(a),
         Command::Tf(a) => tf::run(a),
         Command::Bode(a) => bode::run(a),
+        Command::Rms(a) => rms::run(a),
         Command::Check(a) => check::run(a),
     }
 }

@@ -4,6 +4,7 @@
 pub mod feedback;
 pub mod freqresp;
 pub mod grid;
+pub mod lyapunov;
 pub mod state_space;
 pub mod transfer_function;
 pub mod zeros;

@@ -120,6 +120,24 @@ impl Model {
         m
     }
 
+    /// Static tyre load per `*tyre_load` output, N (g = 9.80665 m/s²): the body's weight
+    /// shared by the axles in proportion to the CG position, plus the wheel's own weight.
+    pub fn static_tyre_loads_n(&self) -> Vec<(&'static str, f64)> {
+        const G: f64 = 9.80665;
+        match &self.vehicle {
+            Vehicle::QuarterCar(q) => {
+                vec![("tyre_load", (q.sprung_mass_kg + q.unsprung_mass_kg) * G)]
+            }
+            Vehicle::HalfCar(h) => {
+                let (msf, msr) = h.equivalent_sprung_masses_kg();
+                vec![
+                    ("front_tyre_load", (msf + h.front.unsprung_mass_kg) * G),
+                    ("rear_tyre_load", (msr + h.rear.unsprung_mass_kg) * G),
+                ]
+            }
+        }
+    }
+
     /// (a, b): CG to front and rear axle, for half cars (pitch-centre positions).
     pub fn axle_distances_m(&self) -> Option<(f64, f64)> {
         match &self.vehicle {

@@ -19,7 +19,8 @@ pub fn comparison_json(model: &Model, cmp: &DesignComparison) -> Result<Value> {
     Ok(doc)
 }
 
-/// Fails on any `null`: in our documents a null can only be a NaN or inf that serde_json hid.
+/// Fails on any `null` that is not explained: in our documents a null is either an infinite
+/// or inapplicable result marked by a sibling `"reason"` string, or a NaN/inf that serde_json hid.
 pub fn ensure_no_null(v: &Value, path: &str) -> Result<()> {
     match v {
         Value::Null => Err(Error::Numerical(format!("{path} is not a finite number"))),
@@ -27,9 +28,12 @@ pub fn ensure_no_null(v: &Value, path: &str) -> Result<()> {
             .iter()
             .enumerate()
             .try_for_each(|(i, x)| ensure_no_null(x, &format!("{path}[{i}]"))),
-        Value::Object(o) => o
-            .iter()
-            .try_for_each(|(k, x)| ensure_no_null(x, &format!("{path}.{k}"))),
+        Value::Object(o) => {
+            let explained = o.get("reason").is_some_and(Value::is_string);
+            o.iter()
+                .filter(|(_, x)| !(explained && x.is_null()))
+                .try_for_each(|(k, x)| ensure_no_null(x, &format!("{path}.{k}")))
+        }
         _ => Ok(()),
     }
 }

@@ -1,0 +1,132 @@
+//! Adaptive Gauss–Kronrod (7–15) quadrature of vector-valued integrands over [0, ∞), via
+//! f = f_c·t/(1 − t). Used for spectral RMS; the error estimate is QUADPACK's |K15 − G7|.
+
+use crate::error::{Error, Result};
+
+const XGK: [f64; 8] = [
+    0.991455371120812639206854697526329,
+    0.949107912342758524526189684047851,
+    0.864864423359769072789712788640926,
+    0.741531185599394439863864773280788,
+    0.586087235467691130294144845693013,
+    0.405845151377397166906606412076961,
+    0.207784955007898467600689403773245,
+    0.0,
+];
+const WGK: [f64; 8] = [
+    0.022935322010529224963732008058970,
+    0.063092092629978553290700663189204,
+    0.104790010322250183839876322541518,
+    0.140653259715525918745189590510238,
+    0.169004726639267902826583426598550,
+    0.190350578064785409913256402421014,
+    0.204432940075298892414161999234649,
+    0.209482141084727828012999174891714,
+];
+/// Gauss weights for the nodes XGK[1], XGK[3], XGK[5], XGK[7].
+const WG: [f64; 4] = [
+    0.129484966168869693270611432679082,
+    0.279705391489276667901467771423780,
+    0.381830050505118944950369775488975,
+    0.417959183673469387755102040816327,
+];
+
+/// Result of an integration: values and estimated absolute errors, per component.
+#[derive(Debug, Clone)]
+pub struct Quadrature {
+    pub values: Vec<f64>,
+    pub abs_errors: Vec<f64>,
+    pub evaluations: usize,
+}
+
+/// ∫_0^∞ g(f) df for a vector integrand evaluated on batches of frequencies
+/// (`g(&fs)` returns `[component][k]`), refined until every component's error estimate is
+/// ≤ `rel_tol`·|value| (components that integrate to 0 need ≤ 1e-300).
+pub fn integrate_half_line<G>(
+    g: G,
+    n_components: usize,
+    f_scale: f64,
+    rel_tol: f64,
+) -> Result<Quadrature>
+where
+    G: Fn(&[f64]) -> Result<Vec<Vec<f64>>>,
+{
+    let map = |t: f64| (f_scale * t / (1.0 - t), f_scale / ((1.0 - t) * (1.0 - t)));
+    let panel = |a: f64, b: f64| -> Result<(Vec<f64>, Vec<f64>)> {
+        let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
+        let mut ts = Vec::with_capacity(15);
+        for &x in &XGK[..7] {
+            ts.push(c - h * x);
+            ts.push(c + h * x);
+        }
+        ts.push(c);
+        let (fs, jac): (Vec<f64>, Vec<f64>) = ts.iter().map(|&t| map(t)).unzip();
+        let vals = g(&fs)?;
+        let mut k15 = vec![0.0; n_components];
+        let mut g7 = vec![0.0; n_components];
+        for (comp, v) in vals.iter().enumerate() {
+            for i in 0..7 {
+                let pair = v[2 * i] * jac[2 * i] + v[2 * i + 1] * jac[2 * i + 1];
+                k15[comp] += WGK[i] * pair;
+                if i % 2 == 1 {
+                    g7[comp] += WG[i / 2] * pair;
+                }
+            }
+            k15[comp] += WGK[7] * v[14] * jac[14];
+            g7[comp] += WG[3] * v[14] * jac[14];
+        }
+        let err = k15
+            .iter()
+            .zip(&g7)
+            .map(|(k, g)| ((k - g) * h).abs())
+            .collect();
+        Ok((k15.iter().map(|k| k * h).collect(), err))
+    };
+    // Start from 8 panels; t = 1 (f = ∞) is never evaluated (Kronrod nodes are interior).
+    let mut panels: Vec<(f64, f64, Vec<f64>, Vec<f64>)> = Vec::new();
+    for i in 0..8 {
+        let (a, b) = (i as f64 / 8.0, (i + 1) as f64 / 8.0);
+        let (v, e) = panel(a, b)?;
+        panels.push((a, b, v, e));
+    }
+    let mut evaluations = 8 * 15;
+    loop {
+        let total: Vec<f64> = (0..n_components)
+            .map(|c| panels.iter().map(|p| p.2[c]).sum())
+            .collect();
+        let error: Vec<f64> = (0..n_components)
+            .map(|c| panels.iter().map(|p| p.3[c]).sum())
+            .collect();
+        let worst = (0..n_components)
+            .map(|c| error[c] / (rel_tol * total[c].abs()).max(1e-300))
+            .fold(0.0, f64::max);
+        if worst <= 1.0 {
+            return Ok(Quadrature {
+                values: total,
+                abs_errors: error,
+                evaluations,
+            });
+        }
+        if evaluations > 200_000 {
+            return Err(Error::Numerical(format!(
+                "spectral integration did not reach relative tolerance {rel_tol:e} in {evaluations} evaluations (worst ratio {worst:.2e})"
+            )));
+        }
+        // split the panel with the largest error relative to its component's tolerance
+        let score = |p: &(f64, f64, Vec<f64>, Vec<f64>)| {
+            (0..n_components)
+                .map(|c| p.3[c] / (rel_tol * total[c].abs()).max(1e-300))
+                .fold(0.0, f64::max)
+        };
+        let k = (0..panels.len())
+            .max_by(|&i, &j| score(&panels[i]).total_cmp(&score(&panels[j])))
+            .expect("panels");
+        let (a, b, _, _) = panels.swap_remove(k);
+        let m = 0.5 * (a + b);
+        for (x, y) in [(a, m), (m, b)] {
+            let (v, e) = panel(x, y)?;
+            panels.push((x, y, v, e));
+        }
+        evaluations += 30;
+    }
+}

@@ -1,0 +1,143 @@
+//! The ride study of a half car's designs: RMS and comfort on ISO 8608 roads A–D at several
+//! speeds (one track, rear delayed by wheelbase/speed), and output PSDs for plots.
+
+use serde::Serialize;
+
+use crate::analysis::random_response::{
+    output_psd, rms_lyapunov, rms_spectral, RmsResult, RoadExcitation, Tracks,
+};
+use crate::analysis::road::RoadSpectrum;
+use crate::error::Result;
+use crate::lti::StateSpace;
+use crate::model::Model;
+
+/// Relative tolerance of the spectral integrations of a study.
+pub const STUDY_TOLERANCE: f64 = 1e-7;
+
+/// How a run picks its route.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Lyapunov when it is exact (w = 2, no front/rear correlation), spectral otherwise.
+    Auto,
+    Lyapunov,
+    Spectral,
+}
+
+/// RMS of one design under one excitation, by the chosen route.
+pub fn rms(
+    model: &Model,
+    sys: &StateSpace,
+    exc: &RoadExcitation,
+    method: Method,
+    rel_tol: f64,
+) -> Result<RmsResult> {
+    let loads = model.static_tyre_loads_n();
+    let correlated = exc.tracks == Tracks::OneTrack && sys.inputs.len() > 1;
+    let lyap = match method {
+        Method::Auto => exc.road.waviness == 2.0 && !correlated,
+        Method::Lyapunov => true,
+        Method::Spectral => false,
+    };
+    if lyap {
+        rms_lyapunov(sys, exc, &loads)
+    } else {
+        rms_spectral(sys, exc, &loads, rel_tol)
+    }
+}
+
+/// One row of the study table.
+#[derive(Debug, Clone, Serialize)]
+pub struct RideRow {
+    pub design: String,
+    pub road_class: char,
+    pub speed_m_s: f64,
+    pub result: RmsResult,
+}
+
+/// PSD curves of one output for every design (class C, 20 m/s, one track).
+#[derive(Debug, Clone, Serialize)]
+pub struct PsdCurves {
+    pub output: String,
+    pub unit: String,
+    pub road_class: char,
+    pub speed_m_s: f64,
+    pub freq_hz: Vec<f64>,
+    pub designs: Vec<(String, Vec<f64>)>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+pub struct RideStudy {
+    pub tracks: Tracks,
+    pub speeds_m_s: Vec<f64>,
+    pub rows: Vec<RideRow>,
+    pub psd: Vec<PsdCurves>,
+}
+
+pub const STUDY_CLASSES: [char; 4] = ['A', 'B', 'C', 'D'];
+pub const STUDY_SPEEDS_M_S: [f64; 3] = [10.0, 20.0, 30.0];
+
+/// Every design on roads A–D at 10, 20, 30 m/s. RMS is linear in √G_d(n0), so each (design,
+/// speed) is integrated once, on class A, and scaled to the other classes (a tested identity).
+pub fn ride_study(model: &Model, wheelbase_m: Option<f64>) -> Result<RideStudy> {
+    let mut rows = Vec::new();
+    let base = RoadSpectrum::class('A')?;
+    for design in model.design_names() {
+        let sys = model.state_space(Some(design))?;
+        for &speed in &STUDY_SPEEDS_M_S {
+            let exc = RoadExcitation {
+                road: base,
+                speed_m_s: speed,
+                tracks: Tracks::OneTrack,
+                wheelbase_m,
+            };
+            let r = rms(model, &sys, &exc, Method::Auto, STUDY_TOLERANCE)?;
+            for c in STUDY_CLASSES {
+                let road = RoadSpectrum::class(c)?;
+                let k = (road.gd_n0_m3 / base.gd_n0_m3).sqrt();
+                rows.push(RideRow {
+                    design: design.to_string(),
+                    road_class: c,
+                    speed_m_s: speed,
+                    result: r.scaled(k),
+                });
+            }
+        }
+    }
+    let freq_hz: Vec<f64> = (1..=400).map(|k| k as f64 * 0.05).collect();
+    let mut psd = Vec::new();
+    for output in ["body_accel", "pitch_accel"] {
+        let road = RoadSpectrum::class('C')?;
+        let exc = RoadExcitation {
+            road,
+            speed_m_s: 20.0,
+            tracks: Tracks::OneTrack,
+            wheelbase_m,
+        };
+        let mut designs = Vec::new();
+        let mut unit = String::new();
+        for design in model.design_names() {
+            let full = model.state_space(Some(design))?;
+            let inputs: Vec<String> = full.inputs.iter().map(|c| c.name.clone()).collect();
+            let sys = full.select(&inputs, &[output.to_string()])?;
+            unit = format!("({})^2/Hz", sys.outputs[0].unit);
+            designs.push((
+                design.to_string(),
+                output_psd(&sys, &exc, &freq_hz)?.remove(0),
+            ));
+        }
+        psd.push(PsdCurves {
+            output: output.to_string(),
+            unit,
+            road_class: 'C',
+            speed_m_s: 20.0,
+            freq_hz: freq_hz.clone(),
+            designs,
+        });
+    }
+    Ok(RideStudy {
+        tracks: Tracks::OneTrack,
+        speeds_m_s: STUDY_SPEEDS_M_S.to_vec(),
+        rows,
+        psd,
+    })
+}

@@ -1,0 +1,104 @@
+//! ISO 8608 road roughness: the displacement PSD, its classes, and its temporal form at a speed.
+//!
+//! Convention: one-sided PSD in the spatial frequency n (cycles/m), G_d(n) = G_d(n0)·(n/n0)^(−w)
+//! with n0 = 0.1 cycles/m, in m³ (= m²/(cycles/m)). At speed v the temporal one-sided PSD in Hz
+//! is G(f) = G_d(f/v)/v (m²/Hz), so a w = 2 road has a white velocity with one-sided PSD
+//! (2π)²·G_d(n0)·n0²·v ((m/s)²/Hz). Class values are the geometric means of ISO 8608's class
+//! bands (A = 16e-6 … H = 262144e-6 m³, 4^(k+1)·1e-6), as tabulated in
+//! `../shared/notes/anchors.md` §2.2 — from public implementations, not from the standard's text.
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+
+/// Reference spatial frequency, cycles/m.
+pub const N0_CYCLES_PER_M: f64 = 0.1;
+
+/// ISO 8608 class letters.
+pub const CLASSES: [char; 8] = ['A', 'B', 'C', 'D', 'E', 'F', 'G', 'H'];
+
+/// A road spectrum: G_d(n0) and waviness w.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RoadSpectrum {
+    /// The ISO 8608 class, when the road was given by class.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub class: Option<char>,
+    /// G_d(n0), m³.
+    pub gd_n0_m3: f64,
+    pub waviness: f64,
+    pub n0_cycles_per_m: f64,
+}
+
+impl RoadSpectrum {
+    /// An ISO 8608 class (geometric mean of its band), waviness 2.
+    pub fn class(c: char) -> Result<RoadSpectrum> {
+        let c = c.to_ascii_uppercase();
+        let k = CLASSES
+            .iter()
+            .position(|&x| x == c)
+            .ok_or_else(|| Error::argument("--road", c, "must be an ISO 8608 class A to H"))?;
+        Ok(RoadSpectrum {
+            class: Some(c),
+            gd_n0_m3: 4f64.powi(k as i32 + 2) * 1e-6,
+            waviness: 2.0,
+            n0_cycles_per_m: N0_CYCLES_PER_M,
+        })
+    }
+
+    /// An explicit G_d(n0) in m³ and waviness w (validated: 0 < G_d(n0) ≤ 1, 1 ≤ w ≤ 4).
+    pub fn explicit(gd_n0_m3: f64, waviness: f64) -> Result<RoadSpectrum> {
+        if !(gd_n0_m3.is_finite() && gd_n0_m3 > 0.0 && gd_n0_m3 <= 1.0) {
+            return Err(Error::argument(
+                "--gd-n0",
+                gd_n0_m3,
+                "must be a PSD value in m^3 with 0 < G_d(n0) <= 1 (class H is 2.6e-1)",
+            ));
+        }
+        RoadSpectrum {
+            class: None,
+            gd_n0_m3,
+            waviness: 2.0,
+            n0_cycles_per_m: N0_CYCLES_PER_M,
+        }
+        .with_waviness(waviness)
+    }
+
+    pub fn with_waviness(mut self, w: f64) -> Result<RoadSpectrum> {
+        if !(w.is_finite() && (1.0..=4.0).contains(&w)) {
+            return Err(Error::argument(
+                "--waviness",
+                w,
+                "must be between 1 and 4 (ISO 8608 roads: about 1.5 to 3.5)",
+            ));
+        }
+        self.waviness = w;
+        Ok(self)
+    }
+
+    /// G_d(n), m³, one-sided.
+    pub fn spatial_psd(&self, n_cycles_per_m: f64) -> f64 {
+        self.gd_n0_m3 * (n_cycles_per_m / self.n0_cycles_per_m).powf(-self.waviness)
+    }
+
+    /// G(f) = G_d(f/v)/v, m²/Hz, one-sided, at speed v.
+    pub fn temporal_psd(&self, f_hz: f64, speed_m_s: f64) -> f64 {
+        self.spatial_psd(f_hz / speed_m_s) / speed_m_s
+    }
+
+    /// One-sided PSD of the road velocity for w = 2, (m/s)²/Hz: (2π n0)²·G_d(n0)·v.
+    pub fn white_velocity_psd(&self, speed_m_s: f64) -> f64 {
+        (std::f64::consts::TAU * self.n0_cycles_per_m).powi(2) * self.gd_n0_m3 * speed_m_s
+    }
+}
+
+/// Checks a vehicle speed argument (m/s).
+pub fn check_speed(speed_m_s: f64) -> Result<()> {
+    if !(speed_m_s.is_finite() && speed_m_s > 0.0 && speed_m_s <= 150.0) {
+        return Err(Error::argument(
+            "--speed-m-s",
+            speed_m_s,
+            "must be a speed in m/s with 0 < v <= 150",
+        ));
+    }
+    Ok(())
+}

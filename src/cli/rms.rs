@@ -1,0 +1,198 @@
+//! `ridelab rms`: RMS of every output on an ISO 8608 road, with ISO 2631-1 comfort values.
+
+use std::fmt::Write;
+use std::path::PathBuf;
+
+use clap::ValueEnum;
+use serde_json::json;
+
+use ridelab::analysis::random_response::{RmsResult, RoadExcitation, Tracks};
+use ridelab::analysis::ride::{rms, Method};
+use ridelab::analysis::road::{check_speed, RoadSpectrum};
+use ridelab::report::data::ensure_no_null;
+use ridelab::{Error, Result, Vehicle};
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Model file (JSON); default: the built-in Zhang et al. 2016 half car.
+    #[arg(long)]
+    model: Option<PathBuf>,
+    #[arg(long)]
+    design: Option<String>,
+    /// ISO 8608 class A–H (geometric mean of the class).
+    #[arg(long, conflicts_with = "gd_n0", required_unless_present = "gd_n0")]
+    road: Option<char>,
+    /// Explicit G_d(n0) in m³ (n0 = 0.1 cycles/m, one-sided).
+    #[arg(long = "gd-n0")]
+    gd_n0: Option<f64>,
+    /// Waviness w of G_d(n) = G_d(n0) (n/n0)^-w.
+    #[arg(long, default_value_t = 2.0)]
+    waviness: f64,
+    /// Vehicle speed, m/s.
+    #[arg(long = "speed-m-s")]
+    speed_m_s: f64,
+    /// Comfort weighting.
+    #[arg(long, value_enum, default_value = "iso2631")]
+    weighting: WeightingArg,
+    /// Half car: front and rear roads uncorrelated (default: one track, rear delayed by L/v).
+    #[arg(long)]
+    independent_tracks: bool,
+    /// Route: auto = exact Lyapunov where it applies (w = 2, no front/rear correlation).
+    #[arg(long, value_enum, default_value = "auto")]
+    method: MethodArg,
+    /// Relative tolerance of the spectral integration.
+    #[arg(long, default_value_t = 1e-8)]
+    tolerance: f64,
+    #[arg(long, value_enum, default_value = "table")]
+    format: Format,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum WeightingArg {
+    Iso2631,
+    None,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum MethodArg {
+    Auto,
+    Lyapunov,
+    Spectral,
+}
+
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum Format {
+    Table,
+    Json,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let model = super::load_model(a.model.as_deref())?;
+    check_speed(a.speed_m_s)?;
+    if !(a.tolerance.is_finite() && (1e-12..=1e-2).contains(&a.tolerance)) {
+        return Err(Error::InvalidArgument {
+            name: "--tolerance".into(),
+            value: a.tolerance.to_string(),
+            rule: "must be between 1e-12 and 1e-2".into(),
+        });
+    }
+    let road = match (a.road, a.gd_n0) {
+        (Some(c), _) => RoadSpectrum::class(c)?.with_waviness(a.waviness)?,
+        (None, Some(g)) => RoadSpectrum::explicit(g, a.waviness)?,
+        (None, None) => unreachable!("clap requires one of --road, --gd-n0"),
+    };
+    let wheelbase_m = match &model.vehicle {
+        Vehicle::HalfCar(h) => Some(h.wheelbase_m()),
+        Vehicle::QuarterCar(_) => None,
+    };
+    let tracks = if a.independent_tracks {
+        Tracks::Independent
+    } else {
+        Tracks::OneTrack
+    };
+    let exc = RoadExcitation {
+        road,
+        speed_m_s: a.speed_m_s,
+        tracks,
+        wheelbase_m,
+    };
+    let design = a
+        .design
+        .clone()
+        .unwrap_or_else(|| model.design_names()[0].to_string());
+    let sys = model.state_space(Some(&design))?;
+    let method = match a.method {
+        MethodArg::Auto => Method::Auto,
+        MethodArg::Lyapunov => Method::Lyapunov,
+        MethodArg::Spectral => Method::Spectral,
+    };
+    let mut r = rms(&model, &sys, &exc, method, a.tolerance)?;
+    if matches!(a.weighting, WeightingArg::None) {
+        r.comfort = None;
+    }
+    match a.format {
+        Format::Json => {
+            let doc = json!({
+                "model": model.name, "design": design, "road": road, "speed_m_s": a.speed_m_s,
+                "tracks": if sys.inputs.len() > 1 { serde_json::to_value(tracks).unwrap_or_default() } else { json!("single") },
+                "method": r.method, "outputs": r.outputs, "comfort": r.comfort,
+                "accuracy": accuracy(&r),
+            });
+            ensure_no_null(&doc, "$")?;
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))?
+            );
+        }
+        Format::Table => print!("{}", table(&model.name, &design, &exc, &r)),
+    }
+    Ok(())
+}
+
+/// The accuracy evidence of the route taken (only the keys that apply).
+fn accuracy(r: &RmsResult) -> serde_json::Value {
+    let mut m = serde_json::Map::new();
+    if let Some(v) = r.lyapunov_relative_residual {
+        m.insert("lyapunov_relative_residual".into(), json!(v));
+    }
+    if let Some(v) = r.integration_relative_tolerance {
+        m.insert("integration_relative_tolerance".into(), json!(v));
+    }
+    serde_json::Value::Object(m)
+}
+
+fn table(model: &str, design: &str, exc: &RoadExcitation, r: &RmsResult) -> String {
+    let mut s = String::new();
+    let road = exc.road.class.map_or_else(
+        || format!("G_d(n0) = {:e} m^3", exc.road.gd_n0_m3),
+        |c| format!("ISO 8608 class {c}"),
+    );
+    let _ = writeln!(
+        s,
+        "'{model}', design {design}: {road}, w = {}, {} m/s ({} km/h), method {}",
+        exc.road.waviness,
+        exc.speed_m_s,
+        exc.speed_m_s * 3.6,
+        r.method
+    );
+    let _ = writeln!(s, "{:<24} {:>14} {:<8} {}", "output", "rms", "unit", "note");
+    for o in &r.outputs {
+        let (v, note) = match (o.rms, &o.reason) {
+            (Some(v), _) => (
+                format!("{v:.6e}"),
+                o.rms_fraction_of_static_load.map_or(String::new(), |f| {
+                    format!("{:.2} % of static load", 100.0 * f)
+                }),
+            ),
+            (None, Some(why)) => ("inf".to_string(), why.clone()),
+            (None, None) => ("-".to_string(), String::new()),
+        };
+        let _ = writeln!(s, "{:<24} {:>14} {:<8} {}", o.output, v, o.unit, note);
+    }
+    if let Some(c) = &r.comfort {
+        let _ = writeln!(
+            s,
+            "ISO 2631-1: a_wk (body) = {:.4} m/s^2",
+            c.body_accel_wk_rms_m_s2
+        );
+        if let Some(p) = c.pitch_accel_we_rms_rad_s2 {
+            let _ = writeln!(
+                s,
+                "            a_we (pitch) = {p:.4} rad/s^2 (k = {} m/rad)",
+                c.k_pitch_m_per_rad
+            );
+        }
+        let _ = writeln!(
+            s,
+            "            a_v = {:.4} m/s^2: {}  [{}]",
+            c.combined_m_s2, c.label, c.note
+        );
+    }
+    if let Some(res) = r.lyapunov_relative_residual {
+        let _ = writeln!(s, "Lyapunov relative residual {res:.1e}");
+    }
+    if let Some(t) = r.integration_relative_tolerance {
+        let _ = writeln!(s, "spectral integration to relative tolerance {t:.0e}");
+    }
+    s
+}

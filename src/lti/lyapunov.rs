@@ -1,0 +1,118 @@
+//! Continuous Lyapunov equations A X + X Aᵀ + Q = 0 by Bartels–Stewart on a complex Schur form,
+//! and the covariance of a state space driven by white noise (MATLAB `covar` semantics:
+//! an output with direct feedthrough of the noise has infinite variance).
+//!
+//! faer 0.24 has no public Schur decomposition; its public QZ does: for the pencil (A, I),
+//! A = Q S Zᴴ and I = Q T Zᴴ with T unitary and triangular, i.e. diagonal, so A = Q (S Tᴴ) Qᴴ
+//! is a Schur form. The triangular Sylvester step is then O(n³), column by column.
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::gevd::{gen_hessenberg, qz_cplx};
+use faer::{c64, Mat, Par};
+
+use crate::error::{Error, Result};
+
+/// X with its accuracy evidence.
+#[derive(Debug, Clone)]
+pub struct LyapunovSolution {
+    pub x: Mat<f64>,
+    /// ‖A X + X Aᵀ + Q‖_F / (2 ‖A‖_F ‖X‖_F + ‖Q‖_F).
+    pub relative_residual: f64,
+}
+
+/// A = U R Uᴴ with U unitary and R upper triangular.
+pub fn complex_schur(a: &Mat<f64>) -> Result<(Mat<c64>, Mat<c64>)> {
+    let n = a.nrows();
+    let mut s = Mat::<c64>::from_fn(n, n, |i, j| c64::new(a[(i, j)], 0.0));
+    let mut t = Mat::<c64>::identity(n, n);
+    let mut q = Mat::<c64>::identity(n, n);
+    let mut z = Mat::<c64>::identity(n, n);
+    let mut alpha = faer::Col::<c64>::zeros(n);
+    let mut beta = faer::Col::<c64>::zeros(n);
+    let hess_params = faer::auto!(c64);
+    let schur_params = faer::auto!(c64);
+    let mut mem = MemBuffer::new(
+        gen_hessenberg::generalized_hessenberg_scratch::<c64>(n, hess_params).or(
+            qz_cplx::hessenberg_to_qz_scratch::<c64>(n, Par::Seq, schur_params),
+        ),
+    );
+    let stack = MemStack::new(&mut mem);
+    gen_hessenberg::generalized_hessenberg(
+        s.as_mut(),
+        t.as_mut(),
+        Some(q.as_mut()),
+        Some(z.as_mut()),
+        Par::Seq,
+        stack,
+        hess_params,
+    );
+    qz_cplx::hessenberg_to_qz(
+        s.as_mut(),
+        t.as_mut(),
+        Some(q.as_mut()),
+        Some(z.as_mut()),
+        alpha.as_mut(),
+        beta.as_mut(),
+        faer::linalg::evd::ComputeEigenvectors::Yes,
+        Par::Seq,
+        schur_params,
+        stack,
+    );
+    let r = &s * t.adjoint();
+    let err = (&q * &r * q.adjoint() - Mat::<c64>::from_fn(n, n, |i, j| c64::new(a[(i, j)], 0.0)))
+        .norm_l2();
+    if !(err <= 1e-10 * (1.0 + a.norm_l2())) {
+        return Err(Error::Numerical(format!(
+            "Schur form of A did not converge (reconstruction error {err:e})"
+        )));
+    }
+    Ok((q, r))
+}
+
+/// Solves A X + X Aᵀ + Q = 0 for a Hurwitz A (every eigenvalue in the open left half-plane).
+pub fn lyapunov(a: &Mat<f64>, q: &Mat<f64>) -> Result<LyapunovSolution> {
+    let n = a.nrows();
+    let (u, r) = complex_schur(a)?;
+    if let Some(k) = (0..n).find(|&k| r[(k, k)].re >= 0.0) {
+        let l = r[(k, k)];
+        return Err(Error::Numerical(format!(
+            "the model is not asymptotically stable (eigenvalue {} {:+}j rad/s): a stationary RMS does not exist",
+            l.re, l.im
+        )));
+    }
+    let qc = Mat::<c64>::from_fn(n, n, |i, j| c64::new(q[(i, j)], 0.0));
+    let c = -(u.adjoint() * &qc * &u); // R Y + Y Rᴴ = C
+    let mut y = Mat::<c64>::zeros(n, n);
+    for j in (0..n).rev() {
+        // (R + conj(r_jj) I) y_j = c_j − Σ_{k>j} conj(r_jk) y_k, back substitution
+        let mut rhs: Vec<c64> = (0..n).map(|i| c[(i, j)]).collect();
+        for k in j + 1..n {
+            let w = r[(j, k)].conj();
+            for (i, v) in rhs.iter_mut().enumerate() {
+                *v -= w * y[(i, k)];
+            }
+        }
+        let shift = r[(j, j)].conj();
+        for i in (0..n).rev() {
+            let mut v = rhs[i];
+            for k in i + 1..n {
+                v -= r[(i, k)] * y[(k, j)];
+            }
+            y[(i, j)] = v / (r[(i, i)] + shift);
+        }
+    }
+    let xc = &u * &y * u.adjoint();
+    let x = Mat::<f64>::from_fn(n, n, |i, j| 0.5 * (xc[(i, j)].re + xc[(j, i)].re));
+    let res = (a * &x + &x * a.transpose() + q).norm_l2();
+    let scale = 2.0 * a.norm_l2() * x.norm_l2() + q.norm_l2();
+    let relative_residual = if scale > 0.0 { res / scale } else { 0.0 };
+    if !relative_residual.is_finite() || relative_residual > 1e-8 {
+        return Err(Error::Numerical(format!(
+            "Lyapunov solve is inaccurate (relative residual {relative_residual:e})"
+        )));
+    }
+    Ok(LyapunovSolution {
+        x,
+        relative_residual,
+    })
+}
