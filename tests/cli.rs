@@ -69,6 +69,9 @@ fn report_writes_every_file_and_nothing_else() {
         "modes_dual_damper.svg",
         "modes_ideal_decoupled.svg",
         "pole_zero_map.svg",
+        "psd_body_accel.svg",
+        "psd_pitch_accel.svg",
+        "ride.json",
         "summary.md",
     ];
     assert_eq!(names, want, "exactly the report files, no temporaries");
@@ -554,4 +557,143 @@ fn bode_writes_svg_and_data() {
         &["exactly 0"],
     );
     assert!(!never.exists());
+}
+
+#[test]
+fn rms_json_contract_and_errors() {
+    let v: Value = serde_json::from_str(&ok_stdout(&[
+        "rms",
+        "--road",
+        "C",
+        "--speed-m-s",
+        "20",
+        "--format",
+        "json",
+    ]))
+    .unwrap();
+    assert_eq!(v["speed_m_s"].as_f64(), Some(20.0));
+    assert_eq!(v["road"]["class"], "C");
+    assert_eq!(v["road"]["gd_n0_m3"].as_f64(), Some(256e-6));
+    assert_eq!(
+        (v["tracks"].as_str(), v["method"].as_str()),
+        (Some("one_track"), Some("spectral"))
+    );
+    let outs = v["outputs"].as_array().unwrap();
+    let h = zhang()
+        .state_space(ridelab::HalfCarDesign::Coupled)
+        .unwrap();
+    assert_eq!(outs.len(), h.outputs.len(), "one entry per named output");
+    for o in outs {
+        assert!(o["output"].is_string() && o["unit"].is_string());
+        assert!(
+            o["rms"].is_f64()
+                || o["reason"]
+                    .as_str()
+                    .is_some_and(|r| r.starts_with("infinite")),
+            "{o}"
+        );
+    }
+    let body = outs.iter().find(|o| o["output"] == "body_accel").unwrap();
+    assert_eq!(body["unit"], "m/s^2");
+    assert!(outs
+        .iter()
+        .find(|o| o["output"] == "front_tyre_load")
+        .unwrap()["rms_fraction_of_static_load"]
+        .is_f64());
+    assert!(v["comfort"]["label"].is_string() && v["comfort"]["combined_m_s2"].is_f64());
+    let lyap: Value = serde_json::from_str(&ok_stdout(&[
+        "rms",
+        "--road",
+        "C",
+        "--speed-m-s",
+        "20",
+        "--independent-tracks",
+        "--format",
+        "json",
+    ]))
+    .unwrap();
+    assert_eq!(lyap["method"], "lyapunov");
+    assert!(
+        lyap["accuracy"]["lyapunov_relative_residual"]
+            .as_f64()
+            .unwrap()
+            < 1e-12
+    );
+    let table = ok_stdout(&[
+        "rms",
+        "--model",
+        "data/ali2023_quarter_car.json",
+        "--gd-n0",
+        "1e-4",
+        "--waviness",
+        "2.5",
+        "--speed-m-s",
+        "15",
+    ]);
+    assert!(
+        table.contains("method spectral")
+            && table.contains("ISO 2631-1")
+            && table.contains("tyre_deflection"),
+        "{table}"
+    );
+    fails_with(
+        &["rms", "--road", "Z", "--speed-m-s", "20"],
+        &["--road = Z", "class A to H"],
+    );
+    fails_with(
+        &["rms", "--road", "C", "--speed-m-s=-3"],
+        &["--speed-m-s = -3", "0 < v"],
+    );
+    fails_with(
+        &["rms", "--road", "C", "--speed-m-s", "20", "--waviness", "7"],
+        &["--waviness = 7"],
+    );
+    fails_with(
+        &["rms", "--gd-n0=-1e-4", "--speed-m-s", "20"],
+        &["--gd-n0 = -0.0001"],
+    );
+    fails_with(&["rms", "--speed-m-s", "20"], &["--road"]);
+    fails_with(
+        &["rms", "--road", "C", "--gd-n0", "1e-4", "--speed-m-s", "20"],
+        &["cannot be used with"],
+    );
+    fails_with(
+        &[
+            "rms",
+            "--road",
+            "C",
+            "--speed-m-s",
+            "20",
+            "--method",
+            "lyapunov",
+        ],
+        &["not rational"],
+    );
+    fails_with(
+        &[
+            "rms",
+            "--road",
+            "C",
+            "--speed-m-s",
+            "20",
+            "--tolerance",
+            "0",
+        ],
+        &["--tolerance"],
+    );
+    let dir = scratch_dir("cli-rms");
+    let undamped = dir.join("u.json");
+    std::fs::write(&undamped, r#"{"quarter_car": {"sprung_mass_kg": 250, "unsprung_mass_kg": 40, "spring_stiffness_n_per_m": 16000, "damping_n_s_per_m": 0, "tyre_stiffness_n_per_m": 160000}}"#).unwrap();
+    fails_with(
+        &[
+            "rms",
+            "--model",
+            undamped.to_str().unwrap(),
+            "--road",
+            "C",
+            "--speed-m-s",
+            "20",
+        ],
+        &["does not decay", "add damping"],
+    );
 }

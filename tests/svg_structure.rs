@@ -77,8 +77,8 @@ fn six_panels_with_three_labelled_series() {
         std::str::from_utf8(&files.iter().find(|(n, _)| n == "index.html").unwrap().1).unwrap();
     assert_eq!(
         html.matches("<svg").count(),
-        6 + 3 + 1,
-        "all panels, mode shapes and the pole-zero map inlined"
+        6 + 3 + 1 + 2,
+        "all panels, mode shapes, the pole-zero map and the two PSDs inlined"
     );
     assert!(
         !html.contains("src=\"") && !html.contains("href=\""),
@@ -90,6 +90,11 @@ fn six_panels_with_three_labelled_series() {
         "<table>",
         "Findings",
         "not</strong> motionless",
+        "<h2>Modes</h2>",
+        "body_pitch",
+        "pitch centre",
+        "<h2>Ride on ISO 8608 roads</h2>",
+        "not uncomfortable",
     ] {
         assert!(html.contains(w), "index.html lacks '{w}'");
     }

@@ -3,6 +3,9 @@
 
 use crate::error::{Error, Result};
 
+// QUADPACK's published digits, kept as printed (the compiler rounds them to f64).
+
+#[allow(clippy::excessive_precision)]
 const XGK: [f64; 8] = [
     0.991455371120812639206854697526329,
     0.949107912342758524526189684047851,
@@ -13,6 +16,7 @@ const XGK: [f64; 8] = [
     0.207784955007898467600689403773245,
     0.0,
 ];
+#[allow(clippy::excessive_precision)]
 const WGK: [f64; 8] = [
     0.022935322010529224963732008058970,
     0.063092092629978553290700663189204,
@@ -24,6 +28,7 @@ const WGK: [f64; 8] = [
     0.209482141084727828012999174891714,
 ];
 /// Gauss weights for the nodes XGK[1], XGK[3], XGK[5], XGK[7].
+#[allow(clippy::excessive_precision)]
 const WG: [f64; 4] = [
     0.129484966168869693270611432679082,
     0.279705391489276667901467771423780,

@@ -250,7 +250,7 @@ pub fn rms_lyapunov(
     }
     // one-sided velocity PSD W1 (Hz) ↔ intensity W1/2 of E[w(t) w(τ)] = q δ(t − τ)
     let q = 0.5 * exc.road.white_velocity_psd(exc.speed_m_s);
-    let qb = &b * &b.transpose() * faer::Scale(q);
+    let qb = &b * b.transpose() * faer::Scale(q);
     let sol = lyapunov(&a, &qb)?;
     let var = |row: usize| -> f64 {
         let cr = Mat::from_fn(1, n + nf, |_, j| c[(row, j)]);
@@ -392,8 +392,8 @@ pub fn rms_spectral(
         .collect();
     let mut finite = Vec::new();
     let mut reasons = Vec::new();
-    for i in 0..sys.outputs.len() {
-        let (p0, p1) = (near0[i][0], near0[i][1]);
+    for (i, p) in near0.iter().enumerate() {
+        let (p0, p1) = (p[0], p[1]);
         let slope0 = if p0 > 0.0 && p1 > 0.0 {
             (p1 / p0).log2().round()
         } else {

@@ -10,6 +10,7 @@ use crate::analysis::road::RoadSpectrum;
 use crate::error::Result;
 use crate::lti::StateSpace;
 use crate::model::Model;
+use crate::Error;
 
 /// Relative tolerance of the spectral integrations of a study.
 pub const STUDY_TOLERANCE: f64 = 1e-7;
@@ -31,6 +32,19 @@ pub fn rms(
     method: Method,
     rel_tol: f64,
 ) -> Result<RmsResult> {
+    if let Some(p) = sys.poles()?.into_iter().find(|p| p.re >= 0.0) {
+        return Err(Error::InvalidArgument {
+            name: "model".into(),
+            value: model.name.clone(),
+            rule: format!(
+                "has a mode that does not decay (eigenvalue {} {:+}j rad/s, {:.4} Hz): a stationary \
+                 RMS needs an asymptotically stable model (add damping)",
+                p.re,
+                p.im,
+                p.norm() / std::f64::consts::TAU
+            ),
+        });
+    }
     let loads = model.static_tyre_loads_n();
     let correlated = exc.tracks == Tracks::OneTrack && sys.inputs.len() > 1;
     let lyap = match method {

@@ -155,7 +155,7 @@ fn table(model: &str, design: &str, exc: &RoadExcitation, r: &RmsResult) -> Stri
         exc.speed_m_s * 3.6,
         r.method
     );
-    let _ = writeln!(s, "{:<24} {:>14} {:<8} {}", "output", "rms", "unit", "note");
+    let _ = writeln!(s, "{:<24} {:>14} {:<8} note", "output", "rms", "unit");
     for o in &r.outputs {
         let (v, note) = match (o.rms, &o.reason) {
             (Some(v), _) => (

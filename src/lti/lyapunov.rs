@@ -61,7 +61,7 @@ pub fn complex_schur(a: &Mat<f64>) -> Result<(Mat<c64>, Mat<c64>)> {
     let r = &s * t.adjoint();
     let err = (&q * &r * q.adjoint() - Mat::<c64>::from_fn(n, n, |i, j| c64::new(a[(i, j)], 0.0)))
         .norm_l2();
-    if !(err <= 1e-10 * (1.0 + a.norm_l2())) {
+    if err.is_nan() || err > 1e-10 * (1.0 + a.norm_l2()) {
         return Err(Error::Numerical(format!(
             "Schur form of A did not converge (reconstruction error {err:e})"
         )));

@@ -5,6 +5,7 @@
 pub mod data;
 pub mod html;
 pub mod modes;
+pub mod ride;
 pub mod summary;
 
 use std::path::{Path, PathBuf};
@@ -13,6 +14,7 @@ use crate::analysis::coupling::{
     compare_designs, DesignComparison, EXCITED_INPUT, ZHANG_AMPLITUDE_M,
 };
 use crate::analysis::modes::design_modes;
+use crate::analysis::ride::ride_study;
 use crate::atomic;
 use crate::error::{Error, Result};
 use crate::lti::FrequencyGrid;
@@ -63,6 +65,20 @@ pub fn render_coupling_report(model: &Model) -> Result<(DesignComparison, Vec<Re
         files.push((name.clone(), svg.clone().into_bytes()));
     }
     let mode_svg_names: Vec<String> = mode_svgs.iter().map(|(n, _)| n.clone()).collect();
+    let study = ride_study(model, Some(h.wheelbase_m()))?;
+    let ride_svgs = ride::ride_svgs(&study)?;
+    for (name, svg) in &ride_svgs {
+        files.push((name.clone(), svg.clone().into_bytes()));
+    }
+    let ride_svg_names: Vec<String> = ride_svgs.iter().map(|(n, _)| n.clone()).collect();
+    let ride_doc = serde_json::to_value(&study).map_err(|e| Error::Numerical(e.to_string()))?;
+    data::ensure_no_null(&ride_doc, "$")?;
+    files.push((
+        "ride.json".into(),
+        (serde_json::to_string_pretty(&ride_doc).map_err(|e| Error::Numerical(e.to_string()))?
+            + "\n")
+            .into_bytes(),
+    ));
     let doc = data::comparison_json(model, &cmp)?;
     let json =
         serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))? + "\n";
@@ -78,9 +94,11 @@ pub fn render_coupling_report(model: &Model) -> Result<(DesignComparison, Vec<Re
         data::comparison_csv(&cmp).into_bytes(),
     ));
     let summary = summary::summary_markdown(model, &cmp, &svg_names)
-        + &modes::modes_markdown(&all_modes, &mode_svg_names);
+        + &modes::modes_markdown(&all_modes, &mode_svg_names)
+        + &ride::ride_markdown(&study, &ride_svg_names);
     files.push(("summary.md".into(), summary.into_bytes()));
-    let modes_html = modes::modes_html(&all_modes, &mode_svgs);
+    let modes_html =
+        modes::modes_html(&all_modes, &mode_svgs) + &ride::ride_html(&study, &ride_svgs);
     files.push((
         "index.html".into(),
         html::index_html(model, &cmp, &panels, &modes_html).into_bytes(),
