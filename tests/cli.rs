@@ -55,6 +55,7 @@ fn report_writes_every_file_and_nothing_else() {
         .collect();
     names.sort();
     let want = [
+        ".ridelab-report",
         "data.json",
         "fig7a_t_g.svg",
         "fig7b_rms_a_phi.svg",
@@ -696,4 +697,109 @@ fn rms_json_contract_and_errors() {
         ],
         &["does not decay", "add damping"],
     );
+}
+
+fn names_in(dir: &std::path::Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn report_refuses_a_foreign_directory_unless_forced_and_deletes_nothing() {
+    let dir = scratch_dir("cli-foreign");
+    let theirs = dir.join("theirs");
+    std::fs::create_dir(&theirs).unwrap();
+    std::fs::write(theirs.join("thesis.tex"), "mine").unwrap();
+    fails_with(
+        &["report", "--out", theirs.to_str().unwrap()],
+        &["was not written by ridelab report", "--force"],
+    );
+    assert_eq!(
+        names_in(&theirs),
+        ["thesis.tex"],
+        "nothing written on refusal"
+    );
+    ok_stdout(&["report", "--out", theirs.to_str().unwrap(), "--force"]);
+    assert!(
+        theirs.join("index.html").exists()
+            && std::fs::read_to_string(theirs.join("thesis.tex")).unwrap() == "mine"
+    );
+    // a file a user drops into a ridelab directory survives the next run
+    let ours = dir.join("ours");
+    ok_stdout(&["report", "--out", ours.to_str().unwrap()]);
+    std::fs::write(ours.join("notes.txt"), "keep").unwrap();
+    ok_stdout(&["report", "--out", ours.to_str().unwrap()]);
+    assert_eq!(
+        std::fs::read_to_string(ours.join("notes.txt")).unwrap(),
+        "keep"
+    );
+    assert_eq!(
+        names_in(&dir),
+        ["ours", "theirs"],
+        "no temporary or old directories left"
+    );
+}
+
+#[test]
+fn an_interrupted_report_leaves_the_previous_one_intact() {
+    let dir = scratch_dir("cli-kill");
+    let out = dir.join("r");
+    ok_stdout(&["report", "--out", out.to_str().unwrap()]);
+    let before: Vec<(String, Vec<u8>)> = names_in(&out)
+        .into_iter()
+        .map(|n| {
+            let b = std::fs::read(out.join(&n)).unwrap();
+            (n, b)
+        })
+        .collect();
+    // a different model, written slowly (test hook: pause after each file), killed half way
+    let mut child = Command::new(bin())
+        .args([
+            "report",
+            "--model",
+            "data/thuan_half_car.json",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .env("RIDELAB_TEST_WRITE_DELAY_MS", "400")
+        .current_dir(repo_path(""))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let tmp = dir.join(format!(".r.tmp-{}", child.id()));
+    let t0 = std::time::Instant::now();
+    while !(tmp.exists() && std::fs::read_dir(&tmp).map(|d| d.count()).unwrap_or(0) >= 3) {
+        assert!(
+            t0.elapsed().as_secs() < 120,
+            "the slow run never started writing"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let after: Vec<(String, Vec<u8>)> = names_in(&out)
+        .into_iter()
+        .map(|n| {
+            let b = std::fs::read(out.join(&n)).unwrap();
+            (n, b)
+        })
+        .collect();
+    assert!(before == after, "the previous report is untouched");
+    // the next run cleans up the dead run's temporary directory and succeeds
+    ok_stdout(&[
+        "report",
+        "--model",
+        "data/thuan_half_car.json",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(names_in(&dir), ["r"], "no partial files left");
+    assert!(std::fs::read_to_string(out.join("summary.md"))
+        .unwrap()
+        .contains("Thuan"));
 }

@@ -56,6 +56,7 @@ fn committed_report_is_current() {
         .unwrap()
         .map(|e| e.unwrap().file_name().into_string().unwrap())
         .collect();
+    on_disk.retain(|n| n != ridelab::atomic::REPORT_MARKER);
     on_disk.sort();
     let mut made: Vec<String> = files.iter().map(|(n, _)| n.clone()).collect();
     made.sort();

@@ -13,6 +13,9 @@ pub struct Args {
     /// Output directory.
     #[arg(long, default_value = DEFAULT_REPORT_DIR)]
     out: PathBuf,
+    /// Write into an existing directory that ridelab did not create (nothing is deleted).
+    #[arg(long)]
+    force: bool,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -21,7 +24,7 @@ pub fn run(a: Args) -> Result<()> {
         "ridelab: computing 3 designs x 6 indexes for '{}' ...",
         model.name
     );
-    let written = write_coupling_report(&model, &a.out)?;
+    let written = write_coupling_report(&model, &a.out, a.force)?;
     let m = &written.comparison.metrics;
     println!(
         "wrote {} files to {} (K_c = {:.4} kg m, dynamic index {:.4}); open {}/index.html",

@@ -106,13 +106,11 @@ pub fn render_coupling_report(model: &Model) -> Result<(DesignComparison, Vec<Re
     Ok((cmp, files))
 }
 
-/// Renders the report and writes it into `dir` (created if missing), each file atomically.
-pub fn write_coupling_report(model: &Model, dir: &Path) -> Result<WrittenReport> {
+/// Renders the report in memory and writes it into `dir` as a whole (created if missing).
+/// See [`atomic::write_report_dir`] for what happens to an existing directory (`force`).
+pub fn write_coupling_report(model: &Model, dir: &Path, force: bool) -> Result<WrittenReport> {
     let (comparison, files) = render_coupling_report(model)?;
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    for (name, bytes) in &files {
-        atomic::write(&dir.join(name), bytes)?;
-    }
+    atomic::write_report_dir(dir, &files, force)?;
     Ok(WrittenReport {
         dir: dir.to_path_buf(),
         files: files.into_iter().map(|(n, _)| n).collect(),
