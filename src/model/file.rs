@@ -93,8 +93,8 @@ impl Model {
     /// Parses model-file text; `file` is the name used in error messages.
     pub fn from_json_str(text: &str, file: &str) -> Result<Model> {
         check_nesting(text, file)?;
-        let de = &mut serde_json::Deserializer::from_str(text);
-        let raw: RawModel = serde_path_to_error::deserialize(de).map_err(|e| {
+        let mut de = serde_json::Deserializer::from_str(text);
+        let raw: RawModel = serde_path_to_error::deserialize(&mut de).map_err(|e| {
             let path = e.path().to_string();
             let inner = e.into_inner();
             let message = if path == "." || path.is_empty() {
@@ -106,6 +106,11 @@ impl Model {
                 file: file.to_string(),
                 message,
             }
+        })?;
+        // serde stops after the first value; anything but white space after it is an error
+        de.end().map_err(|e| Error::Parse {
+            file: file.to_string(),
+            message: e.to_string(),
         })?;
         let vehicle =
             match (raw.half_car, raw.quarter_car) {
