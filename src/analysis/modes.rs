@@ -84,7 +84,14 @@ pub fn modes(
     let a_norm = frobenius(&sys.a);
 
     let mut out = Vec::new();
+    let resolution = crate::lti::eigenvalue_resolution(&sys.a);
     for (k, &lam) in lambdas.iter().enumerate() {
+        // a real part below the eigenvalues' own accuracy is an undamped mode
+        let lam = if lam.re.abs() <= resolution {
+            c64::new(0.0, lam.im)
+        } else {
+            lam
+        };
         if lam.im < 0.0 {
             continue; // the conjugate of a pair already taken
         }

@@ -32,7 +32,8 @@ pub fn rms(
     method: Method,
     rel_tol: f64,
 ) -> Result<RmsResult> {
-    if let Some(p) = sys.poles()?.into_iter().find(|p| p.re >= 0.0) {
+    let resolution = crate::lti::eigenvalue_resolution(&sys.a);
+    if let Some(p) = sys.poles()?.into_iter().find(|p| p.re >= -resolution) {
         return Err(Error::InvalidArgument {
             name: "model".into(),
             value: model.name.clone(),

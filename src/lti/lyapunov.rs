@@ -73,7 +73,8 @@ pub fn complex_schur(a: &Mat<f64>) -> Result<(Mat<c64>, Mat<c64>)> {
 pub fn lyapunov(a: &Mat<f64>, q: &Mat<f64>) -> Result<LyapunovSolution> {
     let n = a.nrows();
     let (u, r) = complex_schur(a)?;
-    if let Some(k) = (0..n).find(|&k| r[(k, k)].re >= 0.0) {
+    let resolution = crate::lti::eigenvalue_resolution(a);
+    if let Some(k) = (0..n).find(|&k| r[(k, k)].re >= -resolution) {
         let l = r[(k, k)];
         return Err(Error::Numerical(format!(
             "the model is not asymptotically stable (eigenvalue {} {:+}j rad/s): a stationary RMS does not exist",

@@ -19,6 +19,12 @@ pub use state_space::StateSpace;
 pub use transfer_function::TransferFunction;
 pub use zeros::{transmission_zeros, Zeros};
 
+/// Eigenvalues of A are known to about ε·‖A‖; a real part smaller than this in magnitude is
+/// indistinguishable from 0 (an undamped mode, not a decaying or growing one).
+pub fn eigenvalue_resolution(a: &faer::Mat<f64>) -> f64 {
+    64.0 * f64::EPSILON * a.norm_l2()
+}
+
 /// A complex number as JSON `{"re": .., "im": ..}`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ComplexValue {
