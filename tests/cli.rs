@@ -120,6 +120,10 @@ fn freqresp_json_contract_and_values() {
     ]);
     let v: Value = serde_json::from_str(&text).unwrap();
     assert_eq!(v["design"], "dual_damper");
+    assert!(
+        v["accuracy"]["max_relative_residual"].as_f64().unwrap() < 1e-13,
+        "LU residual reported"
+    );
     assert_eq!(v["model"], "Zhang et al. 2016, Table 1");
     assert_eq!(v["freq_hz"], serde_json::json!([0.0, 1.5, 9.3]));
     let r = v["responses"].as_array().unwrap();

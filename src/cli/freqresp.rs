@@ -69,7 +69,8 @@ pub fn run(a: Args) -> Result<()> {
                     }));
                 }
             }
-            let doc = json!({"model": model.name, "design": design, "freq_hz": fr.freq_hz, "responses": responses});
+            let doc = json!({"model": model.name, "design": design, "freq_hz": fr.freq_hz, "responses": responses,
+                "accuracy": {"path": "complex LU per frequency", "max_relative_residual": fr.max_relative_residual}});
             ensure_no_null(&doc, "$")?;
             serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))? + "\n"
         }

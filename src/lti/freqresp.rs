@@ -16,6 +16,9 @@ pub struct FrequencyResponse {
     pub freq_hz: Vec<f64>,
     pub inputs: Vec<Channel>,
     pub outputs: Vec<Channel>,
+    /// Accuracy evidence: max over the grid of ‖(jωI − A) X − B‖ / (‖jωI − A‖ ‖X‖ + ‖B‖)
+    /// (max-norms) for the LU solves.
+    pub max_relative_residual: f64,
     /// Row-major `[frequency][output][input]`.
     #[serde(skip)]
     values: Vec<c64>,
@@ -84,6 +87,7 @@ pub fn freqresp(sys: &StateSpace, freq_hz: &[f64]) -> Result<FrequencyResponse> 
     let c = Mat::<c64>::from_fn(ny, n, |i, j| c64::new(sys.c[(i, j)], 0.0));
 
     let mut values = Vec::with_capacity(freq_hz.len() * ny * nu);
+    let mut max_relative_residual: f64 = 0.0;
     for &f in freq_hz {
         let w = 2.0 * std::f64::consts::PI * f;
         let s = c64::new(0.0, w);
@@ -99,6 +103,9 @@ pub fn freqresp(sys: &StateSpace, freq_hz: &[f64]) -> Result<FrequencyResponse> 
             diag - c64::new(sys.a[(i, j)], 0.0)
         });
         let x = z.partial_piv_lu().solve(&b);
+        let res = (&z * &x - &b).norm_max()
+            / (z.norm_max() * x.norm_max() + b.norm_max()).max(f64::MIN_POSITIVE);
+        max_relative_residual = max_relative_residual.max(res);
         let h = &c * &x;
         for i in 0..ny {
             for j in 0..nu {
@@ -117,6 +124,7 @@ pub fn freqresp(sys: &StateSpace, freq_hz: &[f64]) -> Result<FrequencyResponse> 
         freq_hz: freq_hz.to_vec(),
         inputs: sys.inputs.clone(),
         outputs: sys.outputs.clone(),
+        max_relative_residual,
         values,
     })
 }
