@@ -8,13 +8,13 @@ use ridelab::{Error, Result};
 #[derive(Debug, Clone, clap::Args)]
 pub struct GridArgs {
     /// Explicit frequencies in Hz, comma separated.
-    #[arg(long = "freq-hz", value_delimiter = ',', conflicts_with_all = ["fmin_hz", "fmax_hz", "points"])]
+    #[arg(long = "freq-hz", value_delimiter = ',', allow_negative_numbers = true, conflicts_with_all = ["fmin_hz", "fmax_hz", "points"])]
     pub freq_hz: Vec<f64>,
     /// Lowest frequency of a spaced grid, Hz.
-    #[arg(long = "fmin-hz")]
+    #[arg(long = "fmin-hz", allow_negative_numbers = true)]
     pub fmin_hz: Option<f64>,
     /// Highest frequency of a spaced grid, Hz.
-    #[arg(long = "fmax-hz")]
+    #[arg(long = "fmax-hz", allow_negative_numbers = true)]
     pub fmax_hz: Option<f64>,
     /// Number of grid points.
     #[arg(long)]

@@ -23,13 +23,13 @@ pub struct Args {
     #[arg(long, conflicts_with = "gd_n0", required_unless_present = "gd_n0")]
     road: Option<char>,
     /// Explicit G_d(n0) in m³ (n0 = 0.1 cycles/m, one-sided).
-    #[arg(long = "gd-n0")]
+    #[arg(long = "gd-n0", allow_negative_numbers = true)]
     gd_n0: Option<f64>,
     /// Waviness w of G_d(n) = G_d(n0) (n/n0)^-w.
-    #[arg(long, default_value_t = 2.0)]
+    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
     waviness: f64,
     /// Vehicle speed, m/s.
-    #[arg(long = "speed-m-s")]
+    #[arg(long = "speed-m-s", allow_negative_numbers = true)]
     speed_m_s: f64,
     /// Comfort weighting.
     #[arg(long, value_enum, default_value = "iso2631")]
@@ -41,7 +41,7 @@ pub struct Args {
     #[arg(long, value_enum, default_value = "auto")]
     method: MethodArg,
     /// Relative tolerance of the spectral integration.
-    #[arg(long, default_value_t = 1e-8)]
+    #[arg(long, default_value_t = 1e-8, allow_negative_numbers = true)]
     tolerance: f64,
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
