@@ -14,9 +14,8 @@ use super::grid::GridArgs;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Model file (JSON); default: the built-in Zhang et al. 2016 half car.
-    #[arg(long)]
-    model: Option<PathBuf>,
+    #[command(flatten)]
+    model: super::ModelArg,
     /// Design; `all` overlays every design of the model.
     #[arg(long)]
     design: Option<String>,
@@ -45,7 +44,7 @@ enum Axis {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let model = super::load_model(a.model.as_deref())?;
+    let model = a.model.load()?;
     let grid = a.grid.grid(Some((0.1, 20.0, 400, Spacing::Log)))?;
     let designs: Vec<String> = match a.design.as_deref() {
         Some("all") => model.design_names().iter().map(|s| s.to_string()).collect(),

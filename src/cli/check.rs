@@ -1,18 +1,15 @@
 //! `ridelab check`: validate a model file and print what was understood.
 
-use std::path::PathBuf;
-
 use ridelab::Result;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Model file (JSON); default: the built-in Zhang et al. 2016 half car.
-    #[arg(long)]
-    model: Option<PathBuf>,
+    #[command(flatten)]
+    model: super::ModelArg,
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let model = super::load_model(a.model.as_deref())?;
+    let model = a.model.load()?;
     println!("ok: '{}' is a valid {} model", model.name, model.kind());
     if let Some(s) = &model.source {
         println!("source: {s}");

@@ -1,7 +1,5 @@
 //! `ridelab coupling`: K_c, dynamic index and how far front excitation reaches the rear.
 
-use std::path::PathBuf;
-
 use clap::ValueEnum;
 use serde_json::json;
 
@@ -13,9 +11,8 @@ use ridelab::{Error, FrequencyGrid, Result, Vehicle};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Model file (JSON); default: the built-in Zhang et al. 2016 half car.
-    #[arg(long)]
-    model: Option<PathBuf>,
+    #[command(flatten)]
+    model: super::ModelArg,
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
 }
@@ -27,7 +24,7 @@ enum Format {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let model = super::load_model(a.model.as_deref())?;
+    let model = a.model.load()?;
     let Vehicle::HalfCar(h) = &model.vehicle else {
         return Err(Error::InvalidArgument {
             name: "--model".into(),

@@ -14,9 +14,8 @@ use super::DataFormat;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Model file (JSON); default: the built-in Zhang et al. 2016 half car.
-    #[arg(long)]
-    model: Option<PathBuf>,
+    #[command(flatten)]
+    model: super::ModelArg,
     /// Design (half car: coupled, dual_damper, ideal_decoupled; quarter car: passive).
     #[arg(long)]
     design: Option<String>,
@@ -36,7 +35,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let model = super::load_model(a.model.as_deref())?;
+    let model = a.model.load()?;
     let full = model.state_space(a.design.as_deref())?;
     let inputs: Vec<String> = if a.inputs.is_empty() {
         full.inputs.iter().map(|c| c.name.clone()).collect()

@@ -10,7 +10,7 @@ mod report;
 mod rms;
 mod tf;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
@@ -60,11 +60,21 @@ pub fn run(cli: Cli) -> Result<()> {
     }
 }
 
-/// The model named by `--model`, or the built-in Zhang 2016 half car.
-fn load_model(path: Option<&Path>) -> Result<Model> {
-    match path {
-        Some(p) => Model::from_file(p),
-        None => Ok(Model::zhang2016()),
+/// `--model FILE`, shared by every subcommand.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ModelArg {
+    /// Model file (JSON); default: the built-in Zhang et al. 2016 Table 1 half car.
+    #[arg(long = "model")]
+    path: Option<PathBuf>,
+}
+
+impl ModelArg {
+    /// The model named by `--model`, or the built-in Zhang 2016 half car.
+    fn load(&self) -> Result<Model> {
+        match &self.path {
+            Some(p) => Model::from_file(p),
+            None => Ok(Model::zhang2016()),
+        }
     }
 }
 

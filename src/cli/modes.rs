@@ -1,7 +1,6 @@
 //! `ridelab modes`: the damping report with mode kinds, shapes and pitch centres.
 
 use std::fmt::Write;
-use std::path::PathBuf;
 
 use clap::ValueEnum;
 use serde_json::json;
@@ -12,9 +11,8 @@ use ridelab::{Error, Model, Result};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Model file (JSON); default: the built-in Zhang et al. 2016 half car.
-    #[arg(long)]
-    model: Option<PathBuf>,
+    #[command(flatten)]
+    model: super::ModelArg,
     /// Design (half car: coupled, dual_damper, ideal_decoupled; quarter car: passive).
     #[arg(long)]
     design: Option<String>,
@@ -29,7 +27,7 @@ enum Format {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let model = super::load_model(a.model.as_deref())?;
+    let model = a.model.load()?;
     let design = a
         .design
         .clone()

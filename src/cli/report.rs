@@ -7,9 +7,8 @@ use ridelab::Result;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Model file (JSON); default: the built-in Zhang et al. 2016 Table 1 half car.
-    #[arg(long)]
-    model: Option<PathBuf>,
+    #[command(flatten)]
+    model: super::ModelArg,
     /// Output directory.
     #[arg(long, default_value = DEFAULT_REPORT_DIR)]
     out: PathBuf,
@@ -19,7 +18,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let model = super::load_model(a.model.as_deref())?;
+    let model = a.model.load()?;
     eprintln!(
         "ridelab: computing 3 designs x 6 indexes for '{}' ...",
         model.name

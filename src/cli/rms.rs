@@ -1,7 +1,6 @@
 //! `ridelab rms`: RMS of every output on an ISO 8608 road, with ISO 2631-1 comfort values.
 
 use std::fmt::Write;
-use std::path::PathBuf;
 
 use clap::ValueEnum;
 use serde_json::json;
@@ -14,9 +13,8 @@ use ridelab::{Error, Result, Vehicle};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Model file (JSON); default: the built-in Zhang et al. 2016 half car.
-    #[arg(long)]
-    model: Option<PathBuf>,
+    #[command(flatten)]
+    model: super::ModelArg,
     #[arg(long)]
     design: Option<String>,
     /// ISO 8608 class A–H (geometric mean of the class).
@@ -67,7 +65,7 @@ enum Format {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let model = super::load_model(a.model.as_deref())?;
+    let model = a.model.load()?;
     check_speed(a.speed_m_s)?;
     if !(a.tolerance.is_finite() && (1e-12..=1e-2).contains(&a.tolerance)) {
         return Err(Error::InvalidArgument {

@@ -1,7 +1,6 @@
 //! `ridelab tf`: zero-pole-gain form and polynomials of one channel (for display).
 
 use std::fmt::Write;
-use std::path::PathBuf;
 
 use clap::ValueEnum;
 
@@ -11,9 +10,8 @@ use ridelab::{Error, Result};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Model file (JSON); default: the built-in Zhang et al. 2016 half car.
-    #[arg(long)]
-    model: Option<PathBuf>,
+    #[command(flatten)]
+    model: super::ModelArg,
     #[arg(long)]
     design: Option<String>,
     /// Input channel, e.g. road_front.
@@ -33,7 +31,7 @@ enum Format {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let model = super::load_model(a.model.as_deref())?;
+    let model = a.model.load()?;
     let sys = model.state_space(a.design.as_deref())?;
     let tf = TransferFunction::of_channel(&sys, &a.input, &a.output)?;
     match a.format {
