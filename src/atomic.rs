@@ -56,6 +56,13 @@ pub fn write_report_dir(dir: &Path, files: &[(String, Vec<u8>)], force: bool) ->
         Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
         _ => Path::new(".").to_path_buf(),
     };
+    if dir.exists() && !dir.is_dir() {
+        return Err(Error::argument(
+            "--out",
+            dir.display(),
+            "is a file; a report needs a directory",
+        ));
+    }
     std::fs::create_dir_all(&parent).map_err(|e| Error::io(&parent, e))?;
     recover_interrupted(&parent, &name, dir)?;
     let io = |p: &Path| {

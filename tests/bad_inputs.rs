@@ -88,6 +88,13 @@ fn every_bad_cli_argument_set_is_refused() {
         let (code, err) = run(&args);
         assert_eq!(code, Some(2), "{args:?}: exit code; stderr: {err}");
         assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+        // progress lines ("ridelab: computing ...") aside, the answer is one line
+        let lines: Vec<&str> = err
+            .lines()
+            .filter(|l| !l.starts_with("ridelab: computing"))
+            .collect();
+        assert_eq!(lines.len(), 1, "{args:?}: one line: {err}");
+        assert!(lines[0].starts_with("ridelab: "), "{args:?}: {err}");
         for w in case["expect"].as_array().unwrap() {
             assert!(
                 err.contains(w.as_str().unwrap()),

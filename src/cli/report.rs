@@ -19,10 +19,12 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     let model = a.model.load()?;
-    eprintln!(
-        "ridelab: computing 3 designs x 6 indexes for '{}' ...",
-        model.name
-    );
+    if matches!(model.vehicle, ridelab::Vehicle::HalfCar(_)) {
+        eprintln!(
+            "ridelab: computing 3 designs x 6 indexes, modes and ride on 4 roads x 3 speeds for '{}' ...",
+            model.name
+        );
+    }
     let written = write_coupling_report(&model, &a.out, a.force)?;
     let m = &written.comparison.metrics;
     println!(
