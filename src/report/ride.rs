@@ -91,6 +91,50 @@ pub fn ride_svgs(study: &RideStudy) -> Result<Vec<(String, String)>> {
         .collect()
 }
 
+/// One sentence per design on class C at 20 m/s, relative to the first (coupled) design.
+pub fn ride_findings(study: &RideStudy) -> Vec<String> {
+    let pick: Vec<_> = study
+        .rows
+        .iter()
+        .filter(|r| r.road_class == 'C' && r.speed_m_s == 20.0)
+        .collect();
+    let Some(base) = pick.first() else {
+        return Vec::new();
+    };
+    let get = |r: &crate::analysis::ride::RideRow| {
+        let c = r.result.comfort.as_ref();
+        (
+            c.map_or(f64::NAN, |c| c.combined_m_s2),
+            c.and_then(|c| c.pitch_accel_we_rms_rad_s2)
+                .unwrap_or(f64::NAN),
+            r.result.rms("rear_travel").unwrap_or(f64::NAN),
+        )
+    };
+    let (a0, p0, t0) = get(base);
+    pick.iter()
+        .map(|r| {
+            let (a, p, t) = get(r);
+            if std::ptr::eq(*r, *base) {
+                format!(
+                    "Class C at 20 m/s, one track: `{}` has a_v = {a:.3} m/s² ({}), We-weighted pitch {p:.3} rad/s², rear travel {:.1} mm RMS.",
+                    r.design,
+                    r.result.comfort.as_ref().map_or("-", |c| c.label.as_str()),
+                    1e3 * t
+                )
+            } else {
+                format!(
+                    "`{}`: a_v {:+.1} %, weighted pitch {:+.1} %, rear travel {:+.1} % against `{}`.",
+                    r.design,
+                    100.0 * (a / a0 - 1.0),
+                    100.0 * (p / p0 - 1.0),
+                    100.0 * (t / t0 - 1.0),
+                    base.design
+                )
+            }
+        })
+        .collect()
+}
+
 pub fn ride_markdown(study: &RideStudy, svg_files: &[String]) -> String {
     let mut s = String::from("\n## Ride on ISO 8608 roads\n\n");
     let _ = writeln!(
@@ -100,6 +144,10 @@ pub fn ride_markdown(study: &RideStudy, svg_files: &[String]) -> String {
          a_v = √(a_wk² + (0.4 m/rad · a_we)²); the factor and the comfort scale are from secondary sources, unverified.\n",
         crate::analysis::ride::STUDY_TOLERANCE
     );
+    for f in ride_findings(study) {
+        let _ = writeln!(s, "- {f}");
+    }
+    s.push('\n');
     let _ = writeln!(
         s,
         "| {} |\n|{}",
@@ -122,6 +170,11 @@ pub fn ride_html(study: &RideStudy, svgs: &[(String, String)]) -> String {
         let _ = write!(h, "<th>{}</th>", escape(c));
     }
     h.push_str("</tr>\n");
+    let findings: String = ride_findings(study)
+        .iter()
+        .map(|f| format!("<li>{}</li>", escape(f).replace('`', "")))
+        .collect();
+    h = h.replacen("<table>", &format!("<ul>{findings}</ul>\n<table>"), 1);
     for r in ride_rows(study) {
         h.push_str("<tr>");
         for c in &r {
