@@ -11,7 +11,9 @@ fn fuzz_corpus_replays_cleanly() {
     let dir = repo_path("fuzz/corpus/model_to_response");
     let mut n = 0;
     for entry in std::fs::read_dir(&dir).unwrap() {
-        let bytes = std::fs::read(entry.unwrap().path()).unwrap();
+        let Ok(bytes) = std::fs::read(entry.unwrap().path()) else {
+            continue; // removed while a fuzzer minimises the corpus
+        };
         n += 1;
         let Ok(text) = std::str::from_utf8(&bytes) else {
             continue;
