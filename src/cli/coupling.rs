@@ -1,8 +1,8 @@
 //! `ridelab coupling`: K_c, dynamic index and how far front excitation reaches the rear.
 
-use clap::ValueEnum;
 use serde_json::json;
 
+use super::TableFormat as Format;
 use ridelab::analysis::compare_designs;
 use ridelab::analysis::coupling::ZHANG_AMPLITUDE_M;
 use ridelab::report::data::ensure_no_null;
@@ -15,12 +15,6 @@ pub struct Args {
     model: super::ModelArg,
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum Format {
-    Table,
-    Json,
 }
 
 pub fn run(a: Args) -> Result<()> {

@@ -89,6 +89,14 @@ fn emit(out: Option<&PathBuf>, text: &str) -> Result<()> {
     }
 }
 
+/// `--format table|json` of the commands that print a table by default.
+#[derive(Debug, Clone, Copy, ValueEnum)]
+enum TableFormat {
+    Table,
+    Json,
+}
+
+/// `--format json|csv` of the data commands.
 #[derive(Debug, Clone, Copy, ValueEnum)]
 enum DataFormat {
     Json,

@@ -2,9 +2,9 @@
 
 use std::fmt::Write;
 
-use clap::ValueEnum;
 use serde_json::json;
 
+use super::TableFormat as Format;
 use ridelab::analysis::modes::{describe_pitch_centre, modes, undamped_modes, Mode, UndampedMode};
 use ridelab::report::data::ensure_no_null;
 use ridelab::{Error, Model, Result};
@@ -18,12 +18,6 @@ pub struct Args {
     design: Option<String>,
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum Format {
-    Table,
-    Json,
 }
 
 pub fn run(a: Args) -> Result<()> {

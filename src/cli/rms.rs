@@ -5,6 +5,7 @@ use std::fmt::Write;
 use clap::ValueEnum;
 use serde_json::json;
 
+use super::TableFormat as Format;
 use ridelab::analysis::random_response::{RmsResult, RoadExcitation, Tracks};
 use ridelab::analysis::ride::{rms, Method};
 use ridelab::analysis::road::{check_speed, RoadSpectrum};
@@ -56,12 +57,6 @@ enum MethodArg {
     Auto,
     Lyapunov,
     Spectral,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-enum Format {
-    Table,
-    Json,
 }
 
 pub fn run(a: Args) -> Result<()> {
