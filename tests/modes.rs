@@ -507,3 +507,50 @@ fn strip(v: &mut serde_json::Value, key: &str) {
         _ => {}
     }
 }
+
+#[test]
+fn square_mimo_transmission_zeros_make_h_singular() {
+    // 2×2 selection: det H(z) = 0 at every finite transmission zero (relative to nearby |det H|).
+    let model = Model::zhang2016();
+    for design in ["coupled", "dual_damper"] {
+        let sys = model.state_space(Some(design)).unwrap();
+        let two = sys
+            .select(
+                &["road_front", "road_rear"],
+                &["front_travel", "rear_travel"],
+            )
+            .unwrap();
+        let zs = transmission_zeros(&two).unwrap();
+        assert!(
+            !zs.identically_zero && !zs.finite.is_empty(),
+            "{design}: has finite zeros"
+        );
+        let det = |h: faer::Mat<C>| h[(0, 0)] * h[(1, 1)] - h[(0, 1)] * h[(1, 0)];
+        let poles = sys.poles().unwrap();
+        for z in &zs.finite {
+            if poles
+                .iter()
+                .any(|p| (p - z).norm() < 1e-6 * p.norm().max(1.0))
+            {
+                continue; // a cancelled mode: H is not defined there
+            }
+            let near =
+                det(evaluate_at(&two, z + C::new(0.5, 0.5) * (1.0 + 0.1 * z.norm())).unwrap())
+                    .norm();
+            let at = det(evaluate_at(&two, *z).unwrap()).norm();
+            assert!(
+                at <= 1e-6 * near,
+                "{design}: |det H({z})| = {at:e} vs {near:e} nearby"
+            );
+        }
+    }
+    // a non-square selection is refused with the rule
+    let sys = model.state_space(None).unwrap();
+    let err = transmission_zeros(
+        &sys.select(&["road_front"], &["body_accel", "pitch_accel"])
+            .unwrap(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("as many outputs as inputs"), "{err}");
+}

@@ -7,7 +7,8 @@
 //! single channel the count is known exactly — n − r finite zeros for relative degree r
 //! (r = −1 with an input-rate term E, 0 with feedthrough D, else the first non-zero Markov
 //! parameter C A^(r−1) B) — and the n − r eigenvalues of smallest modulus are kept. For a
-//! square MIMO selection, eigenvalues beyond 1e6·(1 + ‖A‖) rad/s count as infinite.
+//! square MIMO selection, eigenvalues beyond 1e4·(1 + max |pole|) rad/s count as infinite
+//! (spurious eigenvalues of blocks at infinity come out near ε^(−1/k), far beyond that).
 
 use faer::{c64, Mat};
 
@@ -75,7 +76,8 @@ pub fn transmission_zeros(sys: &StateSpace) -> Result<Zeros> {
             .unwrap_or(0)
             .min(candidates.len())
     } else {
-        let limit = 1e6 * (1.0 + sys.a.norm_max());
+        let biggest_pole = sys.poles()?.iter().map(|p| p.norm()).fold(0.0, f64::max);
+        let limit = 1e4 * (1.0 + biggest_pole);
         candidates.iter().filter(|z| z.norm() <= limit).count()
     };
     let mut finite: Vec<c64> = candidates.into_iter().take(n_finite).collect();
