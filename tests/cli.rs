@@ -703,6 +703,14 @@ fn rms_json_contract_and_errors() {
     );
 }
 
+/// Every file of a directory with its bytes, sorted by name.
+fn contents(dir: &std::path::Path) -> Vec<(String, Vec<u8>)> {
+    names_in(dir)
+        .into_iter()
+        .map(|n| (n.clone(), std::fs::read(dir.join(n)).unwrap()))
+        .collect()
+}
+
 fn names_in(dir: &std::path::Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
@@ -753,13 +761,7 @@ fn an_interrupted_report_leaves_the_previous_one_intact() {
     let dir = scratch_dir("cli-kill");
     let out = dir.join("r");
     ok_stdout(&["report", "--out", out.to_str().unwrap()]);
-    let before: Vec<(String, Vec<u8>)> = names_in(&out)
-        .into_iter()
-        .map(|n| {
-            let b = std::fs::read(out.join(&n)).unwrap();
-            (n, b)
-        })
-        .collect();
+    let before = contents(&out);
     // a different model, written slowly (test hook: pause after each file), killed half way
     let mut child = Command::new(bin())
         .args([
@@ -786,13 +788,7 @@ fn an_interrupted_report_leaves_the_previous_one_intact() {
     }
     child.kill().unwrap();
     child.wait().unwrap();
-    let after: Vec<(String, Vec<u8>)> = names_in(&out)
-        .into_iter()
-        .map(|n| {
-            let b = std::fs::read(out.join(&n)).unwrap();
-            (n, b)
-        })
-        .collect();
+    let after = contents(&out);
     assert!(before == after, "the previous report is untouched");
     // the next run cleans up the dead run's temporary directory and succeeds
     ok_stdout(&[

@@ -105,15 +105,7 @@ fn quarter_car_eigenvalues_solve_the_quadratic_eigenproblem() {
 #[test]
 fn undamped_modes_match_the_closed_form_and_nalgebra() {
     let (model, q) = quarter("data/zhang2016_front_quarter.json");
-    let (ms, mu, ks, kt) = (
-        q.sprung_mass_kg,
-        q.unsprung_mass_kg,
-        q.spring_stiffness_n_per_m,
-        q.tyre_stiffness_n_per_m,
-    );
-    let (a, b, c) = (ms * mu, -(ms * (ks + kt) + mu * ks), ks * kt);
-    let d = (b * b - 4.0 * a * c).sqrt();
-    let want = [((-b - d) / (2.0 * a)).sqrt(), ((-b + d) / (2.0 * a)).sqrt()];
+    let want = quarter_car_undamped_rad_s(&q);
     let got = undamped_modes(&model, None).unwrap();
     for (g, w) in got.iter().zip(want) {
         assert!(

@@ -107,19 +107,7 @@ fn undamped_frequencies_match_the_two_dof_closed_form() {
     // m_s m_u ω⁴ − (m_s (k_s + k_t) + m_u k_s) ω² + k_s k_t = 0.
     let mut q = quarter("data/zhang2016_front_quarter.json");
     q.damping_n_s_per_m = 0.0;
-    let (ms, mu, ks, kt) = (
-        q.sprung_mass_kg,
-        q.unsprung_mass_kg,
-        q.spring_stiffness_n_per_m,
-        q.tyre_stiffness_n_per_m,
-    );
-    let (a, b, c) = (ms * mu, -(ms * (ks + kt) + mu * ks), ks * kt);
-    let disc = (b * b - 4.0 * a * c).sqrt();
-    let mut want = [
-        ((-b - disc) / (2.0 * a)).sqrt(),
-        ((-b + disc) / (2.0 * a)).sqrt(),
-    ];
-    want.sort_by(f64::total_cmp);
+    let want = quarter_car_undamped_rad_s(&q);
     let sys = ridelab::StateSpace::from_mechanical(&q.mechanical()).unwrap();
     let mut got: Vec<f64> = sys
         .poles()

@@ -149,6 +149,20 @@ pub fn quarter_car_closed_form(q: &QuarterCar, f_hz: f64) -> (C, C) {
     (xs, xu)
 }
 
+/// The two undamped natural frequencies (rad/s, ascending) of a quarter car: the ω² roots of
+/// m_s m_u ω⁴ − (m_s (k_s + k_t) + m_u k_s) ω² + k_s k_t = 0.
+pub fn quarter_car_undamped_rad_s(q: &QuarterCar) -> [f64; 2] {
+    let (ms, mu, ks, kt) = (
+        q.sprung_mass_kg,
+        q.unsprung_mass_kg,
+        q.spring_stiffness_n_per_m,
+        q.tyre_stiffness_n_per_m,
+    );
+    let (a, b, c) = (ms * mu, -(ms * (ks + kt) + mu * ks), ks * kt);
+    let d = (b * b - 4.0 * a * c).sqrt();
+    [((-b - d) / (2.0 * a)).sqrt(), ((-b + d) / (2.0 * a)).sqrt()]
+}
+
 /// Solves L(q) = −r0 for a linear map given as a closure, by nalgebra's complex LU.
 fn solve_linear(map: impl Fn([C; 4]) -> [C; 4], r0: [C; 4]) -> [C; 4] {
     let mut z = DMatrix::<C>::zeros(4, 4);
