@@ -150,3 +150,34 @@ fn zero_coupling_coefficient_decouples_the_coupled_car() {
         "rear moves although DI = 1"
     );
 }
+
+#[test]
+fn dual_damper_drives_the_rear_wheel_at_wheel_hop() {
+    // Above 5 Hz the rear force −g φ'' feeds the front's wheel-hop pitch into the rear wheel:
+    // rear travel transmissibility ~15× the coupled car's. Checked on the direct route too.
+    let h = zhang();
+    let f: Vec<f64> = (250..=1000).map(|k| k as f64 * 0.02).collect();
+    let peak = |d: HalfCarDesign| {
+        let sys = h.state_space(d).unwrap();
+        ridelab::analysis::magnitude(&sys, "rear_travel", "road_front", &f)
+            .unwrap()
+            .into_iter()
+            .fold(0.0, f64::max)
+    };
+    let (c, d) = (
+        peak(HalfCarDesign::Coupled),
+        peak(HalfCarDesign::DualDamper),
+    );
+    assert!(
+        d > 10.0 * c,
+        "dual damper rear travel at wheel hop {d} vs coupled {c}"
+    );
+    let one = num_complex::Complex64::new(1.0, 0.0);
+    let zero = num_complex::Complex64::new(0.0, 0.0);
+    let p = common::coupled_direct(&h, Some(h.dual_damper_gain()), 9.22, one, zero);
+    let direct = common::half_car_output(&p, &h, "rear_travel", 9.22).norm();
+    assert!(
+        (direct - 0.481).abs() < 0.005,
+        "direct route at 9.22 Hz: {direct}"
+    );
+}

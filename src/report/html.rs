@@ -59,7 +59,7 @@ pub fn index_html(
          body{{font-family:sans-serif;max-width:1600px;margin:2em auto;padding:0 1em;color:#222}}\n\
          table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #ccc;padding:3px 9px;text-align:right}}\n\
          th{{background:#f3f3f3}}td:first-child,th:first-child{{text-align:left}}\n\
-         .panels{{display:grid;grid-template-columns:repeat(auto-fill,minmax(760px,1fr));gap:12px}}\n\
+         .panels{{display:grid;grid-template-columns:repeat(auto-fill,minmax(560px,1fr));gap:12px}}figure{{margin:0}}svg{{max-width:100%;height:auto}}\n\
          code{{background:#f3f3f3;padding:0 3px}}\n</style>\n</head>\n<body>\n<h1>{}</h1>\n",
         escape(&title),
         escape(&title)

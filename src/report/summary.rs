@@ -6,6 +6,9 @@ use std::fmt::Write;
 use crate::analysis::coupling::{DesignComparison, ZHANG_INDEXES};
 use crate::model::{HalfCarDesign, Model};
 
+/// Where wheel hop lives, for the rear-travel finding (Hz).
+const WHEEL_HOP_BAND_HZ: f64 = 5.0;
+
 /// Below this, a transmissibility is "no motion at all" (it is exactly 0 for `ideal_decoupled`).
 const MOTIONLESS: f64 = 1e-12;
 
@@ -65,6 +68,33 @@ pub fn findings(cmp: &DesignComparison) -> Vec<String> {
             100.0 * d_dr.value / c_dr.value
         )
     });
+    // Above the body modes: what reaches the rear around wheel hop (grid values, ≥ 5 Hz).
+    let band_max = |d: HalfCarDesign, key: &str| -> (f64, f64) {
+        let c = cmp
+            .designs
+            .iter()
+            .find(|x| x.design == d)
+            .expect("all designs")
+            .curve(key);
+        cmp.freq_hz
+            .iter()
+            .zip(&c.values)
+            .filter(|(f, _)| **f >= WHEEL_HOP_BAND_HZ)
+            .fold(
+                (0.0, 0.0),
+                |best, (f, v)| if *v > best.0 { (*v, *f) } else { best },
+            )
+    };
+    let (c_hop, _) = band_max(HalfCarDesign::Coupled, "t_dr");
+    let (d_hop, d_hop_f) = band_max(HalfCarDesign::DualDamper, "t_dr");
+    if c_hop > 0.0 && d_hop > 1.5 * c_hop {
+        out.push(format!(
+            "Rear travel around wheel hop (≥ {WHEEL_HOP_BAND_HZ} Hz): the dual damper raises T_dr to {d_hop:.3} at {d_hop_f:.2} Hz, \
+             {:.1}× the coupled car's {c_hop:.3}: its rear force F_ur = -g φ'' drives the rear wheel with the front's \
+             wheel-hop pitch, so the rear suspension works harder, not less.",
+            d_hop / c_hop
+        ));
+    }
     let rms: Vec<_> = HalfCarDesign::ALL
         .iter()
         .map(|&d| peak(d, "rms_a_phi"))
