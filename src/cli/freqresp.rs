@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use serde_json::json;
 
 use ridelab::channel::ratio_unit;
-use ridelab::lti::freqresp;
+use ridelab::lti::{freqresp_with, ResponsePath};
 use ridelab::report::data::ensure_no_null;
 use ridelab::{Error, Result};
 
@@ -29,6 +29,15 @@ pub struct Args {
     grid: GridArgs,
     #[arg(long, value_enum, default_value = "json")]
     format: DataFormat,
+    /// Computation path: auto (modal when the eigenvectors are well conditioned, else
+    /// Hessenberg), or force one; lu is the reference (one complex LU per frequency).
+    #[arg(
+        long = "path",
+        id = "response_path",
+        value_enum,
+        default_value = "auto"
+    )]
+    response_path: PathArg,
     /// Write to this file (atomically) instead of stdout.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -49,7 +58,7 @@ pub fn run(a: Args) -> Result<()> {
     };
     let sys = full.select(&inputs, &outputs)?;
     let grid = a.grid.grid(None)?;
-    let fr = freqresp(&sys, grid.freq_hz())?;
+    let fr = freqresp_with(&sys, grid.freq_hz(), a.response_path.into())?;
     let design = a
         .design
         .clone()
@@ -69,7 +78,7 @@ pub fn run(a: Args) -> Result<()> {
                 }
             }
             let doc = json!({"model": model.name, "design": design, "freq_hz": fr.freq_hz, "responses": responses,
-                "accuracy": {"path": "complex LU per frequency", "max_relative_residual": fr.max_relative_residual}});
+                "accuracy": fr.accuracy});
             ensure_no_null(&doc, "$")?;
             serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))? + "\n"
         }
@@ -95,4 +104,23 @@ pub fn run(a: Args) -> Result<()> {
         }
     };
     super::emit(a.out.as_ref(), &text)
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum PathArg {
+    Auto,
+    Modal,
+    Hessenberg,
+    Lu,
+}
+
+impl From<PathArg> for ResponsePath {
+    fn from(p: PathArg) -> Self {
+        match p {
+            PathArg::Auto => ResponsePath::Auto,
+            PathArg::Modal => ResponsePath::Modal,
+            PathArg::Hessenberg => ResponsePath::Hessenberg,
+            PathArg::Lu => ResponsePath::Lu,
+        }
+    }
 }

@@ -8,6 +8,7 @@ use serde::Serialize;
 
 use crate::channel::Channel;
 use crate::error::{Error, Result};
+use crate::lti::fast_freqresp::ResponsePath;
 use crate::lti::state_space::StateSpace;
 
 /// Complex responses on a grid, `H[k](output, input)` in SI units per unit input.
@@ -16,15 +17,50 @@ pub struct FrequencyResponse {
     pub freq_hz: Vec<f64>,
     pub inputs: Vec<Channel>,
     pub outputs: Vec<Channel>,
-    /// Accuracy evidence: max over the grid of ‖(jωI − A) X − B‖ / (‖jωI − A‖ ‖X‖ + ‖B‖)
-    /// (max-norms) for the LU solves.
-    pub max_relative_residual: f64,
+    /// How it was computed and the evidence that it is accurate.
+    pub accuracy: ResponseAccuracy,
     /// Row-major `[frequency][output][input]`.
     #[serde(skip)]
     values: Vec<c64>,
 }
 
+/// Which path computed a response, and its accuracy evidence.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct ResponseAccuracy {
+    pub path: ResponsePath,
+    /// LU: max over the grid of ‖(jωI − A) X − B‖ / (‖jωI − A‖ ‖X‖ + ‖B‖) (max-norms).
+    /// Modal: max|AV − VΛ| / (max|A| max|V|). Hessenberg: max|QHQᵀ − A| / max|A| (NaN above 400
+    /// states, where the O(n³) check is skipped).
+    pub max_relative_residual: f64,
+    /// Modal path: κ₁ of the unit-column eigenvector matrix.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub eigenvector_condition: Option<f64>,
+    /// Hessenberg path: smallest pivot of the per-frequency solves relative to ‖jωI − H‖₁.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_relative_pivot: Option<f64>,
+}
+
 impl FrequencyResponse {
+    pub(crate) fn from_parts(
+        sys: &StateSpace,
+        freq_hz: &[f64],
+        accuracy: ResponseAccuracy,
+        values: Vec<c64>,
+    ) -> FrequencyResponse {
+        FrequencyResponse {
+            freq_hz: freq_hz.to_vec(),
+            inputs: sys.inputs.clone(),
+            outputs: sys.outputs.clone(),
+            accuracy,
+            values,
+        }
+    }
+
+    /// All values, row-major `[frequency][output][input]`.
+    pub fn values(&self) -> &[c64] {
+        &self.values
+    }
+
     /// H at grid point `k` from input `input` to output `output` (indices).
     pub fn at(&self, k: usize, output: usize, input: usize) -> c64 {
         let (ny, nu) = (self.outputs.len(), self.inputs.len());
@@ -124,7 +160,12 @@ pub fn freqresp(sys: &StateSpace, freq_hz: &[f64]) -> Result<FrequencyResponse> 
         freq_hz: freq_hz.to_vec(),
         inputs: sys.inputs.clone(),
         outputs: sys.outputs.clone(),
-        max_relative_residual,
+        accuracy: ResponseAccuracy {
+            path: ResponsePath::Lu,
+            max_relative_residual,
+            eigenvector_condition: None,
+            min_relative_pivot: None,
+        },
         values,
     })
 }

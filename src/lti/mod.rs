@@ -1,10 +1,15 @@
 //! Linear time-invariant systems: state space with named channels, feedback, frequency grids and
 //! frequency responses. Physical models come from `model`; interpretation lives in `analysis`.
 
+pub mod condition;
+pub mod fast_freqresp;
 pub mod feedback;
 pub mod freqresp;
 pub mod grid;
+pub mod hessenberg;
 pub mod lyapunov;
+pub mod modal;
+pub mod random_system;
 pub mod state_space;
 pub mod transfer_function;
 pub mod zeros;
@@ -12,8 +17,9 @@ pub mod zeros;
 use faer::c64;
 use serde::Serialize;
 
+pub use fast_freqresp::{freqresp_fast, freqresp_with, ResponsePath, ResponsePlan, Threads};
 pub use feedback::close_static_loop;
-pub use freqresp::{evaluate_at, freqresp, FrequencyResponse};
+pub use freqresp::{evaluate_at, freqresp, FrequencyResponse, ResponseAccuracy};
 pub use grid::{FrequencyGrid, Spacing};
 pub use state_space::StateSpace;
 pub use transfer_function::TransferFunction;

@@ -1,0 +1,257 @@
+//! The fast frequency-response engine: picks the modal path (`lti::modal`) when the eigenvector
+//! basis is well conditioned and the Hessenberg path (`lti::hessenberg`) otherwise, evaluates
+//! frequencies in chunks with per-chunk scratch (nothing allocates per frequency), and spreads
+//! chunks over rayon's threads when the work pays for it. The reference path, one complex LU per
+//! frequency, stays in `lti::freqresp` and is what the tests compare against.
+
+use faer::c64;
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::lti::freqresp::{FrequencyResponse, ResponseAccuracy};
+use crate::lti::hessenberg::HessenbergForm;
+use crate::lti::modal::ModalForm;
+use crate::lti::state_space::StateSpace;
+
+/// Above this κ₁(V) the modal sum is not used. Rounding in the modal route grows like
+/// κ(V)·ε relative to max|H|, so 1e6 keeps it near 1e-10; `tests/fast_freqresp.rs` measures the
+/// actual error on a family of nearly defective systems on both sides of the threshold.
+pub const MODAL_CONDITION_LIMIT: f64 = 1e6;
+
+/// How a response is computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ResponsePath {
+    /// Modal if well conditioned and cheaper, else Hessenberg.
+    Auto,
+    Modal,
+    Hessenberg,
+    /// The reference: a dense complex LU per frequency.
+    Lu,
+}
+
+impl ResponsePath {
+    pub fn name(self) -> &'static str {
+        match self {
+            ResponsePath::Auto => "auto",
+            ResponsePath::Modal => "modal",
+            ResponsePath::Hessenberg => "hessenberg",
+            ResponsePath::Lu => "lu",
+        }
+    }
+}
+
+/// Whether to use rayon across frequency chunks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Threads {
+    /// Parallel when the grid is big enough to pay for it.
+    Auto,
+    /// One thread (e.g. inside a parallel sweep over designs).
+    Single,
+}
+
+/// A factorised system, ready to be evaluated on any grid.
+#[derive(Debug, Clone)]
+pub enum ResponsePlan {
+    Modal(ModalForm),
+    Hessenberg(HessenbergForm),
+}
+
+/// Frequencies per work item: large enough to amortise scheduling, small enough to balance.
+const CHUNK: usize = crate::lti::modal::MODAL_CHUNK;
+
+impl ResponsePlan {
+    /// Factorises `sys` for `path` (`Auto` decides, `Lu` is refused: it has no plan).
+    ///
+    /// `Auto` rule, from a cost model calibrated on this project's benchmarks (units ≈ 0.05 ns
+    /// each on the 2-core reference machine): modal ≈ 25 n³ (eigenvectors, sequential) +
+    /// f·4 n n_y n_u, Hessenberg ≈ 5 n³ + f·(8 (1 + n_u) n² / threads + 4 n n_y n_u) for `f`
+    /// frequencies. The modal path is tried when it is the cheaper one and kept only if
+    /// κ₁(V) ≤ [`MODAL_CONDITION_LIMIT`].
+    pub fn new(sys: &StateSpace, path: ResponsePath, n_freq: usize) -> Result<ResponsePlan> {
+        match path {
+            ResponsePath::Modal => Ok(ResponsePlan::Modal(ModalForm::new(sys)?)),
+            ResponsePath::Hessenberg => Ok(ResponsePlan::Hessenberg(HessenbergForm::new(sys)?)),
+            ResponsePath::Lu => Err(Error::Numerical(
+                "the LU path is evaluated by lti::freqresp, not planned".into(),
+            )),
+            ResponsePath::Auto => {
+                let n = sys.n_states() as f64;
+                let (ny, nu) = (sys.outputs.len() as f64, sys.inputs.len() as f64);
+                let f = n_freq as f64;
+                let threads = rayon::current_num_threads().max(1) as f64;
+                let output = 4.0 * n * ny * nu;
+                let hess_cost = 5.0 * n.powi(3) + f * (8.0 * (1.0 + nu) * n * n / threads + output);
+                let modal_cost = 25.0 * n.powi(3) + f * output;
+                if modal_cost <= hess_cost {
+                    if let Ok(m) = ModalForm::new(sys) {
+                        if m.eigenvector_condition <= MODAL_CONDITION_LIMIT {
+                            return Ok(ResponsePlan::Modal(m));
+                        }
+                    }
+                }
+                Ok(ResponsePlan::Hessenberg(HessenbergForm::new(sys)?))
+            }
+        }
+    }
+
+    pub fn path(&self) -> ResponsePath {
+        match self {
+            ResponsePlan::Modal(_) => ResponsePath::Modal,
+            ResponsePlan::Hessenberg(_) => ResponsePath::Hessenberg,
+        }
+    }
+
+    fn shape(sys: &StateSpace) -> (usize, usize) {
+        (sys.outputs.len(), sys.inputs.len())
+    }
+
+    /// Evaluates the plan on `freq_hz` into `out` (`len × outputs × inputs`, row-major), refusing
+    /// a frequency on a pole as the reference path does. Returns the accuracy evidence.
+    pub fn evaluate_into(
+        &self,
+        sys: &StateSpace,
+        freq_hz: &[f64],
+        out: &mut [c64],
+        threads: Threads,
+    ) -> Result<ResponseAccuracy> {
+        let (ny, nu) = Self::shape(sys);
+        let m = ny * nu;
+        assert_eq!(out.len(), freq_hz.len() * m, "output buffer size");
+        let n = sys.n_states();
+        let per_point = match self {
+            ResponsePlan::Modal(_) => 4 * n * m,
+            ResponsePlan::Hessenberg(_) => (2 + nu) * n * n,
+        };
+        let parallel = threads == Threads::Auto
+            && freq_hz.len() > CHUNK
+            && per_point * freq_hz.len() > 2_000_000;
+        let to_omega = |f: &f64| 2.0 * std::f64::consts::PI * f;
+        let min_pivot = match self {
+            ResponsePlan::Modal(form) => {
+                let pole_tol = 1e-12 * (1.0 + sys.a.norm_max());
+                if let Some(&f) = freq_hz
+                    .iter()
+                    .find(|f| form.distance_to_poles(to_omega(f)) <= pole_tol)
+                {
+                    return Err(pole_on_grid(sys, f));
+                }
+                let run = |(fs, o): (&[f64], &mut [c64])| {
+                    let omega: Vec<f64> = fs.iter().map(to_omega).collect();
+                    let mut acc = vec![0.0; form.scratch_len()];
+                    form.evaluate_into(&omega, o, &mut acc);
+                };
+                if parallel {
+                    freq_hz
+                        .par_chunks(CHUNK)
+                        .zip(out.par_chunks_mut(CHUNK * m))
+                        .for_each(run);
+                } else {
+                    freq_hz
+                        .chunks(CHUNK)
+                        .zip(out.chunks_mut(CHUNK * m))
+                        .for_each(run);
+                }
+                None
+            }
+            ResponsePlan::Hessenberg(form) => {
+                let run = |(fs, o): (&[f64], &mut [c64])| {
+                    let omega: Vec<f64> = fs.iter().map(to_omega).collect();
+                    let mut work = form.workspace();
+                    form.evaluate_into(&omega, o, &mut work);
+                    work.min_relative_pivot
+                };
+                let p = if parallel {
+                    freq_hz
+                        .par_chunks(CHUNK)
+                        .zip(out.par_chunks_mut(CHUNK * m))
+                        .map(run)
+                        .reduce(|| f64::INFINITY, f64::min)
+                } else {
+                    freq_hz
+                        .chunks(CHUNK)
+                        .zip(out.chunks_mut(CHUNK * m))
+                        .map(run)
+                        .fold(f64::INFINITY, f64::min)
+                };
+                // A pivot this small relative to ‖jωI − H‖ means jω sits on an eigenvalue to
+                // working precision: the same refusal as the reference path's.
+                if p <= 1e-13 {
+                    let k = (0..freq_hz.len())
+                        .find(|&k| out[k * m..(k + 1) * m].iter().any(|z| !is_finite(*z)))
+                        .unwrap_or(0);
+                    return Err(pole_on_grid(sys, freq_hz.get(k).copied().unwrap_or(0.0)));
+                }
+                Some(p)
+            }
+        };
+        if let Some(k) = out.iter().position(|z| !is_finite(*z)) {
+            return Err(Error::Numerical(format!(
+                "non-finite response at {} Hz on the {} path",
+                freq_hz[k / m.max(1)],
+                self.path().name()
+            )));
+        }
+        Ok(match self {
+            ResponsePlan::Modal(form) => ResponseAccuracy {
+                path: ResponsePath::Modal,
+                max_relative_residual: form.eigen_residual,
+                eigenvector_condition: Some(form.eigenvector_condition),
+                min_relative_pivot: None,
+            },
+            ResponsePlan::Hessenberg(form) => ResponseAccuracy {
+                path: ResponsePath::Hessenberg,
+                max_relative_residual: form.reduction_residual,
+                eigenvector_condition: None,
+                min_relative_pivot: min_pivot,
+            },
+        })
+    }
+}
+
+fn is_finite(z: c64) -> bool {
+    z.re.is_finite() && z.im.is_finite()
+}
+
+fn pole_on_grid(sys: &StateSpace, f: f64) -> Error {
+    let w = 2.0 * std::f64::consts::PI * f;
+    let nearest = sys.poles().ok().and_then(|p| {
+        p.into_iter().min_by(|a, b| {
+            let da = (c64::new(0.0, w) - a).norm();
+            let db = (c64::new(0.0, w) - b).norm();
+            da.total_cmp(&db)
+        })
+    });
+    match nearest {
+        Some(p) => Error::PoleOnGrid {
+            freq_hz: f,
+            pole_re: p.re,
+            pole_im: p.im,
+        },
+        None => Error::Numerical(format!("jωI − A is singular at {f} Hz")),
+    }
+}
+
+/// The frequency response on the chosen path (`Lu` = the reference `lti::freqresp`).
+pub fn freqresp_with(
+    sys: &StateSpace,
+    freq_hz: &[f64],
+    path: ResponsePath,
+) -> Result<FrequencyResponse> {
+    if path == ResponsePath::Lu {
+        return crate::lti::freqresp::freqresp(sys, freq_hz);
+    }
+    let plan = ResponsePlan::new(sys, path, freq_hz.len())?;
+    let (ny, nu) = ResponsePlan::shape(sys);
+    let mut values = vec![c64::new(0.0, 0.0); freq_hz.len() * ny * nu];
+    let accuracy = plan.evaluate_into(sys, freq_hz, &mut values, Threads::Auto)?;
+    Ok(FrequencyResponse::from_parts(
+        sys, freq_hz, accuracy, values,
+    ))
+}
+
+/// The frequency response on the automatically chosen fast path.
+pub fn freqresp_fast(sys: &StateSpace, freq_hz: &[f64]) -> Result<FrequencyResponse> {
+    freqresp_with(sys, freq_hz, ResponsePath::Auto)
+}
