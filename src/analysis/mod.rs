@@ -10,6 +10,7 @@ pub mod quadrature;
 pub mod random_response;
 pub mod ride;
 pub mod road;
+pub mod sweep;
 pub mod transmissibility;
 
 pub use coupling::{

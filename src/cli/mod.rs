@@ -8,6 +8,7 @@ mod grid;
 mod modes;
 mod report;
 mod rms;
+mod sweep;
 mod tf;
 
 use std::path::PathBuf;
@@ -45,6 +46,8 @@ enum Command {
     Rms(rms::Args),
     /// Validate a model file and print what was understood.
     Check(check::Args),
+    /// Evaluate many model variants (grid or Latin hypercube) in parallel, as CSV or JSON lines.
+    Sweep(sweep::Args),
 }
 
 pub fn run(cli: Cli) -> Result<()> {
@@ -57,6 +60,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Bode(a) => bode::run(a),
         Command::Rms(a) => rms::run(a),
         Command::Check(a) => check::run(a),
+        Command::Sweep(a) => sweep::run(a),
     }
 }
 

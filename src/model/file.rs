@@ -112,6 +112,23 @@ impl Model {
             file: file.to_string(),
             message: e.to_string(),
         })?;
+        Model::from_raw(raw, file)
+    }
+
+    /// Validates an already parsed JSON document (a sweep's variant of a model file) with the
+    /// same rules and messages as [`Model::from_json_str`].
+    pub fn from_json_value(value: serde_json::Value, file: &str) -> Result<Model> {
+        let raw: RawModel = serde_path_to_error::deserialize(value).map_err(|e| {
+            let path = e.path().to_string();
+            Error::Parse {
+                file: file.to_string(),
+                message: format!("{path}: {}", e.into_inner()),
+            }
+        })?;
+        Model::from_raw(raw, file)
+    }
+
+    fn from_raw(raw: RawModel, file: &str) -> Result<Model> {
         let vehicle =
             match (raw.half_car, raw.quarter_car) {
                 (Some(h), None) => Vehicle::HalfCar(h),
@@ -162,6 +179,15 @@ impl Model {
             assumptions: raw.assumptions,
             vehicle,
         })
+    }
+
+    /// Every numeric key of this model's file, as dotted paths (`half_car.front.damping_n_s_per_m`).
+    pub fn numeric_keys(&self) -> Vec<String> {
+        let mut keys: Vec<String> = numeric_fields(&self.vehicle).into_iter().map(|f| f.0).collect();
+        if matches!(self.vehicle, Vehicle::HalfCar(_)) {
+            keys.push("half_car.dual_damper_gain_kg_m".into());
+        }
+        keys
     }
 
     /// The model as it would be written to a file (canonical key order, defaults filled in).

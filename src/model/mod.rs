@@ -5,6 +5,7 @@ pub mod file;
 pub mod half_car;
 pub mod mechanical;
 pub mod quarter_car;
+pub mod variation;
 
 use std::collections::BTreeMap;
 

@@ -1,0 +1,455 @@
+//! Design sweeps: the list of design points (full-factorial grid or seeded Latin hypercube, and
+//! deterministic shards of it), the per-design metrics (modes, transmissibility peaks, random-road
+//! RMS, coupling) as plain rows, and a parallel runner over designs. Varying a model file lives
+//! in `model::variation`; writing rows as CSV/JSON lines and the progress bar in the CLI.
+
+use std::ops::Range;
+
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::analysis::modes::modes;
+use crate::analysis::random_response::{rms_lyapunov, RoadExcitation, Tracks};
+use crate::analysis::road::RoadSpectrum;
+use crate::channel::ratio_unit;
+use crate::error::{Error, Result};
+use crate::lti::fast_freqresp::{ResponsePath, ResponsePlan, Threads};
+use crate::lti::random_system::SplitMix64;
+use crate::model::variation::ModelTemplate;
+use crate::model::{Model, Vehicle};
+
+/// One varied key and its values.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Variation {
+    /// `count` values from `start` to `stop` inclusive (a grid axis).
+    Grid {
+        key: String,
+        start: f64,
+        stop: f64,
+        count: usize,
+    },
+    /// A range for Latin-hypercube sampling.
+    Range { key: String, lo: f64, hi: f64 },
+}
+
+impl Variation {
+    pub fn key(&self) -> &str {
+        match self {
+            Variation::Grid { key, .. } | Variation::Range { key, .. } => key,
+        }
+    }
+}
+
+/// The full-factorial grid; the first variation varies slowest (like nested loops).
+pub fn grid_points(vars: &[Variation]) -> Result<Vec<Vec<f64>>> {
+    let mut axes = Vec::new();
+    for v in vars {
+        match v {
+            Variation::Grid {
+                start, stop, count, ..
+            } => {
+                let c = *count;
+                axes.push(
+                    (0..c)
+                        .map(|i| {
+                            if c == 1 {
+                                *start
+                            } else {
+                                start + (stop - start) * i as f64 / (c - 1) as f64
+                            }
+                        })
+                        .collect::<Vec<f64>>(),
+                );
+            }
+            Variation::Range { key, .. } => {
+                return Err(Error::argument(
+                    "--vary",
+                    key,
+                    "a grid needs KEY=start:stop:count (KEY=lo:hi is for --samples)",
+                ))
+            }
+        }
+    }
+    let total: usize = axes.iter().map(Vec::len).product();
+    Ok((0..total)
+        .map(|mut idx| {
+            let mut point = vec![0.0; axes.len()];
+            for (d, axis) in axes.iter().enumerate().rev() {
+                point[d] = axis[idx % axis.len()];
+                idx /= axis.len();
+            }
+            point
+        })
+        .collect())
+}
+
+/// `n` Latin-hypercube samples: each range cut into `n` equal strata, one sample per stratum
+/// per key, strata shuffled independently per key (SplitMix64 from `seed`, so runs repeat).
+pub fn latin_hypercube(vars: &[Variation], n: usize, seed: u64) -> Result<Vec<Vec<f64>>> {
+    let mut rng = SplitMix64::new(seed);
+    let mut columns = Vec::new();
+    for v in vars {
+        let (lo, hi) = match v {
+            Variation::Range { lo, hi, .. } => (*lo, *hi),
+            Variation::Grid { key, .. } => {
+                return Err(Error::argument(
+                    "--vary",
+                    key,
+                    "with --samples, give KEY=lo:hi (KEY=start:stop:count is a grid)",
+                ))
+            }
+        };
+        let mut perm: Vec<usize> = (0..n).collect();
+        for i in (1..n).rev() {
+            let j = (rng.next_u64() % (i as u64 + 1)) as usize;
+            perm.swap(i, j);
+        }
+        columns.push(
+            perm.iter()
+                .map(|&s| lo + (hi - lo) * (s as f64 + rng.uniform()) / n as f64)
+                .collect::<Vec<f64>>(),
+        );
+    }
+    Ok((0..n)
+        .map(|i| columns.iter().map(|c| c[i]).collect())
+        .collect())
+}
+
+/// Shard `k` of `n` (1-based) of `total` points: a contiguous block, so the shards' outputs
+/// concatenated in order are the unsharded output.
+pub fn shard_range(total: usize, k: usize, n: usize) -> Result<Range<usize>> {
+    if n == 0 || k == 0 || k > n {
+        return Err(Error::argument(
+            "--shard",
+            format!("{k}/{n}"),
+            "must be K/N with 1 <= K <= N",
+        ));
+    }
+    Ok(total * (k - 1) / n..total * k / n)
+}
+
+/// A metric value.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Cell {
+    Int(usize),
+    Num(f64),
+    Text(String),
+}
+
+/// One named column of a design's row.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Column {
+    pub name: String,
+    /// SI unit, `"1"` for ratios, `""` for labels and indices.
+    pub unit: String,
+    pub value: Cell,
+}
+
+fn col(name: impl Into<String>, unit: &str, value: Cell) -> Column {
+    Column {
+        name: name.into(),
+        unit: unit.to_string(),
+        value,
+    }
+}
+
+/// Which metric groups a sweep computes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct MetricSet {
+    pub modes: bool,
+    pub peaks: bool,
+    pub rms: bool,
+    pub coupling: bool,
+}
+
+impl MetricSet {
+    pub const ALL: MetricSet = MetricSet {
+        modes: true,
+        peaks: true,
+        rms: true,
+        coupling: true,
+    };
+}
+
+/// What each design is evaluated on.
+#[derive(Debug, Clone)]
+pub struct MetricOptions {
+    pub metrics: MetricSet,
+    /// Grid for the transmissibility peaks (the peak is the largest grid value).
+    pub freq_hz: Vec<f64>,
+    /// Road and speed for the RMS metrics (exact Lyapunov route; half car: independent tracks).
+    pub road: RoadSpectrum,
+    pub speed_m_s: f64,
+}
+
+/// The (output, input) channels whose peaks a sweep reports.
+pub fn peak_channels(model: &Model) -> Vec<(&'static str, &'static str)> {
+    match model.vehicle {
+        Vehicle::QuarterCar(_) => vec![
+            ("body_accel", "road"),
+            ("travel", "road"),
+            ("tyre_deflection", "road"),
+            ("tyre_load", "road"),
+        ],
+        Vehicle::HalfCar(_) => vec![
+            ("body_accel", "road_front"),
+            ("pitch_accel", "road_front"),
+            ("front_body_accel", "road_front"),
+            ("rear_body_accel", "road_front"),
+            ("front_travel", "road_front"),
+            ("rear_travel", "road_front"),
+            ("front_tyre_load", "road_front"),
+        ],
+    }
+}
+
+/// Every metric of one design, in a fixed column order.
+pub fn evaluate_design(
+    model: &Model,
+    design: Option<&str>,
+    opts: &MetricOptions,
+) -> Result<Vec<Column>> {
+    let full = model.state_space(design)?;
+    let mut row = Vec::new();
+    if opts.metrics.modes {
+        let found = modes(&full, &model.modal_coordinates(), model.axle_distances_m())?;
+        for (i, m) in found.iter().enumerate() {
+            let k = i + 1;
+            row.push(col(format!("mode{k}_kind"), "", Cell::Text(m.kind.clone())));
+            row.push(col(format!("mode{k}_freq_hz"), "Hz", Cell::Num(m.natural_freq_hz)));
+            row.push(col(format!("mode{k}_damping_ratio"), "1", Cell::Num(m.damping_ratio)));
+        }
+    }
+    if opts.metrics.peaks {
+        let channels = peak_channels(model);
+        let inputs: Vec<&str> = {
+            let mut v: Vec<&str> = channels.iter().map(|c| c.1).collect();
+            v.dedup();
+            v
+        };
+        let outputs: Vec<&str> = channels.iter().map(|c| c.0).collect();
+        let sys = full.select(&inputs, &outputs)?;
+        let plan = ResponsePlan::new(&sys, ResponsePath::Auto, opts.freq_hz.len())?;
+        let (ny, nu) = (sys.outputs.len(), sys.inputs.len());
+        let mut values = vec![faer::c64::new(0.0, 0.0); opts.freq_hz.len() * ny * nu];
+        plan.evaluate_into(&sys, &opts.freq_hz, &mut values, Threads::Single)?;
+        for (i, (out, inp)) in channels.iter().enumerate() {
+            let j = inputs.iter().position(|x| x == inp).expect("input listed");
+            let (k, peak) = (0..opts.freq_hz.len())
+                .map(|k| (k, values[(k * ny + i) * nu + j].norm()))
+                .fold((0, f64::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
+            let unit = ratio_unit(&sys.outputs[i], &sys.inputs[j]);
+            row.push(col(format!("peak_{out}_per_{inp}"), &unit, Cell::Num(peak)));
+            row.push(col(
+                format!("peak_{out}_per_{inp}_freq_hz"),
+                "Hz",
+                Cell::Num(opts.freq_hz[k]),
+            ));
+        }
+    }
+    if opts.metrics.rms {
+        let exc = RoadExcitation {
+            road: opts.road,
+            speed_m_s: opts.speed_m_s,
+            tracks: Tracks::Independent,
+            wheelbase_m: None,
+        };
+        let resolution = crate::lti::eigenvalue_resolution(&full.a);
+        if let Some(p) = full.poles()?.into_iter().find(|p| p.re >= -resolution) {
+            return Err(Error::argument(
+                "design",
+                format!("eigenvalue {} {:+}j rad/s", p.re, p.im),
+                "a stationary RMS needs an asymptotically stable model (add damping)",
+            ));
+        }
+        let r = rms_lyapunov(&full, &exc, &model.static_tyre_loads_n())?;
+        for o in &r.outputs {
+            if let Some(v) = o.rms {
+                row.push(col(format!("rms_{}", o.output), &o.unit, Cell::Num(v)));
+            }
+        }
+        if let Some(c) = &r.comfort {
+            row.push(col("comfort_wk_rms_m_s2", "m/s^2", Cell::Num(c.body_accel_wk_rms_m_s2)));
+            row.push(col("comfort_combined_m_s2", "m/s^2", Cell::Num(c.combined_m_s2)));
+        }
+    }
+    if opts.metrics.coupling {
+        if let Vehicle::HalfCar(h) = &model.vehicle {
+            row.push(col(
+                "coupling_coefficient_kg_m",
+                "kg m",
+                Cell::Num(h.coupling_coefficient_kg_m()),
+            ));
+            row.push(col("dynamic_index", "1", Cell::Num(h.dynamic_index())));
+        }
+    }
+    if let Some(c) = row.iter().find(|c| matches!(c.value, Cell::Num(v) if !v.is_finite())) {
+        return Err(Error::Numerical(format!("{} is not finite", c.name)));
+    }
+    Ok(row)
+}
+
+/// A sweep: a model, the keys it varies and the design points.
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    pub template: ModelTemplate,
+    pub keys: Vec<String>,
+    pub points: Vec<Vec<f64>>,
+    pub design: Option<String>,
+    pub options: MetricOptions,
+}
+
+/// The outcome of one design point.
+#[derive(Debug, Clone)]
+pub enum Outcome {
+    /// Index, varied values and metric columns.
+    Done {
+        index: usize,
+        values: Vec<f64>,
+        row: Vec<Column>,
+    },
+    /// A point whose model or analysis was refused, with the reason.
+    Invalid {
+        index: usize,
+        values: Vec<f64>,
+        reason: String,
+    },
+}
+
+impl Sweep {
+    /// Evaluates the points in `range` in parallel (order kept), calling `progress` after each.
+    pub fn run(&self, range: Range<usize>, progress: &(dyn Fn() + Sync)) -> Vec<Outcome> {
+        self.points[range.clone()]
+            .par_iter()
+            .enumerate()
+            .map(|(i, values)| {
+                let index = range.start + i;
+                let out = self.evaluate_point(values);
+                progress();
+                match out {
+                    Ok(row) => Outcome::Done {
+                        index,
+                        values: values.clone(),
+                        row,
+                    },
+                    Err(e) => Outcome::Invalid {
+                        index,
+                        values: values.clone(),
+                        reason: e.to_string(),
+                    },
+                }
+            })
+            .collect()
+    }
+
+    fn evaluate_point(&self, values: &[f64]) -> Result<Vec<Column>> {
+        let assignments: Vec<(&str, f64)> = self
+            .keys
+            .iter()
+            .map(String::as_str)
+            .zip(values.iter().copied())
+            .collect();
+        let model = self.template.variant(&assignments)?;
+        evaluate_design(&model, self.design.as_deref(), &self.options)
+    }
+}
+
+/// Indices of the points not dominated in all of `objectives` (smaller is better): the Pareto
+/// front, in input order.
+pub fn pareto_front(objectives: &[Vec<f64>]) -> Vec<usize> {
+    (0..objectives.len())
+        .filter(|&i| {
+            !(0..objectives.len()).any(|j| {
+                j != i
+                    && objectives[j].iter().zip(&objectives[i]).all(|(a, b)| a <= b)
+                    && objectives[j].iter().zip(&objectives[i]).any(|(a, b)| a < b)
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_varies_the_first_key_slowest() {
+        let vars = [
+            Variation::Grid {
+                key: "a".into(),
+                start: 1.0,
+                stop: 2.0,
+                count: 2,
+            },
+            Variation::Grid {
+                key: "b".into(),
+                start: 0.0,
+                stop: 1.0,
+                count: 3,
+            },
+        ];
+        let p = grid_points(&vars).unwrap();
+        assert_eq!(p.len(), 6);
+        assert_eq!(p[0], vec![1.0, 0.0]);
+        assert_eq!(p[1], vec![1.0, 0.5]);
+        assert_eq!(p[3], vec![2.0, 0.0]);
+    }
+
+    #[test]
+    fn latin_hypercube_puts_one_sample_in_every_stratum() {
+        let vars = [
+            Variation::Range {
+                key: "a".into(),
+                lo: 10.0,
+                hi: 20.0,
+            },
+            Variation::Range {
+                key: "b".into(),
+                lo: -1.0,
+                hi: 1.0,
+            },
+        ];
+        let n = 50;
+        let p = latin_hypercube(&vars, n, 3).unwrap();
+        for (d, (lo, hi)) in [(10.0, 20.0), (-1.0, 1.0)].into_iter().enumerate() {
+            let mut strata: Vec<usize> = p
+                .iter()
+                .map(|x| ((x[d] - lo) / (hi - lo) * n as f64).floor() as usize)
+                .collect();
+            strata.sort_unstable();
+            assert_eq!(strata, (0..n).collect::<Vec<_>>());
+        }
+        assert_eq!(p, latin_hypercube(&vars, n, 3).unwrap(), "seeded: repeatable");
+        assert_ne!(p, latin_hypercube(&vars, n, 4).unwrap());
+    }
+
+    #[test]
+    fn shards_tile_the_design_list() {
+        for total in [0, 1, 7, 27, 1000] {
+            for n in 1..=5 {
+                let mut next = 0;
+                for k in 1..=n {
+                    let r = shard_range(total, k, n).unwrap();
+                    assert_eq!(r.start, next);
+                    next = r.end;
+                }
+                assert_eq!(next, total);
+            }
+        }
+        assert!(shard_range(10, 0, 3).is_err());
+        assert!(shard_range(10, 4, 3).is_err());
+    }
+
+    #[test]
+    fn pareto_front_keeps_only_non_dominated_points() {
+        let pts = vec![
+            vec![1.0, 5.0],
+            vec![2.0, 2.0],
+            vec![3.0, 3.0], // dominated by (2, 2)
+            vec![5.0, 1.0],
+            vec![2.0, 2.0], // a tie is not domination
+        ];
+        assert_eq!(pareto_front(&pts), vec![0, 1, 3, 4]);
+    }
+}

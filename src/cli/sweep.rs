@@ -1,0 +1,354 @@
+//! `ridelab sweep`: evaluate a grid or Latin hypercube of model variants in parallel and write
+//! one row per design as CSV (units in the header) or JSON lines; `--shard K/N` runs one slice.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use serde_json::{json, Map, Value};
+
+use ridelab::analysis::road::RoadSpectrum;
+use ridelab::analysis::sweep::{
+    grid_points, latin_hypercube, shard_range, Cell, MetricOptions, MetricSet, Outcome, Sweep,
+    Variation,
+};
+use ridelab::lti::FrequencyGrid;
+use ridelab::model::variation::ModelTemplate;
+use ridelab::{Error, Result};
+
+/// The most design points one run may hold (a guard against a typo in a count).
+const MAX_DESIGNS: usize = 10_000_000;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    model: super::ModelArg,
+    /// KEY=start:stop:count (grid axis) or, with --samples, KEY=lo:hi. KEY is a dotted
+    /// numeric key of the model file, e.g. half_car.front.damping_n_s_per_m. Repeatable.
+    #[arg(long, required = true, allow_hyphen_values = true)]
+    vary: Vec<String>,
+    /// Latin-hypercube sample count (instead of a full grid).
+    #[arg(long)]
+    samples: Option<usize>,
+    /// Seed of the Latin hypercube.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Design (half car: coupled, dual_damper, ideal_decoupled; quarter car: passive).
+    #[arg(long)]
+    design: Option<String>,
+    /// Metric groups, comma separated: modes, peaks, rms, coupling (default: all).
+    #[arg(long, value_delimiter = ',')]
+    metrics: Vec<String>,
+    /// Lowest frequency of the peak grid, Hz.
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    fmin_hz: f64,
+    /// Highest frequency of the peak grid, Hz.
+    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
+    fmax_hz: f64,
+    /// Points of the (linear) peak grid.
+    #[arg(long, default_value_t = 400)]
+    points: usize,
+    /// ISO 8608 road class for the RMS metrics.
+    #[arg(long, default_value = "C")]
+    road: char,
+    /// Speed for the RMS metrics, m/s.
+    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
+    speed_m_s: f64,
+    /// Run only slice K of N (1-based), e.g. 2/8; slices concatenate to the full output.
+    #[arg(long)]
+    shard: Option<String>,
+    /// Skip designs that are invalid or fail (listed on stderr) instead of stopping.
+    #[arg(long)]
+    skip_invalid: bool,
+    /// Output file: .csv or .jsonl (written atomically).
+    #[arg(long)]
+    out: PathBuf,
+}
+
+fn parse_number(spec: &str, part: &str) -> Result<f64> {
+    part.trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite())
+        .ok_or_else(|| Error::InvalidArgument {
+            name: "--vary".into(),
+            value: spec.to_string(),
+            rule: format!("'{part}' is not a finite number"),
+        })
+}
+
+fn parse_variation(spec: &str) -> Result<Variation> {
+    let bad = |rule: &str| Error::InvalidArgument {
+        name: "--vary".into(),
+        value: spec.to_string(),
+        rule: rule.to_string(),
+    };
+    let (key, range) = spec
+        .split_once('=')
+        .ok_or_else(|| bad("must be KEY=start:stop:count or KEY=lo:hi"))?;
+    let parts: Vec<&str> = range.split(':').collect();
+    match parts.as_slice() {
+        [a, b, c] => {
+            let (start, stop) = (parse_number(spec, a)?, parse_number(spec, b)?);
+            let count: usize = c
+                .trim()
+                .parse()
+                .ok()
+                .filter(|&n| n >= 1)
+                .ok_or_else(|| bad("count must be a whole number >= 1"))?;
+            if count > 1 && start == stop {
+                return Err(bad("start and stop are equal; use count 1 for a fixed value"));
+            }
+            Ok(Variation::Grid {
+                key: key.to_string(),
+                start,
+                stop,
+                count,
+            })
+        }
+        [a, b] => {
+            let (lo, hi) = (parse_number(spec, a)?, parse_number(spec, b)?);
+            if lo >= hi {
+                return Err(bad("lo must be below hi"));
+            }
+            Ok(Variation::Range {
+                key: key.to_string(),
+                lo,
+                hi,
+            })
+        }
+        _ => Err(bad("must be KEY=start:stop:count or KEY=lo:hi")),
+    }
+}
+
+fn parse_metrics(list: &[String]) -> Result<MetricSet> {
+    if list.is_empty() {
+        return Ok(MetricSet::ALL);
+    }
+    let mut m = MetricSet {
+        modes: false,
+        peaks: false,
+        rms: false,
+        coupling: false,
+    };
+    for name in list {
+        match name.trim() {
+            "modes" => m.modes = true,
+            "peaks" => m.peaks = true,
+            "rms" => m.rms = true,
+            "coupling" => m.coupling = true,
+            other => {
+                return Err(Error::InvalidArgument {
+                    name: "--metrics".into(),
+                    value: other.to_string(),
+                    rule: "must be one of modes, peaks, rms, coupling".into(),
+                })
+            }
+        }
+    }
+    Ok(m)
+}
+
+fn parse_shard(spec: &str) -> Result<(usize, usize)> {
+    let bad = || Error::InvalidArgument {
+        name: "--shard".into(),
+        value: spec.to_string(),
+        rule: "must be K/N with 1 <= K <= N".into(),
+    };
+    let (k, n) = spec.split_once('/').ok_or_else(bad)?;
+    let k: usize = k.trim().parse().map_err(|_| bad())?;
+    let n: usize = n.trim().parse().map_err(|_| bad())?;
+    Ok((k, n))
+}
+
+enum Format {
+    Csv,
+    Jsonl,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let format = match a.out.extension().and_then(|e| e.to_str()) {
+        Some("csv") => Format::Csv,
+        Some("jsonl") => Format::Jsonl,
+        _ => {
+            return Err(Error::InvalidArgument {
+                name: "--out".into(),
+                value: a.out.display().to_string(),
+                rule: "must end in .csv or .jsonl".into(),
+            })
+        }
+    };
+    let model = a.model.load()?;
+    let label = a
+        .model
+        .path
+        .as_ref()
+        .map_or("built-in Zhang 2016 model".to_string(), |p| p.display().to_string());
+    let template = ModelTemplate::new(&model, &label);
+    let vars = a
+        .vary
+        .iter()
+        .map(|s| parse_variation(s))
+        .collect::<Result<Vec<_>>>()?;
+    for v in &vars {
+        template.check_key(v.key())?;
+    }
+    if let Some(d) = &a.design {
+        model.state_space(Some(d))?; // an unknown design fails before any work
+    }
+    let predicted = match a.samples {
+        Some(n) => n,
+        None => vars
+            .iter()
+            .map(|v| match v {
+                Variation::Grid { count, .. } => *count,
+                Variation::Range { .. } => 1,
+            })
+            .try_fold(1usize, |acc, c| acc.checked_mul(c))
+            .unwrap_or(usize::MAX),
+    };
+    if predicted == 0 || predicted > MAX_DESIGNS {
+        return Err(Error::InvalidArgument {
+            name: if a.samples.is_some() { "--samples" } else { "--vary" }.into(),
+            value: predicted.to_string(),
+            rule: format!("a sweep holds 1 to {MAX_DESIGNS} designs"),
+        });
+    }
+    let points = match a.samples {
+        Some(n) => latin_hypercube(&vars, n, a.seed)?,
+        None => grid_points(&vars)?,
+    };
+    let grid = FrequencyGrid::linear(a.fmin_hz, a.fmax_hz, a.points)?;
+    ridelab::analysis::road::check_speed(a.speed_m_s)?;
+    let sweep = Sweep {
+        template,
+        keys: vars.iter().map(|v| v.key().to_string()).collect(),
+        points,
+        design: a.design.clone(),
+        options: MetricOptions {
+            metrics: parse_metrics(&a.metrics)?,
+            freq_hz: grid.freq_hz().to_vec(),
+            road: RoadSpectrum::class(a.road)?,
+            speed_m_s: a.speed_m_s,
+        },
+    };
+    let (k, n) = match &a.shard {
+        Some(s) => parse_shard(s)?,
+        None => (1, 1),
+    };
+    let range = shard_range(sweep.points.len(), k, n)?;
+
+    let bar = if std::io::stderr().is_terminal() && range.len() >= 200 {
+        let b = ProgressBar::new(range.len() as u64);
+        b.set_style(
+            ProgressStyle::with_template("{bar:40} {pos}/{len} designs, {per_sec}, eta {eta}")
+                .map_err(|e| Error::Numerical(e.to_string()))?,
+        );
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+    let started = Instant::now();
+    let outcomes = sweep.run(range.clone(), &|| bar.inc(1));
+    bar.finish_and_clear();
+    let elapsed = started.elapsed().as_secs_f64();
+
+    let mut invalid = 0;
+    for o in &outcomes {
+        if let Outcome::Invalid {
+            index,
+            values,
+            reason,
+        } = o
+        {
+            let at = describe(&sweep.keys, values);
+            if !a.skip_invalid {
+                return Err(Error::InvalidArgument {
+                    name: format!("design {index}"),
+                    value: at,
+                    rule: format!("{reason} (--skip-invalid skips such designs)"),
+                });
+            }
+            invalid += 1;
+            eprintln!("skipped design {index} ({at}): {reason}");
+        }
+    }
+    let text = match format {
+        Format::Csv => csv(&sweep.keys, &outcomes, k == 1),
+        Format::Jsonl => jsonl(&sweep.keys, &outcomes),
+    };
+    super::emit(Some(&a.out), &text)?;
+    eprintln!(
+        "sweep: {} designs (shard {k}/{n}: {}..{}), {invalid} skipped, {:.0} designs/s, wrote {}",
+        range.len(),
+        range.start,
+        range.end,
+        range.len() as f64 / elapsed.max(1e-9),
+        a.out.display()
+    );
+    Ok(())
+}
+
+fn describe(keys: &[String], values: &[f64]) -> String {
+    keys.iter()
+        .zip(values)
+        .map(|(k, v)| format!("{k} = {v}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn cell_text(c: &Cell) -> String {
+    match c {
+        Cell::Int(i) => i.to_string(),
+        Cell::Num(v) => v.to_string(),
+        Cell::Text(s) => s.clone(),
+    }
+}
+
+/// CSV; the header (written by shard 1 only, so shards concatenate) names each unit.
+fn csv(keys: &[String], outcomes: &[Outcome], header: bool) -> String {
+    let mut s = String::new();
+    let mut wrote_header = !header;
+    for o in outcomes {
+        if let Outcome::Done { index, values, row } = o {
+            if !wrote_header {
+                let mut cols = vec!["design_index".to_string()];
+                cols.extend(keys.iter().cloned());
+                cols.extend(row.iter().map(|c| match c.unit.as_str() {
+                    "" | "1" => c.name.clone(),
+                    u => format!("{} [{u}]", c.name),
+                }));
+                s.push_str(&cols.join(","));
+                s.push('\n');
+                wrote_header = true;
+            }
+            let mut cells = vec![index.to_string()];
+            cells.extend(values.iter().map(|v| v.to_string()));
+            cells.extend(row.iter().map(|c| cell_text(&c.value)));
+            s.push_str(&cells.join(","));
+            s.push('\n');
+        }
+    }
+    s
+}
+
+/// One JSON object per design: index, the varied values, then every metric.
+fn jsonl(keys: &[String], outcomes: &[Outcome]) -> String {
+    let mut s = String::new();
+    for o in outcomes {
+        if let Outcome::Done { index, values, row } = o {
+            let mut obj = Map::new();
+            obj.insert("design_index".into(), json!(index));
+            for (k, v) in keys.iter().zip(values) {
+                obj.insert(k.clone(), json!(v));
+            }
+            for c in row {
+                obj.insert(c.name.clone(), serde_json::to_value(&c.value).unwrap_or(Value::Null));
+            }
+            s.push_str(&Value::Object(obj).to_string());
+            s.push('\n');
+        }
+    }
+    s
+}
