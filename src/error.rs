@@ -69,7 +69,7 @@ impl Error {
         !matches!(self, Error::Numerical(_) | Error::Plot { .. })
     }
 
-    pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),
             source,

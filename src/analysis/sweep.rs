@@ -217,8 +217,16 @@ pub fn evaluate_design(
         for (i, m) in found.iter().enumerate() {
             let k = i + 1;
             row.push(col(format!("mode{k}_kind"), "", Cell::Text(m.kind.clone())));
-            row.push(col(format!("mode{k}_freq_hz"), "Hz", Cell::Num(m.natural_freq_hz)));
-            row.push(col(format!("mode{k}_damping_ratio"), "1", Cell::Num(m.damping_ratio)));
+            row.push(col(
+                format!("mode{k}_freq_hz"),
+                "Hz",
+                Cell::Num(m.natural_freq_hz),
+            ));
+            row.push(col(
+                format!("mode{k}_damping_ratio"),
+                "1",
+                Cell::Num(m.damping_ratio),
+            ));
         }
     }
     if opts.metrics.peaks {
@@ -270,8 +278,16 @@ pub fn evaluate_design(
             }
         }
         if let Some(c) = &r.comfort {
-            row.push(col("comfort_wk_rms_m_s2", "m/s^2", Cell::Num(c.body_accel_wk_rms_m_s2)));
-            row.push(col("comfort_combined_m_s2", "m/s^2", Cell::Num(c.combined_m_s2)));
+            row.push(col(
+                "comfort_wk_rms_m_s2",
+                "m/s^2",
+                Cell::Num(c.body_accel_wk_rms_m_s2),
+            ));
+            row.push(col(
+                "comfort_combined_m_s2",
+                "m/s^2",
+                Cell::Num(c.combined_m_s2),
+            ));
         }
     }
     if opts.metrics.coupling {
@@ -284,7 +300,10 @@ pub fn evaluate_design(
             row.push(col("dynamic_index", "1", Cell::Num(h.dynamic_index())));
         }
     }
-    if let Some(c) = row.iter().find(|c| matches!(c.value, Cell::Num(v) if !v.is_finite())) {
+    if let Some(c) = row
+        .iter()
+        .find(|c| matches!(c.value, Cell::Num(v) if !v.is_finite()))
+    {
         return Err(Error::Numerical(format!("{} is not finite", c.name)));
     }
     Ok(row)
@@ -362,7 +381,10 @@ pub fn pareto_front(objectives: &[Vec<f64>]) -> Vec<usize> {
         .filter(|&i| {
             !(0..objectives.len()).any(|j| {
                 j != i
-                    && objectives[j].iter().zip(&objectives[i]).all(|(a, b)| a <= b)
+                    && objectives[j]
+                        .iter()
+                        .zip(&objectives[i])
+                        .all(|(a, b)| a <= b)
                     && objectives[j].iter().zip(&objectives[i]).any(|(a, b)| a < b)
             })
         })
@@ -420,7 +442,11 @@ mod tests {
             strata.sort_unstable();
             assert_eq!(strata, (0..n).collect::<Vec<_>>());
         }
-        assert_eq!(p, latin_hypercube(&vars, n, 3).unwrap(), "seeded: repeatable");
+        assert_eq!(
+            p,
+            latin_hypercube(&vars, n, 3).unwrap(),
+            "seeded: repeatable"
+        );
         assert_ne!(p, latin_hypercube(&vars, n, 4).unwrap());
     }
 

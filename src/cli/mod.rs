@@ -1,5 +1,6 @@
 //! Command-line arguments (clap derive) and the dispatch to one function per subcommand.
 
+mod bench;
 mod bode;
 mod check;
 mod coupling;
@@ -48,6 +49,8 @@ enum Command {
     Check(check::Args),
     /// Evaluate many model variants (grid or Latin hypercube) in parallel, as CSV or JSON lines.
     Sweep(sweep::Args),
+    /// Time the standard workloads on this machine (median seconds and throughput).
+    Bench(bench::Args),
 }
 
 pub fn run(cli: Cli) -> Result<()> {
@@ -61,6 +64,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Rms(a) => rms::run(a),
         Command::Check(a) => check::run(a),
         Command::Sweep(a) => sweep::run(a),
+        Command::Bench(a) => bench::run(a),
     }
 }
 

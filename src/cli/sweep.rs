@@ -98,7 +98,9 @@ fn parse_variation(spec: &str) -> Result<Variation> {
                 .filter(|&n| n >= 1)
                 .ok_or_else(|| bad("count must be a whole number >= 1"))?;
             if count > 1 && start == stop {
-                return Err(bad("start and stop are equal; use count 1 for a fixed value"));
+                return Err(bad(
+                    "start and stop are equal; use count 1 for a fixed value",
+                ));
             }
             Ok(Variation::Grid {
                 key: key.to_string(),
@@ -184,7 +186,9 @@ pub fn run(a: Args) -> Result<()> {
         .model
         .path
         .as_ref()
-        .map_or("built-in Zhang 2016 model".to_string(), |p| p.display().to_string());
+        .map_or("built-in Zhang 2016 model".to_string(), |p| {
+            p.display().to_string()
+        });
     let template = ModelTemplate::new(&model, &label);
     let vars = a
         .vary
@@ -210,7 +214,12 @@ pub fn run(a: Args) -> Result<()> {
     };
     if predicted == 0 || predicted > MAX_DESIGNS {
         return Err(Error::InvalidArgument {
-            name: if a.samples.is_some() { "--samples" } else { "--vary" }.into(),
+            name: if a.samples.is_some() {
+                "--samples"
+            } else {
+                "--vary"
+            }
+            .into(),
             value: predicted.to_string(),
             rule: format!("a sweep holds 1 to {MAX_DESIGNS} designs"),
         });
@@ -344,7 +353,10 @@ fn jsonl(keys: &[String], outcomes: &[Outcome]) -> String {
                 obj.insert(k.clone(), json!(v));
             }
             for c in row {
-                obj.insert(c.name.clone(), serde_json::to_value(&c.value).unwrap_or(Value::Null));
+                obj.insert(
+                    c.name.clone(),
+                    serde_json::to_value(&c.value).unwrap_or(Value::Null),
+                );
             }
             s.push_str(&Value::Object(obj).to_string());
             s.push('\n');

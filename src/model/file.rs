@@ -183,7 +183,10 @@ impl Model {
 
     /// Every numeric key of this model's file, as dotted paths (`half_car.front.damping_n_s_per_m`).
     pub fn numeric_keys(&self) -> Vec<String> {
-        let mut keys: Vec<String> = numeric_fields(&self.vehicle).into_iter().map(|f| f.0).collect();
+        let mut keys: Vec<String> = numeric_fields(&self.vehicle)
+            .into_iter()
+            .map(|f| f.0)
+            .collect();
         if matches!(self.vehicle, Vehicle::HalfCar(_)) {
             keys.push("half_car.dual_damper_gain_kg_m".into());
         }

@@ -52,9 +52,8 @@ impl ModelTemplate {
         let mut doc = self.doc.clone();
         for &(key, value) in assignments {
             self.check_key(key)?;
-            let number = serde_json::Number::from_f64(value).ok_or_else(|| {
-                Error::argument(key, value, "must be a finite number")
-            })?;
+            let number = serde_json::Number::from_f64(value)
+                .ok_or_else(|| Error::argument(key, value, "must be a finite number"))?;
             let mut node = &mut doc;
             let parts: Vec<&str> = key.split('.').collect();
             for part in &parts[..parts.len() - 1] {

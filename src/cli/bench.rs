@@ -1,0 +1,197 @@
+//! `ridelab bench`: the standard workloads timed in-process (median of repeated runs), so a user
+//! sees ridelab's speed on their own machine; `--export DIR` writes the workloads' matrices for
+//! `benches/python_control.py`.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use serde::Serialize;
+use serde_json::json;
+
+use ridelab::report::render_coupling_report;
+use ridelab::workloads::{
+    half_car_sweep, half_car_system, linear_grid, quarter_car_system, random800_system,
+    system_json, ResponseWorkload,
+};
+use ridelab::{Error, Model, Result};
+
+use super::TableFormat;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[arg(long, value_enum, default_value = "table")]
+    format: TableFormat,
+    /// Timed runs per workload (the median is reported).
+    #[arg(long, default_value_t = 5)]
+    repeats: usize,
+    /// Run only the workloads whose names contain this text.
+    #[arg(long)]
+    only: Option<String>,
+    /// Write the workloads' systems as JSON into this directory (for benches/python_control.py)
+    /// instead of timing.
+    #[arg(long)]
+    export: Option<PathBuf>,
+}
+
+#[derive(Debug, Serialize)]
+struct Timing {
+    name: &'static str,
+    median_s: f64,
+    per_s: f64,
+    per: &'static str,
+    runs: usize,
+    note: String,
+}
+
+fn time<F: FnMut() -> Result<String>>(repeats: usize, mut f: F) -> Result<(f64, String)> {
+    let mut note = f()?; // warm-up: page faults, thread pool start
+    let mut samples = Vec::with_capacity(repeats);
+    for _ in 0..repeats {
+        let t = Instant::now();
+        note = f()?;
+        samples.push(t.elapsed().as_secs_f64());
+    }
+    samples.sort_by(f64::total_cmp);
+    Ok((samples[samples.len() / 2], note))
+}
+
+pub fn run(a: Args) -> Result<()> {
+    if let Some(dir) = &a.export {
+        return export(dir);
+    }
+    if a.repeats == 0 {
+        return Err(Error::InvalidArgument {
+            name: "--repeats".into(),
+            value: "0".into(),
+            rule: "must be at least 1".into(),
+        });
+    }
+    let wanted = |name: &str| a.only.as_deref().is_none_or(|o| name.contains(o));
+    let mut results = Vec::new();
+    let mut response = |name: &'static str, sys, points: usize| -> Result<()> {
+        if !wanted(name) {
+            return Ok(());
+        }
+        eprintln!("bench: {name} ...");
+        let mut w = ResponseWorkload::new(sys, points);
+        let (median_s, note) = time(a.repeats, || Ok(format!("{} path", w.run()?.name())))?;
+        results.push(Timing {
+            name,
+            median_s,
+            per_s: points as f64 / median_s,
+            per: "frequency points",
+            runs: a.repeats,
+            note,
+        });
+        Ok(())
+    };
+    response("halfcar_freqresp_20000", half_car_system()?, 20_000)?;
+    response("quartercar_freqresp_20000", quarter_car_system()?, 20_000)?;
+    response("random800_freqresp_1000", random800_system(), 1_000)?;
+    if wanted("halfcar_sweep_1000") {
+        eprintln!("bench: halfcar_sweep_1000 ...");
+        let sweep = half_car_sweep(100)?;
+        let n = sweep.points.len();
+        let (median_s, note) = time(a.repeats, || {
+            let out = sweep.run(0..n, &|| {});
+            let bad = out
+                .iter()
+                .filter(|o| matches!(o, ridelab::analysis::sweep::Outcome::Invalid { .. }))
+                .count();
+            if bad > 0 {
+                return Err(Error::Numerical(format!("{bad} sweep designs failed")));
+            }
+            Ok(format!(
+                "{n} designs on {} threads",
+                rayon::current_num_threads()
+            ))
+        })?;
+        results.push(Timing {
+            name: "halfcar_sweep_1000",
+            median_s,
+            per_s: n as f64 / median_s,
+            per: "designs",
+            runs: a.repeats,
+            note,
+        });
+    }
+    if wanted("report_zhang2016") {
+        eprintln!("bench: report_zhang2016 ...");
+        let model = Model::zhang2016();
+        let (median_s, note) = time(a.repeats, || {
+            let (_, files) = render_coupling_report(&model)?;
+            Ok(format!("{} files rendered in memory", files.len()))
+        })?;
+        results.push(Timing {
+            name: "report_zhang2016",
+            median_s,
+            per_s: 1.0 / median_s,
+            per: "reports",
+            runs: a.repeats,
+            note,
+        });
+    }
+    match a.format {
+        TableFormat::Json => {
+            let doc = json!({"workloads": results, "threads": rayon::current_num_threads()});
+            println!(
+                "{}",
+                serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))?
+            );
+        }
+        TableFormat::Table => {
+            println!(
+                "{:<28} {:>12} {:>16}  note",
+                "workload", "median", "throughput"
+            );
+            for r in &results {
+                println!(
+                    "{:<28} {:>10.3} ms {:>12.0} {}/s  {}",
+                    r.name,
+                    r.median_s * 1e3,
+                    r.per_s,
+                    r.per,
+                    r.note
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+fn export(dir: &std::path::Path) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let write = |name: &str, doc: serde_json::Value| -> Result<()> {
+        let path = dir.join(name);
+        ridelab::atomic::write(&path, doc.to_string().as_bytes())
+    };
+    write(
+        "halfcar_freqresp_20000.json",
+        json!({"system": system_json(&half_car_system()?), "freq_hz": linear_grid(20_000)}),
+    )?;
+    write(
+        "random800_freqresp_1000.json",
+        json!({"system": system_json(&random800_system()), "freq_hz": linear_grid(1_000)}),
+    )?;
+    let sweep = half_car_sweep(100)?;
+    let mut systems = Vec::new();
+    for p in &sweep.points {
+        let assignments: Vec<(&str, f64)> = sweep
+            .keys
+            .iter()
+            .map(String::as_str)
+            .zip(p.iter().copied())
+            .collect();
+        let sys = sweep
+            .template
+            .variant(&assignments)?
+            .state_space(Some("coupled"))?;
+        systems.push(system_json(&sys));
+    }
+    write(
+        "halfcar_sweep_1000.json",
+        json!({"systems": systems, "freq_hz": sweep.options.freq_hz}),
+    )?;
+    println!("wrote 3 workload files to {}", dir.display());
+    Ok(())
+}

@@ -1,0 +1,141 @@
+//! The standard performance workloads, shared by `ridelab bench` (timed in-process on the
+//! user's machine) and the criterion benches in `benches/`, and exported for
+//! `benches/python_control.py` so both tools time the very same matrices.
+
+use faer::c64;
+use serde_json::{json, Value};
+
+use crate::analysis::road::RoadSpectrum;
+use crate::analysis::sweep::{grid_points, MetricOptions, MetricSet, Sweep, Variation};
+use crate::error::Result;
+use crate::lti::fast_freqresp::{ResponsePath, ResponsePlan, Threads};
+use crate::lti::random_system::random_stable;
+use crate::lti::state_space::StateSpace;
+use crate::model::variation::ModelTemplate;
+use crate::model::Model;
+
+/// The 10 outputs of the half-car workloads (Zhang's indexes plus travel and tyre loads).
+pub const HALF_CAR_OUTPUTS: [&str; 10] = [
+    "body_accel",
+    "pitch_accel",
+    "front_body_accel",
+    "rear_body_accel",
+    "front_travel",
+    "rear_travel",
+    "front_tyre_deflection",
+    "rear_tyre_deflection",
+    "front_tyre_load",
+    "rear_tyre_load",
+];
+
+/// `points` linear frequencies from 0.01 to 20 Hz.
+pub fn linear_grid(points: usize) -> Vec<f64> {
+    (0..points)
+        .map(|k| 0.01 + (20.0 - 0.01) * k as f64 / (points - 1) as f64)
+        .collect()
+}
+
+/// Zhang Table 1, coupled, road_front/road_rear → [`HALF_CAR_OUTPUTS`].
+pub fn half_car_system() -> Result<StateSpace> {
+    let full = Model::zhang2016().state_space(Some("coupled"))?;
+    full.select(&["road_front", "road_rear"], &HALF_CAR_OUTPUTS)
+}
+
+/// The Ali 2023 quarter car (road → all outputs).
+pub fn quarter_car_system() -> Result<StateSpace> {
+    let model = Model::from_json_str(
+        include_str!("../data/ali2023_quarter_car.json"),
+        "data/ali2023_quarter_car.json",
+    )?;
+    model.state_space(None)
+}
+
+/// The seeded random stable system of `random800_freqresp_1000`.
+pub fn random800_system() -> StateSpace {
+    random_stable(800, 2, 10, 1)
+}
+
+/// A frequency-response workload: a system, a grid and a preallocated output.
+pub struct ResponseWorkload {
+    pub sys: StateSpace,
+    pub freq_hz: Vec<f64>,
+    out: Vec<c64>,
+}
+
+impl ResponseWorkload {
+    pub fn new(sys: StateSpace, points: usize) -> ResponseWorkload {
+        let m = sys.outputs.len() * sys.inputs.len();
+        ResponseWorkload {
+            sys,
+            freq_hz: linear_grid(points),
+            out: vec![c64::new(0.0, 0.0); points * m],
+        }
+    }
+
+    /// One timed run: plan (factorise) and evaluate on the auto path; returns the path used.
+    pub fn run(&mut self) -> Result<ResponsePath> {
+        let plan = ResponsePlan::new(&self.sys, ResponsePath::Auto, self.freq_hz.len())?;
+        plan.evaluate_into(&self.sys, &self.freq_hz, &mut self.out, Threads::Auto)?;
+        Ok(plan.path())
+    }
+}
+
+/// `halfcar_sweep_1000`: 1 000 Table 1 variants (front and rear damping 600–1400 N s/m in 10
+/// steps × spring rates 12–22 kN/m in 100 steps), each: modes + 400-point response + RMS on a
+/// class C road at 20 m/s by Lyapunov.
+pub fn half_car_sweep(designs_per_damping: usize) -> Result<Sweep> {
+    let model = Model::zhang2016();
+    let vars = [
+        Variation::Grid {
+            key: "half_car.front.damping_n_s_per_m".into(),
+            start: 600.0,
+            stop: 1400.0,
+            count: 10,
+        },
+        Variation::Grid {
+            key: "half_car.front.spring_stiffness_n_per_m".into(),
+            start: 12_000.0,
+            stop: 22_000.0,
+            count: designs_per_damping,
+        },
+    ];
+    let mut points = grid_points(&vars)?;
+    let mut keys: Vec<String> = vars.iter().map(|v| v.key().to_string()).collect();
+    // The rear axle follows the front one.
+    keys.push("half_car.rear.damping_n_s_per_m".into());
+    keys.push("half_car.rear.spring_stiffness_n_per_m".into());
+    for p in &mut points {
+        let (c, k) = (p[0], p[1]);
+        p.extend([c, k]);
+    }
+    Ok(Sweep {
+        template: ModelTemplate::new(&model, "built-in Zhang 2016 model"),
+        keys,
+        points,
+        design: Some("coupled".into()),
+        options: MetricOptions {
+            metrics: MetricSet {
+                modes: true,
+                peaks: true,
+                rms: true,
+                coupling: false,
+            },
+            freq_hz: (0..400).map(|k| 0.05 * (k + 1) as f64).collect(),
+            road: RoadSpectrum::class('C')?,
+            speed_m_s: 20.0,
+        },
+    })
+}
+
+/// The matrices of a system as JSON (row-major nested arrays).
+pub fn system_json(sys: &StateSpace) -> Value {
+    let rows = |m: &faer::Mat<f64>| {
+        (0..m.nrows())
+            .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect::<Vec<f64>>())
+            .collect::<Vec<_>>()
+    };
+    json!({"a": rows(&sys.a), "b": rows(&sys.b), "c": rows(&sys.c), "d": rows(&sys.d),
+           "e": rows(&sys.e),
+           "inputs": sys.inputs.iter().map(|c| &c.name).collect::<Vec<_>>(),
+           "outputs": sys.outputs.iter().map(|c| &c.name).collect::<Vec<_>>()})
+}
