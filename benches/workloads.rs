@@ -1,0 +1,45 @@
+//! Criterion benches of the standard workloads (the same code `ridelab bench` times), plus the
+//! reference LU path as the in-run baseline the fast paths are compared against.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use ridelab::lti::{freqresp, FrequencyGrid};
+use ridelab::report::render_coupling_report;
+use ridelab::workloads::{
+    half_car_sweep, half_car_system, quarter_car_system, random800_system, ResponseWorkload,
+};
+use ridelab::Model;
+
+fn responses(c: &mut Criterion) {
+    let mut g = c.benchmark_group("freqresp");
+    g.sample_size(20);
+    let mut half = ResponseWorkload::new(half_car_system().unwrap(), 20_000);
+    g.bench_function("halfcar_freqresp_20000", |b| b.iter(|| half.run().unwrap()));
+    let mut quarter = ResponseWorkload::new(quarter_car_system().unwrap(), 20_000);
+    g.bench_function("quartercar_freqresp_20000", |b| b.iter(|| quarter.run().unwrap()));
+    // Baseline in the same run: the reference path, one complex LU per frequency.
+    let sys = half_car_system().unwrap();
+    let grid = FrequencyGrid::linear(0.01, 20.0, 20_000).unwrap();
+    g.bench_function("halfcar_freqresp_20000_reference_lu", |b| {
+        b.iter(|| freqresp(&sys, grid.freq_hz()).unwrap())
+    });
+    g.sample_size(10);
+    let mut big = ResponseWorkload::new(random800_system(), 1_000);
+    g.bench_function("random800_freqresp_1000", |b| b.iter(|| big.run().unwrap()));
+    g.finish();
+}
+
+fn sweeps_and_reports(c: &mut Criterion) {
+    let mut g = c.benchmark_group("sweep");
+    g.sample_size(10);
+    let sweep = half_car_sweep(100).unwrap();
+    let n = sweep.points.len();
+    g.bench_function("halfcar_sweep_1000", |b| b.iter(|| sweep.run(0..n, &|| {})));
+    let model = Model::zhang2016();
+    g.bench_function("report_zhang2016", |b| {
+        b.iter(|| render_coupling_report(&model).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, responses, sweeps_and_reports);
+criterion_main!(benches);
