@@ -15,7 +15,9 @@ fn responses(c: &mut Criterion) {
     let mut half = ResponseWorkload::new(half_car_system().unwrap(), 20_000);
     g.bench_function("halfcar_freqresp_20000", |b| b.iter(|| half.run().unwrap()));
     let mut quarter = ResponseWorkload::new(quarter_car_system().unwrap(), 20_000);
-    g.bench_function("quartercar_freqresp_20000", |b| b.iter(|| quarter.run().unwrap()));
+    g.bench_function("quartercar_freqresp_20000", |b| {
+        b.iter(|| quarter.run().unwrap())
+    });
     // Baseline in the same run: the reference path, one complex LU per frequency.
     let sys = half_car_system().unwrap();
     let grid = FrequencyGrid::linear(0.01, 20.0, 20_000).unwrap();
