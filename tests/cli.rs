@@ -117,9 +117,12 @@ fn freqresp_json_contract_and_values() {
         "body_accel,rear_travel",
         "--freq-hz",
         "0,1.5,9.3",
+        "--path",
+        "lu",
     ]);
     let v: Value = serde_json::from_str(&text).unwrap();
     assert_eq!(v["design"], "dual_damper");
+    assert_eq!(v["accuracy"]["path"], "lu");
     assert!(
         v["accuracy"]["max_relative_residual"].as_f64().unwrap() < 1e-13,
         "LU residual reported"
