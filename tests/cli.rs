@@ -3,28 +3,11 @@
 
 mod common;
 
-use std::process::{Command, Output};
+use std::process::Command;
 
+use common::run_cli as run;
 use common::*;
 use serde_json::Value;
-
-fn run(args: &[&str]) -> Output {
-    Command::new(bin())
-        .args(args)
-        .current_dir(repo_path(""))
-        .output()
-        .unwrap()
-}
-
-fn ok_stdout(args: &[&str]) -> String {
-    let out = run(args);
-    assert!(
-        out.status.success(),
-        "{args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
 
 fn fails_with(args: &[&str], wants: &[&str]) {
     let out = run(args);

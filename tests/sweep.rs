@@ -4,25 +4,9 @@
 
 mod common;
 
-use std::process::{Command, Output};
-
 use serde_json::Value;
 
-use common::{bin, scratch_dir};
-
-fn ridelab(args: &[&str]) -> Output {
-    Command::new(bin()).args(args).output().expect("runs")
-}
-
-fn ok(args: &[&str]) -> String {
-    let out = ridelab(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
+use common::{ok_stdout as ok, run_cli as ridelab, scratch_dir};
 
 const VARY: &str = "half_car.front.damping_n_s_per_m=800:1200:3";
 

@@ -9,7 +9,8 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::analysis::modes::modes;
-use crate::analysis::random_response::{rms_lyapunov, RoadExcitation, Tracks};
+use crate::analysis::random_response::{RoadExcitation, Tracks};
+use crate::analysis::ride::{rms, Method};
 use crate::analysis::road::RoadSpectrum;
 use crate::channel::ratio_unit;
 use crate::error::{Error, Result};
@@ -263,15 +264,7 @@ pub fn evaluate_design(
             tracks: Tracks::Independent,
             wheelbase_m: None,
         };
-        let resolution = crate::lti::eigenvalue_resolution(&full.a);
-        if let Some(p) = full.poles()?.into_iter().find(|p| p.re >= -resolution) {
-            return Err(Error::argument(
-                "design",
-                format!("eigenvalue {} {:+}j rad/s", p.re, p.im),
-                "a stationary RMS needs an asymptotically stable model (add damping)",
-            ));
-        }
-        let r = rms_lyapunov(&full, &exc, &model.static_tyre_loads_n())?;
+        let r = rms(model, &full, &exc, Method::Lyapunov, 0.0)?;
         for o in &r.outputs {
             if let Some(v) = o.rms {
                 row.push(col(format!("rms_{}", o.output), &o.unit, Cell::Num(v)));
@@ -362,15 +355,23 @@ impl Sweep {
             .collect()
     }
 
-    fn evaluate_point(&self, values: &[f64]) -> Result<Vec<Column>> {
+    /// The model of one design point (`values` in the order of `keys`).
+    pub fn model_at(&self, values: &[f64]) -> Result<Model> {
         let assignments: Vec<(&str, f64)> = self
             .keys
             .iter()
             .map(String::as_str)
             .zip(values.iter().copied())
             .collect();
-        let model = self.template.variant(&assignments)?;
-        evaluate_design(&model, self.design.as_deref(), &self.options)
+        self.template.variant(&assignments)
+    }
+
+    fn evaluate_point(&self, values: &[f64]) -> Result<Vec<Column>> {
+        evaluate_design(
+            &self.model_at(values)?,
+            self.design.as_deref(),
+            &self.options,
+        )
     }
 }
 

@@ -176,16 +176,7 @@ fn export(dir: &std::path::Path) -> Result<()> {
     let sweep = half_car_sweep(100)?;
     let mut systems = Vec::new();
     for p in &sweep.points {
-        let assignments: Vec<(&str, f64)> = sweep
-            .keys
-            .iter()
-            .map(String::as_str)
-            .zip(p.iter().copied())
-            .collect();
-        let sys = sweep
-            .template
-            .variant(&assignments)?
-            .state_space(Some("coupled"))?;
+        let sys = sweep.model_at(p)?.state_space(Some("coupled"))?;
         systems.push(system_json(&sys));
     }
     write(

@@ -137,44 +137,19 @@ impl ResponsePlan {
                 {
                     return Err(pole_on_grid(sys, f));
                 }
-                let run = |(fs, o): (&[f64], &mut [c64])| {
-                    let omega: Vec<f64> = fs.iter().map(to_omega).collect();
+                for_each_chunk(freq_hz, out, m, parallel, |omega, o| {
                     let mut acc = vec![0.0; form.scratch_len()];
-                    form.evaluate_into(&omega, o, &mut acc);
-                };
-                if parallel {
-                    freq_hz
-                        .par_chunks(CHUNK)
-                        .zip(out.par_chunks_mut(CHUNK * m))
-                        .for_each(run);
-                } else {
-                    freq_hz
-                        .chunks(CHUNK)
-                        .zip(out.chunks_mut(CHUNK * m))
-                        .for_each(run);
-                }
+                    form.evaluate_into(omega, o, &mut acc);
+                    f64::INFINITY
+                });
                 None
             }
             ResponsePlan::Hessenberg(form) => {
-                let run = |(fs, o): (&[f64], &mut [c64])| {
-                    let omega: Vec<f64> = fs.iter().map(to_omega).collect();
+                let p = for_each_chunk(freq_hz, out, m, parallel, |omega, o| {
                     let mut work = form.workspace();
-                    form.evaluate_into(&omega, o, &mut work);
+                    form.evaluate_into(omega, o, &mut work);
                     work.min_relative_pivot
-                };
-                let p = if parallel {
-                    freq_hz
-                        .par_chunks(CHUNK)
-                        .zip(out.par_chunks_mut(CHUNK * m))
-                        .map(run)
-                        .reduce(|| f64::INFINITY, f64::min)
-                } else {
-                    freq_hz
-                        .chunks(CHUNK)
-                        .zip(out.chunks_mut(CHUNK * m))
-                        .map(run)
-                        .fold(f64::INFINITY, f64::min)
-                };
+                });
                 // A pivot this small relative to ‖jωI − H‖ means jω sits on an eigenvalue to
                 // working precision: the same refusal as the reference path's.
                 if p <= 1e-13 {
@@ -207,6 +182,31 @@ impl ResponsePlan {
                 min_relative_pivot: min_pivot,
             },
         })
+    }
+}
+
+/// Runs `eval(omega_rad_s, out_chunk)` over chunks of [`CHUNK`] frequencies, on rayon's threads
+/// if `parallel`; scratch is per chunk, never per frequency. Returns the minimum of the results.
+fn for_each_chunk<F>(freq_hz: &[f64], out: &mut [c64], m: usize, parallel: bool, eval: F) -> f64
+where
+    F: Fn(&[f64], &mut [c64]) -> f64 + Sync,
+{
+    let run = |(fs, o): (&[f64], &mut [c64])| {
+        let omega: Vec<f64> = fs.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
+        eval(&omega, o)
+    };
+    if parallel {
+        freq_hz
+            .par_chunks(CHUNK)
+            .zip(out.par_chunks_mut(CHUNK * m))
+            .map(run)
+            .reduce(|| f64::INFINITY, f64::min)
+    } else {
+        freq_hz
+            .chunks(CHUNK)
+            .zip(out.chunks_mut(CHUNK * m))
+            .map(run)
+            .fold(f64::INFINITY, f64::min)
     }
 }
 

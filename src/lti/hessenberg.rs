@@ -17,6 +17,7 @@ use faer::linalg::householder::{
 use faer::{c64, Mat, Par};
 
 use crate::error::{Error, Result};
+use crate::lti::row_major;
 use crate::lti::state_space::StateSpace;
 
 /// `H = QᵀAQ` with the projected input and output matrices.
@@ -127,8 +128,8 @@ impl HessenbergForm {
                 .flat_map(|i| (0..n).map(move |k| (i, k)))
                 .map(|(i, k)| cq[(i, k)])
                 .collect(),
-            d: flat(&sys.d, ny, nu),
-            e: flat(&sys.e, ny, nu),
+            d: row_major(&sys.d),
+            e: row_major(&sys.e),
             reduction_residual,
             h_norm1,
         })
@@ -158,13 +159,6 @@ impl HessenbergForm {
             work,
         });
     }
-}
-
-fn flat(mat: &Mat<f64>, ny: usize, nu: usize) -> Vec<f64> {
-    (0..ny)
-        .flat_map(|i| (0..nu).map(move |j| (i, j)))
-        .map(|(i, j)| mat[(i, j)])
-        .collect()
 }
 
 struct HessenbergKernel<'a> {

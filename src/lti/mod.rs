@@ -31,6 +31,13 @@ pub fn eigenvalue_resolution(a: &faer::Mat<f64>) -> f64 {
     64.0 * f64::EPSILON * a.norm_l2()
 }
 
+/// The entries of `mat` row by row (the `[output][input]` layout of the response kernels).
+pub(crate) fn row_major(mat: &faer::Mat<f64>) -> Vec<f64> {
+    (0..mat.nrows())
+        .flat_map(|i| (0..mat.ncols()).map(move |j| mat[(i, j)]))
+        .collect()
+}
+
 /// A complex number as JSON `{"re": .., "im": ..}`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ComplexValue {

@@ -8,6 +8,7 @@ use faer::{c64, Mat};
 
 use crate::error::{Error, Result};
 use crate::lti::condition::inverse_norm1_estimate;
+use crate::lti::row_major;
 use crate::lti::state_space::StateSpace;
 
 /// A diagonalised system, ready to evaluate at any number of frequencies.
@@ -112,12 +113,6 @@ impl ModalForm {
             ));
         }
         debug_assert_eq!(pair_q.len(), pair_poles.len() * m);
-        let flat = |mat: &Mat<f64>| {
-            (0..ny)
-                .flat_map(|i| (0..nu).map(move |j| (i, j)))
-                .map(|(i, j)| mat[(i, j)])
-                .collect::<Vec<f64>>()
-        };
         Ok(ModalForm {
             pair_poles,
             real_poles,
@@ -128,8 +123,8 @@ impl ModalForm {
             pair_q2: pair_q.iter().flat_map(|&x| [x, x]).collect(),
             pair_p2: pair_p.iter().flat_map(|&x| [x, x]).collect(),
             real_r2: real_r.iter().flat_map(|&x| [x, x]).collect(),
-            d: flat(&sys.d),
-            e: flat(&sys.e),
+            d: row_major(&sys.d),
+            e: row_major(&sys.e),
         })
     }
 

@@ -32,6 +32,26 @@ pub fn bin() -> PathBuf {
 }
 
 /// A fresh empty directory under the target dir (no tempfile crate needed for this).
+/// Runs the built binary from the repo root.
+pub fn run_cli(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(bin())
+        .args(args)
+        .current_dir(repo_path(""))
+        .output()
+        .unwrap()
+}
+
+/// Runs the binary, asserts success and returns stdout.
+pub fn ok_stdout(args: &[&str]) -> String {
+    let out = run_cli(args);
+    assert!(
+        out.status.success(),
+        "{args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
 pub fn scratch_dir(name: &str) -> PathBuf {
     let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
