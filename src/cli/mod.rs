@@ -9,6 +9,7 @@ mod grid;
 mod modes;
 mod report;
 mod rms;
+mod study;
 mod sweep;
 mod tf;
 
@@ -49,6 +50,8 @@ enum Command {
     Check(check::Args),
     /// Evaluate many model variants (grid or Latin hypercube) in parallel, as CSV or JSON lines.
     Sweep(sweep::Args),
+    /// Write seed 001's quarter-car parameter study (27 designs, effects, Pareto front).
+    Study(study::Args),
     /// Time the standard workloads on this machine (median seconds and throughput).
     Bench(bench::Args),
 }
@@ -65,6 +68,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Check(a) => check::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Bench(a) => bench::run(a),
+        Command::Study(a) => study::run(a),
     }
 }
 

@@ -6,15 +6,14 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
-use serde_json::{json, Map, Value};
 
 use ridelab::analysis::road::RoadSpectrum;
 use ridelab::analysis::sweep::{
-    grid_points, latin_hypercube, shard_range, Cell, MetricOptions, MetricSet, Outcome, Sweep,
-    Variation,
+    grid_points, latin_hypercube, shard_range, MetricOptions, MetricSet, Outcome, Sweep, Variation,
 };
 use ridelab::lti::FrequencyGrid;
 use ridelab::model::variation::ModelTemplate;
+use ridelab::report::sweep_table::{sweep_csv, sweep_jsonl};
 use ridelab::{Error, Result};
 
 /// The most design points one run may hold (a guard against a typo in a count).
@@ -284,8 +283,8 @@ pub fn run(a: Args) -> Result<()> {
         }
     }
     let text = match format {
-        Format::Csv => csv(&sweep.keys, &outcomes, k == 1),
-        Format::Jsonl => jsonl(&sweep.keys, &outcomes),
+        Format::Csv => sweep_csv(&sweep.keys, &outcomes, k == 1),
+        Format::Jsonl => sweep_jsonl(&sweep.keys, &outcomes),
     };
     super::emit(Some(&a.out), &text)?;
     eprintln!(
@@ -305,62 +304,4 @@ fn describe(keys: &[String], values: &[f64]) -> String {
         .map(|(k, v)| format!("{k} = {v}"))
         .collect::<Vec<_>>()
         .join(", ")
-}
-
-fn cell_text(c: &Cell) -> String {
-    match c {
-        Cell::Int(i) => i.to_string(),
-        Cell::Num(v) => v.to_string(),
-        Cell::Text(s) => s.clone(),
-    }
-}
-
-/// CSV; the header (written by shard 1 only, so shards concatenate) names each unit.
-fn csv(keys: &[String], outcomes: &[Outcome], header: bool) -> String {
-    let mut s = String::new();
-    let mut wrote_header = !header;
-    for o in outcomes {
-        if let Outcome::Done { index, values, row } = o {
-            if !wrote_header {
-                let mut cols = vec!["design_index".to_string()];
-                cols.extend(keys.iter().cloned());
-                cols.extend(row.iter().map(|c| match c.unit.as_str() {
-                    "" | "1" => c.name.clone(),
-                    u => format!("{} [{u}]", c.name),
-                }));
-                s.push_str(&cols.join(","));
-                s.push('\n');
-                wrote_header = true;
-            }
-            let mut cells = vec![index.to_string()];
-            cells.extend(values.iter().map(|v| v.to_string()));
-            cells.extend(row.iter().map(|c| cell_text(&c.value)));
-            s.push_str(&cells.join(","));
-            s.push('\n');
-        }
-    }
-    s
-}
-
-/// One JSON object per design: index, the varied values, then every metric.
-fn jsonl(keys: &[String], outcomes: &[Outcome]) -> String {
-    let mut s = String::new();
-    for o in outcomes {
-        if let Outcome::Done { index, values, row } = o {
-            let mut obj = Map::new();
-            obj.insert("design_index".into(), json!(index));
-            for (k, v) in keys.iter().zip(values) {
-                obj.insert(k.clone(), json!(v));
-            }
-            for c in row {
-                obj.insert(
-                    c.name.clone(),
-                    serde_json::to_value(&c.value).unwrap_or(Value::Null),
-                );
-            }
-            s.push_str(&Value::Object(obj).to_string());
-            s.push('\n');
-        }
-    }
-    s
 }

@@ -6,7 +6,9 @@ pub mod data;
 pub mod html;
 pub mod modes;
 pub mod ride;
+pub mod study;
 pub mod summary;
+pub mod sweep_table;
 
 use std::path::{Path, PathBuf};
 

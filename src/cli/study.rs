@@ -1,0 +1,27 @@
+//! `ridelab study`: seed 001's 27-design quarter-car study written under `reports/`.
+
+use std::path::PathBuf;
+
+use ridelab::report::study::{write_ali2023_study, DEFAULT_STUDY_DIR};
+use ridelab::Result;
+
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Output directory.
+    #[arg(long, default_value = DEFAULT_STUDY_DIR)]
+    out: PathBuf,
+    /// Write into an existing directory that ridelab did not create (nothing is deleted).
+    #[arg(long)]
+    force: bool,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let files = write_ali2023_study(&a.out, a.force)?;
+    println!(
+        "wrote {} files to {}; see {}/summary.md",
+        files.len(),
+        a.out.display(),
+        a.out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,323 @@
+//! Seed 001's parameter study (Ali, Faraj, Mohammed 2023) as a built-in report: the 27-design
+//! sweep of spring rate × damping × unsprung mass on its quarter car, the effect of each parameter
+//! on the body-acceleration and tyre-deflection transmissibility, main effects on the random-road
+//! RMS, and the comfort / road-holding / travel trade-off with the Pareto front marked. The sweep
+//! itself lives in `analysis::sweep`; this module only renders it.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use crate::analysis::road::RoadSpectrum;
+use crate::analysis::sweep::{
+    grid_points, pareto_front, Cell, MetricOptions, MetricSet, Outcome, Sweep, Variation,
+};
+use crate::analysis::transmissibility::magnitude;
+use crate::atomic;
+use crate::error::{Error, Result};
+use crate::lti::FrequencyGrid;
+use crate::model::variation::ModelTemplate;
+use crate::model::Model;
+use crate::plot::line_chart::{render_stacked_svg, LineChart, Series};
+use crate::plot::scatter::{render_scatter_svg, Scatter};
+use crate::report::sweep_table::sweep_csv;
+use crate::report::RenderedFile;
+
+/// The default output directory of `ridelab study`.
+pub const DEFAULT_STUDY_DIR: &str = "reports/ali2023_study";
+
+/// The study's three parameters and their levels (the paper's values).
+pub const ALI2023_LEVELS: [(&str, &str, [f64; 3]); 3] = [
+    (
+        "quarter_car.spring_stiffness_n_per_m",
+        "spring rate k_s, N/m",
+        [17_000.0, 20_000.0, 23_000.0],
+    ),
+    (
+        "quarter_car.damping_n_s_per_m",
+        "damping c_s, N s/m",
+        [1_050.0, 1_250.0, 1_450.0],
+    ),
+    (
+        "quarter_car.unsprung_mass_kg",
+        "unsprung mass m_u, kg",
+        [55.0, 75.0, 95.0],
+    ),
+];
+
+/// The road of the RMS metrics.
+pub const STUDY_ROAD_CLASS: char = 'C';
+pub const STUDY_SPEED_M_S: f64 = 20.0;
+
+/// The model the study varies: `data/ali2023_quarter_car.json`.
+pub fn ali2023_model() -> Result<Model> {
+    Model::from_json_str(
+        include_str!("../../data/ali2023_quarter_car.json"),
+        "data/ali2023_quarter_car.json",
+    )
+}
+
+/// The 27-design sweep (the first parameter varies slowest).
+pub fn ali2023_sweep(model: &Model) -> Result<Sweep> {
+    let vars: Vec<Variation> = ALI2023_LEVELS
+        .iter()
+        .map(|(key, _, v)| Variation::Grid {
+            key: key.to_string(),
+            start: v[0],
+            stop: v[2],
+            count: 3,
+        })
+        .collect();
+    Ok(Sweep {
+        template: ModelTemplate::new(model, "data/ali2023_quarter_car.json"),
+        keys: vars.iter().map(|v| v.key().to_string()).collect(),
+        points: grid_points(&vars)?,
+        design: None,
+        options: MetricOptions {
+            metrics: MetricSet {
+                modes: true,
+                peaks: true,
+                rms: true,
+                coupling: false,
+            },
+            freq_hz: FrequencyGrid::linear(0.1, 20.0, 400)?.freq_hz().to_vec(),
+            road: RoadSpectrum::class(STUDY_ROAD_CLASS)?,
+            speed_m_s: STUDY_SPEED_M_S,
+        },
+    })
+}
+
+/// One design's metric by column name.
+fn metric(row: &[crate::analysis::sweep::Column], name: &str) -> Result<f64> {
+    row.iter()
+        .find(|c| c.name == name)
+        .and_then(|c| match c.value {
+            Cell::Num(v) => Some(v),
+            _ => None,
+        })
+        .ok_or_else(|| Error::Numerical(format!("study: no metric '{name}'")))
+}
+
+/// The objectives of the trade-off (all minimised): comfort, road holding, travel.
+pub const OBJECTIVES: [&str; 3] = ["rms_body_accel", "rms_tyre_deflection", "rms_travel"];
+
+/// Per design: its parameter values and the three objectives.
+#[derive(Debug, Clone)]
+pub struct StudyRow {
+    pub values: Vec<f64>,
+    pub objectives: [f64; 3],
+}
+
+/// Runs the sweep and returns the rows, the Pareto front (indices) and the CSV text.
+pub fn run_ali2023(model: &Model) -> Result<(Vec<StudyRow>, Vec<usize>, String)> {
+    let sweep = ali2023_sweep(model)?;
+    let outcomes = sweep.run(0..sweep.points.len(), &|| {});
+    let mut rows = Vec::new();
+    for o in &outcomes {
+        match o {
+            Outcome::Done { values, row, .. } => rows.push(StudyRow {
+                values: values.clone(),
+                objectives: [
+                    metric(row, OBJECTIVES[0])?,
+                    metric(row, OBJECTIVES[1])?,
+                    metric(row, OBJECTIVES[2])?,
+                ],
+            }),
+            Outcome::Invalid { index, reason, .. } => {
+                return Err(Error::Numerical(format!("study design {index}: {reason}")))
+            }
+        }
+    }
+    let front = pareto_front(
+        &rows
+            .iter()
+            .map(|r| r.objectives.to_vec())
+            .collect::<Vec<_>>(),
+    );
+    let csv = sweep_csv(&sweep.keys, &outcomes, true);
+    Ok((rows, front, csv))
+}
+
+fn short_label(v: &[f64]) -> String {
+    format!("{:.0}/{:.0}/{:.0}", v[0] / 1000.0, v[1], v[2])
+}
+
+/// Every study file rendered in memory.
+pub fn render_ali2023_study(model: &Model) -> Result<Vec<RenderedFile>> {
+    let (rows, front, csv) = run_ali2023(model)?;
+    let mut files: Vec<RenderedFile> = vec![("study.csv".into(), csv.into_bytes())];
+    let template = ModelTemplate::new(model, "data/ali2023_quarter_car.json");
+    let grid = FrequencyGrid::linear(0.1, 20.0, 400)?;
+    let mid: Vec<f64> = ALI2023_LEVELS.iter().map(|l| l.2[1]).collect();
+
+    // Effect of each parameter: its three levels, the others at their middle level.
+    for (p, (key, label, levels)) in ALI2023_LEVELS.iter().enumerate() {
+        let mut body = Vec::new();
+        let mut tyre = Vec::new();
+        for &level in levels {
+            let assignments: Vec<(&str, f64)> = ALI2023_LEVELS
+                .iter()
+                .enumerate()
+                .map(|(q, l)| (l.0, if q == p { level } else { mid[q] }))
+                .collect();
+            let sys = template.variant(&assignments)?.state_space(None)?;
+            let name = format!("{label} = {level}");
+            let b = magnitude(&sys, "body_accel", "road", grid.freq_hz())?;
+            let t = magnitude(&sys, "tyre_deflection", "road", grid.freq_hz())?;
+            let zip = |v: Vec<f64>| grid.freq_hz().iter().copied().zip(v).collect::<Vec<_>>();
+            body.push(Series {
+                label: name.clone(),
+                points: zip(b),
+            });
+            tyre.push(Series {
+                label: name,
+                points: zip(t),
+            });
+        }
+        let chart = |title: String, y: &str, series: Vec<Series>| LineChart {
+            title,
+            x_label: "frequency, Hz".into(),
+            y_label: y.into(),
+            series,
+            x_log: false,
+            note: Some(
+                "others at their middle level; m_s, k_t, c_t assumed (see the model file)".into(),
+            ),
+            size_px: (820, 380),
+            y_from_zero: true,
+        };
+        let svg = render_stacked_svg(
+            &[
+                chart(
+                    format!("Effect of {label}: body acceleration / road"),
+                    "|a_s / x_r|, 1/s^2",
+                    body,
+                ),
+                chart(
+                    format!("Effect of {label}: tyre deflection / road"),
+                    "|(x_u - x_r) / x_r|",
+                    tyre,
+                ),
+            ],
+            (820, 760),
+        )?;
+        let short = key.rsplit('.').next().unwrap_or(key);
+        files.push((format!("effect_{short}.svg"), svg.into_bytes()));
+    }
+
+    let scatter = Scatter {
+        title: "Comfort vs road holding (27 designs, ISO 8608 class C, 20 m/s)".into(),
+        note: Some("red: Pareto front over body acceleration, tyre deflection and travel RMS; labels k_s(kN/m)/c_s/m_u".into()),
+        x_label: "RMS body acceleration, m/s^2".into(),
+        y_label: "RMS tyre deflection, m".into(),
+        points: rows
+            .iter()
+            .map(|r| (r.objectives[0], r.objectives[1], short_label(&r.values)))
+            .collect(),
+        highlighted: front.clone(),
+        highlighted_label: "Pareto front".into(),
+        size_px: (820, 560),
+    };
+    files.push((
+        "tradeoff.svg".into(),
+        render_scatter_svg(&scatter)?.into_bytes(),
+    ));
+    files.push((
+        "summary.md".into(),
+        summary(model, &rows, &front).into_bytes(),
+    ));
+    Ok(files)
+}
+
+/// Main effect of parameter `p` on objective `o`: mean at its high level minus mean at its low.
+pub fn main_effect(rows: &[StudyRow], p: usize, o: usize) -> f64 {
+    let levels = ALI2023_LEVELS[p].2;
+    let mean = |level: f64| {
+        let v: Vec<f64> = rows
+            .iter()
+            .filter(|r| r.values[p] == level)
+            .map(|r| r.objectives[o])
+            .collect();
+        v.iter().sum::<f64>() / v.len().max(1) as f64
+    };
+    mean(levels[2]) - mean(levels[0])
+}
+
+fn summary(model: &Model, rows: &[StudyRow], front: &[usize]) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "# Seed 001 study: spring rate x damping x unsprung mass\n"
+    );
+    let _ = writeln!(
+        s,
+        "Model: {} (`data/ali2023_quarter_car.json`). Assumed, not given in the paper:",
+        model.name
+    );
+    for (k, v) in &model.assumptions {
+        let _ = writeln!(s, "- `{k}`: {v}");
+    }
+    let _ = writeln!(
+        s,
+        "\nRandom road: ISO 8608 class {STUDY_ROAD_CLASS} at {STUDY_SPEED_M_S} m/s, RMS by the exact \
+         Lyapunov route. Every design's numbers are in `study.csv`.\n"
+    );
+    let _ = writeln!(
+        s,
+        "## Main effects (mean at the high level minus mean at the low level)\n"
+    );
+    let _ = writeln!(
+        s,
+        "| parameter | body accel RMS, m/s^2 | tyre deflection RMS, mm | travel RMS, mm |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|");
+    for (p, (_, label, levels)) in ALI2023_LEVELS.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "| {label} {} → {} | {:+.4} | {:+.4} | {:+.4} |",
+            levels[0],
+            levels[2],
+            main_effect(rows, p, 0),
+            1e3 * main_effect(rows, p, 1),
+            1e3 * main_effect(rows, p, 2)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n## Pareto front ({} of {} designs not dominated in all three RMS values)\n",
+        front.len(),
+        rows.len()
+    );
+    let _ = writeln!(
+        s,
+        "| k_s, N/m | c_s, N s/m | m_u, kg | body accel, m/s^2 | tyre defl., mm | travel, mm |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    let mut f = front.to_vec();
+    f.sort_by(|&a, &b| rows[a].objectives[0].total_cmp(&rows[b].objectives[0]));
+    for i in f {
+        let r = &rows[i];
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {:.4} | {:.3} | {:.3} |",
+            r.values[0],
+            r.values[1],
+            r.values[2],
+            r.objectives[0],
+            1e3 * r.objectives[1],
+            1e3 * r.objectives[2]
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\nPlots: `effect_spring_stiffness_n_per_m.svg`, `effect_damping_n_s_per_m.svg`, \
+         `effect_unsprung_mass_kg.svg` (transmissibility per level), `tradeoff.svg`."
+    );
+    s
+}
+
+/// Renders and writes the study directory atomically (see `atomic::write_report_dir`).
+pub fn write_ali2023_study(dir: &Path, force: bool) -> Result<Vec<String>> {
+    let files = render_ali2023_study(&ali2023_model()?)?;
+    atomic::write_report_dir(dir, &files, force)?;
+    Ok(files.into_iter().map(|f| f.0).collect())
+}
