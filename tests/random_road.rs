@@ -8,7 +8,9 @@ use common::*;
 use nalgebra::{DMatrix, DVector};
 use ridelab::analysis::comfort::{comfort_label, Weighting};
 use ridelab::analysis::quadrature::integrate_half_line;
-use ridelab::analysis::random_response::{rms_lyapunov, rms_spectral, RoadExcitation, Tracks};
+use ridelab::analysis::random_response::{
+    rms_exact, rms_lyapunov, rms_spectral, RoadExcitation, Tracks,
+};
 use ridelab::analysis::ride::{rms, Method};
 use ridelab::analysis::road::RoadSpectrum;
 use ridelab::lti::freqresp;
@@ -175,6 +177,45 @@ fn lyapunov_rms_equals_spectral_rms_for_w_2() {
             let (ca, cb) = (l.comfort.unwrap(), s.comfort.unwrap());
             assert!((ca.body_accel_wk_rms_m_s2 / cb.body_accel_wk_rms_m_s2 - 1.0).abs() < 1e-8);
             assert!((ca.combined_m_s2 / cb.combined_m_s2 - 1.0).abs() < 1e-8);
+        }
+    }
+}
+
+#[test]
+fn modal_covariance_equals_the_cascade_lyapunov_solve() {
+    // Two solutions of the same Lyapunov equation: Bartels–Stewart on the Schur form of the
+    // cascade [vehicle; Wk; We], and the modal route (vehicle residues, weighting filters in
+    // partial fractions). Every data file and design: 1e-9 relative (measured ≈ 1e-13).
+    for entry in std::fs::read_dir(repo_path("data")).unwrap() {
+        let path = entry.unwrap().path();
+        let model = Model::from_file(&path).unwrap();
+        for design in model.design_names() {
+            let sys = model.state_space(Some(design)).unwrap();
+            let eig = ridelab::lti::eigen::Eigen::new(&sys.a).unwrap();
+            let exc = excitation('C', 17.0, Tracks::Independent, None);
+            let loads = model.static_tyre_loads_n();
+            let cascade = rms_lyapunov(&sys, &exc, &loads).unwrap();
+            let modal = rms_exact(&sys, &exc, &loads, Some(&eig)).unwrap();
+            assert_eq!(
+                modal.method,
+                "lyapunov_modal",
+                "{} {design}",
+                path.display()
+            );
+            for (a, b) in modal.outputs.iter().zip(&cascade.outputs) {
+                assert_eq!(a.rms.is_some(), b.rms.is_some());
+                if let (Some(x), Some(y)) = (a.rms, b.rms) {
+                    assert!(
+                        (x / y - 1.0).abs() < 1e-9,
+                        "{} {design} {}: modal {x} vs cascade {y}",
+                        path.display(),
+                        a.output
+                    );
+                }
+            }
+            let (ca, cb) = (modal.comfort.unwrap(), cascade.comfort.unwrap());
+            assert!((ca.body_accel_wk_rms_m_s2 / cb.body_accel_wk_rms_m_s2 - 1.0).abs() < 1e-9);
+            assert!((ca.combined_m_s2 / cb.combined_m_s2 - 1.0).abs() < 1e-9);
         }
     }
 }

@@ -15,6 +15,7 @@ use faer::c64;
 use serde::Serialize;
 
 use crate::error::{Error, Result};
+use crate::lti::eigen::Eigen;
 use crate::lti::{ComplexValue, StateSpace};
 use crate::model::{ModalCoordinate, Model};
 
@@ -70,13 +71,19 @@ pub fn modes(
     coords: &[ModalCoordinate],
     axles: Option<(f64, f64)>,
 ) -> Result<Vec<Mode>> {
+    modes_of(sys, &Eigen::new(&sys.a)?, coords, axles)
+}
+
+/// [`modes`] from an eigendecomposition of `sys.a` already at hand (a sweep shares one).
+pub fn modes_of(
+    sys: &StateSpace,
+    eig: &Eigen,
+    coords: &[ModalCoordinate],
+    axles: Option<(f64, f64)>,
+) -> Result<Vec<Mode>> {
     let n = sys.n_states();
-    let evd = sys
-        .a
-        .eigen()
-        .map_err(|e| Error::Numerical(format!("eigendecomposition of A: {e:?}")))?;
-    let lambdas: Vec<c64> = evd.S().column_vector().iter().copied().collect();
-    let u = evd.U();
+    let lambdas = &eig.lambda;
+    let u = &eig.v;
     let rows: Vec<usize> = coords
         .iter()
         .map(|c| sys.output_index(c.output))

@@ -17,6 +17,7 @@ use crate::analysis::quadrature::integrate_half_line;
 use crate::analysis::road::RoadSpectrum;
 use crate::channel::Channel;
 use crate::error::{Error, Result};
+use crate::lti::eigen::Eigen;
 use crate::lti::lyapunov::lyapunov;
 use crate::lti::{freqresp, StateSpace};
 use crate::model::mechanical::all_finite;
@@ -90,6 +91,9 @@ pub struct RmsResult {
     pub lyapunov_relative_residual: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub integration_relative_tolerance: Option<f64>,
+    /// κ₁(V) when the Lyapunov equation was solved in modal coordinates.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub eigenvector_condition: Option<f64>,
 }
 
 impl RmsResult {
@@ -180,6 +184,19 @@ pub fn rms_lyapunov(
     exc: &RoadExcitation,
     static_loads: &[(&str, f64)],
 ) -> Result<RmsResult> {
+    rms_exact(sys, exc, static_loads, None)
+}
+
+/// [`rms_lyapunov`], solving the Lyapunov equation in modal coordinates when `eig` (of `sys.a`,
+/// e.g. shared by a sweep) is well conditioned and no vehicle pole sits on a weighting-filter
+/// pole; otherwise by Bartels–Stewart on the cascade. Both give the same covariance (tested to
+/// 1e-9 on every data file), the modal one in O(n²) once Λ and V are known.
+pub fn rms_exact(
+    sys: &StateSpace,
+    exc: &RoadExcitation,
+    static_loads: &[(&str, f64)],
+    eig: Option<&Eigen>,
+) -> Result<RmsResult> {
     if exc.road.waviness != 2.0 {
         return Err(Error::argument(
             "--waviness",
@@ -197,6 +214,62 @@ pub fn rms_lyapunov(
     let (v, dc) = velocity_input(sys)?;
     let weights = comfort_channels(sys);
     // Cascade: states [x; filter states], outputs [vehicle outputs; weighted outputs].
+    for (o, _) in &weights {
+        let src = v.output_index(o)?;
+        if (0..v.inputs.len()).any(|j| v.d[(src, j)] != 0.0) {
+            return Err(Error::Numerical(format!(
+                "{o} has white-noise feedthrough; it cannot drive a comfort filter"
+            )));
+        }
+    }
+    // one-sided velocity PSD W1 (Hz) ↔ intensity W1/2 of E[w(t) w(τ)] = q δ(t − τ)
+    let q = 0.5 * exc.road.white_velocity_psd(exc.speed_m_s);
+    let modal = eig
+        .filter(|e| e.is_well_conditioned())
+        .and_then(|e| modal_variances(&v, e, &weights, q).map(|vars| (vars, e.condition)));
+    let (vars, weighted_vars, method, lyapunov_relative_residual, eigenvector_condition) =
+        match modal {
+            Some(((vars, wvars), kappa)) => (vars, wvars, "lyapunov_modal", None, Some(kappa)),
+            None => {
+                let (vars, wvars, residual) = cascade_variances(&v, &weights, q)?;
+                (vars, wvars, "lyapunov", Some(residual), None)
+            }
+        };
+    let nu = v.inputs.len();
+    let mut outputs = Vec::new();
+    for (i, ch) in v.outputs.iter().enumerate() {
+        let reason = if (0..nu).any(|j| nonstationary(sys, &dc, i, j)) {
+            Some("infinite: responds to a static road offset, so it is not stationary under a rough road".to_string())
+        } else if (0..nu).any(|j| v.d[(i, j)] != 0.0) {
+            Some("infinite: direct feedthrough of white road velocity (tyre damping)".to_string())
+        } else {
+            None
+        };
+        let rms = if reason.is_none() {
+            Some(vars[i].max(0.0).sqrt())
+        } else {
+            None
+        };
+        outputs.push(output_rms(ch, rms, reason, static_loads));
+    }
+    let weighted: Vec<f64> = weighted_vars.iter().map(|x| x.max(0.0).sqrt()).collect();
+    Ok(RmsResult {
+        method,
+        outputs,
+        comfort: comfort(&weights, &weighted),
+        lyapunov_relative_residual,
+        eigenvector_condition,
+        integration_relative_tolerance: None,
+    })
+}
+
+/// Output and weighted-output variances by one Lyapunov solve on the cascade
+/// [vehicle; weighting filters], with the solve's relative residual.
+fn cascade_variances(
+    v: &StateSpace,
+    weights: &[(&'static str, Weighting)],
+    q: f64,
+) -> Result<(Vec<f64>, Vec<f64>, f64)> {
     let filters: Vec<StateSpace> = weights
         .iter()
         .map(|(o, w)| {
@@ -228,11 +301,6 @@ pub fn rms_lyapunov(
     let mut off = n;
     for (k, ((o, _), f)) in weights.iter().zip(&filters).enumerate() {
         let src = v.output_index(o)?;
-        if (0..nu).any(|j| v.d[(src, j)] != 0.0) {
-            return Err(Error::Numerical(format!(
-                "{o} has white-noise feedthrough; it cannot drive a comfort filter"
-            )));
-        }
         let m = f.n_states();
         for i in 0..m {
             for j in 0..m {
@@ -248,38 +316,146 @@ pub fn rms_lyapunov(
         }
         off += m;
     }
-    // one-sided velocity PSD W1 (Hz) ↔ intensity W1/2 of E[w(t) w(τ)] = q δ(t − τ)
-    let q = 0.5 * exc.road.white_velocity_psd(exc.speed_m_s);
     let qb = &b * b.transpose() * faer::Scale(q);
     let sol = lyapunov(&a, &qb)?;
     let var = |row: usize| -> f64 {
         let cr = Mat::from_fn(1, n + nf, |_, j| c[(row, j)]);
         (&cr * &sol.x * cr.transpose())[(0, 0)].max(0.0)
     };
-    let mut outputs = Vec::new();
-    for (i, ch) in v.outputs.iter().enumerate() {
-        let reason = if (0..nu).any(|j| nonstationary(sys, &dc, i, j)) {
-            Some("infinite: responds to a static road offset, so it is not stationary under a rough road".to_string())
-        } else if (0..nu).any(|j| v.d[(i, j)] != 0.0) {
-            Some("infinite: direct feedthrough of white road velocity (tyre damping)".to_string())
-        } else {
-            None
-        };
-        let rms = if reason.is_none() {
-            Some(var(i).sqrt())
-        } else {
-            None
-        };
-        outputs.push(output_rms(ch, rms, reason, static_loads));
+    let vars = (0..ny).map(var).collect();
+    let weighted = (0..filters.len()).map(|k| var(ny + k)).collect();
+    Ok((vars, weighted, sol.relative_residual))
+}
+
+/// Residues and poles of a weighting filter, W(s) = d + Σ ρ_m / (s − μ_m), from its own
+/// eigendecomposition (once per weighting per process).
+struct FilterModal {
+    poles: Vec<c64>,
+    residues: Vec<c64>,
+    d: f64,
+}
+
+fn filter_modal(w: Weighting) -> Option<&'static FilterModal> {
+    use std::sync::OnceLock;
+    static CACHE: [OnceLock<Option<FilterModal>>; 3] =
+        [OnceLock::new(), OnceLock::new(), OnceLock::new()];
+    let slot = match w {
+        Weighting::Wk => 0,
+        Weighting::Wd => 1,
+        Weighting::We => 2,
+    };
+    CACHE[slot]
+        .get_or_init(|| {
+            let f = w.state_space(Channel::new("in", "-", ""), Channel::new("out", "-", ""));
+            let e = Eigen::new(&f.a).ok().filter(Eigen::is_well_conditioned)?;
+            let (wb, cv) = (e.solve(&f.b), e.times_v(&f.c));
+            Some(FilterModal {
+                residues: (0..e.lambda.len())
+                    .map(|k| cv[(0, k)] * wb[(k, 0)])
+                    .collect(),
+                poles: e.lambda,
+                d: f.d[(0, 0)],
+            })
+        })
+        .as_ref()
+}
+
+/// The kernel of the modal Lyapunov solution, `g_ab = −1/(p_a + conj p_b)` (upper triangle,
+/// row-major), computed once per pole set and shared by every output.
+fn modal_kernel(poles: &[c64]) -> Vec<c64> {
+    let mut g = Vec::with_capacity(poles.len() * (poles.len() + 1) / 2);
+    for (a, &pa) in poles.iter().enumerate() {
+        for &pb in &poles[a..] {
+            g.push(-(pa + pb.conj()).inv());
+        }
     }
-    let weighted: Vec<f64> = (0..filters.len()).map(|k| var(ny + k).sqrt()).collect();
-    Ok(RmsResult {
-        method: "lyapunov",
-        outputs,
-        comfort: comfort(&weights, &weighted),
-        lyapunov_relative_residual: Some(sol.relative_residual),
-        integration_relative_tolerance: None,
-    })
+    g
+}
+
+/// σ² = q Σ_j Σ_a Σ_b c_aj conj(c_bj) g_ab for H_j(s) = Σ_a c_aj/(s − p_a): the Lyapunov
+/// solution in modal coordinates, contracted with the output row.
+fn modal_sum(kernel: &[c64], residues: &[Vec<c64>], q: f64) -> f64 {
+    let mut total = 0.0;
+    for c in residues {
+        let mut g = kernel.iter();
+        for (a, &ca) in c.iter().enumerate() {
+            let gaa = g.next().copied().unwrap_or_default();
+            total += ca.norm_sqr() * gaa.re;
+            // the (a, b) and (b, a) terms are conjugate: each pair counts twice its real part
+            let mut acc = c64::new(0.0, 0.0);
+            for (&cb, &gab) in c[a + 1..].iter().zip(g.by_ref()) {
+                acc += cb.conj() * gab;
+            }
+            total += 2.0 * (ca * acc).re;
+        }
+    }
+    q * total
+}
+
+/// Output and weighted-output variances from the vehicle's eigendecomposition: the vehicle's
+/// residues, and for a weighted output W·H the partial fractions W(λ_k) r_k / (s − λ_k) +
+/// ρ_m H(μ_m) / (s − μ_m). None when a filter is not available in modal form or one of its
+/// poles comes within 1e-6 (relative) of a vehicle pole (the fractions would cancel).
+fn modal_variances(
+    v: &StateSpace,
+    eig: &Eigen,
+    weights: &[(&'static str, Weighting)],
+    q: f64,
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    let (ny, nu) = (v.outputs.len(), v.inputs.len());
+    let wb = eig.solve(&v.b);
+    let cv = eig.times_v(&v.c);
+    let n = eig.lambda.len();
+    let residues = |i: usize| -> Vec<Vec<c64>> {
+        (0..nu)
+            .map(|j| (0..n).map(|k| cv[(i, k)] * wb[(k, j)]).collect())
+            .collect()
+    };
+    let kernel = modal_kernel(&eig.lambda);
+    let vars: Vec<f64> = (0..ny)
+        .map(|i| modal_sum(&kernel, &residues(i), q))
+        .collect();
+    let mut weighted = Vec::new();
+    for (o, w) in weights {
+        let f = filter_modal(*w)?;
+        let close = eig.lambda.iter().any(|l| {
+            f.poles
+                .iter()
+                .any(|m| (l - m).norm() <= 1e-6 * (l.norm() + m.norm()))
+        });
+        if close {
+            return None;
+        }
+        let r = residues(v.output_index(o).ok()?);
+        let w_at = |s: c64| -> c64 {
+            f.d + f
+                .poles
+                .iter()
+                .zip(&f.residues)
+                .map(|(m, rho)| rho / (s - m))
+                .sum::<c64>()
+        };
+        let poles: Vec<c64> = eig.lambda.iter().chain(&f.poles).copied().collect();
+        let combined: Vec<Vec<c64>> = r
+            .iter()
+            .map(|rj| {
+                let h_at =
+                    |s: c64| -> c64 { eig.lambda.iter().zip(rj).map(|(l, rk)| rk / (s - l)).sum() };
+                let own = eig.lambda.iter().zip(rj).map(|(&l, rk)| rk * w_at(l));
+                let filt = f
+                    .poles
+                    .iter()
+                    .zip(&f.residues)
+                    .map(|(&m, rho)| rho * h_at(m));
+                own.chain(filt).collect()
+            })
+            .collect();
+        weighted.push(modal_sum(&modal_kernel(&poles), &combined, q));
+    }
+    if !vars.iter().chain(&weighted).all(|x: &f64| x.is_finite()) {
+        return None;
+    }
+    Some((vars, weighted))
 }
 
 fn output_rms(
@@ -469,5 +645,6 @@ pub fn rms_spectral(
         comfort: comfort(&weights, &weighted),
         lyapunov_relative_residual: None,
         integration_relative_tolerance: Some(rel_tol),
+        eigenvector_condition: None,
     })
 }

@@ -1,6 +1,7 @@
 //! The ride study of a half car's designs: RMS and comfort on ISO 8608 roads A–D at several
 //! speeds (one track, rear delayed by wheelbase/speed), and output PSDs for plots.
 
+use faer::c64;
 use serde::Serialize;
 
 use crate::analysis::random_response::{
@@ -32,20 +33,7 @@ pub fn rms(
     method: Method,
     rel_tol: f64,
 ) -> Result<RmsResult> {
-    let resolution = crate::lti::eigenvalue_resolution(&sys.a);
-    if let Some(p) = sys.poles()?.into_iter().find(|p| p.re >= -resolution) {
-        return Err(Error::InvalidArgument {
-            name: "model".into(),
-            value: model.name.clone(),
-            rule: format!(
-                "has a mode that does not decay (eigenvalue {} {:+}j rad/s, {:.4} Hz): a stationary \
-                 RMS needs an asymptotically stable model (add damping)",
-                p.re,
-                p.im,
-                p.norm() / std::f64::consts::TAU
-            ),
-        });
-    }
+    require_decaying(model, sys, &sys.poles()?)?;
     let loads = model.static_tyre_loads_n();
     let correlated = exc.tracks == Tracks::OneTrack && sys.inputs.len() > 1;
     let lyap = match method {
@@ -58,6 +46,26 @@ pub fn rms(
     } else {
         rms_spectral(sys, exc, &loads, rel_tol)
     }
+}
+
+/// Refuses a model with a mode that does not decay (real part within the eigenvalues' own
+/// accuracy of zero, or positive): a stationary RMS needs asymptotic stability.
+pub fn require_decaying(model: &Model, sys: &StateSpace, poles: &[c64]) -> Result<()> {
+    let resolution = crate::lti::eigenvalue_resolution(&sys.a);
+    if let Some(p) = poles.iter().find(|p| p.re >= -resolution) {
+        return Err(Error::InvalidArgument {
+            name: "model".into(),
+            value: model.name.clone(),
+            rule: format!(
+                "has a mode that does not decay (eigenvalue {} {:+}j rad/s, {:.4} Hz): a stationary \
+                 RMS needs an asymptotically stable model (add damping)",
+                p.re,
+                p.im,
+                p.norm() / std::f64::consts::TAU
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// One row of the study table.

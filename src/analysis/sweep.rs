@@ -8,13 +8,15 @@ use std::ops::Range;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::analysis::modes::modes;
-use crate::analysis::random_response::{RoadExcitation, Tracks};
-use crate::analysis::ride::{rms, Method};
+use crate::analysis::modes::modes_of;
+use crate::analysis::random_response::{rms_exact, RoadExcitation, Tracks};
+use crate::analysis::ride::require_decaying;
 use crate::analysis::road::RoadSpectrum;
 use crate::channel::ratio_unit;
 use crate::error::{Error, Result};
+use crate::lti::eigen::Eigen;
 use crate::lti::fast_freqresp::{ResponsePath, ResponsePlan, Threads};
+use crate::lti::modal::ModalForm;
 use crate::lti::random_system::SplitMix64;
 use crate::model::variation::ModelTemplate;
 use crate::model::{Model, Vehicle};
@@ -212,9 +214,16 @@ pub fn evaluate_design(
     opts: &MetricOptions,
 ) -> Result<Vec<Column>> {
     let full = model.state_space(design)?;
+    // One eigendecomposition serves the modes, the modal response and the modal covariance.
+    let eig = Eigen::new(&full.a)?;
     let mut row = Vec::new();
     if opts.metrics.modes {
-        let found = modes(&full, &model.modal_coordinates(), model.axle_distances_m())?;
+        let found = modes_of(
+            &full,
+            &eig,
+            &model.modal_coordinates(),
+            model.axle_distances_m(),
+        )?;
         for (i, m) in found.iter().enumerate() {
             let k = i + 1;
             row.push(col(format!("mode{k}_kind"), "", Cell::Text(m.kind.clone())));
@@ -239,15 +248,21 @@ pub fn evaluate_design(
         };
         let outputs: Vec<&str> = channels.iter().map(|c| c.0).collect();
         let sys = full.select(&inputs, &outputs)?;
-        let plan = ResponsePlan::new(&sys, ResponsePath::Auto, opts.freq_hz.len())?;
+        let plan = if eig.is_well_conditioned() {
+            ResponsePlan::Modal(ModalForm::from_eigen(&sys, &eig)?)
+        } else {
+            ResponsePlan::new(&sys, ResponsePath::Hessenberg, opts.freq_hz.len())?
+        };
         let (ny, nu) = (sys.outputs.len(), sys.inputs.len());
         let mut values = vec![faer::c64::new(0.0, 0.0); opts.freq_hz.len() * ny * nu];
         plan.evaluate_into(&sys, &opts.freq_hz, &mut values, Threads::Single)?;
         for (i, (out, inp)) in channels.iter().enumerate() {
             let j = inputs.iter().position(|x| x == inp).expect("input listed");
-            let (k, peak) = (0..opts.freq_hz.len())
-                .map(|k| (k, values[(k * ny + i) * nu + j].norm()))
+            // argmax on |H|² (no hypot per point), one square root at the end
+            let (k, peak_sq) = (0..opts.freq_hz.len())
+                .map(|k| (k, values[(k * ny + i) * nu + j].norm_sqr()))
                 .fold((0, f64::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
+            let peak = peak_sq.sqrt();
             let unit = ratio_unit(&sys.outputs[i], &sys.inputs[j]);
             row.push(col(format!("peak_{out}_per_{inp}"), &unit, Cell::Num(peak)));
             row.push(col(
@@ -264,7 +279,8 @@ pub fn evaluate_design(
             tracks: Tracks::Independent,
             wheelbase_m: None,
         };
-        let r = rms(model, &full, &exc, Method::Lyapunov, 0.0)?;
+        require_decaying(model, &full, &eig.lambda)?;
+        let r = rms_exact(&full, &exc, &model.static_tyre_loads_n(), Some(&eig))?;
         for o in &r.outputs {
             if let Some(v) = o.rms {
                 row.push(col(format!("rms_{}", o.output), &o.unit, Cell::Num(v)));

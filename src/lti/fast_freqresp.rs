@@ -14,10 +14,7 @@ use crate::lti::hessenberg::HessenbergForm;
 use crate::lti::modal::ModalForm;
 use crate::lti::state_space::StateSpace;
 
-/// Above this κ₁(V) the modal sum is not used. Rounding in the modal route grows like
-/// κ(V)·ε relative to max|H|, so 1e6 keeps it near 1e-10; `tests/fast_freqresp.rs` measures the
-/// actual error on a family of nearly defective systems on both sides of the threshold.
-pub const MODAL_CONDITION_LIMIT: f64 = 1e6;
+pub use crate::lti::eigen::MODAL_CONDITION_LIMIT;
 
 /// How a response is computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -127,47 +124,48 @@ impl ResponsePlan {
         let parallel = threads == Threads::Auto
             && freq_hz.len() > CHUNK
             && per_point * freq_hz.len() > 2_000_000;
-        let to_omega = |f: &f64| 2.0 * std::f64::consts::PI * f;
-        let min_pivot = match self {
+        // Checks run inside the chunks, so they are parallel too.
+        let report = match self {
             ResponsePlan::Modal(form) => {
                 let pole_tol = 1e-12 * (1.0 + sys.a.norm_max());
-                if let Some(&f) = freq_hz
-                    .iter()
-                    .find(|f| form.distance_to_poles(to_omega(f)) <= pole_tol)
-                {
-                    return Err(pole_on_grid(sys, f));
-                }
                 for_each_chunk(freq_hz, out, m, parallel, |omega, o| {
+                    if let Some(k) = omega
+                        .iter()
+                        .position(|&w| form.distance_to_poles(w) <= pole_tol)
+                    {
+                        return ChunkReport::pole(k);
+                    }
                     let mut acc = vec![0.0; form.scratch_len()];
                     form.evaluate_into(omega, o, &mut acc);
-                    f64::INFINITY
-                });
-                None
+                    ChunkReport::checked(o, m, f64::INFINITY)
+                })
             }
             ResponsePlan::Hessenberg(form) => {
-                let p = for_each_chunk(freq_hz, out, m, parallel, |omega, o| {
+                let r = for_each_chunk(freq_hz, out, m, parallel, |omega, o| {
                     let mut work = form.workspace();
                     form.evaluate_into(omega, o, &mut work);
-                    work.min_relative_pivot
+                    ChunkReport::checked(o, m, work.min_relative_pivot)
                 });
                 // A pivot this small relative to ‖jωI − H‖ means jω sits on an eigenvalue to
                 // working precision: the same refusal as the reference path's.
-                if p <= 1e-13 {
-                    let k = (0..freq_hz.len())
-                        .find(|&k| out[k * m..(k + 1) * m].iter().any(|z| !is_finite(*z)))
-                        .unwrap_or(0);
+                if r.min_pivot <= 1e-13 {
+                    let k = r.first_pole.or(r.first_nonfinite).unwrap_or(0);
                     return Err(pole_on_grid(sys, freq_hz.get(k).copied().unwrap_or(0.0)));
                 }
-                Some(p)
+                r
             }
         };
-        if let Some(k) = out.iter().position(|z| !is_finite(*z)) {
+        if let Some(k) = report.first_pole {
+            return Err(pole_on_grid(sys, freq_hz[k]));
+        }
+        if let Some(k) = report.first_nonfinite {
             return Err(Error::Numerical(format!(
                 "non-finite response at {} Hz on the {} path",
-                freq_hz[k / m.max(1)],
+                freq_hz[k],
                 self.path().name()
             )));
         }
+        let min_pivot = matches!(self, ResponsePlan::Hessenberg(_)).then_some(report.min_pivot);
         Ok(match self {
             ResponsePlan::Modal(form) => ResponseAccuracy {
                 path: ResponsePath::Modal,
@@ -185,28 +183,91 @@ impl ResponsePlan {
     }
 }
 
+/// What one chunk of frequencies found; indices are frequency indices.
+#[derive(Debug, Clone, Copy)]
+struct ChunkReport {
+    min_pivot: f64,
+    first_pole: Option<usize>,
+    first_nonfinite: Option<usize>,
+}
+
+impl ChunkReport {
+    fn pole(k: usize) -> ChunkReport {
+        ChunkReport {
+            min_pivot: f64::INFINITY,
+            first_pole: Some(k),
+            first_nonfinite: None,
+        }
+    }
+
+    fn checked(out: &[c64], m: usize, min_pivot: f64) -> ChunkReport {
+        ChunkReport {
+            min_pivot,
+            first_pole: None,
+            first_nonfinite: out
+                .iter()
+                .position(|z| !is_finite(*z))
+                .map(|i| i / m.max(1)),
+        }
+    }
+
+    fn offset(self, by: usize) -> ChunkReport {
+        ChunkReport {
+            first_pole: self.first_pole.map(|k| k + by),
+            first_nonfinite: self.first_nonfinite.map(|k| k + by),
+            ..self
+        }
+    }
+
+    fn merge(self, other: ChunkReport) -> ChunkReport {
+        let first = |a: Option<usize>, b: Option<usize>| match (a, b) {
+            (Some(x), Some(y)) => Some(x.min(y)),
+            (x, y) => x.or(y),
+        };
+        ChunkReport {
+            min_pivot: self.min_pivot.min(other.min_pivot),
+            first_pole: first(self.first_pole, other.first_pole),
+            first_nonfinite: first(self.first_nonfinite, other.first_nonfinite),
+        }
+    }
+
+    const CLEAN: ChunkReport = ChunkReport {
+        min_pivot: f64::INFINITY,
+        first_pole: None,
+        first_nonfinite: None,
+    };
+}
+
 /// Runs `eval(omega_rad_s, out_chunk)` over chunks of [`CHUNK`] frequencies, on rayon's threads
-/// if `parallel`; scratch is per chunk, never per frequency. Returns the minimum of the results.
-fn for_each_chunk<F>(freq_hz: &[f64], out: &mut [c64], m: usize, parallel: bool, eval: F) -> f64
+/// if `parallel`; scratch is per chunk, never per frequency. Reports are merged in grid order.
+fn for_each_chunk<F>(
+    freq_hz: &[f64],
+    out: &mut [c64],
+    m: usize,
+    parallel: bool,
+    eval: F,
+) -> ChunkReport
 where
-    F: Fn(&[f64], &mut [c64]) -> f64 + Sync,
+    F: Fn(&[f64], &mut [c64]) -> ChunkReport + Sync,
 {
-    let run = |(fs, o): (&[f64], &mut [c64])| {
+    let run = |(c, (fs, o)): (usize, (&[f64], &mut [c64]))| {
         let omega: Vec<f64> = fs.iter().map(|f| 2.0 * std::f64::consts::PI * f).collect();
-        eval(&omega, o)
+        eval(&omega, o).offset(c * CHUNK)
     };
     if parallel {
         freq_hz
             .par_chunks(CHUNK)
             .zip(out.par_chunks_mut(CHUNK * m))
+            .enumerate()
             .map(run)
-            .reduce(|| f64::INFINITY, f64::min)
+            .reduce(|| ChunkReport::CLEAN, ChunkReport::merge)
     } else {
         freq_hz
             .chunks(CHUNK)
             .zip(out.chunks_mut(CHUNK * m))
+            .enumerate()
             .map(run)
-            .fold(f64::INFINITY, f64::min)
+            .fold(ChunkReport::CLEAN, ChunkReport::merge)
     }
 }
 

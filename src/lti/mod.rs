@@ -2,6 +2,7 @@
 //! frequency responses. Physical models come from `model`; interpretation lives in `analysis`.
 
 pub mod condition;
+pub mod eigen;
 pub mod fast_freqresp;
 pub mod feedback;
 pub mod freqresp;

@@ -3,11 +3,10 @@
 //! pairs are summed in real arithmetic (half the work). The path choice lives in
 //! `lti::fast_freqresp`; the reference LU path in `lti::freqresp`.
 
-use faer::prelude::*;
-use faer::{c64, Mat};
+use faer::c64;
 
 use crate::error::{Error, Result};
-use crate::lti::condition::inverse_norm1_estimate;
+use crate::lti::eigen::Eigen;
 use crate::lti::row_major;
 use crate::lti::state_space::StateSpace;
 
@@ -40,43 +39,18 @@ const REAL_TOL: f64 = 1e-12;
 
 impl ModalForm {
     pub fn new(sys: &StateSpace) -> Result<ModalForm> {
+        ModalForm::from_eigen(sys, &Eigen::new(&sys.a)?)
+    }
+
+    /// The modal form of `sys` from an eigendecomposition of `sys.a` already at hand.
+    pub fn from_eigen(sys: &StateSpace, eig: &Eigen) -> Result<ModalForm> {
         let n = sys.n_states();
         let (ny, nu) = (sys.outputs.len(), sys.inputs.len());
-        let evd = sys
-            .a
-            .as_ref()
-            .eigen()
-            .map_err(|e| Error::Numerical(format!("eigendecomposition failed: {e:?}")))?;
-        let lambda: Vec<c64> = evd.S().column_vector().iter().copied().collect();
-        let mut v: Mat<c64> = evd.U().to_owned();
-        for j in 0..n {
-            let norm = (0..n).map(|i| v[(i, j)].norm_sqr()).sum::<f64>().sqrt();
-            if norm > 0.0 {
-                for i in 0..n {
-                    v[(i, j)] /= norm;
-                }
-            }
-        }
-        let a_c = Mat::<c64>::from_fn(n, n, |i, j| c64::new(sys.a[(i, j)], 0.0));
-        let av = &a_c * &v;
-        let mut res: f64 = 0.0;
-        for j in 0..n {
-            for i in 0..n {
-                res = res.max((av[(i, j)] - v[(i, j)] * lambda[j]).norm());
-            }
-        }
-        let eigen_residual = res / (sys.a.norm_max().max(f64::MIN_POSITIVE) * v.norm_max());
-
-        let lu = v.partial_piv_lu();
-        let b_c = Mat::<c64>::from_fn(n, nu, |i, j| c64::new(sys.b[(i, j)], 0.0));
-        let wb = lu.solve(&b_c); // V⁻¹ B
-        let cv = Mat::<c64>::from_fn(ny, n, |i, j| {
-            (0..n).map(|k| v[(k, j)] * sys.c[(i, k)]).sum::<c64>()
-        }); // C V
-        let v_norm1 = (0..n)
-            .map(|j| (0..n).map(|i| v[(i, j)].norm()).sum::<f64>())
-            .fold(0.0, f64::max);
-        let eigenvector_condition = v_norm1 * inverse_norm1_estimate(&lu, n);
+        let lambda = &eig.lambda;
+        let wb = eig.solve(&sys.b); // V⁻¹ B
+        let cv = eig.times_v(&sys.c); // C V
+        let eigenvector_condition = eig.condition;
+        let eigen_residual = eig.residual;
         if !eigenvector_condition.is_finite() || !wb.norm_max().is_finite() {
             return Err(Error::Numerical(
                 "the eigenvector basis is singular (a defective A)".into(),
@@ -228,17 +202,20 @@ impl pulp::WithSimd for ModalKernel<'_> {
             }
             for p in 0..np {
                 let (a, b) = (ga[p * nf + t], gb[p * nf + t]);
-                let g = [a, b];
-                let h = [-wt * b, wt * a];
+                // [re, im] patterns repeated to a 4-wide lane, so the update is whole-register
+                let g = [a, b, a, b];
+                let h = [-wt * b, wt * a, -wt * b, wt * a];
                 let q = &f.pair_q2[p * 2 * m..(p + 1) * 2 * m];
                 let pp = &f.pair_p2[p * 2 * m..(p + 1) * 2 * m];
-                for ((o, q), pp) in o
-                    .chunks_exact_mut(2)
-                    .zip(q.chunks_exact(2))
-                    .zip(pp.chunks_exact(2))
-                {
-                    o[0] += q[0] * g[0] + pp[0] * h[0];
-                    o[1] += q[1] * g[1] + pp[1] * h[1];
+                let (oc, qc, pc) = (o.chunks_exact_mut(4), q.chunks_exact(4), pp.chunks_exact(4));
+                let tail = 2 * m - 2 * m % 4;
+                for ((o, q), pp) in oc.zip(qc).zip(pc) {
+                    for l in 0..4 {
+                        o[l] += q[l] * g[l] + pp[l] * h[l];
+                    }
+                }
+                for l in tail..2 * m {
+                    o[l] += q[l] * g[l % 2] + pp[l] * h[l % 2];
                 }
             }
             for r in 0..nr {
