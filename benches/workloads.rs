@@ -10,6 +10,7 @@ use ridelab::workloads::{
 use ridelab::Model;
 
 fn responses(c: &mut Criterion) {
+    faer::set_global_parallelism(faer::Par::Seq); // as the CLI does
     let mut g = c.benchmark_group("freqresp");
     g.sample_size(20);
     let mut half = ResponseWorkload::new(half_car_system().unwrap(), 20_000);

@@ -8,6 +8,9 @@ use std::process::ExitCode;
 use clap::Parser;
 
 fn main() -> ExitCode {
+    // Parallelism lives in ridelab's own loops (frequency chunks, sweep designs); faer's threads
+    // are asked for explicitly only where one factorisation is large (lti::hessenberg).
+    faer::set_global_parallelism(faer::Par::Seq);
     let args = match cli::Cli::try_parse() {
         Ok(a) => a,
         Err(e) if !e.use_stderr() => {

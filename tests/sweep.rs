@@ -62,17 +62,15 @@ fn a_sweep_row_equals_the_single_design_commands() {
             let got = row[format!("rms_{}", o["output"].as_str().unwrap())]
                 .as_f64()
                 .unwrap();
-            assert!(
-                (got - v).abs() <= 1e-12 * v,
-                "{}: {got} vs {v}",
-                o["output"]
-            );
+            // The sweep solves the Lyapunov equation in modal coordinates, the command on the
+            // cascade's Schur form: two routes, equal to 1e-9 (tests/random_road.rs).
+            assert!((got - v).abs() <= 1e-9 * v, "{}: {got} vs {v}", o["output"]);
             compared += 1;
         }
     }
     assert!(compared >= 10, "stationary outputs compared: {compared}");
     let wk = rms["comfort"]["body_accel_wk_rms_m_s2"].as_f64().unwrap();
-    assert!((row["comfort_wk_rms_m_s2"].as_f64().unwrap() - wk).abs() <= 1e-12 * wk);
+    assert!((row["comfort_wk_rms_m_s2"].as_f64().unwrap() - wk).abs() <= 1e-9 * wk);
 
     // Peaks: the largest |H| of `ridelab freqresp` on the same 400-point grid (reference LU path).
     let fr: Value = serde_json::from_str(&ok(&[

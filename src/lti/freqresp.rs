@@ -29,8 +29,8 @@ pub struct FrequencyResponse {
 pub struct ResponseAccuracy {
     pub path: ResponsePath,
     /// LU: max over the grid of ‖(jωI − A) X − B‖ / (‖jωI − A‖ ‖X‖ + ‖B‖) (max-norms).
-    /// Modal: max|AV − VΛ| / (max|A| max|V|). Hessenberg: max|QHQᵀ − A| / max|A| (NaN above 400
-    /// states, where the O(n³) check is skipped).
+    /// Modal: max|AV − VΛ| / (max|A| max|V|). Hessenberg: max|A(Qx) − Q(Hx)| / (max|A| max|x|)
+    /// on fixed probe vectors.
     pub max_relative_residual: f64,
     /// Modal path: κ₁ of the unit-column eigenvector matrix.
     #[serde(skip_serializing_if = "Option::is_none")]

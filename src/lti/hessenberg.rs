@@ -11,8 +11,10 @@
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::hessenberg::{hessenberg_in_place, hessenberg_in_place_scratch};
 use faer::linalg::householder::{
-    apply_block_householder_sequence_on_the_right_in_place_scratch,
-    apply_block_householder_sequence_on_the_right_in_place_with_conj,
+    apply_block_householder_sequence_on_the_left_in_place_scratch,
+    apply_block_householder_sequence_on_the_left_in_place_with_conj,
+    apply_block_householder_sequence_transpose_on_the_left_in_place_scratch,
+    apply_block_householder_sequence_transpose_on_the_left_in_place_with_conj,
 };
 use faer::{c64, Mat, Par};
 
@@ -34,10 +36,24 @@ pub struct HessenbergForm {
     c: Vec<f64>,
     d: Vec<f64>,
     e: Vec<f64>,
-    /// `max|QHQᵀ − A| / max|A|`.
+    /// `max|A(Qx) − Q(Hx)| / (max|A| max|x|)` on fixed probe vectors x: the reduction's
+    /// residual, measured in O(n²) without forming Q.
     pub reduction_residual: f64,
     h_norm1: f64,
 }
+
+/// faer's own threads only where a single reduction is big enough to pay for them (never
+/// inside a sweep's per-design work, whose matrices are small).
+fn reduction_par(n: usize) -> Par {
+    if n >= 256 {
+        Par::rayon(0)
+    } else {
+        Par::Seq
+    }
+}
+
+/// Probe vectors for the reduction residual.
+const PROBES: usize = 2;
 
 /// Reusable per-thread scratch, so no frequency allocates.
 #[derive(Debug, Clone)]
@@ -59,51 +75,81 @@ impl HessenbergForm {
         let n = sys.n_states();
         let (ny, nu) = (sys.outputs.len(), sys.inputs.len());
         let mut h = sys.a.clone();
-        let mut q = Mat::<f64>::identity(n, n);
+        let mut qtb = sys.b.clone();
+        let mut qtct = sys.c.transpose().to_owned(); // (CQ)ᵀ = Qᵀ Cᵀ
+        let mut reduction_residual = 0.0;
         if n > 2 {
             let bs =
                 faer::linalg::qr::no_pivoting::factor::recommended_block_size::<f64>(n - 1, n - 1);
             let mut hh = Mat::<f64>::zeros(bs, n - 1);
+            let cols = nu.max(ny).max(PROBES);
             let mut mem = MemBuffer::new(
-                hessenberg_in_place_scratch::<f64>(n, bs, Par::Seq, Default::default()).or(
-                    apply_block_householder_sequence_on_the_right_in_place_scratch::<f64>(
-                        n - 1,
-                        bs,
-                        n - 1,
+                hessenberg_in_place_scratch::<f64>(n, bs, reduction_par(n), Default::default())
+                    .or(
+                        apply_block_householder_sequence_on_the_left_in_place_scratch::<f64>(
+                            n - 1,
+                            bs,
+                            cols,
+                        ),
+                    )
+                    .or(
+                        apply_block_householder_sequence_transpose_on_the_left_in_place_scratch::<
+                            f64,
+                        >(n - 1, bs, cols),
                     ),
-                ),
             );
             hessenberg_in_place(
                 h.as_mut(),
                 hh.as_mut(),
-                Par::Seq,
+                reduction_par(n),
                 MemStack::new(&mut mem),
                 Default::default(),
             );
-            apply_block_householder_sequence_on_the_right_in_place_with_conj(
-                h.as_ref().submatrix(1, 0, n - 1, n - 1),
-                hh.as_ref(),
-                faer::Conj::No,
-                q.as_mut().submatrix_mut(1, 1, n - 1, n - 1),
-                Par::Seq,
-                MemStack::new(&mut mem),
-            );
+            // Q = diag(1, Q̃) with Q̃ the Householder sequence stored below the subdiagonal; it
+            // is applied to the few columns that need it and never formed (O(n²) per column).
+            let basis = h.as_ref().submatrix(1, 0, n - 1, n - 1).to_owned();
+            let mut apply = |m: &mut Mat<f64>, transpose: bool| {
+                let rows = m.as_mut().subrows_mut(1, n - 1);
+                let stack = MemStack::new(&mut mem);
+                if transpose {
+                    apply_block_householder_sequence_transpose_on_the_left_in_place_with_conj(
+                        basis.as_ref(),
+                        hh.as_ref(),
+                        faer::Conj::No,
+                        rows,
+                        Par::Seq,
+                        stack,
+                    );
+                } else {
+                    apply_block_householder_sequence_on_the_left_in_place_with_conj(
+                        basis.as_ref(),
+                        hh.as_ref(),
+                        faer::Conj::No,
+                        rows,
+                        Par::Seq,
+                        stack,
+                    );
+                }
+            };
+            apply(&mut qtb, true);
+            apply(&mut qtct, true);
             for j in 0..n {
                 for i in (j + 2)..n {
                     h[(i, j)] = 0.0;
                 }
             }
+            // Accuracy evidence in O(n²): A(Qx) against Q(Hx) on fixed probe vectors.
+            let x = Mat::<f64>::from_fn(n, PROBES, |i, j| {
+                1.0 + ((i * (j + 3) + 7 * j) % 11) as f64 / 11.0 - 0.5 * ((i + j) % 2) as f64
+            });
+            let mut qx = x.clone();
+            apply(&mut qx, false);
+            let mut qhx = &h * &x;
+            apply(&mut qhx, false);
+            reduction_residual = (&sys.a * &qx - &qhx).norm_max()
+                / (sys.a.norm_max() * x.norm_max()).max(f64::MIN_POSITIVE);
         }
-        let reduction_residual = if n <= 400 {
-            let back = &q * &h * q.transpose();
-            (&back - &sys.a).norm_max() / sys.a.norm_max().max(f64::MIN_POSITIVE)
-        } else {
-            // Householder reduction is backward stable (Wilkinson); the O(n³) check is skipped
-            // above 400 states to keep setup cheap. Tests check it at 800.
-            f64::NAN
-        };
-        let qtb = q.transpose() * &sys.b;
-        let cq = &sys.c * &q;
+        let cq = qtct.transpose().to_owned();
         let h_norm1 = (0..n)
             .map(|j| (0..n).map(|i| h[(i, j)].abs()).sum::<f64>())
             .fold(0.0, f64::max);
@@ -142,8 +188,9 @@ impl HessenbergForm {
             cur_im: vec![0.0; n],
             nxt_re: vec![0.0; n],
             nxt_im: vec![0.0; n],
-            z_re: vec![0.0; n * self.n_in],
-            z_im: vec![0.0; n * self.n_in],
+            // at least one right-hand side, so the fused pass always has a slice to write
+            z_re: vec![0.0; n * self.n_in.max(1)],
+            z_im: vec![0.0; n * self.n_in.max(1)],
             alpha: vec![c64::new(0.0, 0.0); n],
             swapped: vec![false; n],
             min_relative_pivot: f64::INFINITY,
@@ -183,7 +230,7 @@ impl pulp::WithSimd for HessenbergKernel<'_> {
                 }
                 continue;
             }
-            let pivot = solve_one(f, w, self.work);
+            let pivot = solve_one::<S>(f, w, self.work);
             let scale = f.h_norm1 + w.abs();
             self.work.min_relative_pivot = self
                 .work
@@ -206,7 +253,7 @@ impl pulp::WithSimd for HessenbergKernel<'_> {
 
 /// Solves `(jωI − H) X = QᵀB` into `work.z_*`; returns the smallest pivot magnitude.
 #[inline(always)]
-fn solve_one(f: &HessenbergForm, w: f64, work: &mut HessenbergWork) -> f64 {
+fn solve_one<S: pulp::Simd>(f: &HessenbergForm, w: f64, work: &mut HessenbergWork) -> f64 {
     let (n, nu) = (f.n, f.n_in);
     let HessenbergWork {
         cur_re,
@@ -219,7 +266,8 @@ fn solve_one(f: &HessenbergForm, w: f64, work: &mut HessenbergWork) -> f64 {
         swapped,
         ..
     } = work;
-    z_re.copy_from_slice(&f.b);
+    z_re[..n * nu].copy_from_slice(&f.b);
+    z_re[n * nu..].iter_mut().for_each(|x| *x = 0.0);
     z_im.iter_mut().for_each(|x| *x = 0.0);
     // cur = column n−1 of M = jωI − H.
     let last = &f.h[(n - 1) * n..n * n];
@@ -229,45 +277,108 @@ fn solve_one(f: &HessenbergForm, w: f64, work: &mut HessenbergWork) -> f64 {
     }
     cur_im[n - 1] = w;
     let mut min_pivot = f64::INFINITY;
+    let mut zk = [c64::new(0.0, 0.0); 2];
     for k in (1..n).rev() {
         let col = &f.h[(k - 1) * n..(k - 1) * n + k + 1];
-        for ((r, i), &h) in nxt_re[..=k].iter_mut().zip(&mut nxt_im[..=k]).zip(col) {
-            *r = -h;
-            *i = 0.0;
-        }
-        nxt_im[k - 1] = w;
-        let cur_k = cur_re[k] * cur_re[k] + cur_im[k] * cur_im[k];
-        let nxt_k = nxt_re[k] * nxt_re[k] + nxt_im[k] * nxt_im[k];
-        swapped[k] = nxt_k > cur_k;
-        if swapped[k] {
+        // Row k holds two entries: cur[k] (column k so far) and −H[k, k−1] (column k−1).
+        let sub = -col[k];
+        let swap = sub * sub > cur_re[k] * cur_re[k] + cur_im[k] * cur_im[k];
+        swapped[k] = swap;
+        if swap {
+            // The untouched column k−1 becomes the pivot column: materialise it in `nxt` and
+            // exchange, so the elimination below always subtracts a multiple of `cur`.
+            for ((r, i), &h) in nxt_re[..=k].iter_mut().zip(&mut nxt_im[..=k]).zip(col) {
+                *r = -h;
+                *i = 0.0;
+            }
+            nxt_im[k - 1] = w;
             std::mem::swap(cur_re, nxt_re);
             std::mem::swap(cur_im, nxt_im);
         }
         let piv = c64::new(cur_re[k], cur_im[k]);
-        min_pivot = min_pivot.min(piv.norm());
-        let a = c64::new(nxt_re[k], nxt_im[k]) / piv;
+        min_pivot = min_pivot.min(piv.norm_sqr());
+        let a = if swap {
+            c64::new(nxt_re[k], nxt_im[k]) / piv
+        } else {
+            c64::new(sub, 0.0) / piv
+        };
         alpha[k] = a;
-        // nxt −= α cur (rows 0..k): column k−1 loses its row-k entry.
-        sub_scaled(
-            &mut nxt_re[..k],
-            &mut nxt_im[..k],
-            a,
-            &cur_re[..k],
-            &cur_im[..k],
-        );
         // U[:, k] = cur is final: back-substitute its row now.
         for j in 0..nu {
-            let (zr, zi) = (&mut z_re[j * n..(j + 1) * n], &mut z_im[j * n..(j + 1) * n]);
-            let zk = c64::new(zr[k], zi[k]) / piv;
-            zr[k] = zk.re;
-            zi[k] = zk.im;
-            sub_scaled(&mut zr[..k], &mut zi[..k], zk, &cur_re[..k], &cur_im[..k]);
+            let z = c64::new(z_re[j * n + k], z_im[j * n + k]) / piv;
+            z_re[j * n + k] = z.re;
+            z_im[j * n + k] = z.im;
+            if j < 2 {
+                zk[j] = z;
+            }
+        }
+        // One pass over rows 0..k: column k−1 −= α·cur (formed from H on the fly when it was
+        // not materialised) and z_j −= z_j[k]·cur for the first two right-hand sides.
+        let (cr, ci) = (&cur_re[..k], &cur_im[..k]);
+        let (nr, ni) = (&mut nxt_re[..k], &mut nxt_im[..k]);
+        let (z0, z1) = z_re.split_at_mut(n);
+        let (y0, y1) = z_im.split_at_mut(n);
+        let fresh = if swap { None } else { Some(&col[..k]) };
+        match (nu, fresh) {
+            (2, Some(h)) => fused::<S, 2, true>(
+                h,
+                nr,
+                ni,
+                a,
+                cr,
+                ci,
+                [&mut z0[..k], &mut z1[..k]],
+                [&mut y0[..k], &mut y1[..k]],
+                zk,
+            ),
+            (2, None) => fused::<S, 2, false>(
+                &[],
+                nr,
+                ni,
+                a,
+                cr,
+                ci,
+                [&mut z0[..k], &mut z1[..k]],
+                [&mut y0[..k], &mut y1[..k]],
+                zk,
+            ),
+            (_, Some(h)) => fused::<S, 1, true>(
+                h,
+                nr,
+                ni,
+                a,
+                cr,
+                ci,
+                [&mut z0[..k], &mut []],
+                [&mut y0[..k], &mut []],
+                zk,
+            ),
+            (_, None) => fused::<S, 1, false>(
+                &[],
+                nr,
+                ni,
+                a,
+                cr,
+                ci,
+                [&mut z0[..k], &mut []],
+                [&mut y0[..k], &mut []],
+                zk,
+            ),
+        }
+        if !swap {
+            nxt_im[k - 1] += w; // the diagonal of column k−1 is −H[k−1, k−1] + jω
+        }
+        // Right-hand sides not fused above (only when there are more than two): a pass each.
+        for j in (if nu == 2 { 2 } else { 1 })..nu {
+            let z = c64::new(z_re[j * n + k], z_im[j * n + k]);
+            let (zr, zi) = (&mut z_re[j * n..j * n + k], &mut z_im[j * n..j * n + k]);
+            sub_scaled(zr, zi, z, &cur_re[..k], &cur_im[..k]);
         }
         std::mem::swap(cur_re, nxt_re);
         std::mem::swap(cur_im, nxt_im);
     }
     let piv = c64::new(cur_re[0], cur_im[0]);
-    min_pivot = min_pivot.min(piv.norm());
+    min_pivot = min_pivot.min(piv.norm_sqr());
     for j in 0..nu {
         let z0 = c64::new(z_re[j * n], z_im[j * n]) / piv;
         z_re[j * n] = z0.re;
@@ -287,7 +398,7 @@ fn solve_one(f: &HessenbergForm, w: f64, work: &mut HessenbergWork) -> f64 {
             }
         }
     }
-    min_pivot
+    min_pivot.sqrt()
 }
 
 /// `y −= a x` on split real/imaginary slices (zipped so the loop vectorises).
@@ -316,4 +427,58 @@ fn dot(x: &[f64], y: &[f64]) -> f64 {
         }
     }
     acc.iter().sum::<f64>() + tail
+}
+
+/// `a·b + c`, fused where the SIMD level guarantees hardware FMA (never a slow software fma).
+#[inline(always)]
+fn madd<S: pulp::Simd>(a: f64, b: f64, c: f64) -> f64 {
+    if S::IS_SCALAR {
+        a * b + c
+    } else {
+        a.mul_add(b, c)
+    }
+}
+
+/// The fused row pass of [`solve_one`]: `n = fresh − α·x` (or `n −= α·x` when `FRESH` is false;
+/// `fresh` is column k−1 of H, negated on the fly) and `z_j −= zk_j·x` for `NU` right-hand sides.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn fused<S: pulp::Simd, const NU: usize, const FRESH: bool>(
+    h: &[f64],
+    nr: &mut [f64],
+    ni: &mut [f64],
+    a: c64,
+    xr: &[f64],
+    xi: &[f64],
+    zr: [&mut [f64]; 2],
+    zi: [&mut [f64]; 2],
+    zk: [c64; 2],
+) {
+    let k = xr.len();
+    let (nr, ni, xi) = (&mut nr[..k], &mut ni[..k], &xi[..k]);
+    let [zr0, zr1] = zr;
+    let [zi0, zi1] = zi;
+    let (zr0, zi0) = (&mut zr0[..k], &mut zi0[..k]);
+    let (zr1, zi1) = if NU == 2 {
+        (&mut zr1[..k], &mut zi1[..k])
+    } else {
+        (&mut zr1[..0], &mut zi1[..0])
+    };
+    let h = if FRESH { &h[..k] } else { &h[..0] };
+    for i in 0..k {
+        let (x, y) = (xr[i], xi[i]);
+        if FRESH {
+            nr[i] = madd::<S>(-a.re, x, madd::<S>(a.im, y, -h[i]));
+            ni[i] = madd::<S>(-a.re, y, -a.im * x);
+        } else {
+            nr[i] = madd::<S>(-a.re, x, madd::<S>(a.im, y, nr[i]));
+            ni[i] = madd::<S>(-a.re, y, madd::<S>(-a.im, x, ni[i]));
+        }
+        zr0[i] = madd::<S>(-zk[0].re, x, madd::<S>(zk[0].im, y, zr0[i]));
+        zi0[i] = madd::<S>(-zk[0].re, y, madd::<S>(-zk[0].im, x, zi0[i]));
+        if NU == 2 {
+            zr1[i] = madd::<S>(-zk[1].re, x, madd::<S>(zk[1].im, y, zr1[i]));
+            zi1[i] = madd::<S>(-zk[1].re, y, madd::<S>(-zk[1].im, x, zi1[i]));
+        }
+    }
 }
