@@ -289,6 +289,39 @@ fn latin_hypercube_runs_repeat_and_bad_arguments_are_named() {
             ],
             "--metrics",
         ),
+        (
+            vec![
+                "--samples",
+                "0",
+                "--vary",
+                "half_car.body_mass_kg=1:2",
+                "--out",
+                o,
+            ],
+            "--samples",
+        ),
+        (
+            vec![
+                "--vary",
+                "half_car.body_mass_kg=500:600:2",
+                "--speed-m-s",
+                "-1",
+                "--out",
+                o,
+            ],
+            "speed",
+        ),
+        (
+            vec![
+                "--vary",
+                "half_car.body_mass_kg=500:600:2",
+                "--fmin-hz",
+                "30",
+                "--out",
+                o,
+            ],
+            "fmax_hz",
+        ),
     ] {
         let mut a = vec!["sweep"];
         a.extend(args);
@@ -302,6 +335,13 @@ fn latin_hypercube_runs_repeat_and_bad_arguments_are_named() {
         assert_eq!(err.trim().lines().count(), 1, "{a:?}: one line: {err}");
     }
     assert!(!out.exists());
+}
+
+#[test]
+fn bench_refuses_zero_repeats() {
+    let r = ridelab(&["bench", "--repeats", "0"]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("--repeats"));
 }
 
 #[test]
