@@ -13,6 +13,7 @@ pub mod lti;
 pub mod model;
 pub mod plot;
 pub mod report;
+pub mod time;
 pub mod workloads;
 
 pub use channel::Channel;

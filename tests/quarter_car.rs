@@ -36,6 +36,16 @@ fn check_closed_form(q: &QuarterCar) {
         .position(|c| c.name == "body_accel")
         .unwrap();
     let it = fr.outputs.iter().position(|c| c.name == "travel").unwrap();
+    let iwv = fr
+        .outputs
+        .iter()
+        .position(|c| c.name == "wheel_vel")
+        .unwrap();
+    let itr = fr
+        .outputs
+        .iter()
+        .position(|c| c.name == "travel_rate")
+        .unwrap();
     let id = fr
         .outputs
         .iter()
@@ -52,11 +62,14 @@ fn check_closed_form(q: &QuarterCar) {
     for (k, &fk) in f.iter().enumerate() {
         let (xs, xu) = quarter_car_closed_form(q, fk);
         let w = 2.0 * std::f64::consts::PI * fk;
+        let jw = num_complex::Complex64::new(0.0, w);
         let cases = [
             ("body_disp", fr.at(k, ib, 0), xs),
             ("wheel_disp", fr.at(k, iw, 0), xu),
             ("body_accel", fr.at(k, ia, 0), -w * w * xs),
             ("travel", fr.at(k, it, 0), xs - xu),
+            ("wheel_vel", fr.at(k, iwv, 0), jw * xu),
+            ("travel_rate", fr.at(k, itr, 0), jw * (xs - xu)),
             ("tyre_deflection", fr.at(k, id, 0), xu - 1.0),
         ];
         for (name, got, want) in cases {

@@ -9,6 +9,7 @@ mod grid;
 mod modes;
 mod report;
 mod rms;
+mod simulate;
 mod study;
 mod sweep;
 mod tf;
@@ -52,6 +53,8 @@ enum Command {
     Sweep(sweep::Args),
     /// Write seed 001's quarter-car parameter study (27 designs, effects, Pareto front).
     Study(study::Args),
+    /// Time response to a road (pulse, sine, step, bump, ISO 8608), linear or controlled.
+    Simulate(simulate::Args),
     /// Time the standard workloads on this machine (median seconds and throughput).
     Bench(bench::Args),
 }
@@ -69,6 +72,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Sweep(a) => sweep::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Study(a) => study::run(a),
+        Command::Simulate(a) => simulate::run(a),
     }
 }
 
@@ -95,8 +99,14 @@ fn emit(out: Option<&PathBuf>, text: &str) -> Result<()> {
     match out {
         Some(p) => atomic::write(p, text.as_bytes()),
         None => {
-            print!("{text}");
-            Ok(())
+            use std::io::Write;
+            // A closed pipe (`| head`) is the reader's choice, not an error.
+            match std::io::stdout().lock().write_all(text.as_bytes()) {
+                Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+                    Err(ridelab::Error::io("<stdout>", e))
+                }
+                _ => Ok(()),
+            }
         }
     }
 }

@@ -2,7 +2,9 @@
 //! frequency responses. Physical models come from `model`; interpretation lives in `analysis`.
 
 pub mod condition;
+pub mod discretize;
 pub mod eigen;
+pub mod expm;
 pub mod fast_freqresp;
 pub mod feedback;
 pub mod freqresp;

@@ -334,6 +334,20 @@ impl HalfCar {
                 "velocity of the body above the rear axle",
             )
             .on_vel(&q(sr)),
+            out("front_wheel_vel", "m/s", "front wheel velocity x_uf'").on_vel(&q(uf)),
+            out("rear_wheel_vel", "m/s", "rear wheel velocity x_ur'").on_vel(&q(ur)),
+            out(
+                "front_travel_rate",
+                "m/s",
+                "front suspension travel rate x_sf' - x_uf' (the damper's velocity)",
+            )
+            .on_vel(&q(df)),
+            out(
+                "rear_travel_rate",
+                "m/s",
+                "rear suspension travel rate x_sr' - x_ur' (the damper's velocity)",
+            )
+            .on_vel(&q(dr)),
             out("body_accel", "m/s^2", "body centre acceleration x_g''").on_accel(&q(g)),
             out("pitch_accel", "rad/s^2", "pitch acceleration φ''").on_accel(&q(phi)),
             out(

@@ -36,6 +36,13 @@ impl QuarterCar {
             out("body_disp", "m", "body (sprung mass) displacement x_s").on_disp(&[1.0, 0.0]),
             out("wheel_disp", "m", "wheel (unsprung mass) displacement x_u").on_disp(&[0.0, 1.0]),
             out("body_vel", "m/s", "body velocity x_s'").on_vel(&[1.0, 0.0]),
+            out("wheel_vel", "m/s", "wheel velocity x_u'").on_vel(&[0.0, 1.0]),
+            out(
+                "travel_rate",
+                "m/s",
+                "suspension travel rate x_s' - x_u' (the damper's velocity)",
+            )
+            .on_vel(&[1.0, -1.0]),
             out("body_accel", "m/s^2", "body acceleration x_s''").on_accel(&[1.0, 0.0]),
             out("wheel_accel", "m/s^2", "wheel acceleration x_u''").on_accel(&[0.0, 1.0]),
             out("travel", "m", "suspension travel x_s - x_u").on_disp(&[1.0, -1.0]),

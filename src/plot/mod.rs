@@ -9,6 +9,7 @@ pub mod line_chart;
 pub mod mode_shape;
 pub mod pole_zero;
 pub mod scatter;
+pub mod time_series;
 pub mod transmissibility;
 
 pub use line_chart::{draw_chart, render_stacked_svg, render_svg, LineChart, Series};

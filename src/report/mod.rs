@@ -9,6 +9,7 @@ pub mod ride;
 pub mod study;
 pub mod summary;
 pub mod sweep_table;
+pub mod time_table;
 
 use std::path::{Path, PathBuf};
 

@@ -1,0 +1,159 @@
+//! `ridelab simulate`: a time response of a linear design (exact discretisation) or a controlled
+//! suspension (adaptive Dormand–Prince) to a road SPEC, as CSV or JSON, optionally plotted.
+
+use std::path::PathBuf;
+
+use serde_json::{json, Map};
+
+use ridelab::plot::time_series::time_series_svg;
+use ridelab::report::time_table::{time_csv, time_json};
+use ridelab::time::control::{ControllerSpec, CONTROLLER_GRAMMAR};
+use ridelab::time::road::ROAD_GRAMMAR;
+use ridelab::time::scenario::{road_inputs, simulate, RearRoad, Suspension};
+use ridelab::time::{time_grid, RoadSignal};
+use ridelab::{atomic, Error, Result};
+
+use super::DataFormat;
+
+#[derive(Debug, clap::Args)]
+#[command(after_help = format!("Road SPEC: {ROAD_GRAMMAR}\n\nController SPEC: {CONTROLLER_GRAMMAR}"))]
+pub struct Args {
+    #[command(flatten)]
+    model: super::ModelArg,
+    /// A linear design of the model (default: passive / coupled); exact discretisation.
+    #[arg(long, conflicts_with = "controller")]
+    design: Option<String>,
+    /// A controlled suspension (see below); integrated with error control.
+    #[arg(long, allow_hyphen_values = true)]
+    controller: Option<String>,
+    /// The road under the front wheel (the only wheel of a quarter car), e.g. `pulse`,
+    /// `sine:amp_m=0.025,freq_hz=1.5`, `iso8608:class=C,speed_m_s=20,seed=1`.
+    #[arg(long, allow_hyphen_values = true)]
+    road: String,
+    /// The rear wheel's road: a SPEC, `delayed` (the front road wheelbase/speed later) or
+    /// nothing (default: flat, as in Zhang's Figs. 8 and 11).
+    #[arg(long, allow_hyphen_values = true)]
+    rear_road: Option<String>,
+    /// Vehicle speed for `--rear-road delayed` when the front road has none, m/s.
+    #[arg(long, allow_hyphen_values = true)]
+    speed_m_s: Option<f64>,
+    /// Length of the run, s.
+    #[arg(long, allow_hyphen_values = true)]
+    duration_s: f64,
+    /// Output sample interval, s (also the exact-discretisation step).
+    #[arg(long, default_value_t = 0.001, allow_hyphen_values = true)]
+    dt_s: f64,
+    /// Outputs to write, comma-separated (default: all).
+    #[arg(long, value_delimiter = ',')]
+    outputs: Vec<String>,
+    #[arg(long, value_enum, default_value = "csv")]
+    format: DataFormat,
+    /// Write the data here (default: stdout).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Also plot the chosen outputs over time as SVG.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let model = a.model.load()?;
+    let front = RoadSignal::parse(&a.road)?;
+    let rear = match a.rear_road.as_deref() {
+        None => RearRoad::Flat,
+        Some("delayed") => RearRoad::Delayed {
+            speed_m_s: a.speed_m_s,
+        },
+        Some(spec) => RearRoad::Signal(RoadSignal::parse(spec)?),
+    };
+    if let Some(v) = a.speed_m_s {
+        ridelab::analysis::road::check_speed(v)?;
+    }
+    if let Some(p) = &a.plot {
+        if p.extension().and_then(|e| e.to_str()) != Some("svg") {
+            return Err(Error::InvalidArgument {
+                name: "--plot".into(),
+                value: p.display().to_string(),
+                rule: "must name a .svg file".into(),
+            });
+        }
+    }
+    let suspension = match &a.controller {
+        Some(spec) => Suspension::Controller(ControllerSpec::parse(spec)?),
+        None => Suspension::Design(a.design.clone()),
+    };
+    let roads = road_inputs(&model, front, rear)?;
+    let time_s = time_grid(a.duration_s, a.dt_s)?;
+    let full = simulate(&model, &suspension, roads, &time_s)?;
+    let resp = if a.outputs.is_empty() {
+        full
+    } else {
+        full.select(&a.outputs)?
+    };
+    let text = match a.format {
+        DataFormat::Csv => time_csv(&resp),
+        DataFormat::Json => {
+            let mut ctx = Map::new();
+            ctx.insert("model".into(), json!(model.name));
+            match &suspension {
+                Suspension::Design(d) => {
+                    let name = d
+                        .clone()
+                        .unwrap_or_else(|| model.design_names()[0].to_string());
+                    ctx.insert("design".into(), json!(name));
+                }
+                Suspension::Controller(c) => {
+                    ctx.insert("controller".into(), json!(c));
+                    ctx.insert("controller_label".into(), json!(c.label()));
+                }
+            }
+            ctx.insert("road".into(), json!(a.road));
+            ctx.insert(
+                "rear_road".into(),
+                json!(a.rear_road.as_deref().unwrap_or("flat")),
+            );
+            let v = time_json(&resp, ctx);
+            serde_json::to_string(&v).map_err(|e| Error::Numerical(e.to_string()))? + "\n"
+        }
+    };
+    if let Some(p) = &a.plot {
+        let label = match &suspension {
+            Suspension::Design(d) => d.clone().unwrap_or_else(|| model.design_names()[0].into()),
+            Suspension::Controller(c) => c.label(),
+        };
+        let shown: Vec<String> = if a.outputs.is_empty() {
+            default_plot_outputs(&resp)
+        } else {
+            a.outputs.clone()
+        };
+        let svg = time_series_svg(
+            &format!("{} — {}", model.name, a.road),
+            &[(label, &resp)],
+            &shown,
+        )?;
+        atomic::write(p, svg.as_bytes())?;
+    }
+    super::emit(a.out.as_ref(), &text)?;
+    if let Some(p) = &a.plot {
+        eprintln!("wrote {}", p.display());
+    }
+    Ok(())
+}
+
+/// With no `--outputs`, the plot shows what engineers read first (not all ~30 channels).
+fn default_plot_outputs(r: &ridelab::time::TimeResponse) -> Vec<String> {
+    let wanted = [
+        "body_accel",
+        "pitch_accel",
+        "front_travel",
+        "rear_travel",
+        "travel",
+        "front_tyre_deflection",
+        "tyre_deflection",
+    ];
+    wanted
+        .iter()
+        .filter(|w| r.channel_index(w).is_ok())
+        .map(|w| w.to_string())
+        .collect()
+}

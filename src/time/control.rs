@@ -1,0 +1,274 @@
+//! Controller laws for the seeds' controlled suspensions, as pure functions of the sensed
+//! velocities, and the `--controller SPEC` grammar: semi-active skyhook / groundhook / hybrid
+//! (seed 003's "logic controller"), ideal active skyhook and state feedback (seed 002's rig), and
+//! Zhang §5.4's semi-decoupled MR dampers. The plant they act on lives in `time::controlled`.
+
+use serde::Serialize;
+
+use crate::error::{Error, Result};
+use crate::time::mr_damper::BoucWen;
+use crate::time::road::{parse_keyed, Rule};
+
+/// What drives the damper coefficient of a semi-active corner.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SemiActiveRule {
+    /// c = c_max when the skyhook force would dissipate (v_body·v_rel > 0), else c_min.
+    OnOff,
+    /// c = clip(−F_desired / v_rel, c_min, c_max) when F_desired dissipates, else c_min.
+    Continuous,
+}
+
+/// A semi-active damper: the desired force on the body is the hybrid blend
+/// `F_d = −α c_sky v_body + (1 − α) c_gnd v_wheel` (α = 1 skyhook, α = 0 groundhook), realised
+/// as `F = −c v_rel` with `c ∈ [c_min, c_max]`, so `F·v_rel = −c v_rel² ≤ 0` always.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SemiActive {
+    pub rule: SemiActiveRule,
+    pub alpha: f64,
+    pub c_sky_n_s_per_m: f64,
+    pub c_gnd_n_s_per_m: f64,
+    pub c_min_n_s_per_m: f64,
+    pub c_max_n_s_per_m: f64,
+    /// Decision rate of the (digital) controller, Hz; 0 = ideal continuous-time switching at
+    /// located guard crossings (which can chatter: an on–off rule has sliding modes).
+    pub sample_hz: f64,
+}
+
+impl SemiActive {
+    /// The desired force on the body, N (+ = up).
+    pub fn desired_force(&self, v_body: f64, v_wheel: f64) -> f64 {
+        -self.alpha * self.c_sky_n_s_per_m * v_body
+            + (1.0 - self.alpha) * self.c_gnd_n_s_per_m * v_wheel
+    }
+
+    /// Guard whose sign says whether the desired force can be produced by a damper:
+    /// negative (F_d·v_rel < 0) means it dissipates.
+    pub fn guard(&self, v_body: f64, v_wheel: f64) -> f64 {
+        self.desired_force(v_body, v_wheel) * (v_body - v_wheel)
+    }
+
+    /// The damping coefficient in use, given whether the desired force dissipates (held over a
+    /// step, decided from [`SemiActive::guard`]).
+    pub fn coefficient(&self, v_body: f64, v_wheel: f64, dissipative: bool) -> f64 {
+        if !dissipative {
+            return self.c_min_n_s_per_m;
+        }
+        match self.rule {
+            SemiActiveRule::OnOff => self.c_max_n_s_per_m,
+            SemiActiveRule::Continuous => {
+                let v_rel = v_body - v_wheel;
+                let want = -self.desired_force(v_body, v_wheel);
+                // want/v_rel ≥ 0 in the dissipative case; |v_rel| → 0 saturates at c_max.
+                if want.abs() >= self.c_max_n_s_per_m * v_rel.abs() {
+                    self.c_max_n_s_per_m
+                } else {
+                    (want / v_rel).clamp(self.c_min_n_s_per_m, self.c_max_n_s_per_m)
+                }
+            }
+        }
+    }
+}
+
+/// What the controller SPEC asked for.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum ControllerSpec {
+    /// The model's passive dampers (the linear model; simulated exactly).
+    Passive,
+    /// A semi-active damper at each suspension corner, replacing the passive one.
+    SemiActive(SemiActive),
+    /// An actuator between body and wheel in parallel with the passive damper:
+    /// `F = −c_sky v_body` (ideal active skyhook).
+    ActiveSkyhook { c_sky_n_s_per_m: f64 },
+    /// An actuator per corner with `F = −K x` (K is actuators × states, states in the order
+    /// `ridelab simulate --list-states` prints).
+    StateFeedback { gains: Vec<f64> },
+    /// Zhang §5.4: MR dampers on the unsprung masses track F_uf = K_c φ'', F_ur = −K_c φ''.
+    MrSemiDecoupled {
+        damper: BoucWen,
+        gain_kg_m: Option<f64>,
+        sample_hz: f64,
+    },
+}
+
+/// The controller kinds `--controller` accepts.
+pub const CONTROLLER_KINDS: &str = "passive, skyhook, skyhook-continuous, groundhook, \
+groundhook-continuous, hybrid, active-skyhook, state-feedback, mr-semi-decoupled";
+
+/// The `--controller SPEC` grammar.
+pub const CONTROLLER_GRAMMAR: &str = "KIND[:key=value,...] with KIND one of passive; \
+skyhook[:c_min=300,c_max=3000,sample_hz=1000] (on-off; sample_hz=0: ideal switching); skyhook-continuous[:c_sky=2500,c_min=300,c_max=3000]; \
+groundhook[:c_min,c_max]; groundhook-continuous[:c_gnd=2500,c_min,c_max]; \
+hybrid[:alpha=0.5,c_sky=2500,c_gnd=2500,c_min,c_max,rule=continuous|on-off]; \
+active-skyhook:c_sky=C; state-feedback:k=K1;K2;... (row-major, actuators x states); \
+mr-semi-decoupled[:gain_kg_m=K_c,v_max=2.25,sample_hz=1000] (half car); damping in N s/m";
+
+/// c_min and c_max when a SPEC leaves them out: seed 003 does not give them; these bracket the
+/// 980–1000 N s/m passive dampers of seeds 000 and 003 by ~3× each way.
+pub const DEFAULT_C_MIN: f64 = 300.0;
+pub const DEFAULT_C_MAX: f64 = 3000.0;
+/// Controller decision rate when a SPEC leaves it out, Hz: a 1 ms loop, as the seeds'
+/// microcontroller and Simulink implementations run; damper valves respond in ~5–20 ms.
+pub const DEFAULT_SAMPLE_HZ: f64 = 1000.0;
+/// Skyhook and groundhook gains when a SPEC leaves them out, N s/m (assumed, stated in output).
+pub const DEFAULT_C_SKY: f64 = 2500.0;
+
+impl ControllerSpec {
+    pub fn parse(spec: &str) -> Result<ControllerSpec> {
+        let (kind, mut keys) = parse_keyed(spec, "--controller")?;
+        let semi = |rule, alpha: Option<f64>, keys: &mut crate::time::road::KeyedSpec| {
+            let alpha = match alpha {
+                Some(a) => a,
+                None => keys.take_f64("alpha", Some(0.5), Rule::NonNegative)?,
+            };
+            if alpha > 1.0 {
+                return Err(Error::argument(
+                    "--controller alpha",
+                    alpha,
+                    "must lie in [0, 1]",
+                ));
+            }
+            let c_sky = if alpha > 0.0 && rule == SemiActiveRule::Continuous {
+                keys.take_f64("c_sky", Some(DEFAULT_C_SKY), Rule::NonNegative)?
+            } else {
+                DEFAULT_C_SKY
+            };
+            let c_gnd = if alpha < 1.0 && rule == SemiActiveRule::Continuous {
+                keys.take_f64("c_gnd", Some(DEFAULT_C_SKY), Rule::NonNegative)?
+            } else {
+                DEFAULT_C_SKY
+            };
+            let c_min = keys.take_f64("c_min", Some(DEFAULT_C_MIN), Rule::NonNegative)?;
+            let c_max = keys.take_f64("c_max", Some(DEFAULT_C_MAX), Rule::Positive)?;
+            if c_min > c_max {
+                return Err(Error::argument(
+                    "--controller c_min",
+                    c_min,
+                    &format!("must not exceed c_max = {c_max}"),
+                ));
+            }
+            let sample_hz =
+                keys.take_f64("sample_hz", Some(DEFAULT_SAMPLE_HZ), Rule::NonNegative)?;
+            Ok(ControllerSpec::SemiActive(SemiActive {
+                sample_hz,
+                rule,
+                alpha,
+                c_sky_n_s_per_m: c_sky,
+                c_gnd_n_s_per_m: c_gnd,
+                c_min_n_s_per_m: c_min,
+                c_max_n_s_per_m: c_max,
+            }))
+        };
+        use SemiActiveRule::{Continuous, OnOff};
+        let c = match kind.as_str() {
+            "passive" => ControllerSpec::Passive,
+            "skyhook" => semi(OnOff, Some(1.0), &mut keys)?,
+            "skyhook-continuous" => semi(Continuous, Some(1.0), &mut keys)?,
+            "groundhook" => semi(OnOff, Some(0.0), &mut keys)?,
+            "groundhook-continuous" => semi(Continuous, Some(0.0), &mut keys)?,
+            "hybrid" => {
+                let rule = match keys.take_text("rule").as_deref() {
+                    None | Some("continuous") => Continuous,
+                    Some("on-off") => OnOff,
+                    Some(other) => {
+                        return Err(Error::argument(
+                            "--controller rule",
+                            other,
+                            "must be continuous or on-off",
+                        ))
+                    }
+                };
+                semi(rule, None, &mut keys)?
+            }
+            "active-skyhook" => ControllerSpec::ActiveSkyhook {
+                c_sky_n_s_per_m: keys.take_f64("c_sky", None, Rule::NonNegative)?,
+            },
+            "state-feedback" => {
+                let text = keys.take_text("k").ok_or_else(|| {
+                    Error::argument("--controller", spec, "needs k=K1;K2;... (the gain row)")
+                })?;
+                let gains = text
+                    .split(';')
+                    .map(|g| {
+                        g.trim()
+                            .parse::<f64>()
+                            .ok()
+                            .filter(|v| v.is_finite())
+                            .ok_or_else(|| {
+                                Error::argument("--controller k", g, "is not a finite number")
+                            })
+                    })
+                    .collect::<Result<Vec<f64>>>()?;
+                ControllerSpec::StateFeedback { gains }
+            }
+            "mr-semi-decoupled" => {
+                let mut damper = BoucWen::SPENCER_1997;
+                damper.v_max = keys.take_f64("v_max", Some(damper.v_max), Rule::Positive)?;
+                let gain = keys.take_optional_f64("gain_kg_m")?;
+                let sample_hz = keys.take_f64("sample_hz", Some(1000.0), Rule::Positive)?;
+                ControllerSpec::MrSemiDecoupled {
+                    damper,
+                    gain_kg_m: gain,
+                    sample_hz,
+                }
+            }
+            other => {
+                return Err(Error::argument(
+                    "--controller",
+                    spec,
+                    &format!("unknown controller '{other}' (available: {CONTROLLER_KINDS})"),
+                ))
+            }
+        };
+        keys.finish(&kind)?;
+        Ok(c)
+    }
+
+    /// A short label for plots and tables.
+    pub fn label(&self) -> String {
+        match self {
+            ControllerSpec::Passive => "passive".into(),
+            ControllerSpec::SemiActive(s) => {
+                let kind = match (s.alpha, s.rule) {
+                    (1.0, SemiActiveRule::OnOff) => "on-off skyhook".to_string(),
+                    (0.0, SemiActiveRule::OnOff) => "on-off groundhook".to_string(),
+                    (1.0, SemiActiveRule::Continuous) => {
+                        format!("continuous skyhook c_sky={}", s.c_sky_n_s_per_m)
+                    }
+                    (0.0, SemiActiveRule::Continuous) => {
+                        format!("continuous groundhook c_gnd={}", s.c_gnd_n_s_per_m)
+                    }
+                    (a, _) => format!("hybrid alpha={a}"),
+                };
+                format!(
+                    "semi-active {kind}, c in [{}, {}] N s/m",
+                    s.c_min_n_s_per_m, s.c_max_n_s_per_m
+                )
+            }
+            ControllerSpec::ActiveSkyhook { c_sky_n_s_per_m } => {
+                format!("active skyhook c_sky={c_sky_n_s_per_m} N s/m")
+            }
+            ControllerSpec::StateFeedback { .. } => "state feedback".into(),
+            ControllerSpec::MrSemiDecoupled { .. } => {
+                "semi-decoupled, MR dampers (Zhang 5.4)".into()
+            }
+        }
+    }
+}
+
+/// Zhang §5.4's command for one MR damper: zero when the desired wheel force would have to add
+/// energy (`desired_on_wheel · stroke_rate ≥ 0`), else Dyke's clipped-optimal rule on the
+/// resisting forces. Forces on the wheel, + = up; stroke = wheel − road.
+pub fn mr_command(
+    damper: &BoucWen,
+    desired_on_wheel: f64,
+    measured_on_wheel: f64,
+    stroke_rate: f64,
+) -> f64 {
+    if desired_on_wheel * stroke_rate < 0.0 {
+        damper.clipped_optimal(-desired_on_wheel, -measured_on_wheel)
+    } else {
+        0.0
+    }
+}

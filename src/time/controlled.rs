@@ -1,0 +1,559 @@
+//! A vehicle with controlled force elements — semi-active dampers, active actuators, MR dampers —
+//! as a switched system for `time::ode`: the linear plant (A, B, C, D, E) with actuator inputs,
+//! closed through a nonlinear law. Laws live in `time::control`, the MR model in
+//! `time::mr_damper`, linear runs in `time::linear`.
+
+use crate::channel::Channel;
+use crate::error::{Error, Result};
+use crate::lti::{row_major, StateSpace};
+use crate::model::{HalfCarDesign, Model, Vehicle};
+use crate::time::control::{mr_command, ControllerSpec, SemiActive};
+use crate::time::mr_damper::BoucWen;
+use crate::time::ode::{integrate, Switched, Tolerances};
+use crate::time::response::TimeResponse;
+use crate::time::road::RoadSignal;
+
+/// `y = c·x + d·u_road`: a measured signal that the actuator forces do not feed through.
+#[derive(Debug, Clone)]
+struct Sensor {
+    c: Vec<f64>,
+    d: Vec<f64>,
+}
+
+impl Sensor {
+    fn read(&self, x: &[f64], u_road: &[f64]) -> f64 {
+        dot(&self.c, x) + dot(&self.d, u_road)
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(p, q)| p * q).sum()
+}
+
+/// One controlled element and what it senses.
+#[derive(Debug, Clone)]
+struct Element {
+    /// "front_", "rear_" or "" (quarter car).
+    prefix: &'static str,
+    body_vel: Sensor,
+    wheel_vel: Sensor,
+    /// MR dampers only: the wheel displacement (stroke = wheel − road).
+    wheel_disp: Option<Sensor>,
+    /// The road input the element reacts against (MR dampers in parallel with the tyre).
+    road: Option<usize>,
+    /// +1 front, −1 rear: the sign of K_c φ'' this element is asked for.
+    sign: f64,
+}
+
+#[derive(Debug, Clone)]
+enum Law {
+    SemiActive(SemiActive),
+    ActiveSkyhook(f64),
+    StateFeedback(Vec<f64>),
+    Mr {
+        damper: BoucWen,
+        gain_kg_m: f64,
+        pitch_accel: Sensor,
+        period_s: f64,
+    },
+}
+
+/// The closed loop of a vehicle and a controller, ready to integrate.
+#[derive(Debug, Clone)]
+pub struct ControlledVehicle {
+    plant: StateSpace,
+    n_road: usize,
+    elements: Vec<Element>,
+    law: Law,
+    roads: Vec<RoadSignal>,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    c: Vec<f64>,
+    d: Vec<f64>,
+    e: Vec<f64>,
+    /// The label of the controller, for tables and plots.
+    pub label: String,
+}
+
+impl ControlledVehicle {
+    /// The vehicle of `model` under `spec`, driven by one road per road input.
+    pub fn new(model: &Model, spec: &ControllerSpec, roads: Vec<RoadSignal>) -> Result<Self> {
+        let label = spec.label();
+        let (mech, prefixes, actuator_kind) =
+            match (spec, &model.vehicle) {
+                (ControllerSpec::Passive, _) => return Err(Error::argument(
+                    "--controller",
+                    "passive",
+                    "is the linear model: simulate it without a controller (exact discretisation)",
+                )),
+                (ControllerSpec::MrSemiDecoupled { .. }, Vehicle::HalfCar(h)) => (
+                    h.mechanical(HalfCarDesign::DualDamper),
+                    vec!["front_", "rear_"],
+                    "wheel",
+                ),
+                (ControllerSpec::MrSemiDecoupled { .. }, Vehicle::QuarterCar(_)) => {
+                    return Err(Error::argument(
+                        "--controller",
+                        "mr-semi-decoupled",
+                        "needs a half car (it tracks the coupled damping force K_c φ'')",
+                    ))
+                }
+                (_, Vehicle::QuarterCar(q)) => {
+                    let mut q = q.clone();
+                    if matches!(spec, ControllerSpec::SemiActive(_)) {
+                        q.damping_n_s_per_m = 0.0;
+                    }
+                    let dir = [1.0, -1.0];
+                    (
+                        q.mechanical().with_force_input(actuator_channel(""), &dir),
+                        vec![""],
+                        "suspension",
+                    )
+                }
+                (_, Vehicle::HalfCar(h)) => {
+                    let mut h = h.clone();
+                    if matches!(spec, ControllerSpec::SemiActive(_)) {
+                        h.front.damping_n_s_per_m = 0.0;
+                        h.rear.damping_n_s_per_m = 0.0;
+                    }
+                    let (a, b) = (h.cg_to_front_axle_m, h.cg_to_rear_axle_m);
+                    (
+                        h.mechanical(HalfCarDesign::Coupled)
+                            .with_force_input(actuator_channel("front_"), &[1.0, -a, -1.0, 0.0])
+                            .with_force_input(actuator_channel("rear_"), &[1.0, b, 0.0, -1.0]),
+                        vec!["front_", "rear_"],
+                        "suspension",
+                    )
+                }
+            };
+        let plant = StateSpace::from_mechanical(&mech)?;
+        let n_act = prefixes.len();
+        let n_road = plant.inputs.len() - n_act;
+        if roads.len() != n_road {
+            return Err(Error::Numerical(format!(
+                "{} road signals for {n_road} road inputs",
+                roads.len()
+            )));
+        }
+        let sensor = |name: &str| -> Result<Sensor> {
+            let i = plant.output_index(name)?;
+            let feeds_through = (n_road..plant.inputs.len()).any(|j| plant.d[(i, j)] != 0.0)
+                || (0..plant.inputs.len()).any(|j| plant.e[(i, j)] != 0.0);
+            if feeds_through {
+                return Err(Error::Numerical(format!(
+                    "sensor '{name}' depends on an actuator force or an input rate: the loop would be algebraic"
+                )));
+            }
+            Ok(Sensor {
+                c: (0..plant.n_states()).map(|s| plant.c[(i, s)]).collect(),
+                d: (0..n_road).map(|j| plant.d[(i, j)]).collect(),
+            })
+        };
+        let quarter = matches!(model.vehicle, Vehicle::QuarterCar(_));
+        let mut elements = Vec::new();
+        for (k, p) in prefixes.iter().enumerate() {
+            let body = if quarter {
+                "body_vel".to_string()
+            } else {
+                format!("{p}body_vel")
+            };
+            let wheel = if quarter {
+                "wheel_vel".to_string()
+            } else {
+                format!("{p}wheel_vel")
+            };
+            let mr = actuator_kind == "wheel";
+            elements.push(Element {
+                prefix: p,
+                body_vel: sensor(&body)?,
+                wheel_vel: sensor(&wheel)?,
+                wheel_disp: if mr {
+                    Some(sensor(&format!("{p}wheel_disp"))?)
+                } else {
+                    None
+                },
+                road: mr.then_some(k),
+                sign: if k == 0 { 1.0 } else { -1.0 },
+            });
+        }
+        let law = match spec {
+            ControllerSpec::Passive => unreachable!("refused above"),
+            ControllerSpec::SemiActive(s) => Law::SemiActive(*s),
+            ControllerSpec::ActiveSkyhook { c_sky_n_s_per_m } => {
+                Law::ActiveSkyhook(*c_sky_n_s_per_m)
+            }
+            ControllerSpec::StateFeedback { gains } => {
+                let want = n_act * plant.n_states();
+                if gains.len() != want {
+                    return Err(Error::argument(
+                        "--controller k",
+                        gains.len(),
+                        &format!(
+                            "needs {want} gains ({n_act} actuators x {} states: {})",
+                            plant.n_states(),
+                            crate::channel::names(&plant.states)
+                        ),
+                    ));
+                }
+                Law::StateFeedback(gains.clone())
+            }
+            ControllerSpec::MrSemiDecoupled {
+                damper,
+                gain_kg_m,
+                sample_hz,
+            } => {
+                let Vehicle::HalfCar(h) = &model.vehicle else {
+                    unreachable!("refused above")
+                };
+                Law::Mr {
+                    damper: *damper,
+                    gain_kg_m: gain_kg_m.unwrap_or_else(|| h.coupling_coefficient_kg_m()),
+                    pitch_accel: sensor("pitch_accel")?,
+                    period_s: 1.0 / sample_hz,
+                }
+            }
+        };
+        Ok(ControlledVehicle {
+            a: row_major(&plant.a),
+            b: row_major(&plant.b),
+            c: row_major(&plant.c),
+            d: row_major(&plant.d),
+            e: row_major(&plant.e),
+            plant,
+            n_road,
+            elements,
+            law,
+            roads,
+            label,
+        })
+    }
+
+    fn n_plant(&self) -> usize {
+        self.plant.n_states()
+    }
+
+    fn n_internal(&self) -> usize {
+        match self.law {
+            Law::Mr { .. } => 3 * self.elements.len(),
+            _ => 0,
+        }
+    }
+
+    fn road_at(&self, t: f64, u: &mut [f64], rate: &mut [f64]) {
+        for (j, r) in self.roads.iter().enumerate() {
+            (u[j], rate[j]) = r.value_rate(t);
+        }
+    }
+
+    /// Actuator forces (in the plant's input sign) and, per element, the extra channels.
+    fn forces(
+        &self,
+        x: &[f64],
+        held: &[f64],
+        (u, rate): (&[f64], &[f64]),
+        force: &mut [f64],
+        mut extra: Option<&mut Vec<f64>>,
+        mut internal_rate: Option<&mut [f64]>,
+    ) {
+        let np = self.n_plant();
+        for (k, el) in self.elements.iter().enumerate() {
+            let vb = el.body_vel.read(&x[..np], u);
+            let vw = el.wheel_vel.read(&x[..np], u);
+            match &self.law {
+                Law::SemiActive(s) => {
+                    let c = s.coefficient(vb, vw, held[k] > 0.5);
+                    let f = -c * (vb - vw);
+                    force[k] = f;
+                    if let Some(e) = extra.as_deref_mut() {
+                        e.extend([f, c, f * (vb - vw)]);
+                    }
+                }
+                Law::ActiveSkyhook(c_sky) => {
+                    let f = -c_sky * vb;
+                    force[k] = f;
+                    if let Some(e) = extra.as_deref_mut() {
+                        e.extend([f, f * (vb - vw)]);
+                    }
+                }
+                Law::StateFeedback(gains) => {
+                    let row = &gains[k * np..(k + 1) * np];
+                    let f = -row.iter().zip(&x[..np]).map(|(g, s)| g * s).sum::<f64>();
+                    force[k] = f;
+                    if let Some(e) = extra.as_deref_mut() {
+                        e.extend([f, f * (vb - vw)]);
+                    }
+                }
+                Law::Mr {
+                    damper,
+                    gain_kg_m,
+                    pitch_accel,
+                    ..
+                } => {
+                    let j = el.road.expect("MR elements react on a road");
+                    let stroke = el
+                        .wheel_disp
+                        .as_ref()
+                        .expect("MR senses the wheel")
+                        .read(&x[..np], u)
+                        - u[j];
+                    let stroke_rate = vw - rate[j];
+                    let s = &x[np + 3 * k..np + 3 * k + 3];
+                    let state = [s[0], s[1], s[2]];
+                    let (d, f_resist) = damper.evaluate(stroke, stroke_rate, &state, held[k]);
+                    force[k] = -f_resist;
+                    if let Some(r) = internal_rate.as_deref_mut() {
+                        r[3 * k..3 * k + 3].copy_from_slice(&d);
+                    }
+                    if let Some(e) = extra.as_deref_mut() {
+                        let desired = el.sign * gain_kg_m * pitch_accel.read(&x[..np], u);
+                        e.extend([-f_resist, desired, held[k], s[2], -f_resist * stroke_rate]);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The extra channels each element adds to the plant's outputs.
+    fn extra_channels(&self) -> Vec<Channel> {
+        let mut out = Vec::new();
+        for el in &self.elements {
+            let p = el.prefix;
+            let ch = |name: &str, unit: &str, desc: &str| {
+                Channel::new(&format!("{p}{name}"), unit, desc)
+            };
+            match self.law {
+                Law::SemiActive(_) => out.extend([
+                    ch(
+                        "damper_force",
+                        "N",
+                        "semi-active damper force on the body, + = up",
+                    ),
+                    ch("damping_coefficient", "N s/m", "damping coefficient in use"),
+                    ch(
+                        "damper_power",
+                        "W",
+                        "force x travel rate (<= 0: dissipating)",
+                    ),
+                ]),
+                Law::ActiveSkyhook(_) | Law::StateFeedback(_) => out.extend([
+                    ch("actuator_force", "N", "actuator force on the body, + = up"),
+                    ch(
+                        "actuator_power",
+                        "W",
+                        "force x travel rate (> 0: the actuator adds energy)",
+                    ),
+                ]),
+                Law::Mr { .. } => out.extend([
+                    ch(
+                        "wheel_damper_force",
+                        "N",
+                        "MR damper force on the wheel, + = up",
+                    ),
+                    ch(
+                        "wheel_damper_desired_force",
+                        "N",
+                        "force asked for: +-K_c pitch_accel (eq. 19)",
+                    ),
+                    ch(
+                        "mr_command",
+                        "V",
+                        "voltage commanded at the last controller sample",
+                    ),
+                    ch("mr_voltage", "V", "MR damper voltage after the driver lag"),
+                    ch(
+                        "wheel_damper_power",
+                        "W",
+                        "force x (wheel - road) rate (<= 0: dissipating)",
+                    ),
+                ]),
+            }
+        }
+        out
+    }
+
+    /// Integrates from rest on `time_s` and returns every plant output plus the element channels.
+    pub fn simulate(&self, time_s: &[f64], tol: Option<Tolerances>) -> Result<TimeResponse> {
+        let n = self.dim();
+        let tol = tol.unwrap_or_else(|| default_tolerances(n));
+        let t_end = *time_s
+            .last()
+            .ok_or_else(|| Error::Numerical("empty time grid".into()))?;
+        let mut breaks: Vec<f64> = self
+            .roads
+            .iter()
+            .flat_map(|r| r.breakpoints(t_end))
+            .collect();
+        breaks.sort_by(f64::total_cmp);
+        let extra = self.extra_channels();
+        let mut channels = self.plant.outputs.clone();
+        channels.extend(extra.iter().cloned());
+        let n_out = self.plant.outputs.len();
+        let mut values = vec![Vec::with_capacity(time_s.len()); channels.len()];
+        let (ns, nu) = (self.n_plant(), self.plant.inputs.len());
+        let mut u = vec![0.0; nu];
+        let mut rate = vec![0.0; nu];
+        let mut ex = Vec::new();
+        let stats = integrate(
+            self,
+            &vec![0.0; n],
+            time_s,
+            &breaks,
+            &tol,
+            |_, t, x, held| {
+                self.road_at(t, &mut u[..self.n_road], &mut rate[..self.n_road]);
+                ex.clear();
+                let (road_u, forces) = u.split_at_mut(self.n_road);
+                self.forces(
+                    x,
+                    held,
+                    (road_u, &rate[..self.n_road]),
+                    forces,
+                    Some(&mut ex),
+                    None,
+                );
+                for (i, out) in values.iter_mut().take(n_out).enumerate() {
+                    out.push(
+                        dot(&self.c[i * ns..(i + 1) * ns], &x[..ns])
+                            + dot(&self.d[i * nu..(i + 1) * nu], &u)
+                            + dot(&self.e[i * nu..(i + 1) * nu], &rate),
+                    );
+                }
+                for (out, v) in values[n_out..].iter_mut().zip(&ex) {
+                    out.push(*v);
+                }
+            },
+        )?;
+        let resp = TimeResponse {
+            time_s: time_s.to_vec(),
+            channels,
+            values,
+            method: "dormand_prince".to_string(),
+            stats,
+        };
+        resp.check_finite()?;
+        Ok(resp)
+    }
+}
+
+fn actuator_channel(prefix: &str) -> Channel {
+    Channel::new(
+        &format!("{prefix}actuator_force"),
+        "N",
+        "controlled force between body and wheel, + = pushes the body up",
+    )
+}
+
+/// rtol 1e-7; atol 1e-10 in every state's unit (m, rad, m/s; V for the MR driver) — far below
+/// the millimetre and 0.01 m/s² resolution anyone reads off these runs.
+pub fn default_tolerances(n: usize) -> Tolerances {
+    Tolerances {
+        rtol: 1e-7,
+        atol: vec![1e-10; n],
+        fixed_step_s: None,
+        max_steps: 20_000_000,
+    }
+}
+
+impl Switched for ControlledVehicle {
+    fn dim(&self) -> usize {
+        self.n_plant() + self.n_internal()
+    }
+
+    fn n_held(&self) -> usize {
+        self.elements.len()
+    }
+
+    fn decide(&self, t: f64, x: &[f64], held: &mut [f64]) {
+        let mut u = vec![0.0; self.plant.inputs.len()];
+        let mut rate = vec![0.0; self.plant.inputs.len()];
+        self.road_at(t, &mut u[..self.n_road], &mut rate[..self.n_road]);
+        let np = self.n_plant();
+        match &self.law {
+            Law::SemiActive(s) => {
+                for (k, el) in self.elements.iter().enumerate() {
+                    let vb = el.body_vel.read(&x[..np], &u[..self.n_road]);
+                    let vw = el.wheel_vel.read(&x[..np], &u[..self.n_road]);
+                    held[k] = f64::from(u8::from(s.guard(vb, vw) < 0.0));
+                }
+            }
+            Law::Mr {
+                damper,
+                gain_kg_m,
+                pitch_accel,
+                ..
+            } => {
+                let (road_u, forces) = u.split_at_mut(self.n_road);
+                let mut ex = Vec::new();
+                self.forces(
+                    x,
+                    held,
+                    (road_u, &rate[..self.n_road]),
+                    forces,
+                    Some(&mut ex),
+                    None,
+                );
+                let accel = pitch_accel.read(&x[..np], road_u);
+                for (k, el) in self.elements.iter().enumerate() {
+                    let j = el.road.expect("MR elements react on a road");
+                    let stroke_rate = el.wheel_vel.read(&x[..np], road_u) - rate[j];
+                    let desired_on_wheel = el.sign * gain_kg_m * accel;
+                    held[k] = mr_command(damper, desired_on_wheel, forces[k], stroke_rate);
+                }
+            }
+            Law::ActiveSkyhook(_) | Law::StateFeedback(_) => held.fill(0.0),
+        }
+    }
+
+    fn rhs(&self, t: f64, x: &[f64], held: &[f64], dx: &mut [f64]) {
+        let nu = self.plant.inputs.len();
+        let mut u = [0.0; 8];
+        let mut rate = [0.0; 8];
+        let (u, rate) = (&mut u[..nu], &mut rate[..nu]);
+        self.road_at(t, &mut u[..self.n_road], &mut rate[..self.n_road]);
+        let np = self.n_plant();
+        let (dx_plant, dx_internal) = dx.split_at_mut(np);
+        let (road_u, forces) = u.split_at_mut(self.n_road);
+        self.forces(
+            x,
+            held,
+            (road_u, &rate[..self.n_road]),
+            forces,
+            None,
+            Some(dx_internal),
+        );
+        for (i, dxi) in dx_plant.iter_mut().enumerate() {
+            *dxi = dot(&self.a[i * np..(i + 1) * np], &x[..np])
+                + dot(&self.b[i * nu..(i + 1) * nu], u);
+        }
+    }
+
+    fn n_guards(&self) -> usize {
+        match self.law {
+            Law::SemiActive(s) if s.sample_hz == 0.0 => self.elements.len(),
+            _ => 0,
+        }
+    }
+
+    fn guards(&self, t: f64, x: &[f64], _held: &[f64], g: &mut [f64]) {
+        if let Law::SemiActive(s) = &self.law {
+            let nu = self.plant.inputs.len();
+            let mut u = [0.0; 8];
+            let mut rate = [0.0; 8];
+            self.road_at(t, &mut u[..self.n_road], &mut rate[..self.n_road]);
+            let np = self.n_plant();
+            for (k, el) in self.elements.iter().enumerate() {
+                let vb = el.body_vel.read(&x[..np], &u[..nu.min(self.n_road)]);
+                let vw = el.wheel_vel.read(&x[..np], &u[..nu.min(self.n_road)]);
+                g[k] = s.guard(vb, vw);
+            }
+        }
+    }
+
+    fn sample_period_s(&self) -> Option<f64> {
+        match self.law {
+            Law::Mr { period_s, .. } => Some(period_s),
+            Law::SemiActive(s) if s.sample_hz > 0.0 => Some(1.0 / s.sample_hz),
+            _ => None,
+        }
+    }
+}

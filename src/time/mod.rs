@@ -1,0 +1,17 @@
+//! Time responses: road signals (`road`), exact linear simulation (`linear`), an adaptive
+//! Dormand–Prince integrator with switching events (`ode`), the seeds' controlled suspensions
+//! (`control`, `mr_damper`, `controlled`) and the equivalent transmissibility of nonlinear
+//! designs (`equivalent`). Frequency-domain work lives in `lti` and `analysis`.
+
+pub mod control;
+pub mod controlled;
+pub mod linear;
+pub mod mr_damper;
+pub mod ode;
+pub mod response;
+pub mod road;
+pub mod scenario;
+
+pub use linear::simulate_linear;
+pub use response::{time_grid, SolverStats, TimeResponse};
+pub use road::RoadSignal;

@@ -1,0 +1,83 @@
+//! The modified Bouc–Wen model of a magnetorheological damper (Spencer, Dyke, Sain & Carlson
+//! 1997, "Phenomenological model of a magnetorheological damper", J. Eng. Mech. 123(3) 230–238),
+//! with its published parameter set, and Dyke's clipped-optimal command rule. Where the damper
+//! sits and what it is asked to do lives in `time::controlled`.
+
+use serde::Serialize;
+
+/// Parameters in SI units (Spencer et al. give them in N, cm, V: e.g. c0a = 21.0 N s/cm is
+/// 2100 N s/m here). The accumulator preload k1·x0 is left out: it is balanced by the static
+/// equilibrium our displacements are measured from.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BoucWen {
+    pub c0a: f64,
+    pub c0b: f64,
+    pub k0: f64,
+    pub c1a: f64,
+    pub c1b: f64,
+    pub k1: f64,
+    pub alpha_a: f64,
+    pub alpha_b: f64,
+    pub gamma: f64,
+    pub beta: f64,
+    pub a: f64,
+    pub n: f64,
+    /// First-order lag of the current driver, 1/s: u' = −η (u − v).
+    pub eta: f64,
+    /// Largest command voltage, V.
+    pub v_max: f64,
+}
+
+impl BoucWen {
+    /// Spencer et al. 1997, Table 1 (the values every later MR-damper paper starts from).
+    pub const SPENCER_1997: BoucWen = BoucWen {
+        c0a: 2100.0,
+        c0b: 350.0,
+        k0: 4690.0,
+        c1a: 28_300.0,
+        c1b: 295.0,
+        k1: 500.0,
+        alpha_a: 14_000.0,
+        alpha_b: 69_500.0,
+        gamma: 3.63e6,
+        beta: 3.63e6,
+        a: 301.0,
+        n: 2.0,
+        eta: 190.0,
+        v_max: 2.25,
+    };
+
+    /// The damper's internal state rates and its force for stroke x (m), stroke rate xd (m/s)
+    /// and internal state `[y, z, u]` (m, m, V). The force is Spencer's F: the force that
+    /// resists the stroke, so the damper pushes on the moving end with −F.
+    pub fn evaluate(&self, x: f64, xd: f64, state: &[f64; 3], command_v: f64) -> ([f64; 3], f64) {
+        let [y, z, u] = *state;
+        let alpha = self.alpha_a + self.alpha_b * u;
+        let c0 = self.c0a + self.c0b * u;
+        let c1 = self.c1a + self.c1b * u;
+        let yd = (alpha * z + c0 * xd + self.k0 * (x - y)) / (c0 + c1);
+        let rel = xd - yd;
+        let za = z.abs();
+        // n = 2 is the published value; powi keeps that case exact and fast.
+        let (zn1, zn) = if self.n == 2.0 {
+            (za, za * za)
+        } else {
+            (za.powf(self.n - 1.0), za.powf(self.n))
+        };
+        let zd = -self.gamma * rel.abs() * z * zn1 - self.beta * rel * zn + self.a * rel;
+        let ud = -self.eta * (u - command_v);
+        let force = c1 * yd + self.k1 * x;
+        ([yd, zd, ud], force)
+    }
+
+    /// Dyke's clipped-optimal rule: full voltage when the damper should push harder in the
+    /// direction it already pushes, none otherwise (which also gives 0 V whenever the desired
+    /// force would have to add energy). Forces in Spencer's resisting sign.
+    pub fn clipped_optimal(&self, desired: f64, measured: f64) -> f64 {
+        if (desired - measured) * measured > 0.0 {
+            self.v_max
+        } else {
+            0.0
+        }
+    }
+}

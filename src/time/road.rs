@@ -1,0 +1,494 @@
+//! Road inputs in the time domain — harmonic, step, Zhang's rounded pulse (eq. 20), bump or
+//! pothole, ISO 8608 random profile, a delayed copy for the rear axle — and the `--road SPEC`
+//! grammar. Every signal has an exact rate, because tyre damping and wheel-side dampers see
+//! x_i' (no numerical differentiation). Road *spectra* live in `analysis::road`.
+
+use std::collections::BTreeMap;
+use std::f64::consts::{E, PI};
+
+use crate::analysis::road::{check_speed, RoadSpectrum};
+use crate::error::{Error, Result};
+use crate::lti::random_system::SplitMix64;
+
+/// ISO 8608's spatial band, cycles/m (wavelengths 90 m … 0.35 m).
+pub const ISO8608_BAND_CYCLES_PER_M: (f64, f64) = (0.011, 2.83);
+
+/// A road displacement under one tyre, m, as a function of time.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RoadSignal {
+    /// No excitation.
+    Flat,
+    /// `amp_m·sin(2π f (t − start) + phase)` from `start_s` on (0 before).
+    Sine {
+        amp_m: f64,
+        freq_hz: f64,
+        phase_rad: f64,
+        start_s: f64,
+    },
+    /// A rise of `height_m` at `start_s`; over `rise_s` as a half-cosine (0 = a true jump).
+    Step {
+        height_m: f64,
+        start_s: f64,
+        rise_s: f64,
+    },
+    /// Zhang eq. (20): x = 0.25·V_m·e²·(γω₀τ)²·e^(−γω₀τ), τ = t − start; peak V_m at τ = 2/(γω₀).
+    Pulse {
+        vm_m: f64,
+        omega0_rad_s: f64,
+        gamma: f64,
+        start_s: f64,
+    },
+    /// A half-cosine bump (height > 0) or pothole (height < 0) of `length_m` crossed at `speed_m_s`.
+    Bump {
+        height_m: f64,
+        length_m: f64,
+        speed_m_s: f64,
+        start_s: f64,
+    },
+    /// Values at given times, linear in between (constant outside): the one road a first-order
+    /// hold reproduces exactly.
+    Table { time_s: Vec<f64>, disp_m: Vec<f64> },
+    /// A random profile with the ISO 8608 spectrum, as a sum of cosines with seeded phases.
+    Random(RandomProfile),
+    /// Another road `delay_s` later (the rear wheel on the front wheel's track).
+    Delayed { road: Box<RoadSignal>, delay_s: f64 },
+}
+
+/// `x(t) = Σ a_i cos(2π n_i v t + φ_i)` with `a_i = √(2 G_d(n_i) Δn)`: the harmonic
+/// superposition whose one-sided PSD is G_d over the band (Cebon 1999, §4; ISO 8608 Annex).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RandomProfile {
+    pub class: char,
+    pub speed_m_s: f64,
+    pub seed: u64,
+    pub waves: usize,
+    amp_m: Vec<f64>,
+    omega_rad_s: Vec<f64>,
+    phase_rad: Vec<f64>,
+}
+
+impl RandomProfile {
+    pub fn new(class: char, speed_m_s: f64, seed: u64, waves: usize) -> Result<Self> {
+        check_speed(speed_m_s)?;
+        if !(16..=100_000).contains(&waves) {
+            return Err(Error::argument(
+                "waves",
+                waves,
+                "must be between 16 and 100000",
+            ));
+        }
+        let spectrum = RoadSpectrum::class(class)?;
+        let (n_lo, n_hi) = ISO8608_BAND_CYCLES_PER_M;
+        let dn = (n_hi - n_lo) / waves as f64;
+        let mut rng = SplitMix64::new(seed);
+        let mut amp_m = Vec::with_capacity(waves);
+        let mut omega_rad_s = Vec::with_capacity(waves);
+        let mut phase_rad = Vec::with_capacity(waves);
+        for i in 0..waves {
+            let n = n_lo + (i as f64 + 0.5) * dn;
+            amp_m.push((2.0 * spectrum.spatial_psd(n) * dn).sqrt());
+            omega_rad_s.push(2.0 * PI * n * speed_m_s);
+            phase_rad.push(2.0 * PI * rng.uniform());
+        }
+        Ok(RandomProfile {
+            class,
+            speed_m_s,
+            seed,
+            waves,
+            amp_m,
+            omega_rad_s,
+            phase_rad,
+        })
+    }
+
+    fn value_rate(&self, t: f64) -> (f64, f64) {
+        let mut x = 0.0;
+        let mut v = 0.0;
+        for ((a, w), p) in self
+            .amp_m
+            .iter()
+            .zip(&self.omega_rad_s)
+            .zip(&self.phase_rad)
+        {
+            let (s, c) = (w * t + p).sin_cos();
+            x += a * c;
+            v -= a * w * s;
+        }
+        (x, v)
+    }
+
+    /// Σ a_i²/2: the profile's variance, m² (equals ∫ G_d dn over the band).
+    pub fn variance_m2(&self) -> f64 {
+        self.amp_m.iter().map(|a| a * a / 2.0).sum()
+    }
+}
+
+impl RoadSignal {
+    /// Displacement x_i(t), m.
+    pub fn value(&self, t: f64) -> f64 {
+        self.value_rate(t).0
+    }
+
+    /// Rate x_i'(t), m/s (the right-hand derivative at a kink; 0 across a true jump).
+    pub fn rate(&self, t: f64) -> f64 {
+        self.value_rate(t).1
+    }
+
+    /// (x_i(t), x_i'(t)).
+    pub fn value_rate(&self, t: f64) -> (f64, f64) {
+        match self {
+            RoadSignal::Flat => (0.0, 0.0),
+            RoadSignal::Sine {
+                amp_m,
+                freq_hz,
+                phase_rad,
+                start_s,
+            } => {
+                if t < *start_s {
+                    return (0.0, 0.0);
+                }
+                let w = 2.0 * PI * freq_hz;
+                let (s, c) = (w * (t - start_s) + phase_rad).sin_cos();
+                (amp_m * s, amp_m * w * c)
+            }
+            RoadSignal::Step {
+                height_m,
+                start_s,
+                rise_s,
+            } => {
+                let tau = t - start_s;
+                if tau < 0.0 {
+                    (0.0, 0.0)
+                } else if tau >= *rise_s {
+                    (*height_m, 0.0)
+                } else {
+                    let w = PI / rise_s;
+                    (
+                        height_m * 0.5 * (1.0 - (w * tau).cos()),
+                        height_m * 0.5 * w * (w * tau).sin(),
+                    )
+                }
+            }
+            RoadSignal::Pulse {
+                vm_m,
+                omega0_rad_s,
+                gamma,
+                start_s,
+            } => {
+                let tau = t - start_s;
+                if tau < 0.0 {
+                    return (0.0, 0.0);
+                }
+                let k = gamma * omega0_rad_s;
+                let s = k * tau;
+                let g = 0.25 * vm_m * E * E;
+                let decay = (-s).exp();
+                (g * s * s * decay, g * k * s * (2.0 - s) * decay)
+            }
+            RoadSignal::Bump {
+                height_m,
+                length_m,
+                speed_m_s,
+                start_s,
+            } => {
+                let tau = t - start_s;
+                let dur = length_m / speed_m_s;
+                if tau < 0.0 || tau > dur {
+                    return (0.0, 0.0);
+                }
+                let w = 2.0 * PI / dur;
+                (
+                    height_m * 0.5 * (1.0 - (w * tau).cos()),
+                    height_m * 0.5 * w * (w * tau).sin(),
+                )
+            }
+            RoadSignal::Table { time_s, disp_m } => table_value_rate(time_s, disp_m, t),
+            RoadSignal::Random(p) => p.value_rate(t),
+            RoadSignal::Delayed { road, delay_s } => road.value_rate(t - delay_s),
+        }
+    }
+
+    /// The vehicle speed the road was specified with, if any (for `--rear-road delayed`).
+    pub fn speed_m_s(&self) -> Option<f64> {
+        match self {
+            RoadSignal::Bump { speed_m_s, .. } => Some(*speed_m_s),
+            RoadSignal::Random(p) => Some(p.speed_m_s),
+            RoadSignal::Delayed { road, .. } => road.speed_m_s(),
+            _ => None,
+        }
+    }
+
+    /// The left limit x_i(t⁻): differs from [`RoadSignal::value`] only at a true jump (a step
+    /// with no rise time), so a first-order hold can reproduce the jump exactly.
+    pub fn value_before(&self, t: f64) -> f64 {
+        match self {
+            RoadSignal::Step {
+                height_m,
+                start_s,
+                rise_s,
+            } if *rise_s == 0.0 => {
+                if t <= *start_s {
+                    0.0
+                } else {
+                    *height_m
+                }
+            }
+            RoadSignal::Delayed { road, delay_s } => road.value_before(t - delay_s),
+            _ => self.value(t),
+        }
+    }
+
+    /// Times in [0, t_end] where the signal or its rate jumps or kinks; an integrator stops
+    /// there so that no step straddles one.
+    pub fn breakpoints(&self, t_end: f64) -> Vec<f64> {
+        let mut out = match self {
+            RoadSignal::Flat | RoadSignal::Random(_) => vec![],
+            RoadSignal::Sine { start_s, .. } | RoadSignal::Pulse { start_s, .. } => vec![*start_s],
+            RoadSignal::Step {
+                start_s, rise_s, ..
+            } => vec![*start_s, start_s + rise_s],
+            RoadSignal::Bump {
+                start_s,
+                length_m,
+                speed_m_s,
+                ..
+            } => vec![*start_s, start_s + length_m / speed_m_s],
+            RoadSignal::Table { time_s, .. } => time_s.clone(),
+            RoadSignal::Delayed { road, delay_s } => road
+                .breakpoints(t_end - delay_s)
+                .into_iter()
+                .map(|t| t + delay_s)
+                .collect(),
+        };
+        out.retain(|t| *t > 0.0 && *t < t_end);
+        out
+    }
+
+    /// Parses a `--road` SPEC: `KIND[:key=value,...]`; see [`ROAD_GRAMMAR`].
+    pub fn parse(spec: &str) -> Result<RoadSignal> {
+        let (kind, mut keys) = parse_keyed(spec, "--road")?;
+        let road = match kind.as_str() {
+            "flat" | "none" => RoadSignal::Flat,
+            "sine" => RoadSignal::Sine {
+                amp_m: keys.take_f64("amp_m", None, Rule::Any)?,
+                freq_hz: keys.take_f64("freq_hz", None, Rule::Positive)?,
+                phase_rad: keys
+                    .take_f64("phase_deg", Some(0.0), Rule::Any)?
+                    .to_radians(),
+                start_s: keys.take_f64("start_s", Some(0.0), Rule::NonNegative)?,
+            },
+            "step" => RoadSignal::Step {
+                height_m: keys.take_f64("height_m", None, Rule::Any)?,
+                start_s: keys.take_f64("start_s", Some(0.0), Rule::NonNegative)?,
+                rise_s: keys.take_f64("rise_s", Some(0.0), Rule::NonNegative)?,
+            },
+            "pulse" => RoadSignal::Pulse {
+                vm_m: keys.take_f64("vm_m", Some(0.02), Rule::Any)?,
+                omega0_rad_s: keys.take_f64("omega0_rad_s", Some(10.4), Rule::Positive)?,
+                gamma: keys.take_f64("gamma", Some(3.0), Rule::Positive)?,
+                start_s: keys.take_f64("start_s", Some(0.0), Rule::NonNegative)?,
+            },
+            "bump" | "pothole" => {
+                let sign = if kind == "bump" { 1.0 } else { -1.0 };
+                let size_key = if kind == "bump" {
+                    "height_m"
+                } else {
+                    "depth_m"
+                };
+                RoadSignal::Bump {
+                    height_m: sign * keys.take_f64(size_key, None, Rule::Positive)?,
+                    length_m: keys.take_f64("length_m", None, Rule::Positive)?,
+                    speed_m_s: keys.take_f64("speed_m_s", None, Rule::Positive)?,
+                    start_s: keys.take_f64("start_s", Some(0.0), Rule::NonNegative)?,
+                }
+            }
+            "iso8608" => {
+                let class = keys.take_class()?;
+                let speed = keys.take_f64("speed_m_s", Some(20.0), Rule::Positive)?;
+                let seed = keys.take_f64("seed", Some(1.0), Rule::Count)? as u64;
+                let waves = keys.take_f64("waves", Some(2000.0), Rule::Count)? as usize;
+                RoadSignal::Random(RandomProfile::new(class, speed, seed, waves)?)
+            }
+            other => {
+                return Err(Error::argument(
+                    "--road",
+                    spec,
+                    &format!("unknown road kind '{other}' (available: {ROAD_KINDS})"),
+                ))
+            }
+        };
+        keys.finish(&kind)?;
+        Ok(road)
+    }
+}
+
+/// The road kinds `--road` accepts.
+pub const ROAD_KINDS: &str = "flat, sine, step, pulse, bump, pothole, iso8608";
+
+/// The `--road SPEC` grammar, as printed by `--help` and the README.
+pub const ROAD_GRAMMAR: &str = "KIND[:key=value,...] with KIND one of \
+flat; sine:amp_m=A,freq_hz=F[,phase_deg=0,start_s=0]; step:height_m=H[,start_s=0,rise_s=0]; \
+pulse[:vm_m=0.02,omega0_rad_s=10.4,gamma=3,start_s=0] (Zhang eq. 20); \
+bump:height_m=H,length_m=L,speed_m_s=V[,start_s=0]; pothole:depth_m=D,length_m=L,speed_m_s=V[,start_s=0]; \
+iso8608[:class=C,speed_m_s=20,seed=1,waves=2000]";
+
+fn table_value_rate(time_s: &[f64], disp_m: &[f64], t: f64) -> (f64, f64) {
+    let last = time_s.len() - 1;
+    if t <= time_s[0] {
+        return (disp_m[0], 0.0);
+    }
+    if t >= time_s[last] {
+        return (disp_m[last], 0.0);
+    }
+    let k = time_s.partition_point(|&x| x <= t) - 1;
+    let slope = (disp_m[k + 1] - disp_m[k]) / (time_s[k + 1] - time_s[k]);
+    (disp_m[k] + slope * (t - time_s[k]), slope)
+}
+
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Rule {
+    Any,
+    Positive,
+    NonNegative,
+    /// A whole number ≥ 0.
+    Count,
+}
+
+/// `KIND:key=value,...` after the kind is split off; keys are consumed so leftovers are errors.
+#[derive(Debug)]
+pub(crate) struct KeyedSpec {
+    option: &'static str,
+    spec: String,
+    values: BTreeMap<String, String>,
+    accepted: Vec<String>,
+}
+
+/// Splits `KIND[:k=v,...]`, refusing empty and repeated keys.
+pub(crate) fn parse_keyed(spec: &str, option: &'static str) -> Result<(String, KeyedSpec)> {
+    let spec_t = spec.trim();
+    let (kind, rest) = match spec_t.split_once(':') {
+        Some((k, r)) => (k.trim(), r),
+        None => (spec_t, ""),
+    };
+    if kind.is_empty() {
+        return Err(Error::argument(
+            option,
+            spec,
+            "is empty: expected KIND[:key=value,...]",
+        ));
+    }
+    let mut values = BTreeMap::new();
+    for part in rest.split(',').map(str::trim).filter(|p| !p.is_empty()) {
+        let (k, v) = part
+            .split_once('=')
+            .ok_or_else(|| Error::argument(option, spec, &format!("'{part}' is not key=value")))?;
+        if values
+            .insert(k.trim().to_string(), v.trim().to_string())
+            .is_some()
+        {
+            return Err(Error::argument(
+                option,
+                spec,
+                &format!("key '{}' given twice", k.trim()),
+            ));
+        }
+    }
+    Ok((
+        kind.to_string(),
+        KeyedSpec {
+            option,
+            spec: spec.to_string(),
+            values,
+            accepted: Vec::new(),
+        },
+    ))
+}
+
+impl KeyedSpec {
+    pub(crate) fn take_f64(&mut self, key: &str, default: Option<f64>, rule: Rule) -> Result<f64> {
+        self.accepted.push(key.to_string());
+        let Some(text) = self.values.remove(key) else {
+            return default.ok_or_else(|| {
+                Error::argument(self.option, &self.spec, &format!("needs {key}=..."))
+            });
+        };
+        let name = format!("{} {key}", self.option);
+        let v: f64 = text
+            .parse()
+            .map_err(|_| Error::argument(&name, &text, "is not a number"))?;
+        let ok = v.is_finite()
+            && match rule {
+                Rule::Any => true,
+                Rule::Positive => v > 0.0,
+                Rule::NonNegative => v >= 0.0,
+                Rule::Count => v >= 0.0 && v.fract() == 0.0 && v < 9.0e15,
+            };
+        if !ok {
+            let why = match rule {
+                Rule::Any => "must be a finite number",
+                Rule::Positive => "must be a positive finite number",
+                Rule::NonNegative => "must be zero or positive",
+                Rule::Count => "must be a whole number >= 0",
+            };
+            return Err(Error::argument(&name, &text, why));
+        }
+        Ok(v)
+    }
+
+    /// A raw text value (for keys that are not numbers).
+    pub(crate) fn take_text(&mut self, key: &str) -> Option<String> {
+        self.accepted.push(key.to_string());
+        self.values.remove(key)
+    }
+
+    /// A number that may be left out (no default).
+    pub(crate) fn take_optional_f64(&mut self, key: &str) -> Result<Option<f64>> {
+        if self.values.contains_key(key) {
+            self.take_f64(key, None, Rule::Any).map(Some)
+        } else {
+            self.accepted.push(key.to_string());
+            Ok(None)
+        }
+    }
+
+    fn take_class(&mut self) -> Result<char> {
+        self.accepted.push("class".to_string());
+        let text = self.values.remove("class").unwrap_or_else(|| "C".into());
+        let mut chars = text.chars();
+        match (chars.next(), chars.next()) {
+            (Some(c), None) => RoadSpectrum::class(c.to_ascii_uppercase())
+                .map(|_| c.to_ascii_uppercase())
+                .map_err(|_| {
+                    Error::argument(
+                        &format!("{} class", self.option),
+                        &text,
+                        "must be one of A-H",
+                    )
+                }),
+            _ => Err(Error::argument(
+                &format!("{} class", self.option),
+                &text,
+                "must be one of A-H",
+            )),
+        }
+    }
+
+    /// Errors on keys nobody took, naming the ones `kind` accepts.
+    pub(crate) fn finish(self, kind: &str) -> Result<()> {
+        if let Some(k) = self.values.keys().next() {
+            return Err(Error::argument(
+                self.option,
+                &self.spec,
+                &format!(
+                    "unknown key '{k}' for '{kind}' (accepted: {})",
+                    if self.accepted.is_empty() {
+                        "none".to_string()
+                    } else {
+                        self.accepted.join(", ")
+                    }
+                ),
+            ));
+        }
+        Ok(())
+    }
+}

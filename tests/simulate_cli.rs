@@ -1,0 +1,299 @@
+//! `ridelab simulate` as a user runs it: the CSV and JSON contracts, the plot, the rear road,
+//! controllers, and bad input refused with exit code 2, one line naming the option, nothing written.
+
+mod common;
+
+use common::*;
+use serde_json::Value;
+
+#[test]
+fn csv_header_is_time_then_the_named_outputs() {
+    let out = ok_stdout(&[
+        "simulate",
+        "--road",
+        "pulse",
+        "--duration-s",
+        "2",
+        "--dt-s",
+        "0.01",
+        "--outputs",
+        "body_accel,pitch_accel,front_travel",
+    ]);
+    let mut lines = out.lines();
+    assert_eq!(
+        lines.next(),
+        Some("time_s,body_accel,pitch_accel,front_travel")
+    );
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 201);
+    assert_eq!(rows[0], vec![0.0, 0.0, 0.0, 0.0]);
+    assert!((rows[200][0] - 2.0).abs() < 1e-12);
+    // The pulse moves the body: a non-trivial response that decays.
+    let peak = rows.iter().map(|r| r[1].abs()).fold(0.0, f64::max);
+    assert!(peak > 0.5 && rows[200][1].abs() < 0.1 * peak, "peak {peak}");
+}
+
+#[test]
+fn json_has_time_and_outputs_keys_and_agrees_with_csv() {
+    let args = [
+        "simulate",
+        "--road",
+        "sine:amp_m=0.025,freq_hz=1.5",
+        "--duration-s",
+        "1",
+        "--dt-s",
+        "0.005",
+        "--outputs",
+        "body_accel,rear_travel",
+    ];
+    let csv = ok_stdout(&args);
+    let mut json_args = args.to_vec();
+    json_args.extend(["--format", "json"]);
+    let v: Value = serde_json::from_str(&ok_stdout(&json_args)).unwrap();
+    let t = v["time_s"].as_array().unwrap();
+    let a = v["outputs"]["body_accel"].as_array().unwrap();
+    assert_eq!(t.len(), 201);
+    assert_eq!(a.len(), 201);
+    assert_eq!(v["units"]["body_accel"], "m/s^2");
+    assert_eq!(v["method"], "exact_foh");
+    assert_eq!(v["design"], "coupled");
+    let row: Vec<f64> = csv
+        .lines()
+        .nth(101)
+        .unwrap()
+        .split(',')
+        .map(|x| x.parse().unwrap())
+        .collect();
+    assert_eq!(row[0], t[100].as_f64().unwrap());
+    assert_eq!(row[1], a[100].as_f64().unwrap());
+}
+
+#[test]
+fn delayed_rear_road_is_the_front_road_wheelbase_over_speed_later() {
+    let out = ok_stdout(&[
+        "simulate",
+        "--road",
+        "bump:height_m=0.05,length_m=0.5,speed_m_s=10",
+        "--rear-road",
+        "delayed",
+        "--duration-s",
+        "1",
+        "--dt-s",
+        "0.002",
+        "--outputs",
+        "front_tyre_deflection,rear_tyre_deflection,rear_wheel_disp",
+        "--format",
+        "json",
+    ]);
+    let v: Value = serde_json::from_str(&out).unwrap();
+    let rear: Vec<f64> = v["outputs"]["rear_wheel_disp"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    // Wheelbase 2.74 m at 10 m/s: the rear wheel is untouched (by the road) until 0.274 s; it
+    // only moves through the body before then, far less than after.
+    let before = rear[..130].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let after = rear[137..].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    assert!(after > 10.0 * before, "before {before}, after {after}");
+    let e = run_cli(&[
+        "simulate",
+        "--road",
+        "pulse",
+        "--rear-road",
+        "delayed",
+        "--duration-s",
+        "1",
+    ]);
+    assert_eq!(e.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&e.stderr).contains("needs a speed"));
+    ok_stdout(&[
+        "simulate",
+        "--road",
+        "pulse",
+        "--rear-road",
+        "delayed",
+        "--speed-m-s",
+        "15",
+        "--duration-s",
+        "0.5",
+        "--outputs",
+        "body_accel",
+    ]);
+}
+
+#[test]
+fn controllers_run_from_the_command_line_and_write_a_plot() {
+    let dir = scratch_dir("simulate-plot");
+    let svg = dir.join("mr.svg");
+    let out = ok_stdout(&[
+        "simulate",
+        "--controller",
+        "mr-semi-decoupled",
+        "--road",
+        "pulse",
+        "--duration-s",
+        "1",
+        "--outputs",
+        "body_accel,front_wheel_damper_force,front_mr_voltage",
+        "--format",
+        "json",
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    let v: Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["method"], "dormand_prince");
+    assert_eq!(v["controller"]["kind"], "mr_semi_decoupled");
+    assert!(v["solver_stats"]["accepted_steps"].as_u64().unwrap() > 100);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.starts_with("<svg") && text.contains("front_mr_voltage"));
+    // A quarter car with a semi-active damper.
+    let q = ok_stdout(&[
+        "simulate",
+        "--model",
+        "data/patil2012_lab_rig.json",
+        "--controller",
+        "skyhook-continuous:c_sky=400,c_min=50,c_max=600",
+        "--road",
+        "sine:amp_m=0.03,freq_hz=3",
+        "--duration-s",
+        "0.5",
+        "--outputs",
+        "body_accel,damping_coefficient",
+    ]);
+    assert!(q.starts_with("time_s,body_accel,damping_coefficient\n"));
+}
+
+#[test]
+fn bad_input_is_refused_with_exit_2_and_nothing_written() {
+    let dir = scratch_dir("simulate-bad");
+    let out = dir.join("out.csv");
+    let plot = dir.join("p.svg");
+    let o = out.to_str().unwrap();
+    let p = plot.to_str().unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec!["--road", "pulse", "--duration-s", "-1"],
+            "--duration-s = -1",
+        ),
+        (
+            vec!["--road", "pulse", "--duration-s", "0.5", "--dt-s", "1"],
+            "must not exceed --duration-s",
+        ),
+        (
+            vec!["--road", "pulse", "--duration-s", "1", "--dt-s", "0"],
+            "--dt-s = 0",
+        ),
+        (
+            vec![
+                "--road",
+                "pulse",
+                "--duration-s",
+                "1",
+                "--controller",
+                "fuzzy",
+            ],
+            "unknown controller 'fuzzy'",
+        ),
+        (
+            vec!["--road", "wobble", "--duration-s", "1"],
+            "unknown road kind 'wobble'",
+        ),
+        (
+            vec!["--road", "sine:amp_m=0.01", "--duration-s", "1"],
+            "needs freq_hz",
+        ),
+        (
+            vec![
+                "--road",
+                "pulse",
+                "--duration-s",
+                "1",
+                "--outputs",
+                "body_acel",
+            ],
+            "unknown output 'body_acel'",
+        ),
+        (
+            vec!["--road", "pulse", "--duration-s", "1", "--design", "fancy"],
+            "unknown design 'fancy'",
+        ),
+        (
+            vec![
+                "--model",
+                "data/patil2012_lab_rig.json",
+                "--road",
+                "pulse",
+                "--rear-road",
+                "pulse",
+                "--duration-s",
+                "1",
+            ],
+            "a quarter car has one wheel",
+        ),
+        (
+            vec!["--road", "pulse", "--duration-s", "1", "--plot", "x.png"],
+            "must name a .svg file",
+        ),
+        (
+            vec![
+                "--road",
+                "pulse",
+                "--duration-s",
+                "1",
+                "--design",
+                "coupled",
+                "--controller",
+                "skyhook",
+            ],
+            "cannot be used with",
+        ),
+        (
+            vec![
+                "--road",
+                "pulse",
+                "--duration-s",
+                "1",
+                "--rear-road",
+                "delayed",
+                "--speed-m-s",
+                "-3",
+            ],
+            "speed",
+        ),
+        (
+            vec![
+                "--road",
+                "pulse",
+                "--duration-s",
+                "1",
+                "--controller",
+                "skyhook:c_min=9000",
+            ],
+            "must not exceed c_max",
+        ),
+    ];
+    for (args, want) in cases {
+        let mut full = vec!["simulate"];
+        full.extend(&args);
+        full.extend(["--out", o, "--plot", p]);
+        // The last --plot wins in clap, so the .png case keeps its own value.
+        if args.contains(&"x.png") {
+            full.truncate(full.len() - 2);
+        }
+        let r = run_cli(&full);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: {err}");
+        assert_eq!(
+            err.trim().lines().count(),
+            1,
+            "{args:?}: one line, got {err}"
+        );
+        assert!(!err.contains("panicked"));
+        assert!(!out.exists() && !plot.exists(), "{args:?} wrote output");
+    }
+}

@@ -1,0 +1,456 @@
+//! Controlled suspensions and the integrator against independent routes: linear laws through the
+//! Dormand–Prince integrator against the exact linear closed loop, the integrator's convergence
+//! order, semi-active dampers that never add energy, the switching rules' truth tables and the MR
+//! damper's dissipation over a cycle.
+
+mod common;
+
+use ridelab::channel::Channel;
+use ridelab::lti::discretize::Hold;
+use ridelab::lti::{close_static_loop, StateSpace};
+use ridelab::model::Vehicle;
+use ridelab::time::control::{mr_command, ControllerSpec, SemiActive, SemiActiveRule};
+use ridelab::time::controlled::ControlledVehicle;
+use ridelab::time::mr_damper::BoucWen;
+use ridelab::time::ode::{integrate, Switched, Tolerances};
+use ridelab::time::{simulate_linear, time_grid, RoadSignal};
+use ridelab::Model;
+
+fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |m, x| m.max(x.abs()))
+}
+
+fn tight(n: usize) -> Tolerances {
+    Tolerances {
+        rtol: 1e-11,
+        atol: vec![1e-14; n],
+        fixed_step_s: None,
+        max_steps: 10_000_000,
+    }
+}
+
+fn step_road() -> RoadSignal {
+    RoadSignal::Step {
+        height_m: 0.05,
+        start_s: 0.0,
+        rise_s: 0.0,
+    }
+}
+
+/// Every plant output of `got` against the same-named output of `want`, relative to its peak.
+fn assert_same_outputs(
+    got: &ridelab::time::TimeResponse,
+    want: &ridelab::time::TimeResponse,
+    rel: f64,
+    what: &str,
+) {
+    assert_eq!(got.time_s.len(), want.time_s.len());
+    for (c, ch) in want.channels.iter().enumerate() {
+        let g = got.series(&ch.name).unwrap();
+        let peak = max_abs(&want.values[c]).max(1e-300);
+        for (k, (gk, wk)) in g.iter().zip(&want.values[c]).enumerate() {
+            let d = (gk - wk).abs();
+            assert!(
+                d <= rel * peak,
+                "{what}: {} at {} s: {gk} vs {wk} ({d:e} of peak {peak:e})",
+                ch.name,
+                got.time_s[k],
+            );
+        }
+    }
+}
+
+#[test]
+fn active_skyhook_through_the_integrator_equals_the_exact_linear_loop() {
+    // F = −c_sky x_s' is linear, so the closed loop can also be built as a state space and
+    // discretised exactly (the step road is constant after t = 0, so FOH is exact). With
+    // rtol 1e-11 the integrator's global error stays below 1e-8 of each output's peak.
+    for path in [
+        "data/patil2012_lab_rig.json",
+        "data/ali2023_quarter_car.json",
+    ] {
+        let model = Model::from_file(&common::repo_path(path)).unwrap();
+        let Vehicle::QuarterCar(q) = &model.vehicle else {
+            panic!()
+        };
+        let c_sky = 600.0;
+        let open = StateSpace::from_mechanical(
+            &q.mechanical()
+                .with_force_input(Channel::new("actuator_force", "N", ""), &[1.0, -1.0]),
+        )
+        .unwrap();
+        let closed = close_static_loop(
+            &open,
+            &["actuator_force"],
+            &["body_vel"],
+            &faer::mat![[-c_sky]],
+        )
+        .unwrap();
+        let t = time_grid(1.5, 0.001).unwrap();
+        let exact = simulate_linear(&closed, &[step_road()], &t, Hold::First).unwrap();
+        let spec = ControllerSpec::ActiveSkyhook {
+            c_sky_n_s_per_m: c_sky,
+        };
+        let cv = ControlledVehicle::new(&model, &spec, vec![step_road()]).unwrap();
+        let got = cv.simulate(&t, Some(tight(4))).unwrap();
+        assert_same_outputs(&got, &exact, 1e-8, path);
+        assert!(got.stats.accepted_steps > 10);
+    }
+}
+
+#[test]
+fn semi_active_with_a_fixed_coefficient_is_the_passive_car() {
+    // c_min = c_max = the model's c_s: the controlled damper is the passive one, so the switched
+    // half car (damping removed, force inputs added, rule applied) must equal the linear model.
+    for path in ["data/zhang2016_table1.json", "data/thuan_half_car.json"] {
+        let model = Model::from_file(&common::repo_path(path)).unwrap();
+        let Vehicle::HalfCar(h) = &model.vehicle else {
+            panic!()
+        };
+        let c = h.front.damping_n_s_per_m;
+        let spec = ControllerSpec::parse(&format!("skyhook:c_min={c},c_max={c}")).unwrap();
+        let roads = vec![step_road(), RoadSignal::Flat];
+        let t = time_grid(2.0, 0.002).unwrap();
+        let exact =
+            simulate_linear(&model.state_space(None).unwrap(), &roads, &t, Hold::First).unwrap();
+        let got = ControlledVehicle::new(&model, &spec, roads)
+            .unwrap()
+            .simulate(&t, Some(tight(8)))
+            .unwrap();
+        assert_same_outputs(&got, &exact, 1e-8, path);
+    }
+}
+
+/// x'' = −ω² x − 2ζω x' (no held values), for the convergence study.
+struct Oscillator;
+impl Switched for Oscillator {
+    fn dim(&self) -> usize {
+        2
+    }
+    fn n_held(&self) -> usize {
+        0
+    }
+    fn decide(&self, _: f64, _: &[f64], _: &mut [f64]) {}
+    fn rhs(&self, _: f64, x: &[f64], _: &[f64], dx: &mut [f64]) {
+        let (w, z) = (2.0 * std::f64::consts::PI, 0.1);
+        dx[0] = x[1];
+        dx[1] = -w * w * x[0] - 2.0 * z * w * x[1];
+    }
+}
+
+fn oscillator_error(step: f64) -> f64 {
+    let (w, z): (f64, f64) = (2.0 * std::f64::consts::PI, 0.1);
+    let wd = w * (1.0 - z * z).sqrt();
+    let exact = |t: f64| (-z * w * t).exp() * ((wd * t).cos() + z * w / wd * (wd * t).sin());
+    let tol = Tolerances {
+        rtol: 0.0,
+        atol: vec![1.0; 2],
+        fixed_step_s: Some(step),
+        max_steps: 1_000_000,
+    };
+    let times: Vec<f64> = (0..=20).map(|k| k as f64 * 0.1).collect();
+    let mut err: f64 = 0.0;
+    integrate(&Oscillator, &[1.0, 0.0], &times, &[], &tol, |_, t, x, _| {
+        err = err.max((x[0] - exact(t)).abs());
+    })
+    .unwrap();
+    err
+}
+
+#[test]
+fn dormand_prince_converges_at_fifth_order() {
+    // Fixed steps on an exact solution: halving h divides the error by ≈ 2⁵ (the dense output is
+    // 4th order, so the steps land on the output times here: h divides 0.1).
+    let steps = [0.02, 0.01, 0.005];
+    let errs: Vec<f64> = steps.iter().map(|&h| oscillator_error(h)).collect();
+    for w in errs.windows(2) {
+        let order = (w[0] / w[1]).log2();
+        assert!(
+            (4.6..5.6).contains(&order),
+            "observed order {order} from {errs:?}"
+        );
+    }
+    assert!(errs[2] < 1e-9, "{errs:?}");
+}
+
+#[test]
+fn adaptive_steps_meet_the_tolerance() {
+    // With error control the global error tracks rtol: 1e-8 → error ≲ 1e-7 over two seconds.
+    let (w, z): (f64, f64) = (2.0 * std::f64::consts::PI, 0.1);
+    let wd = w * (1.0 - z * z).sqrt();
+    let exact = |t: f64| (-z * w * t).exp() * ((wd * t).cos() + z * w / wd * (wd * t).sin());
+    let times: Vec<f64> = (0..=200).map(|k| k as f64 * 0.01).collect();
+    let mut err: f64 = 0.0;
+    let tol = Tolerances {
+        rtol: 1e-8,
+        atol: vec![1e-10; 2],
+        fixed_step_s: None,
+        max_steps: 100_000,
+    };
+    let stats = integrate(&Oscillator, &[1.0, 0.0], &times, &[], &tol, |_, t, x, _| {
+        err = err.max((x[0] - exact(t)).abs());
+    })
+    .unwrap();
+    assert!(err < 1e-7, "error {err:e}");
+    assert!(stats.accepted_steps < 2000, "{stats:?}");
+}
+
+#[test]
+fn semi_active_dampers_never_add_energy() {
+    // F = −c v_rel with c ∈ [c_min, c_max]: the power F·v_rel is ≤ 0 at every sample, for every
+    // rule, on a sine, a step and a random road. On–off rules only ever use c_min or c_max.
+    let model = Model::zhang2016();
+    let specs = [
+        "skyhook",
+        "skyhook-continuous:c_sky=3000",
+        "groundhook",
+        "groundhook-continuous:c_gnd=2000",
+        "hybrid:alpha=0.3",
+        "hybrid:alpha=0.7,rule=on-off",
+        "skyhook-continuous:sample_hz=0",
+    ];
+    let roads = [
+        "sine:amp_m=0.025,freq_hz=1.5",
+        "step:height_m=0.05",
+        "iso8608:class=C,speed_m_s=20,seed=2,waves=400",
+    ];
+    for spec in specs {
+        let c = ControllerSpec::parse(spec).unwrap();
+        let ControllerSpec::SemiActive(sa) = &c else {
+            panic!()
+        };
+        for road in roads {
+            let front = RoadSignal::parse(road).unwrap();
+            let cv = ControlledVehicle::new(&model, &c, vec![front, RoadSignal::Flat]).unwrap();
+            let r = cv.simulate(&time_grid(3.0, 0.002).unwrap(), None).unwrap();
+            for p in ["front_", "rear_"] {
+                let power = r.series(&format!("{p}damper_power")).unwrap();
+                let coeff = r.series(&format!("{p}damping_coefficient")).unwrap();
+                let force = r.series(&format!("{p}damper_force")).unwrap();
+                let scale = max_abs(force) * 1.0;
+                assert!(
+                    power.iter().all(|&w| w <= 1e-12 * scale),
+                    "{spec} on {road}: {p} power {}",
+                    power.iter().cloned().fold(f64::MIN, f64::max)
+                );
+                assert!(coeff
+                    .iter()
+                    .all(|&c| c >= sa.c_min_n_s_per_m && c <= sa.c_max_n_s_per_m));
+                if sa.rule == SemiActiveRule::OnOff {
+                    assert!(coeff
+                        .iter()
+                        .all(|&c| c == sa.c_min_n_s_per_m || c == sa.c_max_n_s_per_m));
+                }
+                // It does switch: both ends are used on these roads.
+                assert!(
+                    coeff.contains(&sa.c_min_n_s_per_m),
+                    "{spec} on {road}: never c_min"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn ideal_switching_stops_at_located_crossings() {
+    // sample_hz = 0: decisions change only at guard crossings, located on the dense output. On
+    // a sine the on–off skyhook switches a few times per cycle per corner; every switch is an
+    // event, and the power stays ≤ 0 through them.
+    let model = Model::zhang2016();
+    let spec = ControllerSpec::parse("skyhook:sample_hz=0").unwrap();
+    let road = RoadSignal::parse("sine:amp_m=0.025,freq_hz=1.5").unwrap();
+    let cv = ControlledVehicle::new(&model, &spec, vec![road, RoadSignal::Flat]).unwrap();
+    let r = cv.simulate(&time_grid(3.0, 0.002).unwrap(), None).unwrap();
+    assert!(
+        (10..2000).contains(&r.stats.switching_events),
+        "{:?}",
+        r.stats
+    );
+    assert_eq!(r.stats.controller_samples, 0);
+    let power = r.series("front_damper_power").unwrap();
+    assert!(power.iter().all(|&w| w <= 0.0));
+}
+
+#[test]
+fn skyhook_rules_truth_table() {
+    let sky = SemiActive {
+        rule: SemiActiveRule::OnOff,
+        alpha: 1.0,
+        c_sky_n_s_per_m: 2000.0,
+        c_gnd_n_s_per_m: 0.0,
+        c_min_n_s_per_m: 300.0,
+        c_max_n_s_per_m: 3000.0,
+        sample_hz: 0.0,
+    };
+    // (v_body, v_wheel) → dissipative? The classic rule: v_s (v_s − v_u) > 0 → c_max.
+    for (vb, vw, on) in [
+        (1.0, 0.0, true),
+        (1.0, 2.0, false),
+        (-1.0, 0.0, true),
+        (-1.0, -3.0, false),
+        (0.5, 0.2, true),
+    ] {
+        let d = sky.guard(vb, vw) < 0.0;
+        assert_eq!(d, on, "({vb}, {vw})");
+        assert_eq!(sky.coefficient(vb, vw, d), if on { 3000.0 } else { 300.0 });
+    }
+    // Continuous skyhook: c = c_sky v_s / v_rel, clipped.
+    let cont = SemiActive {
+        rule: SemiActiveRule::Continuous,
+        ..sky
+    };
+    assert_eq!(cont.coefficient(1.0, 0.0, true), 2000.0);
+    assert_eq!(cont.coefficient(1.0, 0.9, true), 3000.0); // 20 000 clipped
+    assert_eq!(cont.coefficient(0.1, -1.0, true), 300.0); // 182 clipped up
+    assert_eq!(cont.coefficient(1.0, 1.0, true), 3000.0); // v_rel = 0
+                                                          // Groundhook: the wheel's velocity decides: v_u (v_s − v_u) < 0 → c_max.
+    let gnd = SemiActive {
+        alpha: 0.0,
+        c_gnd_n_s_per_m: 2000.0,
+        ..sky
+    };
+    assert!(gnd.guard(0.0, 1.0) < 0.0 && gnd.guard(2.0, 1.0) > 0.0);
+    // MR command: zero whenever the desired wheel force would add energy.
+    let mr = BoucWen::SPENCER_1997;
+    assert_eq!(mr_command(&mr, 100.0, 10.0, 0.5), 0.0); // desired pushes along the stroke
+    assert_eq!(mr_command(&mr, -100.0, -10.0, 0.5), mr.v_max); // needs more resisting force
+    assert_eq!(mr_command(&mr, -100.0, -300.0, 0.5), 0.0); // already beyond the desired force
+}
+
+/// One Spencer damper driven with a harmonic stroke at a fixed voltage.
+struct Stroked {
+    damper: BoucWen,
+    amp_m: f64,
+    w: f64,
+    volts: f64,
+}
+impl Switched for Stroked {
+    fn dim(&self) -> usize {
+        4 // y, z, u, and the work done on the damper ∫F ẋ dt
+    }
+    fn n_held(&self) -> usize {
+        0
+    }
+    fn decide(&self, _: f64, _: &[f64], _: &mut [f64]) {}
+    fn rhs(&self, t: f64, s: &[f64], _: &[f64], dx: &mut [f64]) {
+        let (x, xd) = (
+            self.amp_m * (self.w * t).sin(),
+            self.amp_m * self.w * (self.w * t).cos(),
+        );
+        let (d, f) = self.damper.evaluate(x, xd, &[s[0], s[1], s[2]], self.volts);
+        dx[..3].copy_from_slice(&d);
+        dx[3] = f * xd;
+    }
+}
+
+#[test]
+fn mr_damper_dissipates_over_a_cycle_and_more_with_field() {
+    // Over one steady cycle the work done on the damper ∮F dx is positive (it absorbs energy),
+    // and grows with voltage (the field stiffens the Bouc–Wen element): Spencer's Fig. 5 shape.
+    let mut work = Vec::new();
+    for volts in [0.0, 1.0, 2.25] {
+        let sys = Stroked {
+            damper: BoucWen::SPENCER_1997,
+            amp_m: 0.01,
+            w: 2.0 * std::f64::consts::PI * 2.5,
+            volts,
+        };
+        let times = [0.0, 1.6, 2.0]; // two cycles to settle the voltage lag, then one cycle
+        let mut w_at = [0.0; 3];
+        integrate(&sys, &[0.0; 4], &times, &[], &tight(4), |k, _, s, _| {
+            w_at[k] = s[3]
+        })
+        .unwrap();
+        let cycle = w_at[2] - w_at[1];
+        assert!(cycle > 0.0, "{volts} V: {cycle} J");
+        work.push(cycle);
+    }
+    assert!(work[0] < work[1] && work[1] < work[2], "{work:?}");
+}
+
+#[test]
+fn semi_decoupled_mr_run_is_steady_and_dissipative() {
+    // Zhang §5.4 on Table 1 under the rounded pulse: the run ends at rest, the voltage stays in
+    // [0, V_max], the command is 0 V wherever the desired force would add energy, and the MR
+    // dampers absorb net energy (the Bouc–Wen element may return a little within a cycle).
+    let model = Model::zhang2016();
+    let spec = ControllerSpec::parse("mr-semi-decoupled").unwrap();
+    let cv = ControlledVehicle::new(
+        &model,
+        &spec,
+        vec![RoadSignal::parse("pulse").unwrap(), RoadSignal::Flat],
+    )
+    .unwrap();
+    let r = cv.simulate(&time_grid(4.0, 0.001).unwrap(), None).unwrap();
+    for p in ["front_", "rear_"] {
+        let v = r.series(&format!("{p}mr_voltage")).unwrap();
+        assert!(v.iter().all(|&u| (-1e-12..=2.25 + 1e-12).contains(&u)));
+        let power = r.series(&format!("{p}wheel_damper_power")).unwrap();
+        let net: f64 = power.iter().sum::<f64>() * 0.001;
+        assert!(net < 0.0, "{p}: net {net} J");
+    }
+    let accel = r.series("body_accel").unwrap();
+    assert!(accel.last().unwrap().abs() < 1e-3 * max_abs(accel));
+    assert!(r.stats.controller_samples >= 3999, "{:?}", r.stats);
+}
+
+#[test]
+fn controllers_are_refused_where_they_do_not_apply() {
+    let q = Model::from_file(&common::repo_path("data/patil2012_lab_rig.json")).unwrap();
+    let e = ControlledVehicle::new(
+        &q,
+        &ControllerSpec::parse("mr-semi-decoupled").unwrap(),
+        vec![RoadSignal::Flat],
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("needs a half car"), "{e}");
+    let e = ControlledVehicle::new(
+        &q,
+        &ControllerSpec::parse("state-feedback:k=1;2").unwrap(),
+        vec![RoadSignal::Flat],
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("needs 4 gains"), "{e}");
+    for (spec, want) in [
+        ("skyhook:c_min=5000,c_max=3000", "must not exceed c_max"),
+        ("hybrid:alpha=1.5", "must lie in [0, 1]"),
+        ("lqr", "unknown controller 'lqr'"),
+        ("skyhook:c_sky=1", "unknown key 'c_sky'"),
+        ("active-skyhook", "needs c_sky"),
+        ("state-feedback:k=1;x", "is not a finite number"),
+    ] {
+        let e = ControllerSpec::parse(spec).unwrap_err().to_string();
+        assert!(e.contains(want), "{spec}: {e}");
+    }
+}
+
+#[test]
+fn state_feedback_equals_the_exact_linear_loop() {
+    // F = −K x on the rig: a general linear law through the integrator vs exact discretisation.
+    let model = Model::from_file(&common::repo_path("data/patil2012_lab_rig.json")).unwrap();
+    let Vehicle::QuarterCar(q) = &model.vehicle else {
+        panic!()
+    };
+    let k = [800.0, -300.0, 150.0, 20.0];
+    let open = StateSpace::from_mechanical(
+        &q.mechanical()
+            .with_force_input(Channel::new("actuator_force", "N", ""), &[1.0, -1.0]),
+    )
+    .unwrap();
+    // Close F = −K x through outputs equal to the states (x_s, x_u, x_s', x_u' here: c_t = 0).
+    let closed = close_static_loop(
+        &open,
+        &["actuator_force"],
+        &["body_disp", "wheel_disp", "body_vel", "wheel_vel"],
+        &faer::mat![[-k[0], -k[1], -k[2], -k[3]]],
+    )
+    .unwrap();
+    let t = time_grid(1.0, 0.001).unwrap();
+    let exact = simulate_linear(&closed, &[step_road()], &t, Hold::First).unwrap();
+    let spec = ControllerSpec::parse("state-feedback:k=800;-300;150;20").unwrap();
+    let got = ControlledVehicle::new(&model, &spec, vec![step_road()])
+        .unwrap()
+        .simulate(&t, Some(tight(4)))
+        .unwrap();
+    assert_same_outputs(&got, &exact, 1e-8, "state feedback");
+}
