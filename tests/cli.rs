@@ -40,12 +40,16 @@ fn report_writes_every_file_and_nothing_else() {
     let want = [
         ".ridelab-report",
         "data.json",
+        "fig11_semi_decoupled.svg",
+        "fig6_forces.svg",
         "fig7a_t_g.svg",
         "fig7b_rms_a_phi.svg",
         "fig7c_t_sf.svg",
         "fig7d_t_sr.svg",
         "fig7e_t_df.svg",
         "fig7f_t_dr.svg",
+        "fig8_pulse.svg",
+        "fig_equivalent_transmissibility.svg",
         "index.html",
         "indexes.csv",
         "modes.json",
@@ -57,8 +61,28 @@ fn report_writes_every_file_and_nothing_else() {
         "psd_pitch_accel.svg",
         "ride.json",
         "summary.md",
+        "time.json",
     ];
     assert_eq!(names, want, "exactly the report files, no temporaries");
+    // The seeds' controlled suspensions go beside it.
+    let mut controlled: Vec<String> = std::fs::read_dir(dir.join("controlled_suspensions"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    controlled.sort();
+    assert_eq!(
+        controlled,
+        [
+            ".ridelab-report",
+            "data.json",
+            "patil_rig.svg",
+            "patil_transmissibility.svg",
+            "summary.md",
+            "thuan_equivalent_transmissibility.svg",
+            "thuan_sine.svg",
+            "thuan_step.svg"
+        ]
+    );
     let data: Value =
         serde_json::from_str(&std::fs::read_to_string(out_dir.join("data.json")).unwrap()).unwrap();
     assert!(
@@ -737,8 +761,8 @@ fn report_refuses_a_foreign_directory_unless_forced_and_deletes_nothing() {
     );
     assert_eq!(
         names_in(&dir),
-        ["ours", "theirs"],
-        "no temporary or old directories left"
+        ["controlled_suspensions", "ours", "theirs"],
+        "no temporary or old directories left (the seeds' controlled report sits beside)"
     );
 }
 
@@ -784,7 +808,11 @@ fn an_interrupted_report_leaves_the_previous_one_intact() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert_eq!(names_in(&dir), ["r"], "no partial files left");
+    assert_eq!(
+        names_in(&dir),
+        ["controlled_suspensions", "r"],
+        "no partial files left (the seeds' controlled report sits beside)"
+    );
     assert!(std::fs::read_to_string(out.join("summary.md"))
         .unwrap()
         .contains("Thuan"));

@@ -18,3 +18,17 @@ fn committed_report_is_current() {
         "regenerate with `cargo run --release -- report` and commit",
     );
 }
+
+#[test]
+fn committed_controlled_report_is_current() {
+    let files = ridelab::report::time_domain::render_controlled_report(
+        &Model::thuan(),
+        &Model::patil2012(),
+    )
+    .unwrap();
+    assert_report_dir_current(
+        "reports/controlled_suspensions",
+        &files,
+        "regenerate with `cargo run --release -- report` and commit",
+    );
+}

@@ -77,8 +77,8 @@ fn six_panels_with_three_labelled_series() {
         std::str::from_utf8(&files.iter().find(|(n, _)| n == "index.html").unwrap().1).unwrap();
     assert_eq!(
         html.matches("<svg").count(),
-        6 + 3 + 1 + 2,
-        "all panels, mode shapes, the pole-zero map and the two PSDs inlined"
+        6 + 3 + 1 + 2 + 4,
+        "all panels, mode shapes, the pole-zero map, the two PSDs and the 4 time figures inlined"
     );
     assert!(
         !html.contains("src=\"") && !html.contains("href=\""),

@@ -454,3 +454,49 @@ fn state_feedback_equals_the_exact_linear_loop() {
         .unwrap();
     assert_same_outputs(&got, &exact, 1e-8, "state feedback");
 }
+
+#[test]
+fn equivalent_transmissibility_of_a_linear_run_is_the_frequency_response() {
+    // A passive car through the harmonic test, and the same car as a "semi-active" damper with
+    // c_min = c_max (integrated, switched code path): fundamental, peak and RMS ratios all equal
+    // |H(jω)|. What is left is the transient: the slowest mode decays at ζω ≈ 1.3 /s, so after
+    // the 6 s settling it is e^{-8} ≈ 3e-4 of its start; tolerance 2e-3 relative.
+    use ridelab::time::equivalent::{equivalent_transmissibility, HarmonicTest};
+    use ridelab::time::scenario::Suspension;
+    let model = Model::zhang2016();
+    let f = [0.8, 1.2, 3.0, 9.3];
+    let test = HarmonicTest {
+        settle_s: 6.0,
+        ..HarmonicTest::default()
+    };
+    let sys = model.state_space(None).unwrap();
+    let h = ridelab::lti::freqresp(&sys, &f).unwrap();
+    let c = 1000.0;
+    for susp in [
+        Suspension::Design(None),
+        Suspension::Controller(
+            ControllerSpec::parse(&format!("skyhook:c_min={c},c_max={c}")).unwrap(),
+        ),
+    ] {
+        let eq =
+            equivalent_transmissibility(&model, &susp, &["body_disp", "rear_body_disp"], &f, &test)
+                .unwrap();
+        for curve in &eq.curves {
+            let i = sys.output_index(&curve.output).unwrap();
+            for (k, &fk) in f.iter().enumerate() {
+                let want = h.at(k, i, 0).norm();
+                for (what, got) in [
+                    ("fundamental", curve.fundamental[k]),
+                    ("peak", curve.peak[k]),
+                    ("rms", curve.rms[k]),
+                ] {
+                    assert!(
+                        (got - want).abs() <= 2e-3 * want + 1e-9,
+                        "{susp:?} {} {what} at {fk} Hz: {got} vs {want}",
+                        curve.output
+                    );
+                }
+            }
+        }
+    }
+}

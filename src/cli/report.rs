@@ -2,7 +2,8 @@
 
 use std::path::PathBuf;
 
-use ridelab::report::{write_coupling_report, DEFAULT_REPORT_DIR};
+use ridelab::report::time_domain::CONTROLLED_REPORT_DIR;
+use ridelab::report::{write_controlled_report, write_coupling_report, DEFAULT_REPORT_DIR};
 use ridelab::Result;
 
 #[derive(Debug, clap::Args)]
@@ -12,6 +13,11 @@ pub struct Args {
     /// Output directory.
     #[arg(long, default_value = DEFAULT_REPORT_DIR)]
     out: PathBuf,
+    /// Where the seeds' controlled suspensions (seed 003 semi-active half car, seed 002 active
+    /// rig) are written, only without --model (default: `controlled_suspensions` beside --out,
+    /// i.e. reports/controlled_suspensions).
+    #[arg(long)]
+    controlled_out: Option<PathBuf>,
     /// Write into an existing directory that ridelab did not create (nothing is deleted).
     #[arg(long)]
     force: bool,
@@ -21,7 +27,7 @@ pub fn run(a: Args) -> Result<()> {
     let model = a.model.load()?;
     if matches!(model.vehicle, ridelab::Vehicle::HalfCar(_)) {
         eprintln!(
-            "ridelab: computing 3 designs x 6 indexes, modes and ride on 4 roads x 3 speeds for '{}' ...",
+            "ridelab: computing 3 designs x 6 indexes, modes, ride on 4 roads x 3 speeds and the time figures for '{}' ...",
             model.name
         );
     }
@@ -35,5 +41,26 @@ pub fn run(a: Args) -> Result<()> {
         m.dynamic_index,
         written.dir.display()
     );
+    if a.model.path.is_none() {
+        let controlled_out = a.controlled_out.clone().unwrap_or_else(|| {
+            let name = std::path::Path::new(CONTROLLED_REPORT_DIR)
+                .file_name()
+                .expect("a directory name");
+            match a.out.parent() {
+                Some(p) => p.join(name),
+                None => PathBuf::from(name),
+            }
+        });
+        eprintln!(
+            "ridelab: simulating seed 003's semi-active half car and seed 002's active rig ..."
+        );
+        let files = write_controlled_report(&controlled_out, a.force)?;
+        println!(
+            "wrote {} files to {}; see {}/summary.md",
+            files.len(),
+            controlled_out.display(),
+            controlled_out.display()
+        );
+    }
     Ok(())
 }

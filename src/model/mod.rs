@@ -48,7 +48,23 @@ pub struct Model {
     pub vehicle: Vehicle,
 }
 
+/// Seed 003's half car (`data/thuan_half_car.json`) and seed 002's rig (`data/patil2012_lab_rig.json`).
+pub const THUAN_JSON: &str = include_str!("../../data/thuan_half_car.json");
+pub const PATIL2012_JSON: &str = include_str!("../../data/patil2012_lab_rig.json");
+
 impl Model {
+    /// Seed 003's passive half car (Thuan, Tables 1–3).
+    pub fn thuan() -> Model {
+        Model::from_json_str(THUAN_JSON, "built-in thuan_half_car.json")
+            .expect("the built-in model is valid")
+    }
+
+    /// Seed 002's laboratory quarter-car rig (Patil & Joshi 2012).
+    pub fn patil2012() -> Model {
+        Model::from_json_str(PATIL2012_JSON, "built-in patil2012_lab_rig.json")
+            .expect("the built-in model is valid")
+    }
+
     /// Zhang et al. 2016, Table 1: the half car of the coupling study.
     pub fn zhang2016() -> Model {
         Model::from_json_str(ZHANG2016_JSON, "built-in zhang2016_table1.json")

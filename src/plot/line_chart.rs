@@ -201,7 +201,8 @@ fn padded_free(lo: f64, hi: f64) -> (f64, f64) {
 
 pub(crate) fn format_tick(v: f64) -> String {
     let a = v.abs();
-    if v == 0.0 {
+    // Tick positions computed as 0 come out as ±1e-16-ish residues; print them as the 0 they are.
+    if v.abs() < 1e-15 {
         "0".to_string()
     } else if !(1e-3..1e5).contains(&a) {
         format!("{v:.1e}")

@@ -9,6 +9,7 @@ pub mod ride;
 pub mod study;
 pub mod summary;
 pub mod sweep_table;
+pub mod time_domain;
 pub mod time_table;
 
 use std::path::{Path, PathBuf};
@@ -96,12 +97,16 @@ pub fn render_coupling_report(model: &Model) -> Result<(DesignComparison, Vec<Re
         "indexes.csv".into(),
         data::comparison_csv(&cmp).into_bytes(),
     ));
+    let time = time_domain::zhang_section(model, &cmp)?;
+    files.extend(time.files.iter().cloned());
     let summary = summary::summary_markdown(model, &cmp, &svg_names)
         + &modes::modes_markdown(&all_modes, &mode_svg_names)
-        + &ride::ride_markdown(&study, &ride_svg_names);
+        + &ride::ride_markdown(&study, &ride_svg_names)
+        + &time.markdown;
     files.push(("summary.md".into(), summary.into_bytes()));
-    let modes_html =
-        modes::modes_html(&all_modes, &mode_svgs) + &ride::ride_html(&study, &ride_svgs);
+    let modes_html = modes::modes_html(&all_modes, &mode_svgs)
+        + &ride::ride_html(&study, &ride_svgs)
+        + &time.html;
     files.push((
         "index.html".into(),
         html::index_html(model, &cmp, &panels, &modes_html).into_bytes(),
@@ -119,4 +124,12 @@ pub fn write_coupling_report(model: &Model, dir: &Path, force: bool) -> Result<W
         files: files.into_iter().map(|(n, _)| n).collect(),
         comparison,
     })
+}
+
+/// Renders seed 003's and seed 002's controlled-suspension reproductions (built-in models) and
+/// writes them into `dir` as a whole, like [`write_coupling_report`].
+pub fn write_controlled_report(dir: &Path, force: bool) -> Result<Vec<String>> {
+    let files = time_domain::render_controlled_report(&Model::thuan(), &Model::patil2012())?;
+    atomic::write_report_dir(dir, &files, force)?;
+    Ok(files.into_iter().map(|(n, _)| n).collect())
 }

@@ -5,9 +5,11 @@
 
 pub mod control;
 pub mod controlled;
+pub mod equivalent;
 pub mod linear;
 pub mod mr_damper;
 pub mod ode;
+pub mod paper_runs;
 pub mod response;
 pub mod road;
 pub mod scenario;

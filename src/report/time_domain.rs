@@ -1,0 +1,512 @@
+//! Time-domain sections of the reports: Zhang Figs. 6, 8, 11 and the semi-decoupled design's
+//! equivalent transmissibility (in `reports/zhang2016`), and seed 003's and seed 002's controlled
+//! suspensions (in `reports/controlled_suspensions`): SVG panels, extremes tables, JSON data and
+//! findings written from the numbers. The runs themselves come from `time::paper_runs`.
+
+use std::fmt::Write;
+
+use serde_json::{json, Value};
+
+use crate::analysis::coupling::DesignComparison;
+use crate::error::{Error, Result};
+use crate::model::Model;
+use crate::plot::line_chart::{render_stacked_svg, LineChart, Series};
+use crate::plot::time_series::time_series_svg;
+use crate::report::data::ensure_no_null;
+use crate::report::html::escape;
+use crate::report::RenderedFile;
+use crate::time::equivalent::EquivalentTransmissibility;
+use crate::time::paper_runs::{self, RunSet};
+
+/// Series in the JSON data are decimated to this interval (the SVGs and extremes use every
+/// sample): enough to replot any of these figures.
+pub const JSON_SERIES_DT_S: f64 = 0.005;
+
+/// Markdown and HTML of a rendered section, with the files it adds.
+#[derive(Debug, Clone, Default)]
+pub struct Section {
+    pub markdown: String,
+    pub html: String,
+    pub files: Vec<RenderedFile>,
+}
+
+fn svg_file(set: &RunSet) -> Result<RenderedFile> {
+    let runs: Vec<(String, &crate::time::TimeResponse)> =
+        set.runs.iter().map(|(l, r)| (l.clone(), r)).collect();
+    Ok((
+        format!("{}.svg", set.key),
+        time_series_svg(&set.title, &runs, &set.outputs)?.into_bytes(),
+    ))
+}
+
+fn extremes_markdown(set: &RunSet) -> String {
+    let mut s = String::from("| run | output | unit | max | at [s] | min | at [s] | RMS |\n|---|---|---|---|---|---|---|---|\n");
+    for e in &set.extremes {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {:.4} | {:.3} | {:.4} | {:.3} | {:.4} |",
+            e.run, e.output, e.unit, e.max, e.time_of_max_s, e.min, e.time_of_min_s, e.rms
+        );
+    }
+    s
+}
+
+fn extremes_html(set: &RunSet) -> String {
+    let mut h = String::from("<table>\n<tr><th>run</th><th>output</th><th>unit</th><th>max</th><th>at [s]</th><th>min</th><th>at [s]</th><th>RMS</th></tr>\n");
+    for e in &set.extremes {
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.4}</td><td>{:.3}</td><td>{:.4}</td><td>{:.3}</td><td>{:.4}</td></tr>",
+            escape(&e.run), escape(&e.output), escape(&e.unit), e.max, e.time_of_max_s, e.min, e.time_of_min_s, e.rms
+        );
+    }
+    h.push_str("</table>\n");
+    h
+}
+
+/// The run set as JSON: extremes, assumptions and every series at [`JSON_SERIES_DT_S`].
+pub fn runset_json(set: &RunSet) -> Result<Value> {
+    let mut runs = serde_json::Map::new();
+    let mut time_s = Vec::new();
+    for (label, r) in &set.runs {
+        let dt = r.time_s[1] - r.time_s[0];
+        let stride = ((JSON_SERIES_DT_S / dt).round() as usize).max(1);
+        time_s = r.time_s.iter().step_by(stride).copied().collect();
+        let mut outs = serde_json::Map::new();
+        for o in &set.outputs {
+            let v: Vec<f64> = r.series(o)?.iter().step_by(stride).copied().collect();
+            outs.insert(o.clone(), json!(v));
+        }
+        runs.insert(
+            label.clone(),
+            json!({"method": r.method, "solver_stats": r.stats, "outputs": outs}),
+        );
+    }
+    let mut v = serde_json::to_value(set).map_err(|e| Error::Numerical(e.to_string()))?;
+    v["time_s"] = json!(time_s);
+    v["runs"] = Value::Object(runs);
+    Ok(v)
+}
+
+fn peak_abs(set: &RunSet, run: &str, output: &str) -> f64 {
+    set.extreme(run, output)
+        .map_or(f64::NAN, |e| e.max.abs().max(e.min.abs()))
+}
+
+/// The fraction of samples before `until_s` with the front MR command at its maximum.
+fn full_voltage_fraction(set: &RunSet, run: &str, until_s: f64) -> f64 {
+    let Some((_, r)) = set.runs.iter().find(|(l, _)| l == run) else {
+        return f64::NAN;
+    };
+    let Ok(cmd) = r.series("front_mr_command") else {
+        return f64::NAN;
+    };
+    let n = r.time_s.partition_point(|&t| t < until_s).max(1);
+    let vmax = cmd[..n].iter().fold(0.0f64, |m, v| m.max(*v));
+    cmd[..n].iter().filter(|&&v| v > 0.0 && v == vmax).count() as f64 / n as f64
+}
+
+fn pct(a: f64, base: f64) -> f64 {
+    100.0 * (a / base - 1.0)
+}
+
+/// Findings of Figs. 8 and 11, from the extremes.
+pub fn zhang_time_findings(fig8: &RunSet, fig11: &RunSet) -> Vec<String> {
+    let mut out = Vec::new();
+    let c_phi = peak_abs(fig8, "coupled", "pitch_accel");
+    let c_dr = peak_abs(fig8, "coupled", "rear_travel");
+    for d in ["dual_damper", "ideal_decoupled"] {
+        out.push(format!(
+            "Rounded pulse (Fig. 8), `{d}`: peak |pitch accel| {:.3} rad/s² ({:+.1} % against coupled {c_phi:.3}), peak |rear travel| {:.2} mm ({:+.1} % against {:.2} mm).",
+            peak_abs(fig8, d, "pitch_accel"),
+            pct(peak_abs(fig8, d, "pitch_accel"), c_phi),
+            1e3 * peak_abs(fig8, d, "rear_travel"),
+            pct(peak_abs(fig8, d, "rear_travel"), c_dr),
+            1e3 * c_dr
+        ));
+    }
+    let mr = "semi_decoupled_mr";
+    let c11 = peak_abs(fig11, "coupled", "pitch_accel");
+    out.push(format!(
+        "Semi-decoupled with MR dampers (Fig. 11): peak |pitch accel| {:.3} rad/s² ({:+.1} % against coupled, dual damper {:+.1} %), peak |body accel| {:.3} m/s² ({:+.1} %), peak |rear travel| {:.2} mm ({:+.1} %). The front damper is at full voltage only {:.0} % of the first 2 s: at 0 V its force (c0a = 2100 N s/m between wheel and road) already exceeds the desired |K_c φ''| most of the time, which is also why the wheel-hop peak of T_df drops.",
+        peak_abs(fig11, mr, "pitch_accel"),
+        pct(peak_abs(fig11, mr, "pitch_accel"), c11),
+        pct(peak_abs(fig11, "dual_damper", "pitch_accel"), c11),
+        peak_abs(fig11, mr, "body_accel"),
+        pct(peak_abs(fig11, mr, "body_accel"), peak_abs(fig11, "coupled", "body_accel")),
+        1e3 * peak_abs(fig11, mr, "rear_travel"),
+        pct(peak_abs(fig11, mr, "rear_travel"), peak_abs(fig11, "coupled", "rear_travel")),
+        100.0 * full_voltage_fraction(fig11, mr, 2.0),
+    ));
+    out
+}
+
+/// T_g, T_sr and T_df: the linear designs' |H| and the MR design's equivalent curve.
+fn equivalent_svg(cmp: &DesignComparison, eq: &EquivalentTransmissibility) -> Result<String> {
+    let panels = [
+        ("body_disp", "t_g", "T_g body centre"),
+        ("rear_body_disp", "t_sr", "T_sr rear body"),
+        ("front_travel", "t_df", "T_df front travel"),
+    ];
+    let mut charts = Vec::new();
+    for (output, key, title) in panels {
+        let mut series: Vec<Series> = cmp
+            .designs
+            .iter()
+            .map(|d| Series {
+                label: d.design.name().to_string(),
+                points: cmp
+                    .freq_hz
+                    .iter()
+                    .zip(&d.curve(key).values)
+                    .map(|(f, v)| (*f, *v))
+                    .collect(),
+            })
+            .collect();
+        let c = eq
+            .curves
+            .iter()
+            .find(|c| c.output == output)
+            .ok_or_else(|| Error::Numerical(format!("no equivalent curve for {output}")))?;
+        series.push(Series {
+            label: format!("semi-decoupled MR (equivalent, {} cm)", 100.0 * eq.amp_m),
+            points: eq
+                .freq_hz
+                .iter()
+                .zip(&c.fundamental)
+                .map(|(f, v)| (*f, *v))
+                .collect(),
+        });
+        charts.push(LineChart {
+            title: format!("{title}: linear designs and the MR design's equivalent transmissibility"),
+            x_label: "frequency [Hz]".into(),
+            y_label: format!("{key} [1]"),
+            series,
+            x_log: false,
+            note: Some("front tyre excited; MR curve: fundamental of the steady response / input amplitude".into()),
+            size_px: (900, 320),
+            y_from_zero: true,
+        });
+    }
+    render_stacked_svg(&charts, (900, 320 * charts.len() as u32))
+}
+
+/// The frequencies of the equivalent-transmissibility runs (a run per point, so fewer than the
+/// linear grid): 0.5–20 Hz with the body and wheel-hop peaks resolved.
+pub fn equivalent_grid_hz() -> Vec<f64> {
+    let mut f: Vec<f64> = (1..=8).map(|k| 0.25 * k as f64).collect(); // 0.25–2 Hz
+    f.extend((1..=9).map(|k| 2.0 + k as f64)); // 3–11 Hz
+    f.extend([12.5, 15.0, 17.5, 20.0]);
+    f
+}
+
+/// The Zhang report's time-domain section.
+pub fn zhang_section(model: &Model, cmp: &DesignComparison) -> Result<Section> {
+    let fig6 = paper_runs::zhang_fig6(model)?;
+    let fig8 = paper_runs::zhang_fig8(model)?;
+    let fig11 = paper_runs::zhang_fig11(model)?;
+    let eq = paper_runs::zhang_semi_decoupled_equivalent(model, &equivalent_grid_hz())?;
+    let mut sec = Section::default();
+    let sets = [&fig6, &fig8, &fig11];
+    for s in sets {
+        sec.files.push(svg_file(s)?);
+    }
+    let eq_svg = equivalent_svg(cmp, &eq)?;
+    sec.files.push((
+        "fig_equivalent_transmissibility.svg".into(),
+        eq_svg.clone().into_bytes(),
+    ));
+    let doc = json!({
+        "model": model.name,
+        "figures": sets.iter().map(|s| runset_json(s)).collect::<Result<Vec<_>>>()?,
+        "semi_decoupled_equivalent_transmissibility": eq,
+    });
+    ensure_no_null(&doc, "$")?;
+    sec.files.push((
+        "time.json".into(),
+        (serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))? + "\n")
+            .into_bytes(),
+    ));
+
+    let findings = zhang_time_findings(&fig8, &fig11);
+    let md = &mut sec.markdown;
+    md.push_str("\n## Time responses (Figs. 6, 8, 11)\n\n");
+    md.push_str("Linear designs by exact discretisation (first-order hold, 1 ms); the semi-decoupled MR design by adaptive Dormand–Prince (rtol 1e-7). The rear road is flat, as in the paper.\n\n");
+    for f in &findings {
+        let _ = writeln!(md, "- {f}");
+    }
+    let _ = writeln!(
+        md,
+        "\nAssumed for the semi-decoupled design (the paper does not give them):\n"
+    );
+    for a in paper_runs::semi_decoupled_assumptions() {
+        let _ = writeln!(md, "- {a}");
+    }
+    for s in sets {
+        let _ = writeln!(
+            md,
+            "\n### {}\n\nRoad `{}`; extremes from {} s on.\n\n{}\n![{k}.svg]({k}.svg)",
+            s.title,
+            s.road,
+            s.extremes_from_s,
+            extremes_markdown(s),
+            k = s.key
+        );
+    }
+    let _ = writeln!(md, "\n### Equivalent transmissibility of the semi-decoupled design\n\nHarmonic test at {} cm on the front tyre, one run per frequency (settle ≥ 4 s and 10 periods, then 4 periods).\n\n![fig_equivalent_transmissibility.svg](fig_equivalent_transmissibility.svg)", 100.0 * eq.amp_m);
+
+    let h = &mut sec.html;
+    h.push_str("<h2>Time responses (Figs. 6, 8, 11)</h2>\n<ul>");
+    for f in &findings {
+        let _ = write!(h, "<li>{}</li>", escape(f).replace('`', ""));
+    }
+    h.push_str("</ul>\n<p>Assumed for the semi-decoupled design:</p>\n<ul>");
+    for a in paper_runs::semi_decoupled_assumptions() {
+        let _ = write!(h, "<li>{}</li>", escape(&a));
+    }
+    h.push_str("</ul>\n");
+    for (s, (name, svg)) in sets.iter().zip(&sec.files) {
+        let _ = writeln!(
+            h,
+            "<h3>{}</h3>\n{}<figure id=\"{}\">\n{}\n</figure>",
+            escape(&s.title),
+            extremes_html(s),
+            escape(name),
+            String::from_utf8_lossy(svg)
+        );
+    }
+    let _ = writeln!(h, "<h3>Equivalent transmissibility of the semi-decoupled design</h3>\n<figure id=\"fig_equivalent_transmissibility.svg\">\n{eq_svg}\n</figure>");
+    Ok(sec)
+}
+
+/// The default directory of the controlled-suspension reproductions.
+pub const CONTROLLED_REPORT_DIR: &str = "reports/controlled_suspensions";
+
+/// Seed 003's Tables 4–5 (passive, sine), as far as the extracted text can be read.
+const THUAN_TABLE: [(&str, f64, f64); 9] = [
+    ("body_disp", 0.048, -0.041),
+    ("front_body_disp", 0.0698, -0.0282),
+    ("front_body_vel", 0.4697, -0.356),
+    ("front_body_accel", 7.108, -6.721),
+    ("front_travel", 0.0846, -0.075),
+    ("rear_body_disp", 0.0886, -0.0432),
+    ("rear_body_vel", 0.6672, -0.5338),
+    ("rear_body_accel", 11.25, -12.55),
+    ("rear_travel", 0.07925, -0.0931),
+];
+
+/// The semi-active half car of seed 003 and the lab rig of seed 002, as one report directory.
+pub fn render_controlled_report(
+    thuan_model: &Model,
+    patil_model: &Model,
+) -> Result<Vec<RenderedFile>> {
+    let sine = paper_runs::thuan(thuan_model, false)?;
+    let step = paper_runs::thuan(thuan_model, true)?;
+    let eq_grid = equivalent_grid_hz();
+    let thuan_eq = crate::time::equivalent::equivalent_transmissibility(
+        thuan_model,
+        &crate::time::scenario::Suspension::Controller(
+            crate::time::control::ControllerSpec::parse(paper_runs::THUAN_CONTROLLER)?,
+        ),
+        &[
+            "body_disp",
+            "front_body_disp",
+            "rear_body_disp",
+            "front_travel",
+        ],
+        &eq_grid,
+        &crate::time::equivalent::HarmonicTest::default(),
+    )?;
+    let thuan_lin = crate::lti::freqresp(&thuan_model.state_space(None)?, &fine_grid())?;
+    let study = paper_runs::patil(patil_model, &eq_grid)?;
+    let (rig, rig_exact, rig_eq) = (
+        &study.runs,
+        &study.exact_body_transmissibility,
+        &study.active_equivalent,
+    );
+    let mut files = vec![svg_file(&sine)?, svg_file(&step)?, svg_file(rig)?];
+
+    // Semi-active vs passive transmissibility (front input), and the rig's.
+    let mut charts = Vec::new();
+    for (output, title) in [
+        ("body_disp", "body centre"),
+        ("front_body_disp", "body above the front axle"),
+        ("rear_body_disp", "body above the rear axle"),
+        ("front_travel", "front travel"),
+    ] {
+        let lin = thuan_lin.channel(output, "road_front")?;
+        let c = thuan_eq
+            .curves
+            .iter()
+            .find(|c| c.output == output)
+            .expect("requested above");
+        charts.push(LineChart {
+            title: format!(
+                "Seed 003, {title}: passive |H| and the semi-active equivalent ({} cm, front tyre)",
+                100.0 * thuan_eq.amp_m
+            ),
+            x_label: "frequency [Hz]".into(),
+            y_label: format!("{output} / road_front [1]"),
+            series: vec![
+                Series {
+                    label: "passive (linear)".into(),
+                    points: fine_grid()
+                        .iter()
+                        .zip(&lin)
+                        .map(|(f, z)| (*f, z.norm()))
+                        .collect(),
+                },
+                Series {
+                    label: "semi-active on-off skyhook (equivalent)".into(),
+                    points: thuan_eq
+                        .freq_hz
+                        .iter()
+                        .zip(&c.fundamental)
+                        .map(|(f, v)| (*f, *v))
+                        .collect(),
+                },
+            ],
+            x_log: false,
+            note: None,
+            size_px: (900, 300),
+            y_from_zero: true,
+        });
+    }
+    files.push((
+        "thuan_equivalent_transmissibility.svg".into(),
+        render_stacked_svg(&charts, (900, 300 * charts.len() as u32))?.into_bytes(),
+    ));
+    let rig_chart = LineChart {
+        title: "Seed 002 rig: body transmissibility, passive vs active skyhook".into(),
+        x_label: "frequency [Hz]".into(),
+        y_label: "body_disp / road [1]".into(),
+        series: vec![
+            Series {
+                label: "passive |H|".into(),
+                points: eq_grid
+                    .iter()
+                    .zip(&rig_exact[0].1)
+                    .map(|(f, v)| (*f, *v))
+                    .collect(),
+            },
+            Series {
+                label: "active skyhook |H| (closed loop)".into(),
+                points: eq_grid
+                    .iter()
+                    .zip(&rig_exact[1].1)
+                    .map(|(f, v)| (*f, *v))
+                    .collect(),
+            },
+            Series {
+                label: "active skyhook, harmonic test (integrated)".into(),
+                points: rig_eq
+                    .freq_hz
+                    .iter()
+                    .zip(&rig_eq.curves[0].fundamental)
+                    .map(|(f, v)| (*f, *v))
+                    .collect(),
+            },
+        ],
+        x_log: false,
+        note: Some(
+            "the integrated harmonic test must lie on the closed-loop |H|: the law is linear"
+                .into(),
+        ),
+        size_px: (900, 380),
+        y_from_zero: true,
+    };
+    files.push((
+        "patil_transmissibility.svg".into(),
+        crate::plot::line_chart::render_svg(&rig_chart)?.into_bytes(),
+    ));
+
+    let doc = json!({
+        "thuan_model": thuan_model.name,
+        "patil_model": patil_model.name,
+        "figures": [runset_json(&sine)?, runset_json(&step)?, runset_json(rig)?],
+        "thuan_semi_active_equivalent_transmissibility": thuan_eq,
+        "patil_transmissibility": {"freq_hz": eq_grid, "exact": rig_exact.iter().map(|(l, v)| json!({"design": l, "body_disp": v})).collect::<Vec<_>>(), "active_equivalent": rig_eq},
+    });
+    ensure_no_null(&doc, "$")?;
+    files.push((
+        "data.json".into(),
+        (serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))? + "\n")
+            .into_bytes(),
+    ));
+
+    let mut md = String::from("# Controlled suspensions of the seed papers\n\nWritten by `ridelab report`. Linear runs by exact discretisation; controlled runs by adaptive Dormand–Prince (rtol 1e-7), controllers decided at 1 kHz.\n\n## Seed 003: passive vs semi-active half car\n\n");
+    let _ = writeln!(
+        md,
+        "Model: {}.\n\nAssumed (the paper does not give them):\n",
+        thuan_model.name
+    );
+    for a in &sine.assumptions {
+        let _ = writeln!(md, "- {a}");
+    }
+    for f in thuan_findings(&sine, &step) {
+        let _ = writeln!(md, "- {f}");
+    }
+    md.push_str("\n### Passive, sine: ours against the paper's Tables 4–5\n\nThe paper's road is unknown, so these need not agree; they show the scale.\n\n| quantity | paper max | ours max | paper min | ours min |\n|---|---|---|---|---|\n");
+    for (o, pmax, pmin) in THUAN_TABLE {
+        if let Some(e) = sine.extreme("passive", o) {
+            let _ = writeln!(
+                md,
+                "| {o} | {pmax} | {:.4} | {pmin} | {:.4} |",
+                e.max, e.min
+            );
+        }
+    }
+    for s in [&sine, &step] {
+        let _ = writeln!(md, "\n### {}\n\nRoad `{}`, rear on the same track; extremes from {} s on.\n\n{}\n![{k}.svg]({k}.svg)", s.title, s.road, s.extremes_from_s, extremes_markdown(s), k = s.key);
+    }
+    md.push_str("\n![thuan_equivalent_transmissibility.svg](thuan_equivalent_transmissibility.svg)\n\n## Seed 002: the lab rig, passive vs active\n\n");
+    let _ = writeln!(md, "Model: {}.\n\nAssumed:\n", patil_model.name);
+    for a in &rig.assumptions {
+        let _ = writeln!(md, "- {a}");
+    }
+    let worst = rig_exact[1]
+        .1
+        .iter()
+        .zip(&rig_eq.curves[0].fundamental)
+        .map(|(a, b)| (a - b).abs() / a)
+        .fold(0.0, f64::max);
+    let _ = writeln!(
+        md,
+        "- Body displacement peak {:.2} mm passive, {:.2} mm active ({:+.1} %); body acceleration peak {:.2} vs {:.2} m/s².\n- The integrated active run's harmonic test equals the closed-loop |H| to {:.1e} relative at every test frequency (a second route through the integrator).",
+        1e3 * peak_abs(rig, "passive", "body_disp"),
+        1e3 * peak_abs(rig, "active_skyhook", "body_disp"),
+        pct(peak_abs(rig, "active_skyhook", "body_disp"), peak_abs(rig, "passive", "body_disp")),
+        peak_abs(rig, "passive", "body_accel"),
+        peak_abs(rig, "active_skyhook", "body_accel"),
+        worst
+    );
+    let _ = writeln!(md, "\nExtremes from {} s on (past the start of the cam).\n\n{}\n![patil_rig.svg](patil_rig.svg)\n\n![patil_transmissibility.svg](patil_transmissibility.svg)", rig.extremes_from_s, extremes_markdown(rig));
+    files.push(("summary.md".into(), md.into_bytes()));
+    Ok(files)
+}
+
+/// 0–20 Hz at 0.05 Hz, for the linear curves of the controlled report.
+fn fine_grid() -> Vec<f64> {
+    (0..=400).map(|k| 0.05 * k as f64).collect()
+}
+
+/// Seed 003's headline numbers, ours: body displacement and travel, semi-active vs passive.
+pub fn thuan_findings(sine: &RunSet, step: &RunSet) -> Vec<String> {
+    let mut out = Vec::new();
+    for s in [sine, step] {
+        let b = |run: &str, o: &str| peak_abs(s, run, o);
+        out.push(format!(
+            "{}: peak |body displacement| {:.1} mm passive, {:.1} mm semi-active ({:+.1} %{}); peak |travel| front {:+.1} %, rear {:+.1} %{}; peak |front body accel| {:+.1} %.",
+            s.key,
+            1e3 * b("passive", "body_disp"),
+            1e3 * b("semi_active", "body_disp"),
+            pct(b("semi_active", "body_disp"), b("passive", "body_disp")),
+            if std::ptr::eq(s, sine) { "; the paper: -58.97 % on its sine" } else { "" },
+            pct(b("semi_active", "front_travel"), b("passive", "front_travel")),
+            pct(b("semi_active", "rear_travel"), b("passive", "rear_travel")),
+            if std::ptr::eq(s, sine) { " (the paper: -5.89 %, -13.17 %)" } else { "" },
+            pct(b("semi_active", "front_body_accel"), b("passive", "front_body_accel")),
+        ));
+    }
+    out
+}
