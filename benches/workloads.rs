@@ -44,5 +44,20 @@ fn sweeps_and_reports(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, responses, sweeps_and_reports);
+fn time_responses(c: &mut Criterion) {
+    use ridelab::workloads::{simulate_workload, SimulateRoute};
+    let mut g = c.benchmark_group("simulate");
+    g.sample_size(10);
+    // The integrated route is the baseline: same car, same road, adaptive Dormand–Prince.
+    for (name, route) in [
+        ("halfcar_simulate_exact_20s", SimulateRoute::Exact),
+        ("halfcar_simulate_integrated_20s", SimulateRoute::Integrated),
+        ("halfcar_simulate_mr_20s", SimulateRoute::MrSemiDecoupled),
+    ] {
+        g.bench_function(name, |b| b.iter(|| simulate_workload(route).unwrap()));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, responses, sweeps_and_reports, time_responses);
 criterion_main!(benches);

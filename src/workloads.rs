@@ -139,3 +139,42 @@ pub fn system_json(sys: &StateSpace) -> Value {
            "inputs": sys.inputs.iter().map(|c| &c.name).collect::<Vec<_>>(),
            "outputs": sys.outputs.iter().map(|c| &c.name).collect::<Vec<_>>()})
 }
+
+/// A time-domain workload: one 20 s run of Zhang's coupled half car under 2.5 cm at 1.5 Hz on
+/// the front tyre, output every 1 ms (20 001 samples), by `route`.
+#[derive(Debug, Clone, Copy)]
+pub enum SimulateRoute {
+    /// Exact first-order-hold discretisation (one matrix exponential, then a recurrence).
+    Exact,
+    /// The same car through the adaptive integrator (a semi-active damper with c_min = c_max =
+    /// c_s, so the dynamics are identical): the in-run baseline for the exact route.
+    Integrated,
+    /// Zhang §5.4's semi-decoupled MR design (Bouc–Wen states, 1 kHz controller).
+    MrSemiDecoupled,
+}
+
+/// Runs the time-domain workload and returns the number of samples written.
+pub fn simulate_workload(route: SimulateRoute) -> Result<usize> {
+    use crate::time::control::ControllerSpec;
+    use crate::time::scenario::{road_inputs, simulate, RearRoad, Suspension};
+    use crate::time::{time_grid, RoadSignal};
+    let model = Model::zhang2016();
+    let road = RoadSignal::parse("sine:amp_m=0.025,freq_hz=1.5")?;
+    let roads = road_inputs(&model, road, RearRoad::Flat)?;
+    let time_s = time_grid(20.0, 0.001)?;
+    let c = match &model.vehicle {
+        crate::model::Vehicle::HalfCar(h) => h.front.damping_n_s_per_m,
+        crate::model::Vehicle::QuarterCar(q) => q.damping_n_s_per_m,
+    };
+    let suspension = match route {
+        SimulateRoute::Exact => Suspension::Design(None),
+        SimulateRoute::Integrated => Suspension::Controller(ControllerSpec::parse(&format!(
+            "skyhook:c_min={c},c_max={c}"
+        ))?),
+        SimulateRoute::MrSemiDecoupled => {
+            Suspension::Controller(ControllerSpec::parse("mr-semi-decoupled")?)
+        }
+    };
+    let r = simulate(&model, &suspension, roads, &time_s)?;
+    Ok(r.time_s.len())
+}

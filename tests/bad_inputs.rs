@@ -41,6 +41,7 @@ fn every_bad_model_file_is_refused_with_a_one_line_message() {
             vec!["check"],
             vec!["freqresp", "--freq-hz", "1"],
             vec!["modes"],
+            vec!["simulate", "--road", "pulse", "--duration-s", "0.1"],
         ] {
             let mut args: Vec<String> = cmd.iter().map(|s| s.to_string()).collect();
             args.extend(["--model".to_string(), file.clone()]);

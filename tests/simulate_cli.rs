@@ -297,3 +297,68 @@ fn bad_input_is_refused_with_exit_2_and_nothing_written() {
         assert!(!out.exists() && !plot.exists(), "{args:?} wrote output");
     }
 }
+
+#[test]
+fn equivalent_of_a_linear_design_is_its_frequency_response() {
+    // The harmonic test on a linear design must give |H| (transient left after 6 s: < 3e-4).
+    let out = ok_stdout(&[
+        "equivalent",
+        "--design",
+        "coupled",
+        "--outputs",
+        "body_disp,rear_travel",
+        "--freq-hz",
+        "1,4,9.3",
+        "--settle-s",
+        "6",
+        "--format",
+        "json",
+    ]);
+    let v: Value = serde_json::from_str(&out).unwrap();
+    for (k, curve) in v["equivalent"]["curves"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .enumerate()
+    {
+        let lin = v["linear_magnitude"][k]["values"].as_array().unwrap();
+        for (i, f) in curve["fundamental"].as_array().unwrap().iter().enumerate() {
+            let (got, want) = (f.as_f64().unwrap(), lin[i].as_f64().unwrap());
+            assert!(
+                (got - want).abs() <= 2e-3 * want,
+                "{}: {got} vs {want}",
+                curve["output"]
+            );
+        }
+    }
+    let csv = ok_stdout(&[
+        "equivalent",
+        "--controller",
+        "skyhook",
+        "--points",
+        "3",
+        "--format",
+        "csv",
+    ]);
+    assert!(csv.starts_with(
+        "freq_hz,body_disp_fundamental,body_disp_peak,body_disp_rms,body_disp_linear\n"
+    ));
+    assert_eq!(csv.lines().count(), 4);
+    for (args, want) in [
+        (vec!["equivalent", "--amp-m", "0"], "--amp-m = 0"),
+        (vec!["equivalent", "--freq-hz", "0,1"], "frequencies > 0"),
+        (
+            vec!["equivalent", "--outputs", "nope"],
+            "unknown output 'nope'",
+        ),
+        (
+            vec!["equivalent", "--input", "road_middle"],
+            "unknown input 'road_middle'",
+        ),
+    ] {
+        let r = run_cli(&args);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: {err}");
+    }
+}

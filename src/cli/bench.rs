@@ -11,7 +11,7 @@ use serde_json::json;
 use ridelab::report::render_coupling_report;
 use ridelab::workloads::{
     half_car_sweep, half_car_system, linear_grid, quarter_car_system, random800_system,
-    system_json, ResponseWorkload,
+    simulate_workload, system_json, ResponseWorkload, SimulateRoute,
 };
 use ridelab::{Error, Model, Result};
 
@@ -115,6 +115,30 @@ pub fn run(a: Args) -> Result<()> {
             note,
         });
     }
+    for (name, route) in [
+        ("halfcar_simulate_exact_20s", SimulateRoute::Exact),
+        ("halfcar_simulate_integrated_20s", SimulateRoute::Integrated),
+        ("halfcar_simulate_mr_20s", SimulateRoute::MrSemiDecoupled),
+    ] {
+        if !wanted(name) {
+            continue;
+        }
+        eprintln!("bench: {name} ...");
+        let (median_s, note) = time(a.repeats, || {
+            Ok(format!(
+                "{} samples (1 ms) of 20 s",
+                simulate_workload(route)?
+            ))
+        })?;
+        results.push(Timing {
+            name,
+            median_s,
+            per_s: 20_001.0 / median_s,
+            per: "samples",
+            runs: a.repeats,
+            note,
+        });
+    }
     if wanted("report_zhang2016") {
         eprintln!("bench: report_zhang2016 ...");
         let model = Model::zhang2016();
@@ -141,12 +165,12 @@ pub fn run(a: Args) -> Result<()> {
         }
         TableFormat::Table => {
             println!(
-                "{:<28} {:>12} {:>16}  note",
+                "{:<32} {:>12} {:>16}  note",
                 "workload", "median", "throughput"
             );
             for r in &results {
                 println!(
-                    "{:<28} {:>10.3} ms {:>12.0} {}/s  {}",
+                    "{:<32} {:>10.3} ms {:>12.0} {}/s  {}",
                     r.name,
                     r.median_s * 1e3,
                     r.per_s,

@@ -4,6 +4,7 @@ mod bench;
 mod bode;
 mod check;
 mod coupling;
+mod equivalent;
 mod freqresp;
 mod grid;
 mod modes;
@@ -55,6 +56,8 @@ enum Command {
     Study(study::Args),
     /// Time response to a road (pulse, sine, step, bump, ISO 8608), linear or controlled.
     Simulate(simulate::Args),
+    /// Equivalent transmissibility of a controlled suspension (one harmonic run per frequency).
+    Equivalent(equivalent::Args),
     /// Time the standard workloads on this machine (median seconds and throughput).
     Bench(bench::Args),
 }
@@ -73,6 +76,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Bench(a) => bench::run(a),
         Command::Study(a) => study::run(a),
         Command::Simulate(a) => simulate::run(a),
+        Command::Equivalent(a) => equivalent::run(a),
     }
 }
 

@@ -1,0 +1,197 @@
+//! `ridelab equivalent`: the harmonic-test (equivalent) transmissibility of a controlled or
+//! linear suspension, beside the linear model's |H|, as JSON or CSV and optionally an SVG.
+
+use std::path::PathBuf;
+
+use serde_json::json;
+
+use ridelab::lti::Spacing;
+use ridelab::plot::line_chart::{render_stacked_svg, LineChart, Series};
+use ridelab::time::control::{ControllerSpec, CONTROLLER_GRAMMAR};
+use ridelab::time::equivalent::{equivalent_transmissibility, HarmonicTest};
+use ridelab::time::scenario::Suspension;
+use ridelab::{atomic, Error, Result};
+
+use super::grid::GridArgs;
+use super::DataFormat;
+
+#[derive(Debug, clap::Args)]
+#[command(after_help = format!("Controller SPEC: {CONTROLLER_GRAMMAR}"))]
+pub struct Args {
+    #[command(flatten)]
+    model: super::ModelArg,
+    /// A linear design (the harmonic test then reproduces |H|: a check).
+    #[arg(long, conflicts_with = "controller")]
+    design: Option<String>,
+    /// The controlled suspension to test.
+    #[arg(long, allow_hyphen_values = true)]
+    controller: Option<String>,
+    /// The road input driven (default: the front / only wheel); the others stay flat.
+    #[arg(long)]
+    input: Option<String>,
+    /// Outputs (displacements give transmissibility in m/m), comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "body_disp")]
+    outputs: Vec<String>,
+    /// Harmonic amplitude, m (a nonlinear system's curve depends on it).
+    #[arg(long, default_value_t = 0.025, allow_hyphen_values = true)]
+    amp_m: f64,
+    /// Time left for the transient at each frequency, s (at least 10 periods are used).
+    #[arg(long, default_value_t = 4.0, allow_hyphen_values = true)]
+    settle_s: f64,
+    /// Grid (default 0.5–20 Hz, 40 linear points); one simulation per point.
+    #[command(flatten)]
+    grid: GridArgs,
+    #[arg(long, value_enum, default_value = "json")]
+    format: DataFormat,
+    /// Write the data here (default: stdout).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Also plot the curves beside the linear |H| of the model's default design.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let model = a.model.load()?;
+    let bad = |name: &str, v: f64, rule: &str| Error::InvalidArgument {
+        name: name.into(),
+        value: v.to_string(),
+        rule: rule.into(),
+    };
+    if !(a.amp_m.is_finite() && a.amp_m > 0.0) {
+        return Err(bad(
+            "--amp-m",
+            a.amp_m,
+            "must be a positive number of metres",
+        ));
+    }
+    if !(a.settle_s.is_finite() && a.settle_s >= 0.0) {
+        return Err(bad(
+            "--settle-s",
+            a.settle_s,
+            "must be zero or a positive number of seconds",
+        ));
+    }
+    if let Some(p) = &a.plot {
+        if p.extension().and_then(|e| e.to_str()) != Some("svg") {
+            return Err(Error::InvalidArgument {
+                name: "--plot".into(),
+                value: p.display().to_string(),
+                rule: "must name a .svg file".into(),
+            });
+        }
+    }
+    let grid = a.grid.grid(Some((0.5, 20.0, 40, Spacing::Linear)))?;
+    let suspension = match &a.controller {
+        Some(spec) => Suspension::Controller(ControllerSpec::parse(spec)?),
+        None => Suspension::Design(a.design.clone()),
+    };
+    let linear = model.state_space(a.design.as_deref())?;
+    let input = match &a.input {
+        Some(name) => linear.input_index(name)?,
+        None => 0,
+    };
+    let outputs: Vec<&str> = a.outputs.iter().map(String::as_str).collect();
+    for o in &outputs {
+        linear.output_index(o)?;
+    }
+    eprintln!(
+        "ridelab: {} harmonic runs ({} cm on {}) ...",
+        grid.len(),
+        100.0 * a.amp_m,
+        linear.inputs[input].name
+    );
+    let test = HarmonicTest {
+        amp_m: a.amp_m,
+        input,
+        settle_s: a.settle_s,
+        ..HarmonicTest::default()
+    };
+    let eq = equivalent_transmissibility(&model, &suspension, &outputs, grid.freq_hz(), &test)?;
+    let fr = ridelab::lti::freqresp(&linear, grid.freq_hz())?;
+    let input_name = linear.inputs[input].name.clone();
+    let lin: Vec<Vec<f64>> = outputs
+        .iter()
+        .map(|o| {
+            Ok(fr
+                .channel(o, &input_name)?
+                .iter()
+                .map(|z| z.norm())
+                .collect())
+        })
+        .collect::<Result<_>>()?;
+    let text = match a.format {
+        DataFormat::Json => {
+            let v = json!({
+                "model": model.name,
+                "input": input_name,
+                "equivalent": eq,
+                "linear_design": a.design.clone().unwrap_or_else(|| model.design_names()[0].to_string()),
+                "linear_magnitude": outputs.iter().zip(&lin).map(|(o, v)| json!({"output": o, "values": v})).collect::<Vec<_>>(),
+            });
+            ridelab::report::data::ensure_no_null(&v, "$")?;
+            serde_json::to_string_pretty(&v).map_err(|e| Error::Numerical(e.to_string()))? + "\n"
+        }
+        DataFormat::Csv => {
+            let mut s = String::from("freq_hz");
+            for o in &outputs {
+                s.push_str(&format!(",{o}_fundamental,{o}_peak,{o}_rms,{o}_linear"));
+            }
+            s.push('\n');
+            for (k, f) in eq.freq_hz.iter().enumerate() {
+                s.push_str(&f.to_string());
+                for (c, l) in eq.curves.iter().zip(&lin) {
+                    s.push_str(&format!(
+                        ",{},{},{},{}",
+                        c.fundamental[k], c.peak[k], c.rms[k], l[k]
+                    ));
+                }
+                s.push('\n');
+            }
+            s
+        }
+    };
+    if let Some(p) = &a.plot {
+        let charts: Vec<LineChart> = eq
+            .curves
+            .iter()
+            .zip(&lin)
+            .map(|(c, l)| LineChart {
+                title: format!("{}: {} / {}", model.name, c.output, input_name),
+                x_label: "frequency [Hz]".into(),
+                y_label: format!("{} / {} [1]", c.output, input_name),
+                series: vec![
+                    Series {
+                        label: "linear |H|".into(),
+                        points: eq.freq_hz.iter().zip(l).map(|(f, v)| (*f, *v)).collect(),
+                    },
+                    Series {
+                        label: format!("equivalent, {} cm (fundamental)", 100.0 * a.amp_m),
+                        points: eq
+                            .freq_hz
+                            .iter()
+                            .zip(&c.fundamental)
+                            .map(|(f, v)| (*f, *v))
+                            .collect(),
+                    },
+                    Series {
+                        label: "equivalent (peak)".into(),
+                        points: eq
+                            .freq_hz
+                            .iter()
+                            .zip(&c.peak)
+                            .map(|(f, v)| (*f, *v))
+                            .collect(),
+                    },
+                ],
+                x_log: false,
+                note: None,
+                size_px: (900, 320),
+                y_from_zero: true,
+            })
+            .collect();
+        let svg = render_stacked_svg(&charts, (900, 320 * charts.len() as u32))?;
+        atomic::write(p, svg.as_bytes())?;
+    }
+    super::emit(a.out.as_ref(), &text)
+}
