@@ -7,9 +7,8 @@ use serde_json::json;
 
 use ridelab::lti::Spacing;
 use ridelab::plot::line_chart::{render_stacked_svg, LineChart, Series};
-use ridelab::time::control::{ControllerSpec, CONTROLLER_GRAMMAR};
+use ridelab::time::control::CONTROLLER_GRAMMAR;
 use ridelab::time::equivalent::{equivalent_transmissibility, HarmonicTest};
-use ridelab::time::scenario::Suspension;
 use ridelab::{atomic, Error, Result};
 
 use super::grid::GridArgs;
@@ -20,12 +19,8 @@ use super::DataFormat;
 pub struct Args {
     #[command(flatten)]
     model: super::ModelArg,
-    /// A linear design (the harmonic test then reproduces |H|: a check).
-    #[arg(long, conflicts_with = "controller")]
-    design: Option<String>,
-    /// The controlled suspension to test.
-    #[arg(long, allow_hyphen_values = true)]
-    controller: Option<String>,
+    #[command(flatten)]
+    suspension: super::SuspensionArg,
     /// The road input driven (default: the front / only wheel); the others stay flat.
     #[arg(long)]
     input: Option<String>,
@@ -82,11 +77,8 @@ pub fn run(a: Args) -> Result<()> {
         }
     }
     let grid = a.grid.grid(Some((0.5, 20.0, 40, Spacing::Linear)))?;
-    let suspension = match &a.controller {
-        Some(spec) => Suspension::Controller(ControllerSpec::parse(spec)?),
-        None => Suspension::Design(a.design.clone()),
-    };
-    let linear = model.state_space(a.design.as_deref())?;
+    let suspension = a.suspension.suspension()?;
+    let linear = model.state_space(a.suspension.design.as_deref())?;
     let input = match &a.input {
         Some(name) => linear.input_index(name)?,
         None => 0,
@@ -126,7 +118,7 @@ pub fn run(a: Args) -> Result<()> {
                 "model": model.name,
                 "input": input_name,
                 "equivalent": eq,
-                "linear_design": a.design.clone().unwrap_or_else(|| model.design_names()[0].to_string()),
+                "linear_design": a.suspension.design.clone().unwrap_or_else(|| model.design_names()[0].to_string()),
                 "linear_magnitude": outputs.iter().zip(&lin).map(|(o, v)| json!({"output": o, "values": v})).collect::<Vec<_>>(),
             });
             ridelab::report::data::ensure_no_null(&v, "$")?;
@@ -161,28 +153,13 @@ pub fn run(a: Args) -> Result<()> {
                 x_label: "frequency [Hz]".into(),
                 y_label: format!("{} / {} [1]", c.output, input_name),
                 series: vec![
-                    Series {
-                        label: "linear |H|".into(),
-                        points: eq.freq_hz.iter().zip(l).map(|(f, v)| (*f, *v)).collect(),
-                    },
-                    Series {
-                        label: format!("equivalent, {} cm (fundamental)", 100.0 * a.amp_m),
-                        points: eq
-                            .freq_hz
-                            .iter()
-                            .zip(&c.fundamental)
-                            .map(|(f, v)| (*f, *v))
-                            .collect(),
-                    },
-                    Series {
-                        label: "equivalent (peak)".into(),
-                        points: eq
-                            .freq_hz
-                            .iter()
-                            .zip(&c.peak)
-                            .map(|(f, v)| (*f, *v))
-                            .collect(),
-                    },
+                    Series::xy("linear |H|", &eq.freq_hz, l),
+                    Series::xy(
+                        format!("equivalent, {} cm (fundamental)", 100.0 * a.amp_m),
+                        &eq.freq_hz,
+                        &c.fundamental,
+                    ),
+                    Series::xy("equivalent (peak)", &eq.freq_hz, &c.peak),
                 ],
                 x_log: false,
                 note: None,

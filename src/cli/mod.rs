@@ -128,3 +128,26 @@ enum DataFormat {
     Json,
     Csv,
 }
+
+/// `--design NAME | --controller SPEC`, shared by `simulate` and `equivalent`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SuspensionArg {
+    /// A linear design of the model (default: passive / coupled); simulated exactly.
+    #[arg(long, conflicts_with = "controller")]
+    design: Option<String>,
+    /// A controlled suspension (SPEC below); integrated with error control.
+    #[arg(long, allow_hyphen_values = true)]
+    controller: Option<String>,
+}
+
+impl SuspensionArg {
+    fn suspension(&self) -> Result<ridelab::time::scenario::Suspension> {
+        use ridelab::time::scenario::Suspension;
+        Ok(match &self.controller {
+            Some(spec) => {
+                Suspension::Controller(ridelab::time::control::ControllerSpec::parse(spec)?)
+            }
+            None => Suspension::Design(self.design.clone()),
+        })
+    }
+}

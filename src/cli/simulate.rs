@@ -7,7 +7,7 @@ use serde_json::{json, Map};
 
 use ridelab::plot::time_series::time_series_svg;
 use ridelab::report::time_table::{time_csv, time_json};
-use ridelab::time::control::{ControllerSpec, CONTROLLER_GRAMMAR};
+use ridelab::time::control::CONTROLLER_GRAMMAR;
 use ridelab::time::road::ROAD_GRAMMAR;
 use ridelab::time::scenario::{road_inputs, simulate, RearRoad, Suspension};
 use ridelab::time::{time_grid, RoadSignal};
@@ -20,12 +20,8 @@ use super::DataFormat;
 pub struct Args {
     #[command(flatten)]
     model: super::ModelArg,
-    /// A linear design of the model (default: passive / coupled); exact discretisation.
-    #[arg(long, conflicts_with = "controller")]
-    design: Option<String>,
-    /// A controlled suspension (see below); integrated with error control.
-    #[arg(long, allow_hyphen_values = true)]
-    controller: Option<String>,
+    #[command(flatten)]
+    suspension: super::SuspensionArg,
     /// The road under the front wheel (the only wheel of a quarter car), e.g. `pulse`,
     /// `sine:amp_m=0.025,freq_hz=1.5`, `iso8608:class=C,speed_m_s=20,seed=1`.
     #[arg(long, allow_hyphen_values = true)]
@@ -78,10 +74,7 @@ pub fn run(a: Args) -> Result<()> {
             });
         }
     }
-    let suspension = match &a.controller {
-        Some(spec) => Suspension::Controller(ControllerSpec::parse(spec)?),
-        None => Suspension::Design(a.design.clone()),
-    };
+    let suspension = a.suspension.suspension()?;
     let roads = road_inputs(&model, front, rear)?;
     let time_s = time_grid(a.duration_s, a.dt_s)?;
     let full = simulate(&model, &suspension, roads, &time_s)?;

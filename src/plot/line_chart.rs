@@ -12,6 +12,16 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
 }
 
+impl Series {
+    /// A curve through (x_k, y_k).
+    pub fn xy(label: impl Into<String>, x: &[f64], y: &[f64]) -> Series {
+        Series {
+            label: label.into(),
+            points: x.iter().zip(y).map(|(a, b)| (*a, *b)).collect(),
+        }
+    }
+}
+
 /// What to draw; [`render_svg`] turns it into SVG text.
 #[derive(Debug, Clone)]
 pub struct LineChart {

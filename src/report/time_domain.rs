@@ -153,14 +153,12 @@ fn equivalent_svg(cmp: &DesignComparison, eq: &EquivalentTransmissibility) -> Re
         let mut series: Vec<Series> = cmp
             .designs
             .iter()
-            .map(|d| Series {
-                label: d.design.name().to_string(),
-                points: cmp
-                    .freq_hz
-                    .iter()
-                    .zip(&d.curve(key).values)
-                    .map(|(f, v)| (*f, *v))
-                    .collect(),
+            .map(|d| {
+                Series::xy(
+                    d.design.name().to_string(),
+                    &cmp.freq_hz,
+                    &d.curve(key).values,
+                )
             })
             .collect();
         let c = eq
@@ -168,15 +166,11 @@ fn equivalent_svg(cmp: &DesignComparison, eq: &EquivalentTransmissibility) -> Re
             .iter()
             .find(|c| c.output == output)
             .ok_or_else(|| Error::Numerical(format!("no equivalent curve for {output}")))?;
-        series.push(Series {
-            label: format!("semi-decoupled MR (equivalent, {} cm)", 100.0 * eq.amp_m),
-            points: eq
-                .freq_hz
-                .iter()
-                .zip(&c.fundamental)
-                .map(|(f, v)| (*f, *v))
-                .collect(),
-        });
+        series.push(Series::xy(
+            format!("semi-decoupled MR (equivalent, {} cm)", 100.0 * eq.amp_m),
+            &eq.freq_hz,
+            &c.fundamental,
+        ));
         charts.push(LineChart {
             title: format!("{title}: linear designs and the MR design's equivalent transmissibility"),
             x_label: "frequency [Hz]".into(),
@@ -348,23 +342,16 @@ pub fn render_controlled_report(
             x_label: "frequency [Hz]".into(),
             y_label: format!("{output} / road_front [1]"),
             series: vec![
-                Series {
-                    label: "passive (linear)".into(),
-                    points: fine_grid()
-                        .iter()
-                        .zip(&lin)
-                        .map(|(f, z)| (*f, z.norm()))
-                        .collect(),
-                },
-                Series {
-                    label: "semi-active on-off skyhook (equivalent)".into(),
-                    points: thuan_eq
-                        .freq_hz
-                        .iter()
-                        .zip(&c.fundamental)
-                        .map(|(f, v)| (*f, *v))
-                        .collect(),
-                },
+                Series::xy(
+                    "passive (linear)",
+                    &fine_grid(),
+                    &lin.iter().map(|z| z.norm()).collect::<Vec<_>>(),
+                ),
+                Series::xy(
+                    "semi-active on-off skyhook (equivalent)",
+                    &thuan_eq.freq_hz,
+                    &c.fundamental,
+                ),
             ],
             x_log: false,
             note: None,
@@ -381,31 +368,17 @@ pub fn render_controlled_report(
         x_label: "frequency [Hz]".into(),
         y_label: "body_disp / road [1]".into(),
         series: vec![
-            Series {
-                label: "passive |H|".into(),
-                points: eq_grid
-                    .iter()
-                    .zip(&rig_exact[0].1)
-                    .map(|(f, v)| (*f, *v))
-                    .collect(),
-            },
-            Series {
-                label: "active skyhook |H| (closed loop)".into(),
-                points: eq_grid
-                    .iter()
-                    .zip(&rig_exact[1].1)
-                    .map(|(f, v)| (*f, *v))
-                    .collect(),
-            },
-            Series {
-                label: "active skyhook, harmonic test (integrated)".into(),
-                points: rig_eq
-                    .freq_hz
-                    .iter()
-                    .zip(&rig_eq.curves[0].fundamental)
-                    .map(|(f, v)| (*f, *v))
-                    .collect(),
-            },
+            Series::xy("passive |H|", &eq_grid, &rig_exact[0].1),
+            Series::xy(
+                "active skyhook |H| (closed loop)",
+                &eq_grid,
+                &rig_exact[1].1,
+            ),
+            Series::xy(
+                "active skyhook, harmonic test (integrated)",
+                &rig_eq.freq_hz,
+                &rig_eq.curves[0].fundamental,
+            ),
         ],
         x_log: false,
         note: Some(
