@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::lti::condition::inverse_norm1_estimate;
 
 /// Above this κ₁(V) a modal route is not used: its rounding grows like κ(V)·ε, so 1e6 keeps
-/// it near 1e-10 (`tests/fast_freqresp.rs` measures it on nearly defective systems).
+/// it near 1e-10 (`tests/it/fast_freqresp.rs` measures it on nearly defective systems).
 pub const MODAL_CONDITION_LIMIT: f64 = 1e6;
 
 #[derive(Debug, Clone)]

@@ -1,11 +1,11 @@
 //! Golden files for the report's numbers (regressions, not proof: the proofs are the
-//! closed-form and second-route tests). `UPDATE_GOLDEN=1 cargo test --test golden` refreshes.
+//! closed-form and second-route tests). `UPDATE_GOLDEN=1 cargo test --test it golden` refreshes.
 //!
 //! Tolerances: curve values 1e-9 relative (abs 1e-12, for the exact zeros of the decoupled
 //! rear) — far above the ~1e-14 run-to-run noise from SIMD kernel choice, far below any change
 //! that matters. Peak frequencies: 2e-7 Hz absolute, twice the golden-section bracket.
 
-mod common;
+use crate::common;
 
 use common::*;
 use ridelab::report::render_coupling_report;

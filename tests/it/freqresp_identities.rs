@@ -1,7 +1,7 @@
 //! Identities every frequency response must satisfy, the faer path against nalgebra on the same
 //! matrices, faer's poles against nalgebra's Schur, and refusals (pole on the grid, bad grids).
 
-mod common;
+use crate::common;
 
 use common::*;
 use nalgebra::DMatrix;

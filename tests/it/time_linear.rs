@@ -3,7 +3,7 @@
 //! roads), steady-state harmonics against |H(jω)|·X, step responses against the DC gain, and the
 //! road signals against their closed forms.
 
-mod common;
+use crate::common;
 
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{c64, Mat};

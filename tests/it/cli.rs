@@ -1,7 +1,7 @@
 //! The command line as a user runs it, through the built binary: the contract commands, their
 //! JSON keys, and bad input (exit 2, one-line message naming the thing, no output file).
 
-mod common;
+use crate::common;
 
 use std::process::Command;
 

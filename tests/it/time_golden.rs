@@ -1,13 +1,13 @@
 //! Golden file for the time-domain reproductions' numbers (max, min, RMS per run and output of
 //! Zhang Figs. 6, 8, 11, seed 003 sine and step, seed 002 rig). Regressions, not proof: the proofs
-//! are in `time_linear.rs` and `time_controlled.rs`. `UPDATE_GOLDEN=1 cargo test --test
+//! are in `time_linear.rs` and `time_controlled.rs`. `UPDATE_GOLDEN=1 cargo test --test it
 //! time_golden` refreshes.
 //!
 //! Tolerance 1e-6 relative (abs 1e-9): exact linear runs repeat to ~1e-13, the integrated runs
 //! (rtol 1e-7) repeat exactly on one platform; 1e-6 leaves room for another libm's last bits
 //! moving an MR or on–off decision by one sample, and catches any change of model or law.
 
-mod common;
+use crate::common;
 
 use common::*;
 use ridelab::time::paper_runs;

@@ -3,7 +3,7 @@
 //! Tolerance 1e-10 relative (plus 1e-12 of the largest acceleration gain as an absolute floor
 //! near zeros): the closed form and the 4-state LU are both accurate to ~1e-14 here.
 
-mod common;
+use crate::common;
 
 use common::*;
 use ridelab::lti::freqresp;

@@ -3,8 +3,6 @@
 //! invariance of natural frequencies under a common scaling of masses and stiffnesses, and the
 //! exact zero of the ideal-decoupled rear.
 
-mod common;
-
 use num_complex::Complex64 as C;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};

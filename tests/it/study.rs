@@ -2,7 +2,7 @@
 //! agree with an independent route — the quarter-car closed form for the transmissibility peaks,
 //! and that closed form integrated against the ISO 8608 spectrum for the RMS values.
 
-mod common;
+use crate::common;
 
 use common::*;
 use ridelab::report::study::{ali2023_model, render_ali2023_study, run_ali2023, ALI2023_LEVELS};

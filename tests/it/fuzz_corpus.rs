@@ -2,7 +2,7 @@
 //! fuzz target: parse, build every design, one frequency response. Nothing may panic, and an
 //! Ok result must be finite.
 
-mod common;
+use crate::common;
 
 use common::*;
 

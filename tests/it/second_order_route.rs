@@ -7,7 +7,7 @@
 //! condition numbers ≲ 1e4, so 1e-9 relative leaves four orders of margin; the absolute floor
 //! only matters where a response is (exactly or nearly) zero, e.g. the decoupled rear.
 
-mod common;
+use crate::common;
 
 use common::*;
 use num_complex::Complex64 as C;

@@ -3,7 +3,7 @@
 //! car. Each is checked against the direct second-order solve with a tolerance scaled by the
 //! model's conditioning (stated per case).
 
-mod common;
+use crate::common;
 
 use common::*;
 use num_complex::Complex64 as C;

@@ -1,7 +1,7 @@
 //! The model-file contract: every rule broken once gets an error naming the file, the field,
 //! the value and the rule; every file in `data/` parses; assumptions are marked.
 
-mod common;
+use crate::common;
 
 use common::*;
 use ridelab::{Model, Vehicle};

@@ -2,7 +2,7 @@
 //! the same model file, shards concatenate to the unsharded output, invalid points are refused
 //! or skipped as asked, and `ridelab bench` reports its contract keys.
 
-mod common;
+use crate::common;
 
 use serde_json::Value;
 
@@ -26,7 +26,7 @@ fn a_sweep_row_equals_the_single_design_commands() {
 
     // The same design as a model file.
     let mut doc: Value =
-        serde_json::from_str(include_str!("../data/zhang2016_table1.json")).unwrap();
+        serde_json::from_str(include_str!("../../data/zhang2016_table1.json")).unwrap();
     doc["half_car"]["front"]["damping_n_s_per_m"] = 1000.0.into();
     let model = dir.join("variant.json");
     std::fs::write(&model, doc.to_string()).unwrap();
@@ -63,7 +63,7 @@ fn a_sweep_row_equals_the_single_design_commands() {
                 .as_f64()
                 .unwrap();
             // The sweep solves the Lyapunov equation in modal coordinates, the command on the
-            // cascade's Schur form: two routes, equal to 1e-9 (tests/random_road.rs).
+            // cascade's Schur form: two routes, equal to 1e-9 (tests/it/random_road.rs).
             assert!((got - v).abs() <= 1e-9 * v, "{}: {got} vs {v}", o["output"]);
             compared += 1;
         }

@@ -2,7 +2,7 @@
 //! eigenproblem solved separately (nalgebra), eigen-residuals, H(z) = 0 at reported zeros, and
 //! the display forms against the state-space response.
 
-mod common;
+use crate::common;
 
 use common::*;
 use nalgebra::DMatrix;

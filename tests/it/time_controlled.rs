@@ -3,7 +3,7 @@
 //! order, semi-active dampers that never add energy, the switching rules' truth tables and the MR
 //! damper's dissipation over a cycle.
 
-mod common;
+use crate::common;
 
 use ridelab::channel::Channel;
 use ridelab::lti::discretize::Hold;

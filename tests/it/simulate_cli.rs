@@ -1,7 +1,7 @@
 //! `ridelab simulate` as a user runs it: the CSV and JSON contracts, the plot, the rear road,
 //! controllers, and bad input refused with exit code 2, one line naming the option, nothing written.
 
-mod common;
+use crate::common;
 
 use common::*;
 use serde_json::Value;

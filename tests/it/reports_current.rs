@@ -3,7 +3,7 @@
 //! Text files (SVG, HTML, Markdown) must match exactly; JSON and CSV numerically (1e-9
 //! relative, 2e-7 absolute: the peak-frequency tolerance of the golden test).
 
-mod common;
+use crate::common;
 
 use common::*;
 use ridelab::report::render_coupling_report;

@@ -2,7 +2,7 @@
 //! every CLI option given a wrong value. Each must exit 2 with a message that names the file,
 //! the field or option, the value and the rule — and must not panic or write anything.
 
-mod common;
+use crate::common;
 
 use std::process::Command;
 

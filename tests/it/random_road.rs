@@ -2,7 +2,7 @@
 //! its residual; Lyapunov RMS against spectral integration; scaling laws; ISO 8608 and
 //! ISO 2631-1 against their tables; infinite and unstable cases.
 
-mod common;
+use crate::common;
 
 use common::*;
 use nalgebra::{DMatrix, DVector};

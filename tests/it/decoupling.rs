@@ -1,7 +1,7 @@
 //! Zhang et al. 2016: K_c, the ideal decoupled design's zero rear response and its halves as
 //! standalone quarter cars, and what the dual-damper design actually does.
 
-mod common;
+use crate::common;
 
 use common::*;
 use ridelab::analysis::compare_designs;

@@ -1,0 +1,28 @@
+//! Every integration test in one binary (one link and one set of monomorphisations instead of
+//! two dozen: it cut the CI test build by minutes). One module per concern; `common` holds the
+//! shared helpers and the independent routes.
+
+mod common;
+
+mod bad_inputs;
+mod cli;
+mod decoupling;
+mod fast_freqresp;
+mod freqresp_identities;
+mod fuzz_corpus;
+mod golden;
+mod hard_models;
+mod model_file;
+mod modes;
+mod properties;
+mod quarter_car;
+mod random_road;
+mod reports_current;
+mod second_order_route;
+mod simulate_cli;
+mod study;
+mod svg_structure;
+mod sweep;
+mod time_controlled;
+mod time_golden;
+mod time_linear;
