@@ -43,11 +43,13 @@ impl StateSpace {
         let n = sys.n_dofs();
         let p = sys.n_inputs();
         let m = &sys.mass;
-        let g = solve_mass(m, &sys.input_damping)?; // M⁻¹ C_i
-        let minv_k = solve_mass(m, &sys.stiffness)?;
-        let minv_c = solve_mass(m, &sys.damping)?;
+        // One factorisation of M serves all four solves.
+        let lu = m.partial_piv_lu();
+        let g = solve_mass(m, &lu, &sys.input_damping)?; // M⁻¹ C_i
+        let minv_k = solve_mass(m, &lu, &sys.stiffness)?;
+        let minv_c = solve_mass(m, &lu, &sys.damping)?;
         let ki_eff = &sys.input_stiffness - &sys.damping * &g; // K_i − C M⁻¹ C_i
-        let minv_ki = solve_mass(m, &ki_eff)?;
+        let minv_ki = solve_mass(m, &lu, &ki_eff)?;
 
         let a = Mat::from_fn(2 * n, 2 * n, |i, j| match (i < n, j < n) {
             (true, true) => 0.0,
@@ -194,8 +196,12 @@ impl StateSpace {
 }
 
 /// `M⁻¹ Y` by LU, refusing a singular or badly conditioned mass matrix instead of returning inf.
-fn solve_mass(m: &Mat<f64>, y: &Mat<f64>) -> Result<Mat<f64>> {
-    let x = m.partial_piv_lu().solve(y);
+fn solve_mass(
+    m: &Mat<f64>,
+    lu: &faer::linalg::solvers::PartialPivLu<f64>,
+    y: &Mat<f64>,
+) -> Result<Mat<f64>> {
+    let x = lu.solve(y);
     let residual = (m * &x - y).norm_max();
     let scale = m.norm_max() * x.norm_max() + y.norm_max();
     if !all_finite(&x) || residual > 1e-10 * scale.max(f64::MIN_POSITIVE) {
