@@ -5,6 +5,7 @@
 
 use std::collections::BTreeMap;
 use std::f64::consts::{E, PI};
+use std::sync::Arc;
 
 use crate::analysis::road::{check_speed, RoadSpectrum};
 use crate::error::{Error, Result};
@@ -65,7 +66,22 @@ pub struct RandomProfile {
     amp_m: Vec<f64>,
     omega_rad_s: Vec<f64>,
     phase_rad: Vec<f64>,
+    table: Option<Arc<HermiteTable>>,
 }
+
+/// The profile's value and rate on nodes t_k = k·h, for cubic Hermite interpolation: a sum of
+/// thousands of cosines per evaluation made 60 s runs take a minute; the table makes them take
+/// about a second. h keeps ω_max·h ≤ 0.1, so the interpolation error is ≤ (ω_max h)⁴/384 ≈ 3e-7
+/// of the shortest wave's amplitude (and far less for the long waves that carry the variance).
+#[derive(Debug, Clone, PartialEq)]
+struct HermiteTable {
+    step_s: f64,
+    value: Vec<f64>,
+    rate: Vec<f64>,
+}
+
+/// Tables longer than this are not built (the direct sum is used beyond): 64 MB.
+const MAX_TABLE_NODES: usize = 4_000_000;
 
 impl RandomProfile {
     pub fn new(class: char, speed_m_s: f64, seed: u64, waves: usize) -> Result<Self> {
@@ -98,10 +114,77 @@ impl RandomProfile {
             amp_m,
             omega_rad_s,
             phase_rad,
+            table: None,
         })
     }
 
+    /// Tabulates the profile on [0, t_end] (see [`HermiteTable`]); evaluations outside it fall
+    /// back to the direct sum.
+    pub fn tabulate(&mut self, t_end: f64) {
+        let w_max = self.omega_rad_s.iter().fold(0.0f64, |m, w| m.max(*w));
+        if !(t_end > 0.0 && w_max > 0.0) {
+            return;
+        }
+        let step_s = 0.1 / w_max;
+        let nodes = (t_end / step_s).ceil() as usize + 2;
+        if nodes > MAX_TABLE_NODES {
+            return;
+        }
+        let mut value = vec![0.0; nodes];
+        let mut rate = vec![0.0; nodes];
+        // Phasor recurrence z_{k+1} = z_k e^{iωh}, re-anchored exactly every 1024 nodes so the
+        // rounding drift stays ~1e-13.
+        for ((a, w), p) in self
+            .amp_m
+            .iter()
+            .zip(&self.omega_rad_s)
+            .zip(&self.phase_rad)
+        {
+            let (rs, rc) = (w * step_s).sin_cos();
+            let (mut zr, mut zi) = (0.0, 0.0);
+            for k in 0..nodes {
+                if k % 1024 == 0 {
+                    (zi, zr) = (w * (k as f64 * step_s) + p).sin_cos();
+                }
+                value[k] += a * zr;
+                rate[k] -= a * w * zi;
+                (zr, zi) = (zr * rc - zi * rs, zr * rs + zi * rc);
+            }
+        }
+        self.table = Some(Arc::new(HermiteTable {
+            step_s,
+            value,
+            rate,
+        }));
+    }
+
     fn value_rate(&self, t: f64) -> (f64, f64) {
+        if let Some(tab) = &self.table {
+            let u = t / tab.step_s;
+            let k = u.floor();
+            if k >= 0.0 && (k as usize) + 1 < tab.value.len() {
+                let k = k as usize;
+                let (h, s) = (tab.step_s, u - k as f64);
+                let (y0, y1) = (tab.value[k], tab.value[k + 1]);
+                let (d0, d1) = (tab.rate[k] * h, tab.rate[k + 1] * h);
+                let (s2, s3) = (s * s, s * s * s);
+                let x = (2.0 * s3 - 3.0 * s2 + 1.0) * y0
+                    + (s3 - 2.0 * s2 + s) * d0
+                    + (-2.0 * s3 + 3.0 * s2) * y1
+                    + (s3 - s2) * d1;
+                let dx = ((6.0 * s2 - 6.0 * s) * y0
+                    + (3.0 * s2 - 4.0 * s + 1.0) * d0
+                    + (-6.0 * s2 + 6.0 * s) * y1
+                    + (3.0 * s2 - 2.0 * s) * d1)
+                    / h;
+                return (x, dx);
+            }
+        }
+        self.direct_value_rate(t)
+    }
+
+    /// The sum of cosines itself (what the table interpolates).
+    pub fn direct_value_rate(&self, t: f64) -> (f64, f64) {
         let mut x = 0.0;
         let mut v = 0.0;
         for ((a, w), p) in self
@@ -205,6 +288,15 @@ impl RoadSignal {
             RoadSignal::Table { time_s, disp_m } => table_value_rate(time_s, disp_m, t),
             RoadSignal::Random(p) => p.value_rate(t),
             RoadSignal::Delayed { road, delay_s } => road.value_rate(t - delay_s),
+        }
+    }
+
+    /// Prepares the signal for evaluation on [0, t_end] (tabulates random profiles).
+    pub fn prepare(&mut self, t_end: f64) {
+        match self {
+            RoadSignal::Random(p) => p.tabulate(t_end),
+            RoadSignal::Delayed { road, .. } => road.prepare(t_end),
+            _ => {}
         }
     }
 

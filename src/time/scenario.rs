@@ -69,9 +69,12 @@ pub enum Suspension {
 pub fn simulate(
     model: &Model,
     suspension: &Suspension,
-    roads: Vec<RoadSignal>,
+    mut roads: Vec<RoadSignal>,
     time_s: &[f64],
 ) -> Result<TimeResponse> {
+    if let Some(&t_end) = time_s.last() {
+        prepare_roads(&mut roads, t_end);
+    }
     match suspension {
         Suspension::Design(d) => {
             let sys = model.state_space(d.as_deref())?;
@@ -82,6 +85,26 @@ pub fn simulate(
         }
         Suspension::Controller(spec) => {
             ControlledVehicle::new(model, spec, roads)?.simulate(time_s, None)
+        }
+    }
+}
+
+/// Prepares every road for [0, t_end]; a rear road that is the front road delayed shares the
+/// front's table instead of building its own.
+fn prepare_roads(roads: &mut [RoadSignal], t_end: f64) {
+    let originals: Vec<RoadSignal> = roads.to_vec();
+    for r in roads.iter_mut() {
+        if !matches!(r, RoadSignal::Delayed { .. }) {
+            r.prepare(t_end);
+        }
+    }
+    let prepared: Vec<RoadSignal> = roads.to_vec();
+    for r in roads.iter_mut() {
+        if let RoadSignal::Delayed { road, .. } = r {
+            match originals.iter().position(|o| o == road.as_ref()) {
+                Some(i) => **road = prepared[i].clone(),
+                None => road.prepare(t_end),
+            }
         }
     }
 }

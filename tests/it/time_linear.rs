@@ -326,3 +326,60 @@ fn spec_errors_name_the_key_and_the_rule() {
         assert!(e.contains(want), "{spec}: {e}");
     }
 }
+
+#[test]
+fn tabulated_random_profile_equals_the_sum_of_cosines() {
+    // The Hermite table (ω_max·h = 0.1) against the direct sum at off-node times: the bound is
+    // (ω_max h)⁴/384 ≈ 3e-7 of the shortest wave, so 1e-6 of the profile's σ (and 1e-5 of the
+    // rate's σ, one power of ω_max h looser) has margin.
+    let mut p = RandomProfile::new('C', 20.0, 5, 500).unwrap();
+    let direct = p.clone();
+    p.tabulate(10.0);
+    let sigma = p.variance_m2().sqrt();
+    let mut sigma_rate = 0.0;
+    let mut worst: (f64, f64) = (0.0, 0.0);
+    for k in 0..20_000 {
+        let t = 0.000_498_7 * k as f64;
+        let (x, v) = RoadSignal::Random(p.clone()).value_rate(t);
+        let (xd, vd) = direct.direct_value_rate(t);
+        sigma_rate += vd * vd / 20_000.0;
+        worst = (worst.0.max((x - xd).abs()), worst.1.max((v - vd).abs()));
+    }
+    let sigma_rate = f64::sqrt(sigma_rate);
+    assert!(
+        worst.0 <= 1e-6 * sigma,
+        "value: {:e} of σ {sigma:e}",
+        worst.0
+    );
+    assert!(
+        worst.1 <= 1e-5 * sigma_rate,
+        "rate: {:e} of σ {sigma_rate:e}",
+        worst.1
+    );
+    // Beyond the table the direct sum takes over.
+    let (x, _) = RoadSignal::Random(p.clone()).value_rate(12.0);
+    assert_eq!(x, direct.direct_value_rate(12.0).0);
+}
+
+#[test]
+fn a_run_on_a_random_road_uses_the_table_and_agrees_with_the_direct_sum() {
+    // scenario::simulate tabulates the road (and shares it with the delayed rear); the exact
+    // linear route on untabulated roads must agree to 1e-7 of each output's peak.
+    use ridelab::time::scenario::{road_inputs, simulate, RearRoad, Suspension};
+    let model = Model::zhang2016();
+    let front = RoadSignal::parse("iso8608:class=C,speed_m_s=20,seed=2,waves=300").unwrap();
+    let roads = road_inputs(&model, front, RearRoad::Delayed { speed_m_s: None }).unwrap();
+    let t = time_grid(3.0, 0.002).unwrap();
+    let fast = simulate(&model, &Suspension::Design(None), roads.clone(), &t).unwrap();
+    let slow = simulate_linear(&model.state_space(None).unwrap(), &roads, &t, Hold::First).unwrap();
+    for (c, ch) in slow.channels.iter().enumerate() {
+        let peak = max_abs(&slow.values[c]).max(1e-300);
+        for k in 0..t.len() {
+            assert!(
+                (fast.values[c][k] - slow.values[c][k]).abs() <= 1e-7 * peak,
+                "{}",
+                ch.name
+            );
+        }
+    }
+}
