@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use crate::channel::Channel;
 use crate::error::{Error, Result};
 use crate::lti::{close_static_loop, StateSpace};
-use crate::model::mechanical::{MechanicalSystem, OutputDef};
+use crate::model::mechanical::{actuator_channel, MechanicalSystem, OutputDef};
 
 /// One axle's suspension and tyre, SI units.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -156,6 +156,15 @@ impl HalfCar {
                 ),
             HalfCarDesign::IdealDecoupled => self.decoupled_mechanical(),
         }
+    }
+
+    /// The coupled car plus `front_actuator_force` and `rear_actuator_force` inputs between each
+    /// axle's body point and wheel (along the travel vectors t_f, t_r).
+    pub fn actuated_mechanical(&self) -> MechanicalSystem {
+        let (a, b) = (self.cg_to_front_axle_m, self.cg_to_rear_axle_m);
+        self.coupled_mechanical()
+            .with_force_input(actuator_channel("front_"), &[1.0, -a, -1.0, 0.0])
+            .with_force_input(actuator_channel("rear_"), &[1.0, b, 0.0, -1.0])
     }
 
     /// The state space of a design with inputs `road_front`, `road_rear`.

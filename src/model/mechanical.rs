@@ -153,3 +153,13 @@ impl MechanicalSystem {
 pub(crate) fn all_finite(m: &Mat<f64>) -> bool {
     (0..m.ncols()).all(|j| (0..m.nrows()).all(|i| m[(i, j)].is_finite()))
 }
+
+/// The input of a controlled force between body and wheel (`actuator_force`, with a corner
+/// prefix on a half car); + pushes the body up and the wheel down.
+pub(crate) fn actuator_channel(prefix: &str) -> Channel {
+    Channel::new(
+        &format!("{prefix}actuator_force"),
+        "N",
+        "controlled force between body and wheel, + = pushes the body up",
+    )
+}

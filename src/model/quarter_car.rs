@@ -5,7 +5,7 @@ use faer::Mat;
 use serde::{Deserialize, Serialize};
 
 use crate::channel::Channel;
-use crate::model::mechanical::{MechanicalSystem, OutputDef};
+use crate::model::mechanical::{actuator_channel, MechanicalSystem, OutputDef};
 
 /// Physical parameters of a quarter car, SI units.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -24,6 +24,12 @@ pub struct QuarterCar {
 pub const QUARTER_CAR_DESIGNS: &[&str] = &["passive"];
 
 impl QuarterCar {
+    /// [`QuarterCar::mechanical`] plus an `actuator_force` input between body and wheel.
+    pub fn actuated_mechanical(&self) -> MechanicalSystem {
+        self.mechanical()
+            .with_force_input(actuator_channel(""), &[1.0, -1.0])
+    }
+
     /// `M q'' + C q' + K q = K_i u + C_i u'` with q = (x_s, x_u), u = (x_i).
     pub fn mechanical(&self) -> MechanicalSystem {
         let (ms, mu) = (self.sprung_mass_kg, self.unsprung_mass_kg);

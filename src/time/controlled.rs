@@ -103,12 +103,7 @@ impl ControlledVehicle {
                     if matches!(spec, ControllerSpec::SemiActive(_)) {
                         q.damping_n_s_per_m = 0.0;
                     }
-                    let dir = [1.0, -1.0];
-                    (
-                        q.mechanical().with_force_input(actuator_channel(""), &dir),
-                        vec![""],
-                        "suspension",
-                    )
+                    (q.actuated_mechanical(), vec![""], "suspension")
                 }
                 (_, Vehicle::HalfCar(h)) => {
                     let mut h = h.clone();
@@ -116,11 +111,8 @@ impl ControlledVehicle {
                         h.front.damping_n_s_per_m = 0.0;
                         h.rear.damping_n_s_per_m = 0.0;
                     }
-                    let (a, b) = (h.cg_to_front_axle_m, h.cg_to_rear_axle_m);
                     (
-                        h.mechanical(HalfCarDesign::Coupled)
-                            .with_force_input(actuator_channel("front_"), &[1.0, -a, -1.0, 0.0])
-                            .with_force_input(actuator_channel("rear_"), &[1.0, b, 0.0, -1.0]),
+                        h.actuated_mechanical(),
                         vec!["front_", "rear_"],
                         "suspension",
                     )
@@ -433,14 +425,6 @@ impl ControlledVehicle {
         resp.check_finite()?;
         Ok(resp)
     }
-}
-
-fn actuator_channel(prefix: &str) -> Channel {
-    Channel::new(
-        &format!("{prefix}actuator_force"),
-        "N",
-        "controlled force between body and wheel, + = pushes the body up",
-    )
 }
 
 /// rtol 1e-7; atol 1e-10 in every state's unit (m, rad, m/s; V for the MR driver) — far below

@@ -376,10 +376,7 @@ pub fn patil(model: &Model, freq_hz: &[f64]) -> Result<RigStudy> {
         1.0,
     )?;
     // Exact transmissibility of both: the active loop is linear, so close it as a state space.
-    let open = crate::lti::StateSpace::from_mechanical(&q.mechanical().with_force_input(
-        Channel::new("actuator_force", "N", "actuator force, + = body up"),
-        &[1.0, -1.0],
-    ))?;
+    let open = crate::lti::StateSpace::from_mechanical(&q.actuated_mechanical())?;
     let closed = close_static_loop(
         &open,
         &["actuator_force"],

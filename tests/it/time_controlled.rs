@@ -5,7 +5,6 @@
 
 use crate::common;
 
-use ridelab::channel::Channel;
 use ridelab::lti::discretize::Hold;
 use ridelab::lti::{close_static_loop, StateSpace};
 use ridelab::model::Vehicle;
@@ -74,11 +73,7 @@ fn active_skyhook_through_the_integrator_equals_the_exact_linear_loop() {
             panic!()
         };
         let c_sky = 600.0;
-        let open = StateSpace::from_mechanical(
-            &q.mechanical()
-                .with_force_input(Channel::new("actuator_force", "N", ""), &[1.0, -1.0]),
-        )
-        .unwrap();
+        let open = StateSpace::from_mechanical(&q.actuated_mechanical()).unwrap();
         let closed = close_static_loop(
             &open,
             &["actuator_force"],
@@ -432,11 +427,7 @@ fn state_feedback_equals_the_exact_linear_loop() {
         panic!()
     };
     let k = [800.0, -300.0, 150.0, 20.0];
-    let open = StateSpace::from_mechanical(
-        &q.mechanical()
-            .with_force_input(Channel::new("actuator_force", "N", ""), &[1.0, -1.0]),
-    )
-    .unwrap();
+    let open = StateSpace::from_mechanical(&q.actuated_mechanical()).unwrap();
     // Close F = −K x through outputs equal to the states (x_s, x_u, x_s', x_u' here: c_t = 0).
     let closed = close_static_loop(
         &open,
