@@ -136,8 +136,11 @@ impl ResponsePlan {
                         return ChunkReport::pole(k);
                     }
                     let mut acc = vec![0.0; form.scratch_len()];
-                    form.evaluate_into(omega, o, &mut acc);
-                    ChunkReport::checked(o, m, f64::INFINITY)
+                    if form.evaluate_into(omega, o, &mut acc) {
+                        ChunkReport::CLEAN
+                    } else {
+                        ChunkReport::checked(o, m, f64::INFINITY)
+                    }
                 })
             }
             ResponsePlan::Hessenberg(form) => {

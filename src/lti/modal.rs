@@ -25,13 +25,16 @@ pub struct ModalForm {
     n_out: usize,
     n_in: usize,
     /// Per pair p: `Q`, `P` so that its term is `(Q + jωP) / ((jω − λ)(jω − λ̄))`; per real
-    /// pole r: its residue `R_r`. Each `m = outputs × inputs` long (row-major `[output][input]`)
-    /// and every entry duplicated per (re, im) slot, as the kernel reads them.
+    /// pole r: its residue `R_r`. Rows of `m = outputs × inputs` (row-major `[output][input]`)
+    /// with every entry duplicated per (re, im) slot, as the kernel reads them, each padded
+    /// with zeros to `stride` (a whole number of SIMD lanes).
     pair_q2: Vec<f64>,
     pair_p2: Vec<f64>,
     real_r2: Vec<f64>,
-    d: Vec<f64>,
-    e: Vec<f64>,
+    /// `[D, 0]` and `[0, E]` per channel, padded likewise: the row starts as `D + jωE`.
+    d2: Vec<f64>,
+    e2: Vec<f64>,
+    stride: usize,
 }
 
 /// Eigenvalues whose imaginary part is below this (relative to `1 + |λ|`) are treated as real.
@@ -87,6 +90,7 @@ impl ModalForm {
             ));
         }
         debug_assert_eq!(pair_q.len(), pair_poles.len() * m);
+        let stride = (2 * m).div_ceil(PAD).max(1) * PAD;
         Ok(ModalForm {
             pair_poles,
             real_poles,
@@ -94,11 +98,12 @@ impl ModalForm {
             eigen_residual,
             n_out: ny,
             n_in: nu,
-            pair_q2: pair_q.iter().flat_map(|&x| [x, x]).collect(),
-            pair_p2: pair_p.iter().flat_map(|&x| [x, x]).collect(),
-            real_r2: real_r.iter().flat_map(|&x| [x, x]).collect(),
-            d: row_major(&sys.d),
-            e: row_major(&sys.e),
+            pair_q2: padded_rows(&pair_q, m, stride, |x| [x, x]),
+            pair_p2: padded_rows(&pair_p, m, stride, |x| [x, x]),
+            real_r2: padded_rows(&real_r, m, stride, |x| [x, x]),
+            d2: padded_rows(&row_major(&sys.d), m, stride, |x| [x, 0.0]),
+            e2: padded_rows(&row_major(&sys.e), m, stride, |x| [0.0, x]),
+            stride,
         })
     }
 
@@ -115,14 +120,20 @@ impl ModalForm {
 
     /// Writes `H(jω)` for each `omega` (rad/s, at most [`MODAL_CHUNK`] of them) into `out`
     /// (`omega.len() × outputs × inputs`, row-major). `acc` is scratch of [`Self::scratch_len`].
-    pub fn evaluate_into(&self, omega: &[f64], out: &mut [c64], acc: &mut [f64]) {
+    /// Returns `false` if any value written is not finite.
+    pub fn evaluate_into(&self, omega: &[f64], out: &mut [c64], acc: &mut [f64]) -> bool {
         assert!(omega.len() <= MODAL_CHUNK && acc.len() >= self.scratch_len());
+        assert_eq!(
+            out.len(),
+            omega.len() * self.n_out * self.n_in,
+            "output chunk size"
+        );
         pulp::Arch::new().dispatch(ModalKernel {
             form: self,
             omega,
             out,
             acc,
-        });
+        })
     }
 
     /// Scratch length for [`Self::evaluate_into`].
@@ -143,12 +154,20 @@ impl ModalForm {
     }
 }
 
-/// Frequencies per kernel call: the accumulators (`2 m` rows of this length) stay in L1/L2.
+/// Frequencies per kernel call: the per-pole factors (two rows of this length each) stay in L1/L2.
 pub const MODAL_CHUNK: usize = 256;
 
-/// The modal sum over a chunk of frequencies, laid out `[channel][frequency]` so that the inner
-/// loop is a streaming multiply-add over frequencies (what a GEMM would do, without the
-/// packing); compiled once per SIMD level by `pulp`.
+/// Row padding in doubles: a whole number of SIMD vectors at every width `pulp` picks (8, 4, 2
+/// or 1 doubles).
+const PAD: usize = 8;
+
+/// SIMD vectors of the output row held in registers at once (AVX-512: 8 × 8 doubles, i.e. 32
+/// complex channels).
+const MAX_VECTORS: usize = 8;
+
+/// The modal sum over a chunk of frequencies. Per frequency, the output row (interleaved
+/// `[re, im]` per channel) is accumulated in registers over all poles, one FMA per vector and
+/// residue row, and stored once; the residue rows are read from L1.
 struct ModalKernel<'a> {
     form: &'a ModalForm,
     omega: &'a [f64],
@@ -157,12 +176,12 @@ struct ModalKernel<'a> {
 }
 
 impl pulp::WithSimd for ModalKernel<'_> {
-    type Output = ();
+    /// `false` if any value written is not finite.
+    type Output = bool;
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> bool {
         let f = self.form;
-        let m = f.n_out * f.n_in;
         let nf = self.omega.len();
         let w = self.omega;
         let np = f.pair_poles.len();
@@ -191,43 +210,151 @@ impl pulp::WithSimd for ModalKernel<'_> {
                 *b = -w * s;
             }
         }
-        // Accumulate straight into the interleaved output, vectorised over channels: the term of
-        // pair p is Q·g + P·(jω g), with Q, P stored duplicated per (re, im) slot.
-        for (t, o) in self.out.chunks_exact_mut(m).enumerate().take(nf) {
-            let o: &mut [f64] = bytemuck_c64(o);
-            let wt = w[t];
-            for ((o, &d), &e) in o.chunks_exact_mut(2).zip(&f.d).zip(&f.e) {
-                o[0] = d;
-                o[1] = wt * e;
+        let factors = Factors { w, ga, gb, ra, rb };
+        let out: &mut [f64] = bytemuck_c64(self.out);
+        if std::mem::size_of::<S::c64s>() != std::mem::size_of::<S::f64s>() {
+            return scalar_kernel(f, &factors, out);
+        }
+        let width = std::mem::size_of::<S::f64s>() / std::mem::size_of::<f64>();
+        let vectors = f.stride / width;
+        let mut finite = true;
+        let mut first = 0;
+        while first < vectors {
+            let k = (vectors - first).min(MAX_VECTORS);
+            let col = first * width;
+            finite &= match k {
+                1 => vectors_kernel::<S, 1>(simd, f, &factors, out, col),
+                2 => vectors_kernel::<S, 2>(simd, f, &factors, out, col),
+                3 => vectors_kernel::<S, 3>(simd, f, &factors, out, col),
+                4 => vectors_kernel::<S, 4>(simd, f, &factors, out, col),
+                5 => vectors_kernel::<S, 5>(simd, f, &factors, out, col),
+                6 => vectors_kernel::<S, 6>(simd, f, &factors, out, col),
+                7 => vectors_kernel::<S, 7>(simd, f, &factors, out, col),
+                _ => vectors_kernel::<S, 8>(simd, f, &factors, out, col),
+            };
+            first += k;
+        }
+        finite
+    }
+}
+
+/// Per-frequency pole factors of one chunk, `[pole][frequency]`.
+struct Factors<'a> {
+    w: &'a [f64],
+    ga: &'a [f64],
+    gb: &'a [f64],
+    ra: &'a [f64],
+    rb: &'a [f64],
+}
+
+/// `K` SIMD vectors of one row.
+type Vectors<S, const K: usize> = [<S as pulp::Simd>::f64s; K];
+
+/// `K` SIMD vectors of output columns from double `col` on (clipped to the `2m` real ones), for
+/// every frequency in the chunk. Returns `false` if any value is not finite.
+#[inline(always)]
+fn vectors_kernel<S: pulp::Simd, const K: usize>(
+    simd: S,
+    f: &ModalForm,
+    x: &Factors,
+    out: &mut [f64],
+    col: usize,
+) -> bool {
+    let width = 2 * f.n_out * f.n_in;
+    let lane = std::mem::size_of::<S::f64s>() / std::mem::size_of::<f64>();
+    let s = f.stride;
+    let nf = x.w.len();
+    let (np, nr) = (f.pair_poles.len(), f.real_poles.len());
+    let vectors = |v: &[f64]| -> [S::f64s; K] {
+        let (head, _) = S::as_simd_f64s(&v[col..col + K * lane]);
+        std::array::from_fn(|i| head[i])
+    };
+    let (d, e) = (vectors(&f.d2), vectors(&f.e2));
+    let pairs: Vec<(Vectors<S, K>, Vectors<S, K>)> = (0..np)
+        .map(|p| (vectors(&f.pair_q2[p * s..]), vectors(&f.pair_p2[p * s..])))
+        .collect();
+    let reals: Vec<[S::f64s; K]> = (0..nr).map(|r| vectors(&f.real_r2[r * s..])).collect();
+    let splat = |a: f64, b: f64| -> S::f64s {
+        let z = simd.splat_c64s(c64::new(a, b));
+        // SAFETY: the caller checked that `S::c64s` and `S::f64s` have the same size; both are
+        // plain registers of doubles.
+        unsafe { std::mem::transmute_copy(&z) }
+    };
+    // x − x is 0 for every finite x and NaN otherwise; summed, it flags the chunk at once.
+    let mut check = simd.splat_f64s(0.0);
+    for t in 0..nf {
+        let wt = x.w[t];
+        let ws = simd.splat_f64s(wt);
+        let mut acc: [S::f64s; K] = std::array::from_fn(|i| simd.mul_add_f64s(e[i], ws, d[i]));
+        for (p, (q, pp)) in pairs.iter().enumerate() {
+            let (a, b) = (x.ga[p * nf + t], x.gb[p * nf + t]);
+            // The pair's term is Q·g + P·(jω g), in (re, im) slots.
+            let (g, h) = (splat(a, b), splat(-wt * b, wt * a));
+            for i in 0..K {
+                acc[i] = simd.mul_add_f64s(q[i], g, simd.mul_add_f64s(pp[i], h, acc[i]));
             }
-            for p in 0..np {
-                let (a, b) = (ga[p * nf + t], gb[p * nf + t]);
-                // [re, im] patterns repeated to a 4-wide lane, so the update is whole-register
-                let g = [a, b, a, b];
-                let h = [-wt * b, wt * a, -wt * b, wt * a];
-                let q = &f.pair_q2[p * 2 * m..(p + 1) * 2 * m];
-                let pp = &f.pair_p2[p * 2 * m..(p + 1) * 2 * m];
-                let (oc, qc, pc) = (o.chunks_exact_mut(4), q.chunks_exact(4), pp.chunks_exact(4));
-                let tail = 2 * m - 2 * m % 4;
-                for ((o, q), pp) in oc.zip(qc).zip(pc) {
-                    for l in 0..4 {
-                        o[l] += q[l] * g[l] + pp[l] * h[l];
-                    }
-                }
-                for l in tail..2 * m {
-                    o[l] += q[l] * g[l % 2] + pp[l] * h[l % 2];
-                }
+        }
+        for (r, rr) in reals.iter().enumerate() {
+            let g = splat(x.ra[r * nf + t], x.rb[r * nf + t]);
+            for i in 0..K {
+                acc[i] = simd.mul_add_f64s(rr[i], g, acc[i]);
             }
-            for r in 0..nr {
-                let g = [ra[r * nf + t], rb[r * nf + t]];
-                let rr = &f.real_r2[r * 2 * m..(r + 1) * 2 * m];
-                for (o, rr) in o.chunks_exact_mut(2).zip(rr.chunks_exact(2)) {
-                    o[0] += rr[0] * g[0];
-                    o[1] += rr[1] * g[1];
-                }
+        }
+        let row = &mut out[t * width..(t + 1) * width];
+        for (i, v) in acc.iter().enumerate() {
+            check = simd.add_f64s(check, simd.sub_f64s(*v, *v));
+            let lo = (col + i * lane).min(width);
+            let hi = (col + (i + 1) * lane).min(width);
+            simd.partial_store_f64s(&mut row[lo..hi], *v);
+        }
+    }
+    simd.reduce_sum_f64s(check) == 0.0
+}
+
+/// The same sum one double at a time, for machines without SIMD registers of two or more doubles.
+fn scalar_kernel(f: &ModalForm, x: &Factors, out: &mut [f64]) -> bool {
+    let width = 2 * f.n_out * f.n_in;
+    let nf = x.w.len();
+    for (t, row) in out.chunks_exact_mut(width).enumerate().take(nf) {
+        let wt = x.w[t];
+        for (j, o) in row.iter_mut().enumerate() {
+            *o = f.d2[j] + wt * f.e2[j];
+            for p in 0..f.pair_poles.len() {
+                let (a, b) = (x.ga[p * nf + t], x.gb[p * nf + t]);
+                let (g, h) = if j % 2 == 0 {
+                    (a, -wt * b)
+                } else {
+                    (b, wt * a)
+                };
+                *o += f.pair_q2[p * f.stride + j] * g + f.pair_p2[p * f.stride + j] * h;
+            }
+            for r in 0..f.real_poles.len() {
+                let g = if j % 2 == 0 {
+                    x.ra[r * nf + t]
+                } else {
+                    x.rb[r * nf + t]
+                };
+                *o += f.real_r2[r * f.stride + j] * g;
             }
         }
     }
+    out.iter().all(|v| v.is_finite())
+}
+
+/// Rows of `m` values, each entry expanded to its (re, im) slots and the row zero-padded to
+/// `stride` doubles.
+fn padded_rows(
+    values: &[f64],
+    m: usize,
+    stride: usize,
+    slots: impl Fn(f64) -> [f64; 2],
+) -> Vec<f64> {
+    let mut rows = Vec::with_capacity(values.len() / m.max(1) * stride);
+    for row in values.chunks(m.max(1)) {
+        rows.extend(row.iter().flat_map(|&x| slots(x)));
+        rows.resize(rows.len() + stride - 2 * row.len(), 0.0);
+    }
+    rows
 }
 
 /// Views complex values as interleaved `[re, im]` pairs (`c64` is `#[repr(C)]`).
@@ -236,4 +363,84 @@ fn bytemuck_c64(z: &mut [c64]) -> &mut [f64] {
     // SAFETY: num_complex::Complex<f64> is #[repr(C)] { re: f64, im: f64 }, so a slice of n
     // values is 2n contiguous, aligned f64s; the borrow is carried over unchanged.
     unsafe { std::slice::from_raw_parts_mut(z.as_mut_ptr().cast::<f64>(), 2 * z.len()) }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lti::freqresp::freqresp;
+    use crate::lti::random_system::random_stable;
+
+    /// Every kernel this machine can run (scalar, AVX2, AVX-512) against the reference LU path, on
+    /// a system with a real pole and 39 channels (several register groups and a partial vector)
+    /// and on the full half car (60 channels, D and E terms). Tolerance 1e-11 of the largest
+    /// value: both are backward stable here (κ(V) is small) and differ by rounding only.
+    #[test]
+    fn every_simd_level_matches_the_reference() {
+        let systems = [
+            random_stable(9, 3, 13, 7),
+            crate::model::Model::zhang2016()
+                .state_space(Some("coupled"))
+                .unwrap(),
+        ];
+        let freq_hz: Vec<f64> = (0..MODAL_CHUNK).map(|k| 0.013 + 0.08 * k as f64).collect();
+        let omega: Vec<f64> = freq_hz.iter().map(|f| std::f64::consts::TAU * f).collect();
+        for sys in &systems {
+            let form = ModalForm::new(sys).unwrap();
+            let reference = freqresp(sys, &freq_hz).unwrap();
+            let scale = reference
+                .values()
+                .iter()
+                .map(|z| z.norm())
+                .fold(0.0, f64::max);
+            let m = sys.outputs.len() * sys.inputs.len();
+            let mut levels: Vec<(&str, Vec<c64>)> = Vec::new();
+            let mut run = |name, kernel: &dyn Fn(ModalKernel) -> bool| {
+                let mut out = vec![c64::new(f64::NAN, f64::NAN); freq_hz.len() * m];
+                let mut acc = vec![0.0; form.scratch_len()];
+                let finite = kernel(ModalKernel {
+                    form: &form,
+                    omega: &omega,
+                    out: &mut out,
+                    acc: &mut acc,
+                });
+                assert!(finite, "{name}: reported a non-finite value");
+                levels.push((name, out));
+            };
+            use pulp::WithSimd;
+            run("scalar", &|k| k.with_simd(pulp::Scalar::new()));
+            #[cfg(target_arch = "x86_64")]
+            {
+                if let Some(simd) = pulp::x86::V3::try_new() {
+                    run("avx2", &|k| k.with_simd(simd));
+                }
+                if let Some(simd) = pulp::x86::V4::try_new() {
+                    run("avx512", &|k| k.with_simd(simd));
+                }
+            }
+            for (name, out) in &levels {
+                let worst = out
+                    .iter()
+                    .zip(reference.values())
+                    .map(|(a, b)| (a - b).norm())
+                    .fold(0.0, f64::max);
+                assert!(
+                    worst <= 1e-11 * scale,
+                    "{name}: {worst:e} vs scale {scale:e}"
+                );
+            }
+        }
+    }
+
+    /// A non-finite value anywhere in the chunk is reported.
+    #[test]
+    fn a_non_finite_residue_is_flagged() {
+        let sys = random_stable(6, 2, 3, 3);
+        let mut form = ModalForm::new(&sys).unwrap();
+        form.pair_q2[5] = f64::INFINITY;
+        let omega = [1.0, 2.0, 3.0];
+        let mut out = vec![c64::new(0.0, 0.0); omega.len() * 6];
+        let mut acc = vec![0.0; form.scratch_len()];
+        assert!(!form.evaluate_into(&omega, &mut out, &mut acc));
+    }
 }
