@@ -9,6 +9,10 @@ use ridelab::workloads::{
 };
 use ridelab::Model;
 
+/// The allocator the `ridelab` binary uses, so both time the same thing.
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn responses(c: &mut Criterion) {
     faer::set_global_parallelism(faer::Par::Seq); // as the CLI does
     let mut g = c.benchmark_group("freqresp");

@@ -1,22 +1,32 @@
 //! Named signals: the inputs, outputs and states that every layer (model, lti, analysis, report)
 //! refers to by name rather than by index.
 
+use std::borrow::Cow;
+
 use serde::Serialize;
+
+/// Text that is usually a literal: borrowed for free when it is, owned when it was built.
+/// Models realised thousands of times in a sweep clone their channels without allocating.
+pub type Label = Cow<'static, str>;
 
 /// A named signal with its SI unit, e.g. `body_accel` in `m/s^2`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Channel {
-    pub name: String,
-    pub unit: String,
-    pub description: String,
+    pub name: Label,
+    pub unit: Label,
+    pub description: Label,
 }
 
 impl Channel {
-    pub fn new(name: &str, unit: &str, description: &str) -> Self {
+    pub fn new(
+        name: impl Into<Label>,
+        unit: impl Into<Label>,
+        description: impl Into<Label>,
+    ) -> Self {
         Channel {
-            name: name.to_string(),
-            unit: unit.to_string(),
-            description: description.to_string(),
+            name: name.into(),
+            unit: unit.into(),
+            description: description.into(),
         }
     }
 }
@@ -34,7 +44,7 @@ pub fn ratio_unit(output: &Channel, input: &Channel) -> String {
 pub fn names(channels: &[Channel]) -> String {
     channels
         .iter()
-        .map(|c| c.name.as_str())
+        .map(|c| c.name.as_ref())
         .collect::<Vec<_>>()
         .join(", ")
 }

@@ -7,6 +7,11 @@ use std::process::ExitCode;
 
 use clap::Parser;
 
+/// A sweep realises thousands of small models a second; glibc's malloc took about a third of
+/// that time and serialised the two threads (1 000 designs: 100 ms → 60 ms on 2 cores).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() -> ExitCode {
     // Parallelism lives in ridelab's own loops (frequency chunks, sweep designs); faer's threads
     // are asked for explicitly only where one factorisation is large (lti::hessenberg).

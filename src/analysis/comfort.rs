@@ -133,7 +133,7 @@ impl Weighting {
         let states = (0..n)
             .map(|j| {
                 Channel::new(
-                    &format!("{}_{j}", self.name()),
+                    format!("{}_{j}", self.name()),
                     "-",
                     "weighting filter state",
                 )

@@ -141,7 +141,7 @@ pub fn modes_of(
                     coordinate: c.output.to_string(),
                     unit: sys.outputs[sys.output_index(c.output).expect("checked")]
                         .unit
-                        .clone(),
+                        .to_string(),
                     amplitude: zn.norm(),
                     phase_deg: zn.arg().to_degrees(),
                     re: zn.re,

@@ -151,9 +151,9 @@ pub fn velocity_input(sys: &StateSpace) -> Result<(StateSpace, Mat<f64>)> {
         .iter()
         .map(|c| {
             Channel::new(
-                &format!("{}_rate", c.name),
-                &format!("{}/s", c.unit),
-                &format!("rate of {}", c.name),
+                format!("{}_rate", c.name),
+                format!("{}/s", c.unit),
+                format!("rate of {}", c.name),
             )
         })
         .collect();
@@ -274,8 +274,8 @@ fn cascade_variances(
         .iter()
         .map(|(o, w)| {
             w.state_space(
-                Channel::new(o, "-", ""),
-                Channel::new(&format!("{o}_{}", w.name()), "-", ""),
+                Channel::new(o.to_string(), "-", ""),
+                Channel::new(format!("{o}_{}", w.name()), "-", ""),
             )
         })
         .collect();
@@ -469,8 +469,8 @@ fn output_rms(
         .find(|(o, _)| *o == ch.name)
         .and_then(|(_, l)| rms.map(|r| r / l));
     OutputRms {
-        output: ch.name.clone(),
-        unit: ch.unit.clone(),
+        output: ch.name.to_string(),
+        unit: ch.unit.to_string(),
         rms,
         reason,
         rms_fraction_of_static_load: fraction,
@@ -561,8 +561,8 @@ pub fn rms_spectral(
         .iter()
         .map(|(o, wt)| {
             wt.state_space(
-                Channel::new(o, "-", ""),
-                Channel::new(&format!("{o}_{}", wt.name()), "-", ""),
+                Channel::new(o.to_string(), "-", ""),
+                Channel::new(format!("{o}_{}", wt.name()), "-", ""),
             )
         })
         .collect();

@@ -140,7 +140,7 @@ pub fn ride_study(model: &Model, wheelbase_m: Option<f64>) -> Result<RideStudy> 
         let mut unit = String::new();
         for design in model.design_names() {
             let full = model.state_space(Some(design))?;
-            let inputs: Vec<String> = full.inputs.iter().map(|c| c.name.clone()).collect();
+            let inputs: Vec<String> = full.inputs.iter().map(|c| c.name.to_string()).collect();
             let sys = full.select(&inputs, &[output.to_string()])?;
             unit = format!("({})^2/Hz", sys.outputs[0].unit);
             designs.push((

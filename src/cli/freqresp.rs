@@ -47,12 +47,12 @@ pub fn run(a: Args) -> Result<()> {
     let model = a.model.load()?;
     let full = model.state_space(a.design.as_deref())?;
     let inputs: Vec<String> = if a.inputs.is_empty() {
-        full.inputs.iter().map(|c| c.name.clone()).collect()
+        full.inputs.iter().map(|c| c.name.to_string()).collect()
     } else {
         a.inputs.clone()
     };
     let outputs: Vec<String> = if a.outputs.is_empty() {
-        full.outputs.iter().map(|c| c.name.clone()).collect()
+        full.outputs.iter().map(|c| c.name.to_string()).collect()
     } else {
         a.outputs.clone()
     };

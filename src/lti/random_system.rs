@@ -79,7 +79,7 @@ pub fn random_stable(n: usize, n_in: usize, n_out: usize, seed: u64) -> StateSpa
     }
     let names = |prefix: &str, count: usize| {
         (0..count)
-            .map(|i| Channel::new(&format!("{prefix}{i}"), "1", "random test channel"))
+            .map(|i| Channel::new(format!("{prefix}{i}"), "1", "random test channel"))
             .collect::<Vec<_>>()
     };
     StateSpace {

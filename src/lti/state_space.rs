@@ -95,9 +95,9 @@ impl StateSpace {
         let mut states: Vec<Channel> = sys.dofs.clone();
         states.extend(sys.dofs.iter().map(|q| {
             Channel::new(
-                &format!("{}_rate", q.name),
-                &format!("{}/s", q.unit),
-                &format!("rate of {} (shifted by the input-rate term)", q.name),
+                format!("{}_rate", q.name),
+                format!("{}/s", q.unit),
+                format!("rate of {} (shifted by the input-rate term)", q.name),
             )
         }));
         let ss = StateSpace {

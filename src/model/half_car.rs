@@ -300,7 +300,7 @@ impl HalfCar {
                 }
             })
         };
-        let out = |name: &str, unit: &str, desc: &str| {
+        let out = |name: &'static str, unit: &'static str, desc: &'static str| {
             OutputDef::new(Channel::new(name, unit, desc), 4, 2)
         };
         let g = [1.0, 0.0, 0.0, 0.0];

@@ -158,7 +158,7 @@ pub(crate) fn all_finite(m: &Mat<f64>) -> bool {
 /// prefix on a half car); + pushes the body up and the wheel down.
 pub(crate) fn actuator_channel(prefix: &str) -> Channel {
     Channel::new(
-        &format!("{prefix}actuator_force"),
+        format!("{prefix}actuator_force"),
         "N",
         "controlled force between body and wheel, + = pushes the body up",
     )

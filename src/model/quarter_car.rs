@@ -35,7 +35,7 @@ impl QuarterCar {
         let (ms, mu) = (self.sprung_mass_kg, self.unsprung_mass_kg);
         let (ks, cs) = (self.spring_stiffness_n_per_m, self.damping_n_s_per_m);
         let (kt, ct) = (self.tyre_stiffness_n_per_m, self.tyre_damping_n_s_per_m);
-        let out = |name: &str, unit: &str, desc: &str| {
+        let out = |name: &'static str, unit: &'static str, desc: &'static str| {
             OutputDef::new(Channel::new(name, unit, desc), 2, 1)
         };
         let outputs = vec![

@@ -16,7 +16,12 @@ pub fn time_series_svg(
         message: "no runs to draw".into(),
     })?;
     let names: Vec<String> = if outputs.is_empty() {
-        first.1.channels.iter().map(|c| c.name.clone()).collect()
+        first
+            .1
+            .channels
+            .iter()
+            .map(|c| c.name.to_string())
+            .collect()
     } else {
         outputs.to_vec()
     };

@@ -31,8 +31,8 @@ pub fn time_json(r: &TimeResponse, context: Map<String, Value>) -> Value {
     let mut outputs = Map::new();
     let mut units = Map::new();
     for (c, v) in r.channels.iter().zip(&r.values) {
-        outputs.insert(c.name.clone(), json!(v));
-        units.insert(c.name.clone(), json!(c.unit));
+        outputs.insert(c.name.to_string(), json!(v));
+        units.insert(c.name.to_string(), json!(c.unit));
     }
     let mut doc = context;
     doc.insert("time_s".into(), json!(r.time_s));

@@ -310,8 +310,8 @@ impl ControlledVehicle {
         let mut out = Vec::new();
         for el in &self.elements {
             let p = el.prefix;
-            let ch = |name: &str, unit: &str, desc: &str| {
-                Channel::new(&format!("{p}{name}"), unit, desc)
+            let ch = |name: &str, unit: &'static str, desc: &'static str| {
+                Channel::new(format!("{p}{name}"), unit, desc)
             };
             match self.law {
                 Law::SemiActive(_) => out.extend([

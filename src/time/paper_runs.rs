@@ -68,7 +68,7 @@ impl RunSet {
                 extremes.push(Extremes {
                     run: label.clone(),
                     output: o.clone(),
-                    unit: r.channels[i].unit.clone(),
+                    unit: r.channels[i].unit.to_string(),
                     max: v[kmax],
                     time_of_max_s: r.time_s[k0 + kmax],
                     min: v[kmin],
@@ -167,7 +167,7 @@ pub fn zhang_fig6(model: &Model) -> Result<RunSet> {
     let fc = scaled(&r, "pitch_accel", kc)?;
     let fsf: Vec<f64> = fdf.iter().zip(&fc).map(|(a, b)| a + b).collect();
     let fsr: Vec<f64> = fdr.iter().zip(&fc).map(|(a, b)| a - b).collect();
-    let n = |name: &str, desc: &str| Channel::new(name, "N", desc);
+    let n = |name: &'static str, desc: &'static str| Channel::new(name, "N", desc);
     push_channel(
         &mut r,
         n("f_df", "front damper force c_sf (x_sf' - x_uf')"),
