@@ -136,7 +136,7 @@ pub fn modes_of(
             .zip(coords)
             .zip(&energy)
             .map(|((z, c), e)| {
-                let zn = z / scale;
+                let zn = shape_value(z / scale);
                 ShapeComponent {
                     coordinate: c.output.to_string(),
                     unit: sys.outputs[sys.output_index(c.output).expect("checked")]
@@ -398,4 +398,19 @@ fn frobenius(m: &faer::Mat<f64>) -> f64 {
         .map(|(i, j)| m[(i, j)] * m[(i, j)])
         .sum::<f64>()
         .sqrt()
+}
+
+/// A shape component relative to the dominant one, with the rounding noise of the eigenvector
+/// removed: below 1e-9 of the dominant component a coordinate does not move (its phase would be
+/// noise), and an imaginary part below 1e-10 of the value is zero (so a component in antiphase
+/// is reported at +180°, never at ±180° by the sign of a rounding error).
+fn shape_value(z: c64) -> c64 {
+    let r = z.norm();
+    if r < 1e-9 {
+        c64::new(0.0, 0.0)
+    } else if z.im.abs() <= 1e-10 * r {
+        c64::new(z.re, 0.0)
+    } else {
+        z
+    }
 }

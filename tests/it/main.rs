@@ -7,6 +7,7 @@ mod common;
 mod bad_inputs;
 mod cli;
 mod decoupling;
+mod eigen_routes;
 mod fast_freqresp;
 mod freqresp_identities;
 mod fuzz_corpus;
