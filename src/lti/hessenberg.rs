@@ -6,7 +6,9 @@
 //! The solve eliminates the subdiagonal with column operations from the right (column partial
 //! pivoting, the transpose of GEPP). Each column of U is final as soon as it is formed, so the
 //! back-substitution runs alongside and only O(n) vectors are written per frequency: H is read
-//! once, and for n = 800 it fits in a core's L2 cache.
+//! once. For up to two right-hand sides the steps go in pairs (`two_steps`): one pass over the
+//! rows does two columns of the elimination, so the vectors it streams through L1 are read and
+//! written half as often (0.40 → 0.31 ms per frequency at n = 800).
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::evd::hessenberg::{hessenberg_in_place, hessenberg_in_place_scratch};
@@ -278,7 +280,30 @@ fn solve_one<S: pulp::Simd>(f: &HessenbergForm, w: f64, work: &mut HessenbergWor
     cur_im[n - 1] = w;
     let mut min_pivot = f64::INFINITY;
     let mut zk = [c64::new(0.0, 0.0); 2];
-    for k in (1..n).rev() {
+    let mut k = n - 1;
+    while k >= 1 {
+        if k >= 2 && nu <= 2 {
+            let piv = two_steps::<S>(
+                f,
+                w,
+                k,
+                TwoStepState {
+                    cur_re,
+                    cur_im,
+                    nxt_re,
+                    nxt_im,
+                    z_re,
+                    z_im,
+                    alpha,
+                    swapped,
+                },
+            );
+            min_pivot = min_pivot.min(piv);
+            std::mem::swap(cur_re, nxt_re);
+            std::mem::swap(cur_im, nxt_im);
+            k -= 2;
+            continue;
+        }
         let col = &f.h[(k - 1) * n..(k - 1) * n + k + 1];
         // Row k holds two entries: cur[k] (column k so far) and −H[k, k−1] (column k−1).
         let sub = -col[k];
@@ -376,6 +401,7 @@ fn solve_one<S: pulp::Simd>(f: &HessenbergForm, w: f64, work: &mut HessenbergWor
         }
         std::mem::swap(cur_re, nxt_re);
         std::mem::swap(cur_im, nxt_im);
+        k -= 1;
     }
     let piv = c64::new(cur_re[0], cur_im[0]);
     min_pivot = min_pivot.min(piv.norm_sqr());
@@ -399,6 +425,213 @@ fn solve_one<S: pulp::Simd>(f: &HessenbergForm, w: f64, work: &mut HessenbergWor
         }
     }
     min_pivot.sqrt()
+}
+
+/// The buffers [`two_steps`] reads and writes.
+struct TwoStepState<'a> {
+    cur_re: &'a mut [f64],
+    cur_im: &'a mut [f64],
+    nxt_re: &'a mut [f64],
+    nxt_im: &'a mut [f64],
+    z_re: &'a mut [f64],
+    z_im: &'a mut [f64],
+    alpha: &'a mut [c64],
+    swapped: &'a mut [bool],
+}
+
+/// Steps k and k−1 of [`solve_one`] in one pass over rows 0..k−2, for at most two right-hand
+/// sides: the right-hand sides are read and written once for two columns of U, which halves the
+/// memory traffic of the pass (its bound at n = 800). The pivots, multipliers and rows k−1,
+/// k−2 are settled as scalars first, exactly as the single steps would; the intermediate
+/// column k−1 of U is formed in registers and never stored. Writes column k−2 into `nxt`;
+/// returns the smaller |pivot|².
+#[inline(always)]
+fn two_steps<S: pulp::Simd>(f: &HessenbergForm, w: f64, k: usize, st: TwoStepState) -> f64 {
+    let (n, nu) = (f.n, f.n_in);
+    let TwoStepState {
+        cur_re,
+        cur_im,
+        nxt_re,
+        nxt_im,
+        z_re,
+        z_im,
+        alpha,
+        swapped,
+    } = st;
+    // g1 = column k−1 of M = jωI − H, g2 = column k−2 (negated H; jω on their diagonals).
+    let h1 = &f.h[(k - 1) * n..(k - 1) * n + k + 1];
+    let h2 = &f.h[(k - 2) * n..(k - 2) * n + k];
+    let g1 = |i: usize| c64::new(-h1[i], if i == k - 1 { w } else { 0.0 });
+    let g2 = |i: usize| c64::new(-h2[i], if i == k - 2 { w } else { 0.0 });
+    let cur = |i: usize| c64::new(cur_re[i], cur_im[i]);
+    let zget =
+        |z_re: &[f64], z_im: &[f64], j: usize, i: usize| c64::new(z_re[j * n + i], z_im[j * n + i]);
+
+    // Step k: the pivot column P (cur, or g1 if |g1[k]| is larger) and the other one O.
+    let swap1 = g1(k).norm_sqr() > cur(k).norm_sqr();
+    let p1 = |i: usize| if swap1 { g1(i) } else { cur(i) };
+    let o1 = |i: usize| if swap1 { cur(i) } else { g1(i) };
+    let piv1 = p1(k);
+    let a1 = o1(k) / piv1;
+    alpha[k] = a1;
+    swapped[k] = swap1;
+    let mut zk1 = [c64::new(0.0, 0.0); 2];
+    for (j, zk) in zk1.iter_mut().enumerate().take(nu) {
+        *zk = zget(z_re, z_im, j, k) / piv1;
+        z_re[j * n + k] = zk.re;
+        z_im[j * n + k] = zk.im;
+    }
+    // Rows k−1 and k−2 after step k: t = O − a1·P (column k−1 of the next step), z −= zk1·P.
+    let t = |i: usize| o1(i) - a1 * p1(i);
+    let (t1, t2) = (t(k - 1), t(k - 2));
+    let (p1_1, p1_2) = (p1(k - 1), p1(k - 2));
+    for (j, zk) in zk1.iter().enumerate().take(nu) {
+        for (i, p) in [(k - 1, p1_1), (k - 2, p1_2)] {
+            let z = zget(z_re, z_im, j, i) - zk * p;
+            z_re[j * n + i] = z.re;
+            z_im[j * n + i] = z.im;
+        }
+    }
+    // Step k−1: pivot between t and g2 at row k−1.
+    let swap2 = g2(k - 1).norm_sqr() > t1.norm_sqr();
+    let (piv2, other2) = if swap2 {
+        (g2(k - 1), t1)
+    } else {
+        (t1, g2(k - 1))
+    };
+    let a2 = other2 / piv2;
+    alpha[k - 1] = a2;
+    swapped[k - 1] = swap2;
+    let mut zk2 = [c64::new(0.0, 0.0); 2];
+    for (j, zk) in zk2.iter_mut().enumerate().take(nu) {
+        *zk = zget(z_re, z_im, j, k - 1) / piv2;
+        z_re[j * n + k - 1] = zk.re;
+        z_im[j * n + k - 1] = zk.im;
+    }
+    // Row k−2 after step k−1: column k−2 of U-to-be = O2 − a2·P2, z −= zk2·P2.
+    let (p2_2, o2_2) = if swap2 {
+        (g2(k - 2), t2)
+    } else {
+        (t2, g2(k - 2))
+    };
+    let next = o2_2 - a2 * p2_2;
+    nxt_re[k - 2] = next.re;
+    nxt_im[k - 2] = next.im;
+    for (j, zk) in zk2.iter().enumerate().take(nu) {
+        let z = zget(z_re, z_im, j, k - 2) - zk * p2_2;
+        z_re[j * n + k - 2] = z.re;
+        z_im[j * n + k - 2] = z.im;
+    }
+    // Rows 0..k−2, where g1 and g2 are real: one fused pass.
+    let rows = k - 2;
+    let pass = Pass {
+        h1: &h1[..rows],
+        h2: &h2[..rows],
+        cr: &cur_re[..rows],
+        ci: &cur_im[..rows],
+        a1,
+        a2,
+        zk1,
+        zk2,
+    };
+    let (nr, ni) = (&mut nxt_re[..rows], &mut nxt_im[..rows]);
+    let (z0r, z1r) = z_re.split_at_mut(n);
+    let (z0i, z1i) = z_im.split_at_mut(n);
+    let z0 = (&mut z0r[..rows], &mut z0i[..rows]);
+    let z1 = if nu == 2 {
+        (&mut z1r[..rows], &mut z1i[..rows])
+    } else {
+        (&mut z1r[..0], &mut z1i[..0])
+    };
+    match (swap1, swap2, nu == 2) {
+        (false, false, true) => pass.run::<S, false, false, 2>(nr, ni, z0, z1),
+        (false, true, true) => pass.run::<S, false, true, 2>(nr, ni, z0, z1),
+        (true, false, true) => pass.run::<S, true, false, 2>(nr, ni, z0, z1),
+        (true, true, true) => pass.run::<S, true, true, 2>(nr, ni, z0, z1),
+        (false, false, false) => pass.run::<S, false, false, 1>(nr, ni, z0, z1),
+        (false, true, false) => pass.run::<S, false, true, 1>(nr, ni, z0, z1),
+        (true, false, false) => pass.run::<S, true, false, 1>(nr, ni, z0, z1),
+        (true, true, false) => pass.run::<S, true, true, 1>(nr, ni, z0, z1),
+    }
+    piv1.norm_sqr().min(piv2.norm_sqr())
+}
+
+/// The row pass of [`two_steps`] on rows where both fresh columns are real (`−h1`, `−h2`).
+struct Pass<'a> {
+    h1: &'a [f64],
+    h2: &'a [f64],
+    cr: &'a [f64],
+    ci: &'a [f64],
+    a1: c64,
+    a2: c64,
+    zk1: [c64; 2],
+    zk2: [c64; 2],
+}
+
+type Split<'a> = (&'a mut [f64], &'a mut [f64]);
+
+impl Pass<'_> {
+    /// `SWAP1`/`SWAP2`: whether steps k and k−1 pivoted on the fresh column.
+    #[inline(always)]
+    fn run<S: pulp::Simd, const SWAP1: bool, const SWAP2: bool, const NU: usize>(
+        &self,
+        nr: &mut [f64],
+        ni: &mut [f64],
+        z0: Split,
+        z1: Split,
+    ) {
+        let rows = self.cr.len();
+        let (h1, h2, cr, ci) = (
+            &self.h1[..rows],
+            &self.h2[..rows],
+            &self.cr[..rows],
+            &self.ci[..rows],
+        );
+        let (nr, ni) = (&mut nr[..rows], &mut ni[..rows]);
+        let (z0r, z0i) = (&mut z0.0[..rows], &mut z0.1[..rows]);
+        let (z1r, z1i) = if NU == 2 {
+            (&mut z1.0[..rows], &mut z1.1[..rows])
+        } else {
+            (&mut z1.0[..0], &mut z1.1[..0])
+        };
+        let (a1, a2, zk1, zk2) = (self.a1, self.a2, self.zk1, self.zk2);
+        // (x + jy) −= (c + jd)(p + jq), fused where the SIMD level has FMA
+        let sub = |x: f64, y: f64, c: c64, p: f64, q: f64| -> (f64, f64) {
+            (
+                madd::<S>(-c.re, p, madd::<S>(c.im, q, x)),
+                madd::<S>(-c.re, q, madd::<S>(-c.im, p, y)),
+            )
+        };
+        for i in 0..rows {
+            let (g1, g2) = (-h1[i], -h2[i]);
+            // step k: P1 and O1
+            let (p_r, p_i, o_r, o_i) = if SWAP1 {
+                (g1, 0.0, cr[i], ci[i])
+            } else {
+                (cr[i], ci[i], g1, 0.0)
+            };
+            let (t_r, t_i) = sub(o_r, o_i, a1, p_r, p_i);
+            let (mut x0r, mut x0i) = sub(z0r[i], z0i[i], zk1[0], p_r, p_i);
+            // step k−1: P2 and O2
+            let (q_r, q_i, u_r, u_i) = if SWAP2 {
+                (g2, 0.0, t_r, t_i)
+            } else {
+                (t_r, t_i, g2, 0.0)
+            };
+            let (n_r, n_i) = sub(u_r, u_i, a2, q_r, q_i);
+            nr[i] = n_r;
+            ni[i] = n_i;
+            (x0r, x0i) = sub(x0r, x0i, zk2[0], q_r, q_i);
+            z0r[i] = x0r;
+            z0i[i] = x0i;
+            if NU == 2 {
+                let (x1r, x1i) = sub(z1r[i], z1i[i], zk1[1], p_r, p_i);
+                let (x1r, x1i) = sub(x1r, x1i, zk2[1], q_r, q_i);
+                z1r[i] = x1r;
+                z1i[i] = x1i;
+            }
+        }
+    }
 }
 
 /// `y −= a x` on split real/imaginary slices (zipped so the loop vectorises).

@@ -85,14 +85,19 @@ fn fast_paths_equal_the_reference_on_every_data_file_and_design() {
 
 #[test]
 fn fast_paths_equal_the_reference_on_seeded_random_systems() {
-    for (n, seed, points) in [
-        (1, 1, 50),
-        (2, 2, 50),
-        (3, 3, 50),
-        (17, 4, 40),
-        (120, 5, 20),
+    // One, two and three inputs: the Hessenberg solve pairs its steps for up to two right-hand
+    // sides (every pivoting combination occurs on these) and steps singly for more.
+    for (n, inputs, seed, points) in [
+        (1, 2, 1, 50),
+        (2, 2, 2, 50),
+        (3, 2, 3, 50),
+        (17, 2, 4, 40),
+        (120, 2, 5, 20),
+        (9, 1, 6, 40),
+        (30, 1, 7, 40),
+        (14, 3, 8, 40),
     ] {
-        let sys = random_stable(n, 2, 10, seed);
+        let sys = random_stable(n, inputs, 10, seed);
         let f = grid(0.0, 20.0, points);
         let reference = freqresp(&sys, &f).unwrap();
         for path in [
