@@ -257,53 +257,38 @@ impl pulp::WithSimd for HessenbergKernel<'_> {
 #[inline(always)]
 fn solve_one<S: pulp::Simd>(f: &HessenbergForm, w: f64, work: &mut HessenbergWork) -> f64 {
     let (n, nu) = (f.n, f.n_in);
-    let HessenbergWork {
-        cur_re,
-        cur_im,
-        nxt_re,
-        nxt_im,
-        z_re,
-        z_im,
-        alpha,
-        swapped,
-        ..
-    } = work;
-    z_re[..n * nu].copy_from_slice(&f.b);
-    z_re[n * nu..].iter_mut().for_each(|x| *x = 0.0);
-    z_im.iter_mut().for_each(|x| *x = 0.0);
+    work.z_re[..n * nu].copy_from_slice(&f.b);
+    work.z_re[n * nu..].iter_mut().for_each(|x| *x = 0.0);
+    work.z_im.iter_mut().for_each(|x| *x = 0.0);
     // cur = column n−1 of M = jωI − H.
     let last = &f.h[(n - 1) * n..n * n];
-    for ((r, i), &h) in cur_re.iter_mut().zip(cur_im.iter_mut()).zip(last) {
+    for ((r, i), &h) in work.cur_re.iter_mut().zip(work.cur_im.iter_mut()).zip(last) {
         *r = -h;
         *i = 0.0;
     }
-    cur_im[n - 1] = w;
+    work.cur_im[n - 1] = w;
     let mut min_pivot = f64::INFINITY;
     let mut zk = [c64::new(0.0, 0.0); 2];
     let mut k = n - 1;
     while k >= 1 {
         if k >= 2 && nu <= 2 {
-            let piv = two_steps::<S>(
-                f,
-                w,
-                k,
-                TwoStepState {
-                    cur_re,
-                    cur_im,
-                    nxt_re,
-                    nxt_im,
-                    z_re,
-                    z_im,
-                    alpha,
-                    swapped,
-                },
-            );
-            min_pivot = min_pivot.min(piv);
-            std::mem::swap(cur_re, nxt_re);
-            std::mem::swap(cur_im, nxt_im);
+            min_pivot = min_pivot.min(two_steps::<S>(f, w, k, work));
+            std::mem::swap(&mut work.cur_re, &mut work.nxt_re);
+            std::mem::swap(&mut work.cur_im, &mut work.nxt_im);
             k -= 2;
             continue;
         }
+        let HessenbergWork {
+            cur_re,
+            cur_im,
+            nxt_re,
+            nxt_im,
+            z_re,
+            z_im,
+            alpha,
+            swapped,
+            ..
+        } = &mut *work;
         let col = &f.h[(k - 1) * n..(k - 1) * n + k + 1];
         // Row k holds two entries: cur[k] (column k so far) and −H[k, k−1] (column k−1).
         let sub = -col[k];
@@ -403,6 +388,15 @@ fn solve_one<S: pulp::Simd>(f: &HessenbergForm, w: f64, work: &mut HessenbergWor
         std::mem::swap(cur_im, nxt_im);
         k -= 1;
     }
+    let HessenbergWork {
+        cur_re,
+        cur_im,
+        z_re,
+        z_im,
+        alpha,
+        swapped,
+        ..
+    } = work;
     let piv = c64::new(cur_re[0], cur_im[0]);
     min_pivot = min_pivot.min(piv.norm_sqr());
     for j in 0..nu {
@@ -427,18 +421,6 @@ fn solve_one<S: pulp::Simd>(f: &HessenbergForm, w: f64, work: &mut HessenbergWor
     min_pivot.sqrt()
 }
 
-/// The buffers [`two_steps`] reads and writes.
-struct TwoStepState<'a> {
-    cur_re: &'a mut [f64],
-    cur_im: &'a mut [f64],
-    nxt_re: &'a mut [f64],
-    nxt_im: &'a mut [f64],
-    z_re: &'a mut [f64],
-    z_im: &'a mut [f64],
-    alpha: &'a mut [c64],
-    swapped: &'a mut [bool],
-}
-
 /// Steps k and k−1 of [`solve_one`] in one pass over rows 0..k−2, for at most two right-hand
 /// sides: the right-hand sides are read and written once for two columns of U, which halves the
 /// memory traffic of the pass (its bound at n = 800). The pivots, multipliers and rows k−1,
@@ -446,9 +428,14 @@ struct TwoStepState<'a> {
 /// column k−1 of U is formed in registers and never stored. Writes column k−2 into `nxt`;
 /// returns the smaller |pivot|².
 #[inline(always)]
-fn two_steps<S: pulp::Simd>(f: &HessenbergForm, w: f64, k: usize, st: TwoStepState) -> f64 {
+fn two_steps<S: pulp::Simd>(
+    f: &HessenbergForm,
+    w: f64,
+    k: usize,
+    work: &mut HessenbergWork,
+) -> f64 {
     let (n, nu) = (f.n, f.n_in);
-    let TwoStepState {
+    let HessenbergWork {
         cur_re,
         cur_im,
         nxt_re,
@@ -457,7 +444,8 @@ fn two_steps<S: pulp::Simd>(f: &HessenbergForm, w: f64, k: usize, st: TwoStepSta
         z_im,
         alpha,
         swapped,
-    } = st;
+        ..
+    } = work;
     // g1 = column k−1 of M = jωI − H, g2 = column k−2 (negated H; jω on their diagonals).
     let h1 = &f.h[(k - 1) * n..(k - 1) * n + k + 1];
     let h2 = &f.h[(k - 2) * n..(k - 2) * n + k];
