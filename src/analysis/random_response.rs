@@ -170,11 +170,19 @@ pub fn velocity_input(sys: &StateSpace) -> Result<(StateSpace, Mat<f64>)> {
     Ok((v, dc))
 }
 
-/// |H_i(0)| relative to the size of the terms it is made of: true when it is really non-zero.
-fn nonstationary(sys: &StateSpace, dc: &Mat<f64>, i: usize, j: usize) -> bool {
+/// Which outputs respond to a static road offset: |H_i(0)| against the size of the terms it is
+/// made of, per output (true when it is really non-zero for some input).
+fn nonstationary(sys: &StateSpace, dc: &Mat<f64>) -> Vec<bool> {
     let a_inv_b_scale = sys.b.norm_max() / sys.a.norm_max().max(f64::MIN_POSITIVE);
-    let row: f64 = (0..sys.n_states()).map(|k| sys.c[(i, k)].abs()).sum();
-    dc[(i, j)].abs() > 1e-9 * (sys.d[(i, j)].abs() + row * a_inv_b_scale).max(f64::MIN_POSITIVE)
+    (0..sys.outputs.len())
+        .map(|i| {
+            let row: f64 = (0..sys.n_states()).map(|k| sys.c[(i, k)].abs()).sum();
+            (0..sys.inputs.len()).any(|j| {
+                let size = sys.d[(i, j)].abs() + row * a_inv_b_scale;
+                dc[(i, j)].abs() > 1e-9 * size.max(f64::MIN_POSITIVE)
+            })
+        })
+        .collect()
 }
 
 /// Exact RMS for a w = 2 road on independent tracks (or a single input): one Lyapunov solve on
@@ -224,9 +232,24 @@ pub fn rms_exact(
     }
     // one-sided velocity PSD W1 (Hz) ↔ intensity W1/2 of E[w(t) w(τ)] = q δ(t − τ)
     let q = 0.5 * exc.road.white_velocity_psd(exc.speed_m_s);
+    let nu = v.inputs.len();
+    let offset_responds = nonstationary(sys, &dc);
+    let reasons: Vec<Option<String>> = (0..v.outputs.len())
+        .map(|i| {
+            if offset_responds[i] {
+                Some("infinite: responds to a static road offset, so it is not stationary under a rough road".to_string())
+            } else if (0..nu).any(|j| v.d[(i, j)] != 0.0) {
+                Some("infinite: direct feedthrough of white road velocity (tyre damping)".to_string())
+            } else {
+                None
+            }
+        })
+        .collect();
+    // The modal route skips the outputs whose RMS is infinite anyway.
+    let finite: Vec<bool> = reasons.iter().map(Option::is_none).collect();
     let modal = eig
         .filter(|e| e.is_well_conditioned())
-        .and_then(|e| modal_variances(&v, e, &weights, q).map(|vars| (vars, e.condition)));
+        .and_then(|e| modal_variances(&v, e, &weights, q, &finite).map(|vars| (vars, e.condition)));
     let (vars, weighted_vars, method, lyapunov_relative_residual, eigenvector_condition) =
         match modal {
             Some(((vars, wvars), kappa)) => (vars, wvars, "lyapunov_modal", None, Some(kappa)),
@@ -235,16 +258,8 @@ pub fn rms_exact(
                 (vars, wvars, "lyapunov", Some(residual), None)
             }
         };
-    let nu = v.inputs.len();
     let mut outputs = Vec::new();
-    for (i, ch) in v.outputs.iter().enumerate() {
-        let reason = if (0..nu).any(|j| nonstationary(sys, &dc, i, j)) {
-            Some("infinite: responds to a static road offset, so it is not stationary under a rough road".to_string())
-        } else if (0..nu).any(|j| v.d[(i, j)] != 0.0) {
-            Some("infinite: direct feedthrough of white road velocity (tyre damping)".to_string())
-        } else {
-            None
-        };
+    for ((i, ch), reason) in v.outputs.iter().enumerate().zip(reasons) {
         let rms = if reason.is_none() {
             Some(vars[i].max(0.0).sqrt())
         } else {
@@ -401,6 +416,7 @@ fn modal_variances(
     eig: &Eigen,
     weights: &[(&'static str, Weighting)],
     q: f64,
+    wanted: &[bool],
 ) -> Option<(Vec<f64>, Vec<f64>)> {
     let (ny, nu) = (v.outputs.len(), v.inputs.len());
     let wb = eig.solve(&v.b);
@@ -412,16 +428,24 @@ fn modal_variances(
             .collect()
     };
     let kernel = modal_kernel(&eig.lambda);
+    // 0 for the outputs not wanted: never read.
     let vars: Vec<f64> = (0..ny)
-        .map(|i| modal_sum(&kernel, &residues(i), q))
+        .map(|i| {
+            if wanted[i] {
+                modal_sum(&kernel, &residues(i), q)
+            } else {
+                0.0
+            }
+        })
         .collect();
     let mut weighted = Vec::new();
     for (o, w) in weights {
         let f = filter_modal(*w)?;
+        // |λ − μ| ≤ 1e-6 · √(2(|λ|² + |μ|²)) (≈ 1e-6 (|λ| + |μ|)), squared: no square roots.
         let close = eig.lambda.iter().any(|l| {
             f.poles
                 .iter()
-                .any(|m| (l - m).norm() <= 1e-6 * (l.norm() + m.norm()))
+                .any(|m| (l - m).norm_sqr() <= 2e-12 * (l.norm_sqr() + m.norm_sqr()))
         });
         if close {
             return None;
