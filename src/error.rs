@@ -48,6 +48,10 @@ pub enum Error {
         pole_re: f64,
         pole_im: f64,
     },
+    /// A legal model that double precision cannot solve to the promised accuracy (the user can
+    /// change it, so it is a user error).
+    #[error("the model cannot be solved accurately: {0}")]
+    BadlyScaled(String),
     /// A numerical step failed or produced a non-finite number.
     #[error("numerical failure: {0}")]
     Numerical(String),

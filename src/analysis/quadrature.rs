@@ -56,7 +56,39 @@ pub fn integrate_half_line<G>(
 where
     G: Fn(&[f64]) -> Result<Vec<Vec<f64>>>,
 {
-    let map = |t: f64| (f_scale * t / (1.0 - t), f_scale / ((1.0 - t) * (1.0 - t)));
+    integrate_from(g, n_components, 0.0, f_scale, rel_tol)
+}
+
+/// ∫_lower^∞ g(f) df, as [`integrate_half_line`] with f = lower + f_scale·t/(1 − t). A
+/// non-finite integrand value is an error naming the frequency, never a non-finite result.
+pub fn integrate_from<G>(
+    g: G,
+    n_components: usize,
+    lower: f64,
+    f_scale: f64,
+    rel_tol: f64,
+) -> Result<Quadrature>
+where
+    G: Fn(&[f64]) -> Result<Vec<Vec<f64>>>,
+{
+    let g = |fs: &[f64]| -> Result<Vec<Vec<f64>>> {
+        let v = g(fs)?;
+        for row in &v {
+            if let Some(k) = row.iter().position(|x| !x.is_finite()) {
+                return Err(Error::Numerical(format!(
+                    "the spectral integrand is not finite at {:.3e} Hz",
+                    fs[k]
+                )));
+            }
+        }
+        Ok(v)
+    };
+    let map = |t: f64| {
+        (
+            lower + f_scale * t / (1.0 - t),
+            f_scale / ((1.0 - t) * (1.0 - t)),
+        )
+    };
     let panel = |a: f64, b: f64| -> Result<(Vec<f64>, Vec<f64>)> {
         let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
         let mut ts = Vec::with_capacity(15);

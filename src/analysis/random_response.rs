@@ -13,12 +13,13 @@ use faer::{c64, Mat};
 use serde::Serialize;
 
 use crate::analysis::comfort::{comfort_label, Weighting, K_PITCH_M_PER_RAD};
-use crate::analysis::quadrature::integrate_half_line;
+use crate::analysis::quadrature::integrate_from;
 use crate::analysis::road::RoadSpectrum;
 use crate::channel::Channel;
 use crate::error::{Error, Result};
 use crate::lti::eigen::Eigen;
 use crate::lti::lyapunov::lyapunov;
+use crate::lti::scaling::coordinates_for_stiff;
 use crate::lti::{freqresp, StateSpace};
 use crate::model::mechanical::all_finite;
 
@@ -170,19 +171,61 @@ pub fn velocity_input(sys: &StateSpace) -> Result<(StateSpace, Mat<f64>)> {
     Ok((v, dc))
 }
 
-/// Which outputs respond to a static road offset: |H_i(0)| against the size of the terms it is
-/// made of, per output (true when it is really non-zero for some input).
-fn nonstationary(sys: &StateSpace, dc: &Mat<f64>) -> Vec<bool> {
-    let a_inv_b_scale = sys.b.norm_max() / sys.a.norm_max().max(f64::MIN_POSITIVE);
-    (0..sys.outputs.len())
+/// Which outputs respond to a static road offset: |H_i(0)| = |D − C A⁻¹B| against the size of
+/// the terms it is the difference of, Σ_k |c_ik||(A⁻¹B)_kj| + |d_ij| (true when it is really
+/// non-zero for some input). `c` and `a_inv_b` in the well-scaled coordinates, where the
+/// cancellation is honest.
+///
+/// `tol` is relative: 1e-9, or more for a stiff model, whose assembled K already carries rounding
+/// of ε·k_max, i.e. a static response of ε·k_max/k_min where the exact one is 0 (a 1e12 N/m
+/// spring beside 1.7e4 N/m ones gave 6e-9 m/m of rear travel for a front offset).
+fn nonstationary(
+    c: &Mat<f64>,
+    a_inv_b: &Mat<f64>,
+    d: &Mat<f64>,
+    tol: f64,
+) -> (Mat<f64>, Vec<bool>) {
+    let dc = d - c * a_inv_b;
+    // The size is the row's largest over the inputs: a channel whose terms are all tiny (the
+    // rear wheel for a front offset) is 0, not "relatively" non-zero.
+    let flags = (0..c.nrows())
         .map(|i| {
-            let row: f64 = (0..sys.n_states()).map(|k| sys.c[(i, k)].abs()).sum();
-            (0..sys.inputs.len()).any(|j| {
-                let size = sys.d[(i, j)].abs() + row * a_inv_b_scale;
-                dc[(i, j)].abs() > 1e-9 * size.max(f64::MIN_POSITIVE)
-            })
+            let size = (0..a_inv_b.ncols())
+                .map(|j| {
+                    d[(i, j)].abs()
+                        + (0..c.ncols())
+                            .map(|k| (c[(i, k)] * a_inv_b[(k, j)]).abs())
+                            .sum::<f64>()
+                })
+                .fold(0.0, f64::max);
+            (0..a_inv_b.ncols()).any(|j| dc[(i, j)].abs() > tol * size.max(f64::MIN_POSITIVE))
         })
-        .collect()
+        .collect();
+    (dc, flags)
+}
+
+/// The relative accuracy promised for a Lyapunov-route variance; an output whose first-order
+/// error estimate exceeds it is `null` with the reason (and `rms --method auto` integrates the
+/// spectrum instead).
+pub const LYAPUNOV_TOLERANCE: f64 = 1e-6;
+
+/// First-order forward-error estimate of a variance `c X cᵀ` from a Lyapunov solve: the
+/// solve's relative error ε·‖A‖_F/sep (sep ≥ 2 min|Re λ| estimated by it) times the
+/// cancellation in the contraction, Σ|c_a||X_ab||c_b| / |c X cᵀ|.
+fn variance_error_estimate(abs_sum: f64, var: f64, solve_condition: f64) -> f64 {
+    if abs_sum == 0.0 {
+        return 0.0;
+    }
+    16.0 * f64::EPSILON * solve_condition * abs_sum / var.abs().max(f64::MIN_POSITIVE)
+}
+
+/// ‖A‖_F / (2 min|Re λ|): the conditioning of the Lyapunov operator, by its eigenvalues.
+fn lyapunov_condition(a: &Mat<f64>, lambda: &[c64]) -> f64 {
+    let sep = lambda
+        .iter()
+        .map(|l| 2.0 * l.re.abs())
+        .fold(f64::INFINITY, f64::min);
+    a.norm_l2() / sep.max(f64::MIN_POSITIVE)
 }
 
 /// Exact RMS for a w = 2 road on independent tracks (or a single input): one Lyapunov solve on
@@ -219,7 +262,25 @@ pub fn rms_exact(
             "the front/rear delay is not rational: use the spectral route or independent tracks",
         ));
     }
-    let (v, dc) = velocity_input(sys)?;
+    // Solve in the undamped-modal, frequency-scaled coordinates when the realisation allows it
+    // (`lti::scaling`): the same variances, without the cancellation of stiff models. A⁻¹B is
+    // taken there too (cond(A) drops from ≈ ω_max² to ≈ ω_max/ω_min).
+    let scaled = coordinates_for_stiff(sys);
+    let (v, _) = match &scaled {
+        Some(s) => velocity_input(&s.apply(sys))?,
+        None => velocity_input(sys)?,
+    };
+    let own_eig;
+    // The modal route when the caller shares an eigendecomposition (a sweep); in the scaled
+    // coordinates it must be of the scaled A.
+    let eig = match (&scaled, eig) {
+        (None, e) => e,
+        (Some(_), None) => None,
+        (Some(_), Some(_)) => {
+            own_eig = Eigen::new(&v.a).ok();
+            own_eig.as_ref()
+        }
+    };
     let weights = comfort_channels(sys);
     // Cascade: states [x; filter states], outputs [vehicle outputs; weighted outputs].
     for (o, _) in &weights {
@@ -233,7 +294,10 @@ pub fn rms_exact(
     // one-sided velocity PSD W1 (Hz) ↔ intensity W1/2 of E[w(t) w(τ)] = q δ(t − τ)
     let q = 0.5 * exc.road.white_velocity_psd(exc.speed_m_s);
     let nu = v.inputs.len();
-    let offset_responds = nonstationary(sys, &dc);
+    let dc_tol = scaled.as_ref().map_or(1e-9, |s| {
+        (64.0 * f64::EPSILON * s.stiffness_ratio()).max(1e-9)
+    });
+    let (_dc, offset_responds) = nonstationary(&v.c, &v.b, &sys.d, dc_tol);
     let reasons: Vec<Option<String>> = (0..v.outputs.len())
         .map(|i| {
             if offset_responds[i] {
@@ -249,25 +313,55 @@ pub fn rms_exact(
     let finite: Vec<bool> = reasons.iter().map(Option::is_none).collect();
     let modal = eig
         .filter(|e| e.is_well_conditioned())
-        .and_then(|e| modal_variances(&v, e, &weights, q, &finite).map(|vars| (vars, e.condition)));
+        .and_then(|e| modal_variances(&v, e, &weights, q, &finite).map(|vars| (vars, e)));
     let (vars, weighted_vars, method, lyapunov_relative_residual, eigenvector_condition) =
         match modal {
-            Some(((vars, wvars), kappa)) => (vars, wvars, "lyapunov_modal", None, Some(kappa)),
+            Some(((vars, wvars), e)) => {
+                // modal rounding is amplified by κ(V)² on top of the operator's conditioning
+                let cond = lyapunov_condition(&v.a, &e.lambda) + e.condition * e.condition;
+                let est = |(var, abs): (f64, f64)| (var, variance_error_estimate(abs, var, cond));
+                (
+                    vars.into_iter().map(est).collect::<Vec<_>>(),
+                    wvars.into_iter().map(est).collect::<Vec<_>>(),
+                    "lyapunov_modal",
+                    None,
+                    Some(e.condition),
+                )
+            }
             None => {
-                let (vars, wvars, residual) = cascade_variances(&v, &weights, q)?;
-                (vars, wvars, "lyapunov", Some(residual), None)
+                let (vars, wvars, residual, cond) = cascade_variances(&v, &weights, q)?;
+                let est = |(var, abs): (f64, f64)| (var, variance_error_estimate(abs, var, cond));
+                (
+                    vars.into_iter().map(est).collect(),
+                    wvars.into_iter().map(est).collect(),
+                    "lyapunov",
+                    Some(residual),
+                    None,
+                )
             }
         };
+    let inaccurate = |est: f64| {
+        format!(
+            "not computed: the Lyapunov route's error estimate {est:.1e} exceeds {LYAPUNOV_TOLERANCE:.0e} (the model's time scales are too far apart for double precision; use rms --method spectral, or make the stiffest/lightest element less extreme)"
+        )
+    };
     let mut outputs = Vec::new();
     for ((i, ch), reason) in v.outputs.iter().enumerate().zip(reasons) {
-        let rms = if reason.is_none() {
-            Some(vars[i].max(0.0).sqrt())
-        } else {
-            None
+        let (var, est) = vars[i];
+        let (rms, reason) = match reason {
+            Some(r) => (None, Some(r)),
+            None if est > LYAPUNOV_TOLERANCE => (None, Some(inaccurate(est))),
+            None => (Some(var.max(0.0).sqrt()), None),
         };
         outputs.push(output_rms(ch, rms, reason, static_loads));
     }
-    let weighted: Vec<f64> = weighted_vars.iter().map(|x| x.max(0.0).sqrt()).collect();
+    if let Some(&(_, est)) = weighted_vars
+        .iter()
+        .find(|(_, est)| *est > LYAPUNOV_TOLERANCE)
+    {
+        return Err(Error::Numerical(inaccurate(est)));
+    }
+    let weighted: Vec<f64> = weighted_vars.iter().map(|x| x.0.max(0.0).sqrt()).collect();
     Ok(RmsResult {
         method,
         outputs,
@@ -280,11 +374,14 @@ pub fn rms_exact(
 
 /// Output and weighted-output variances by one Lyapunov solve on the cascade
 /// [vehicle; weighting filters], with the solve's relative residual.
+/// Each variance comes with Σ|c_a||X_ab||c_b| (for the error estimate), and the solve with its
+/// residual and the operator's condition ‖A‖/sep.
+#[allow(clippy::type_complexity)]
 fn cascade_variances(
     v: &StateSpace,
     weights: &[(&'static str, Weighting)],
     q: f64,
-) -> Result<(Vec<f64>, Vec<f64>, f64)> {
+) -> Result<(Vec<(f64, f64)>, Vec<(f64, f64)>, f64, f64)> {
     let filters: Vec<StateSpace> = weights
         .iter()
         .map(|(o, w)| {
@@ -333,13 +430,25 @@ fn cascade_variances(
     }
     let qb = &b * b.transpose() * faer::Scale(q);
     let sol = lyapunov(&a, &qb)?;
-    let var = |row: usize| -> f64 {
+    let var = |row: usize| -> (f64, f64) {
         let cr = Mat::from_fn(1, n + nf, |_, j| c[(row, j)]);
-        (&cr * &sol.x * cr.transpose())[(0, 0)].max(0.0)
+        let value = (&cr * &sol.x * cr.transpose())[(0, 0)].max(0.0);
+        let mut abs = 0.0;
+        for i in 0..n + nf {
+            for j in 0..n + nf {
+                abs += (c[(row, i)] * sol.x[(i, j)] * c[(row, j)]).abs();
+            }
+        }
+        (value, abs)
     };
     let vars = (0..ny).map(var).collect();
     let weighted = (0..filters.len()).map(|k| var(ny + k)).collect();
-    Ok((vars, weighted, sol.relative_residual))
+    Ok((
+        vars,
+        weighted,
+        sol.relative_residual,
+        lyapunov_condition(&a, &sol.eigenvalues),
+    ))
 }
 
 /// Residues and poles of a weighting filter, W(s) = d + Σ ρ_m / (s − μ_m), from its own
@@ -389,22 +498,28 @@ fn modal_kernel(poles: &[c64]) -> Vec<c64> {
 
 /// σ² = q Σ_j Σ_a Σ_b c_aj conj(c_bj) g_ab for H_j(s) = Σ_a c_aj/(s − p_a): the Lyapunov
 /// solution in modal coordinates, contracted with the output row.
-fn modal_sum(kernel: &[c64], residues: &[Vec<c64>], q: f64) -> f64 {
+/// Returns (σ², Σ|terms|), the second for the error estimate.
+fn modal_sum(kernel: &[c64], residues: &[Vec<c64>], q: f64) -> (f64, f64) {
     let mut total = 0.0;
+    let mut abs = 0.0;
     for c in residues {
         let mut g = kernel.iter();
         for (a, &ca) in c.iter().enumerate() {
             let gaa = g.next().copied().unwrap_or_default();
             total += ca.norm_sqr() * gaa.re;
+            abs += ca.norm_sqr() * gaa.norm();
             // the (a, b) and (b, a) terms are conjugate: each pair counts twice its real part
             let mut acc = c64::new(0.0, 0.0);
+            let mut acc_abs = 0.0;
             for (&cb, &gab) in c[a + 1..].iter().zip(g.by_ref()) {
                 acc += cb.conj() * gab;
+                acc_abs += cb.norm() * gab.norm();
             }
             total += 2.0 * (ca * acc).re;
+            abs += 2.0 * ca.norm() * acc_abs;
         }
     }
-    q * total
+    (q * total, q * abs)
 }
 
 /// Output and weighted-output variances from the vehicle's eigendecomposition: the vehicle's
@@ -417,7 +532,7 @@ fn modal_variances(
     weights: &[(&'static str, Weighting)],
     q: f64,
     wanted: &[bool],
-) -> Option<(Vec<f64>, Vec<f64>)> {
+) -> Option<(Vec<(f64, f64)>, Vec<(f64, f64)>)> {
     let (ny, nu) = (v.outputs.len(), v.inputs.len());
     let wb = eig.solve(&v.b);
     let cv = eig.times_v(&v.c);
@@ -429,12 +544,12 @@ fn modal_variances(
     };
     let kernel = modal_kernel(&eig.lambda);
     // 0 for the outputs not wanted: never read.
-    let vars: Vec<f64> = (0..ny)
+    let vars: Vec<(f64, f64)> = (0..ny)
         .map(|i| {
             if wanted[i] {
                 modal_sum(&kernel, &residues(i), q)
             } else {
-                0.0
+                (0.0, 0.0)
             }
         })
         .collect();
@@ -476,7 +591,11 @@ fn modal_variances(
             .collect();
         weighted.push(modal_sum(&modal_kernel(&poles), &combined, q));
     }
-    if !vars.iter().chain(&weighted).all(|x: &f64| x.is_finite()) {
+    if !vars
+        .iter()
+        .chain(&weighted)
+        .all(|x| x.0.is_finite() && x.1.is_finite())
+    {
         return None;
     }
     Some((vars, weighted))
@@ -564,6 +683,39 @@ pub fn output_psd(
         .collect())
 }
 
+/// ∫_0^f0 P(f) df for P sampled at f0/3, 2f0/3, f0 (`p3`), with P(f) = f^p g(f), p the
+/// exponent measured from the samples and snapped to the lattice 2k − w of |H|²·G(f), and g
+/// the quadratic through the three samples. An exponent ≤ −1 means a divergent integral,
+/// which the caller has already reported as infinite; here it is an error.
+fn low_frequency_tail(f0: f64, p3: &[f64], w: f64) -> Result<f64> {
+    let (a, b, c) = (p3[0], p3[1], p3[2]);
+    if a == 0.0 && b == 0.0 && c == 0.0 {
+        return Ok(0.0);
+    }
+    if !(a > 0.0 && b > 0.0 && c > 0.0) {
+        return Err(Error::Numerical(
+            "the low-frequency end of the spectral integrand is not a power law".into(),
+        ));
+    }
+    let p = ((b / a).log2() + w).round() - w;
+    if p <= -1.0 {
+        return Err(Error::Numerical(format!(
+            "the spectral integrand grows like f^{p} at 0 Hz: the RMS is infinite"
+        )));
+    }
+    // g at x = f/f0 ∈ {1/3, 2/3, 1}; fit g = g0 + g1 x + g2 x² and integrate x^p g(x) on [0, 1]
+    let xs: [f64; 3] = [1.0 / 3.0, 2.0 / 3.0, 1.0];
+    let gs = [a / xs[0].powf(p), b / xs[1].powf(p), c];
+    // Newton's divided differences on the three nodes, then to monomial coefficients
+    let d1 = (gs[1] - gs[0]) / (xs[1] - xs[0]);
+    let d2 = ((gs[2] - gs[1]) / (xs[2] - xs[1]) - d1) / (xs[2] - xs[0]);
+    let g2 = d2;
+    let g1 = d1 - d2 * (xs[0] + xs[1]);
+    let g0 = gs[0] - d1 * xs[0] + d2 * xs[0] * xs[1];
+    // ∫_0^f0 f^p g(f/f0) df, with P(f0) = c so that g's units carry f0^-p
+    Ok(f0 * (g0 / (p + 1.0) + g1 / (p + 2.0) + g2 / (p + 3.0)))
+}
+
 /// RMS by adaptive integration of the output PSDs over 0 < f < ∞ to `rel_tol`, any waviness,
 /// one track or independent tracks. Divergent integrals are detected from the asymptotic slopes
 /// of |H|² at 0 and ∞ against the road's f^(−w) and reported as infinite.
@@ -573,12 +725,17 @@ pub fn rms_spectral(
     static_loads: &[(&str, f64)],
     rel_tol: f64,
 ) -> Result<RmsResult> {
+    // H is the same in any coordinates; the well-scaled ones evaluate it more accurately.
+    let scaled = coordinates_for_stiff(sys).map(|s| s.apply(sys));
+    let sys = scaled.as_ref().unwrap_or(sys);
     let w = exc.road.waviness;
     let poles = sys.poles()?;
     let f_lo = poles.iter().map(|p| p.norm()).fold(f64::INFINITY, f64::min) / std::f64::consts::TAU;
     let f_hi = poles.iter().map(|p| p.norm()).fold(0.0, f64::max) / std::f64::consts::TAU;
-    // slope of the transfer power near 0 (≈ 2m for a zero of order m at the origin)
-    let (fa, fb) = (1e-4 * f_lo, 2e-4 * f_lo);
+    // slope of the transfer power near 0: 2m for a zero of order m at the origin, so the
+    // measured ratio is snapped to an even exponent (1e-3 f_lo is low enough for the O(f/f_lo)
+    // correction and high enough that H is not rounding noise on a stiff model)
+    let (fa, fb) = (1e-3 * f_lo, 2e-3 * f_lo);
     let near0 = transfer_power(sys, exc, &[fa, fb])?;
     let weights = comfort_channels(sys);
     let filters: Vec<StateSpace> = weights
@@ -595,7 +752,7 @@ pub fn rms_spectral(
     for (i, p) in near0.iter().enumerate() {
         let (p0, p1) = (p[0], p[1]);
         let slope0 = if p0 > 0.0 && p1 > 0.0 {
-            (p1 / p0).log2().round()
+            2.0 * (0.5 * (p1 / p0).log2()).round()
         } else {
             8.0
         };
@@ -645,7 +802,20 @@ pub fn rms_spectral(
         }
         Ok(out)
     };
-    let q = integrate_half_line(integrand, n_comp, (f_lo * f_hi).sqrt(), rel_tol)?;
+    // Below f0 every integrand is c·f^p·(1 + O(f/f_lo)): integrated analytically from a
+    // quadratic fit of P(f)/f^p at f0/3, 2f0/3, f0 (relative error ≈ (f0/f_lo)³ = 1e-9 of that
+    // piece), so no panel ever evaluates G(f) ~ f^-w where it overflows or |H|² where it
+    // underflows (that gave inf for w ≥ 2.5).
+    let f0 = 1e-3 * f_lo;
+    let probe = integrand(&[f0 / 3.0, 2.0 * f0 / 3.0, f0])?;
+    let mut tails = Vec::with_capacity(n_comp);
+    for row in &probe {
+        tails.push(low_frequency_tail(f0, row, w)?);
+    }
+    let mut q = integrate_from(integrand, n_comp, f0, (f_lo * f_hi).sqrt(), rel_tol)?;
+    for (v, t) in q.values.iter_mut().zip(&tails) {
+        *v += t;
+    }
     let mut outputs = Vec::new();
     let mut it = finite.iter().zip(&q.values);
     let mut next = it.next();

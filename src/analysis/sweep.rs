@@ -248,10 +248,10 @@ pub fn evaluate_design(
         };
         let outputs: Vec<&str> = channels.iter().map(|c| c.0).collect();
         let sys = full.select(&inputs, &outputs)?;
-        let plan = if eig.is_well_conditioned() {
-            ResponsePlan::Modal(ModalForm::from_eigen(&sys, &eig)?)
-        } else {
-            ResponsePlan::new(&sys, ResponsePath::Hessenberg, opts.freq_hz.len())?
+        // The modal form gates itself (κ(V), residual, probes against LU); else Hessenberg.
+        let plan = match ModalForm::from_eigen(&sys, &eig) {
+            Ok(form) => ResponsePlan::Modal(form),
+            Err(_) => ResponsePlan::new(&sys, ResponsePath::Hessenberg, opts.freq_hz.len())?,
         };
         let (ny, nu) = (sys.outputs.len(), sys.inputs.len());
         let mut values = vec![faer::c64::new(0.0, 0.0); opts.freq_hz.len() * ny * nu];

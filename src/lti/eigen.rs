@@ -19,6 +19,11 @@ use crate::lti::condition::inverse_norm1_estimate;
 /// it near 1e-10 (`tests/it/fast_freqresp.rs` measures it on nearly defective systems).
 pub const MODAL_CONDITION_LIMIT: f64 = 1e6;
 
+/// Above this relative residual `max|AV − VΛ| / (max|A| max|V|)` a modal route is not used.
+/// Both routes give ≈ 1e-16 on every sound decomposition; a repeated eigenvalue whose vectors
+/// were not repaired gave 1e-6 to 1e-3.
+pub const MODAL_RESIDUAL_LIMIT: f64 = 1e-12;
+
 #[derive(Debug, Clone)]
 pub struct Eigen {
     /// Eigenvalues in faer's (Schur) order; conjugate pairs adjacent.
@@ -50,16 +55,24 @@ pub enum EigenRoute {
 impl Eigen {
     /// The decomposition by the route suited to the size of `a`.
     pub fn new(a: &Mat<f64>) -> Result<Eigen> {
+        let mut quick = None;
         if a.nrows() <= SMALL_N {
-            // The quick route, kept only if its residual shows it worked (it always has, but a
-            // non-converged Schur iteration or a degenerate block must not pass silently).
+            // The quick route, kept only if its residual shows it worked (a non-converged Schur
+            // iteration or a degenerate block must not pass silently).
             if let Ok(e) = Eigen::with_route(a, EigenRoute::SchurBackSubstitution) {
-                if e.residual <= 1e-10 {
+                if e.residual <= MODAL_RESIDUAL_LIMIT {
                     return Ok(e);
                 }
+                quick = Some(e);
             }
         }
-        Eigen::with_route(a, EigenRoute::Faer)
+        // The better of the two by residual; callers read `is_well_conditioned` before trusting V.
+        match (Eigen::with_route(a, EigenRoute::Faer), quick) {
+            (Ok(f), Some(q)) if q.residual < f.residual => Ok(q),
+            (Ok(f), _) => Ok(f),
+            (Err(_), Some(q)) => Ok(q),
+            (Err(e), None) => Err(e),
+        }
     }
 
     /// The decomposition by a chosen route (the tests compare them).
@@ -71,16 +84,10 @@ impl Eigen {
         Eigen::from_pairs(a, lambda, v)
     }
 
-    fn from_pairs(a: &Mat<f64>, lambda: Vec<c64>, mut v: Mat<c64>) -> Result<Eigen> {
+    fn from_pairs(a: &Mat<f64>, mut lambda: Vec<c64>, mut v: Mat<c64>) -> Result<Eigen> {
         let n = a.nrows();
-        for j in 0..n {
-            let norm = (0..n).map(|i| v[(i, j)].norm_sqr()).sum::<f64>().sqrt();
-            if norm > 0.0 {
-                for i in 0..n {
-                    v[(i, j)] /= norm;
-                }
-            }
-        }
+        normalise_columns(&mut v);
+        repair_clusters(a, &mut lambda, &mut v);
         let mut res: f64 = 0.0;
         for j in 0..n {
             for i in 0..n {
@@ -107,9 +114,10 @@ impl Eigen {
         })
     }
 
-    /// Whether modal routes may use this decomposition.
+    /// Whether modal routes may use this decomposition: a well-conditioned basis *and* a small
+    /// residual (a basis can be well conditioned and still wrong, as repeated eigenvalues showed).
     pub fn is_well_conditioned(&self) -> bool {
-        self.condition <= MODAL_CONDITION_LIMIT
+        self.condition <= MODAL_CONDITION_LIMIT && self.residual <= MODAL_RESIDUAL_LIMIT
     }
 
     /// `V⁻¹ B` (modal input matrix).
@@ -125,6 +133,158 @@ impl Eigen {
             (0..n).map(|k| self.v[(k, j)] * c[(i, k)]).sum::<c64>()
         })
     }
+}
+
+fn normalise_columns(v: &mut Mat<c64>) {
+    let n = v.nrows();
+    for j in 0..v.ncols() {
+        let norm = (0..n).map(|i| v[(i, j)].norm_sqr()).sum::<f64>().sqrt();
+        if norm > 0.0 {
+            for i in 0..n {
+                v[(i, j)] /= norm;
+            }
+        }
+    }
+}
+
+/// Two computed eigenvalues closer than this are one repeated eigenvalue: 1e-9 relative, or
+/// a few hundred ε‖A‖ (the absolute accuracy of every computed eigenvalue), whichever is larger.
+fn cluster_tolerance(a_norm: f64, x: c64, y: c64) -> f64 {
+    (1e-9 * (x.norm() + y.norm())).max(256.0 * f64::EPSILON * a_norm)
+}
+
+/// Repeated eigenvalues (every symmetric vehicle: identical corners, DI = 1) come out of any
+/// Schur-based solver as a cluster of nearly equal values whose individual eigenvectors are
+/// arbitrary and inaccurate (residuals of 1e-6 to 1e-3 were seen). For each cluster of `k`
+/// members that is semi-simple, the eigenvalue is set to the cluster mean and the vectors to a
+/// basis of the null space of `A − λI` (its `k` smallest right singular vectors), localised so
+/// that each vector is 1 on one coordinate and 0 on the others' (the corner modes of a
+/// symmetric car, not arbitrary mixtures). A defective cluster (a Jordan block: the `k`-th
+/// singular value is not at rounding level) is left alone, and its condition number reports it.
+fn repair_clusters(a: &Mat<f64>, lambda: &mut [c64], v: &mut Mat<c64>) {
+    let n = lambda.len();
+    let a_norm = a.norm_max();
+    let mut assigned = vec![false; n];
+    for i in 0..n {
+        if assigned[i] || lambda[i].im < 0.0 {
+            continue;
+        }
+        let members: Vec<usize> = (i..n)
+            .filter(|&j| {
+                !assigned[j]
+                    && lambda[j].im >= 0.0
+                    && (lambda[j] - lambda[i]).norm()
+                        <= cluster_tolerance(a_norm, lambda[i], lambda[j])
+            })
+            .collect();
+        for &j in &members {
+            assigned[j] = true;
+        }
+        let k = members.len();
+        if k < 2 {
+            continue;
+        }
+        let mean = members.iter().map(|&j| lambda[j]).sum::<c64>() / k as f64;
+        let real = mean.im.abs() <= 1e-12 * (1.0 + mean.norm());
+        let mean = if real { c64::new(mean.re, 0.0) } else { mean };
+        let Some(basis) = null_space(a, mean, k) else {
+            continue;
+        };
+        // the conjugate partners of a complex cluster, matched one to one
+        let partners: Vec<usize> = if real {
+            Vec::new()
+        } else {
+            let mut free: Vec<usize> = (0..n)
+                .filter(|&j| !assigned[j] && lambda[j].im < 0.0)
+                .collect();
+            let mut p = Vec::with_capacity(k);
+            for &j in &members {
+                let target = lambda[j].conj();
+                let Some(pos) = (0..free.len()).min_by(|&x, &y| {
+                    (lambda[free[x]] - target)
+                        .norm()
+                        .total_cmp(&(lambda[free[y]] - target).norm())
+                }) else {
+                    break;
+                };
+                p.push(free.swap_remove(pos));
+            }
+            if p.len() != k {
+                continue;
+            }
+            p
+        };
+        for (c, &j) in members.iter().enumerate() {
+            lambda[j] = mean;
+            for r in 0..n {
+                v[(r, j)] = basis[(r, c)];
+            }
+            if let Some(&pj) = partners.get(c) {
+                lambda[pj] = mean.conj();
+                for r in 0..n {
+                    v[(r, pj)] = basis[(r, c)].conj();
+                }
+            }
+        }
+        for &pj in &partners {
+            assigned[pj] = true;
+        }
+    }
+}
+
+/// A localised orthonormal-then-echelon basis of the null space of `A − λI` of dimension `k`,
+/// unit columns; `None` when the `k`-th smallest singular value is not at rounding level.
+fn null_space(a: &Mat<f64>, lambda: c64, k: usize) -> Option<Mat<c64>> {
+    let n = a.nrows();
+    let m = nalgebra::DMatrix::<nalgebra::Complex<f64>>::from_fn(n, n, |i, j| {
+        let d = if i == j { lambda } else { c64::new(0.0, 0.0) };
+        nalgebra::Complex::new(a[(i, j)] - d.re, -d.im)
+    });
+    let scale = m.iter().fold(0.0f64, |s, z| s.max(z.norm()));
+    let svd = m.svd(false, true);
+    let v_t = svd.v_t?;
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&x, &y| svd.singular_values[x].total_cmp(&svd.singular_values[y]));
+    let kth = svd.singular_values[order[k - 1]];
+    if kth > 1e3 * f64::EPSILON * scale.max(f64::MIN_POSITIVE) * n as f64 {
+        return None;
+    }
+    // columns: conj of the rows of Vᴴ with the smallest singular values
+    let mut w = Mat::<c64>::from_fn(n, k, |r, c| {
+        let z = v_t[(order[c], r)];
+        c64::new(z.re, -z.im)
+    });
+    // Gauss–Jordan with complete pivoting on the columns: each vector becomes 1 at its pivot
+    // coordinate and 0 at the other vectors' pivots (any basis of the space is as exact).
+    let mut used_rows = vec![false; n];
+    let mut used_cols = vec![false; k];
+    for _ in 0..k {
+        let mut best = (0, 0, -1.0);
+        for c in (0..k).filter(|&c| !used_cols[c]) {
+            for r in (0..n).filter(|&r| !used_rows[r]) {
+                let x = w[(r, c)].norm();
+                if x > best.2 {
+                    best = (r, c, x);
+                }
+            }
+        }
+        let (pr, pc, _) = best;
+        used_rows[pr] = true;
+        used_cols[pc] = true;
+        let piv = w[(pr, pc)];
+        for r in 0..n {
+            w[(r, pc)] /= piv;
+        }
+        for c in (0..k).filter(|&c| c != pc) {
+            let f = w[(pr, c)];
+            for r in 0..n {
+                let x = w[(r, pc)];
+                w[(r, c)] -= f * x;
+            }
+        }
+    }
+    normalise_columns(&mut w);
+    Some(w)
 }
 
 fn faer_pairs(a: &Mat<f64>) -> Result<Pairs> {

@@ -55,6 +55,11 @@ pub enum ResponsePlan {
     Hessenberg(HessenbergForm),
 }
 
+/// Below this relative pivot the Hessenberg path looks the poles up and applies the reference
+/// rule. A pivot relative to ‖jωI − H‖ is about |jω − λ|/‖A‖ for a well-conditioned eigenvalue,
+/// so 1e-6 leaves six decades of margin over the 1e-12 rule.
+const SUSPECT_PIVOT: f64 = 1e-6;
+
 /// Frequencies per work item: large enough to amortise scheduling, small enough to balance.
 const CHUNK: usize = crate::lti::modal::MODAL_CHUNK;
 
@@ -82,10 +87,9 @@ impl ResponsePlan {
                 let hess_cost = 5.0 * n.powi(3) + f * (8.0 * (1.0 + nu) * n * n / threads + output);
                 let modal_cost = 25.0 * n.powi(3) + f * output;
                 if modal_cost <= hess_cost {
+                    // ModalForm refuses itself unless κ(V), the residual and the probes agree.
                     if let Ok(m) = ModalForm::new(sys) {
-                        if m.eigenvector_condition <= MODAL_CONDITION_LIMIT {
-                            return Ok(ResponsePlan::Modal(m));
-                        }
+                        return Ok(ResponsePlan::Modal(m));
                     }
                 }
                 Ok(ResponsePlan::Hessenberg(HessenbergForm::new(sys)?))
@@ -127,7 +131,7 @@ impl ResponsePlan {
         // Checks run inside the chunks, so they are parallel too.
         let report = match self {
             ResponsePlan::Modal(form) => {
-                let pole_tol = 1e-12 * (1.0 + sys.a.norm_max());
+                let pole_tol = crate::lti::freqresp::pole_tolerance(sys);
                 for_each_chunk(freq_hz, out, m, parallel, |omega, o| {
                     if let Some(k) = omega
                         .iter()
@@ -149,11 +153,20 @@ impl ResponsePlan {
                     form.evaluate_into(omega, o, &mut work);
                     ChunkReport::checked(o, m, work.min_relative_pivot)
                 });
-                // A pivot this small relative to ‖jωI − H‖ means jω sits on an eigenvalue to
-                // working precision: the same refusal as the reference path's.
-                if r.min_pivot <= 1e-13 {
-                    let k = r.first_pole.or(r.first_nonfinite).unwrap_or(0);
-                    return Err(pole_on_grid(sys, freq_hz.get(k).copied().unwrap_or(0.0)));
+                // A small pivot means jω may be near an eigenvalue: then the reference path's
+                // rule decides (|jω − λ| ≤ 1e-12 (1 + ‖A‖max) refuses), so the paths agree.
+                if r.min_pivot <= SUSPECT_PIVOT || r.first_nonfinite.is_some() {
+                    let poles = sys.poles()?;
+                    let tol = crate::lti::freqresp::pole_tolerance(sys);
+                    for &f in freq_hz {
+                        if let Some(p) = crate::lti::freqresp::pole_near(&poles, f, tol) {
+                            return Err(Error::PoleOnGrid {
+                                freq_hz: f,
+                                pole_re: p.re,
+                                pole_im: p.im,
+                            });
+                        }
+                    }
                 }
                 r
             }
@@ -306,6 +319,9 @@ pub fn freqresp_with(
     if path == ResponsePath::Lu {
         return crate::lti::freqresp::freqresp(sys, freq_hz);
     }
+    // H is the same in any coordinates; a stiff model is evaluated in the well-scaled ones.
+    let scaled = crate::lti::scaling::coordinates_for_stiff(sys).map(|s| s.apply(sys));
+    let sys = scaled.as_ref().unwrap_or(sys);
     let plan = ResponsePlan::new(sys, path, freq_hz.len())?;
     let (ny, nu) = ResponsePlan::shape(sys);
     let mut values = vec![c64::new(0.0, 0.0); freq_hz.len() * ny * nu];

@@ -109,16 +109,31 @@ fn index_of(channels: &[Channel], name: &str, kind: &'static str) -> Result<usiz
         })
 }
 
+/// The one rule every path refuses by: a frequency within this many rad/s of an eigenvalue of
+/// A, `1e-12 · (1 + ‖A‖max)`, is on a pole (closer than the eigenvalues themselves are known).
+pub fn pole_tolerance(sys: &StateSpace) -> f64 {
+    1e-12 * (1.0 + sys.a.norm_max())
+}
+
+/// The pole within `tol` rad/s of j2πf, if any.
+pub fn pole_near(poles: &[c64], freq_hz: f64, tol: f64) -> Option<c64> {
+    let s = c64::new(0.0, std::f64::consts::TAU * freq_hz);
+    poles.iter().copied().find(|p| (s - p).norm() <= tol)
+}
+
 /// Evaluates the response at every frequency (Hz) of `freq_hz`.
 ///
 /// A frequency within `1e-12 · (1 + ‖A‖_max)` rad/s of a pole — closer than the eigenvalues
 /// themselves are known — is refused with [`Error::PoleOnGrid`] naming it; any non-finite result
 /// is refused too, so no inf/NaN ever leaves this function.
 pub fn freqresp(sys: &StateSpace, freq_hz: &[f64]) -> Result<FrequencyResponse> {
+    // H is the same in any coordinates; a stiff model is evaluated in the well-scaled ones.
+    let scaled = crate::lti::scaling::coordinates_for_stiff(sys).map(|s| s.apply(sys));
+    let sys = scaled.as_ref().unwrap_or(sys);
     let n = sys.n_states();
     let (ny, nu) = (sys.outputs.len(), sys.inputs.len());
     let poles = sys.poles()?;
-    let pole_tol = 1e-12 * (1.0 + sys.a.norm_max());
+    let pole_tol = pole_tolerance(sys);
     let b = Mat::<c64>::from_fn(n, nu, |i, j| c64::new(sys.b[(i, j)], 0.0));
     let c = Mat::<c64>::from_fn(ny, n, |i, j| c64::new(sys.c[(i, j)], 0.0));
 
@@ -127,7 +142,7 @@ pub fn freqresp(sys: &StateSpace, freq_hz: &[f64]) -> Result<FrequencyResponse> 
     for &f in freq_hz {
         let w = 2.0 * std::f64::consts::PI * f;
         let s = c64::new(0.0, w);
-        if let Some(p) = poles.iter().find(|p| (s - **p).norm() <= pole_tol) {
+        if let Some(p) = pole_near(&poles, f, pole_tol) {
             return Err(Error::PoleOnGrid {
                 freq_hz: f,
                 pole_re: p.re,

@@ -18,6 +18,8 @@ pub struct LyapunovSolution {
     pub x: Mat<f64>,
     /// ‖A X + X Aᵀ + Q‖_F / (2 ‖A‖_F ‖X‖_F + ‖Q‖_F).
     pub relative_residual: f64,
+    /// The eigenvalues of A (the Schur form's diagonal), for conditioning estimates.
+    pub eigenvalues: Vec<c64>,
 }
 
 /// A = U R Uᴴ with U unitary and R upper triangular.
@@ -115,5 +117,6 @@ pub fn lyapunov(a: &Mat<f64>, q: &Mat<f64>) -> Result<LyapunovSolution> {
     Ok(LyapunovSolution {
         x,
         relative_residual,
+        eigenvalues: (0..n).map(|k| r[(k, k)]).collect(),
     })
 }

@@ -13,6 +13,7 @@ pub mod hessenberg;
 pub mod lyapunov;
 pub mod modal;
 pub mod random_system;
+pub mod scaling;
 pub mod state_space;
 pub mod transfer_function;
 pub mod zeros;

@@ -22,6 +22,11 @@ pub struct ModalForm {
     pub eigenvector_condition: f64,
     /// `max|AV − VΛ| / (max|A| · max|V|)`.
     pub eigen_residual: f64,
+    /// Forward error measured against the reference LU solve at probe frequencies (each
+    /// oscillatory pole's damped frequency and 0 Hz): max over channels of
+    /// `|H_modal − H_lu| / (|H_lu|max,channel + 1e-3·|H_lu|max,output)`. A residual and κ(V)
+    /// bound the backward error; this sees the forward error directly.
+    pub probe_error: f64,
     n_out: usize,
     n_in: usize,
     /// Per pair p: `Q`, `P` so that its term is `(Q + jωP) / ((jω − λ)(jω − λ̄))`; per real
@@ -45,8 +50,32 @@ impl ModalForm {
         ModalForm::from_eigen(sys, &Eigen::new(&sys.a)?)
     }
 
-    /// The modal form of `sys` from an eigendecomposition of `sys.a` already at hand.
+    /// The modal form of `sys` from an eigendecomposition of `sys.a` already at hand, refused
+    /// (an error naming the evidence) unless the decomposition is sound — κ₁(V) ≤ 1e6, residual
+    /// ≤ 1e-12 — and the modal sum agrees with the LU reference at the probe frequencies to
+    /// [`MODAL_PROBE_LIMIT`]. Callers fall back to the Hessenberg path.
     pub fn from_eigen(sys: &StateSpace, eig: &Eigen) -> Result<ModalForm> {
+        if !eig.is_well_conditioned() {
+            return Err(Error::Numerical(format!(
+                "the modal path is not accurate here: eigenvector condition {:.1e} (limit {:.0e}), eigen residual {:.1e} (limit {:.0e}); use the hessenberg or lu path",
+                eig.condition,
+                crate::lti::eigen::MODAL_CONDITION_LIMIT,
+                eig.residual,
+                crate::lti::eigen::MODAL_RESIDUAL_LIMIT
+            )));
+        }
+        let form = ModalForm::unchecked(sys, eig)?;
+        if !(form.probe_error <= MODAL_PROBE_LIMIT) {
+            return Err(Error::Numerical(format!(
+                "the modal path is not accurate here: it differs from the LU reference by {:.1e} (relative) at a probe frequency, limit {MODAL_PROBE_LIMIT:.0e}; use the hessenberg or lu path",
+                form.probe_error
+            )));
+        }
+        Ok(form)
+    }
+
+    /// The modal form without the accuracy gate (the tests measure what the gate prevents).
+    pub fn unchecked(sys: &StateSpace, eig: &Eigen) -> Result<ModalForm> {
         let n = sys.n_states();
         let (ny, nu) = (sys.outputs.len(), sys.inputs.len());
         let lambda = &eig.lambda;
@@ -91,11 +120,12 @@ impl ModalForm {
         }
         debug_assert_eq!(pair_q.len(), pair_poles.len() * m);
         let stride = (2 * m).div_ceil(PAD).max(1) * PAD;
-        Ok(ModalForm {
+        let mut form = ModalForm {
             pair_poles,
             real_poles,
             eigenvector_condition,
             eigen_residual,
+            probe_error: f64::INFINITY,
             n_out: ny,
             n_in: nu,
             pair_q2: padded_rows(&pair_q, m, stride, |x| [x, x]),
@@ -104,7 +134,69 @@ impl ModalForm {
             d2: padded_rows(&row_major(&sys.d), m, stride, |x| [x, 0.0]),
             e2: padded_rows(&row_major(&sys.e), m, stride, |x| [0.0, x]),
             stride,
-        })
+        };
+        form.probe_error = form.measure_probe_error(sys);
+        Ok(form)
+    }
+
+    /// Probe frequencies (rad/s): 0 and the damped frequency of each oscillatory pole, the
+    /// least damped first, at most [`MAX_PROBES`]; a probe that would sit on a pole (an
+    /// undamped mode) is moved off it by 1e-3 of its frequency.
+    fn probe_omegas(&self) -> Vec<f64> {
+        let mut pairs: Vec<c64> = self.pair_poles.clone();
+        pairs.sort_by(|a, b| (a.re.abs() / a.norm()).total_cmp(&(b.re.abs() / b.norm())));
+        let mut w: Vec<f64> = vec![0.0];
+        w.extend(pairs.iter().take(MAX_PROBES - 1).map(|p| p.im));
+        w.into_iter()
+            .map(|w| {
+                let d = self.distance_to_poles(w);
+                if d <= 1e-6 * (1.0 + w.abs()) {
+                    w + 1e-3 * (1.0 + w.abs())
+                } else {
+                    w
+                }
+            })
+            .collect()
+    }
+
+    /// The forward error of the modal sum against the LU reference at the probe frequencies.
+    fn measure_probe_error(&self, sys: &StateSpace) -> f64 {
+        let omegas = self.probe_omegas();
+        let (ny, nu) = (self.n_out, self.n_in);
+        let m = ny * nu;
+        let mut modal = vec![c64::new(0.0, 0.0); omegas.len() * m];
+        let mut acc = vec![0.0; self.scratch_len()];
+        if !self.evaluate_into(&omegas, &mut modal, &mut acc) {
+            return f64::INFINITY;
+        }
+        let mut reference = Vec::with_capacity(omegas.len() * m);
+        for &w in &omegas {
+            match crate::lti::freqresp::evaluate_at(sys, c64::new(0.0, w)) {
+                Ok(h) => (0..ny).for_each(|i| (0..nu).for_each(|j| reference.push(h[(i, j)]))),
+                Err(_) => return f64::INFINITY,
+            }
+        }
+        let mut worst: f64 = 0.0;
+        for i in 0..ny {
+            let at = |k: usize, j: usize| (k * ny + i) * nu + j;
+            let row_scale = (0..omegas.len())
+                .flat_map(|k| (0..nu).map(move |j| at(k, j)))
+                .map(|x| reference[x].norm())
+                .fold(0.0, f64::max);
+            for j in 0..nu {
+                let scale = (0..omegas.len())
+                    .map(|k| reference[at(k, j)].norm())
+                    .fold(0.0, f64::max)
+                    + 1e-3 * row_scale;
+                for k in 0..omegas.len() {
+                    let e = (modal[at(k, j)] - reference[at(k, j)]).norm();
+                    if e > 0.0 {
+                        worst = worst.max(e / scale.max(f64::MIN_POSITIVE));
+                    }
+                }
+            }
+        }
+        worst
     }
 
     /// The smallest distance from `jω` to a pole, in rad/s.
@@ -153,6 +245,15 @@ impl ModalForm {
         self.n_in
     }
 }
+
+/// The modal path is used only where it agrees with the LU reference at the probes to this
+/// (relative to the channel's largest probe value plus 1e-3 of its output's): modal rounding
+/// is ≈ κ(V)·ε ≤ 1e-10 when the decomposition is sound, and a broken one (repeated
+/// eigenvalues with wrong vectors) was off by 1e-2.
+pub const MODAL_PROBE_LIMIT: f64 = 1e-9;
+
+/// At most this many probe frequencies.
+const MAX_PROBES: usize = 12;
 
 /// Frequencies per kernel call: the per-pole factors (two rows of this length each) stay in L1/L2.
 pub const MODAL_CHUNK: usize = 256;

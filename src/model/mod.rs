@@ -164,7 +164,15 @@ impl Model {
     }
 
     /// The state space of a design (`None` = the default design: `passive` or `coupled`).
+    /// Refused when the model's time scales are too far apart to be resolved
+    /// (`lti::scaling::check_resolvable`).
     pub fn state_space(&self, design: Option<&str>) -> Result<StateSpace> {
+        let sys = self.unchecked_state_space(design)?;
+        crate::lti::scaling::check_resolvable(&sys)?;
+        Ok(sys)
+    }
+
+    fn unchecked_state_space(&self, design: Option<&str>) -> Result<StateSpace> {
         match &self.vehicle {
             Vehicle::QuarterCar(q) => match design {
                 None | Some("passive") => StateSpace::from_mechanical(&q.mechanical()),

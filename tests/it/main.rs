@@ -4,6 +4,7 @@
 
 mod common;
 
+mod accuracy;
 mod bad_inputs;
 mod cli;
 mod decoupling;

@@ -214,7 +214,13 @@ fn modal_covariance_equals_the_cascade_lyapunov_solve() {
                 }
             }
             let (ca, cb) = (modal.comfort.unwrap(), cascade.comfort.unwrap());
-            assert!((ca.body_accel_wk_rms_m_s2 / cb.body_accel_wk_rms_m_s2 - 1.0).abs() < 1e-9);
+            assert!(
+                (ca.body_accel_wk_rms_m_s2 / cb.body_accel_wk_rms_m_s2 - 1.0).abs() < 1e-9,
+                "{} {design}: wk modal {} vs cascade {}",
+                path.display(),
+                ca.body_accel_wk_rms_m_s2,
+                cb.body_accel_wk_rms_m_s2
+            );
             assert!((ca.combined_m_s2 / cb.combined_m_s2 - 1.0).abs() < 1e-9);
         }
     }

@@ -1,0 +1,432 @@
+//! No silent wrong number: adversarial but legal models (DI = 1 with identical corners,
+//! symmetric and asymmetric; with and without tyre damping; stiff springs over 8 decades;
+//! tiny masses and huge dampers; waviness 1.5–3.5; a frequency next to an undamped pole), each
+//! answered on *every* path within a stated tolerance of an independent route, or refused.
+//!
+//! Independent routes: the direct second-order solve (`common::coupled_direct`, the equations of
+//! motion written out term by term, one 4×4 complex LU), the spectral integral against the
+//! Lyapunov solve, and a brute-force log-grid quadrature of the output PSD.
+
+use crate::common;
+
+use common::*;
+use num_complex::Complex64 as C;
+use ridelab::analysis::random_response::{
+    output_psd, rms_exact, rms_lyapunov, rms_spectral, RoadExcitation, Tracks,
+};
+use ridelab::analysis::road::RoadSpectrum;
+use ridelab::lti::eigen::Eigen;
+use ridelab::lti::fast_freqresp::{freqresp_with, ResponsePath};
+use ridelab::lti::modal::ModalForm;
+use ridelab::{Error, HalfCar, HalfCarDesign, Model, StateSpace, Vehicle};
+
+const OUTPUTS: [&str; 26] = [
+    "body_disp",
+    "pitch",
+    "front_body_disp",
+    "rear_body_disp",
+    "front_wheel_disp",
+    "rear_wheel_disp",
+    "body_vel",
+    "pitch_rate",
+    "front_body_vel",
+    "rear_body_vel",
+    "front_wheel_vel",
+    "rear_wheel_vel",
+    "front_travel_rate",
+    "rear_travel_rate",
+    "body_accel",
+    "pitch_accel",
+    "front_body_accel",
+    "rear_body_accel",
+    "front_wheel_accel",
+    "rear_wheel_accel",
+    "front_travel",
+    "rear_travel",
+    "front_tyre_deflection",
+    "rear_tyre_deflection",
+    "front_tyre_load",
+    "rear_tyre_load",
+];
+
+fn model_of(h: &HalfCar) -> Model {
+    Model {
+        name: "adversarial".into(),
+        source: None,
+        notes: None,
+        assumptions: Default::default(),
+        vehicle: Vehicle::HalfCar(h.clone()),
+    }
+}
+
+/// Dynamic index 1 with identical corners: every mode is double.
+fn di1(a: f64, b: f64) -> HalfCar {
+    let mut h = zhang();
+    h.cg_to_front_axle_m = a;
+    h.cg_to_rear_axle_m = b;
+    h.pitch_inertia_kg_m2 = h.body_mass_kg * a * b;
+    h
+}
+
+/// The family the tests run every path on, with the tolerance each is held to and why.
+fn family() -> Vec<(&'static str, HalfCar, f64)> {
+    let mut v = Vec::new();
+    // Well-scaled models: every path's rounding is ≈ κ·ε ≤ 1e-12; 1e-9 leaves margin.
+    v.push(("di1 symmetric", di1(1.37, 1.37), 1e-9));
+    v.push(("di1 asymmetric", di1(1.1, 1.64), 1e-9));
+    v.push((
+        "di1 with tyre damping",
+        with_tyre_damping(di1(1.37, 1.37), 150.0, 150.0),
+        1e-9,
+    ));
+    v.push(("table 1", zhang(), 1e-9));
+    // Stiff springs: the direct solve itself carries ε·k_max/k_min (1e-16·1e12/1e4 ≈ 1e-8 at
+    // the top), so the tolerance is 1e-6 for 1e10 and 1e12.
+    for (k, tol) in [(1e8, 1e-8), (1e10, 1e-6), (1e12, 1e-6)] {
+        let mut h = zhang();
+        h.front.spring_stiffness_n_per_m = k;
+        v.push(("stiff front spring", h, tol));
+    }
+    v
+}
+
+/// Every path of every design against the direct solve, per output, relative to that output's
+/// largest value over both inputs and the grid.
+#[test]
+fn every_path_matches_the_direct_solve_on_adversarial_models() {
+    let f: Vec<f64> = vec![
+        0.05, 0.5, 1.0, 1.1506, 1.17, 1.4, 2.0, 5.0, 9.1789, 9.3, 12.0, 20.0, 80.0,
+    ];
+    for (name, h, tol) in family() {
+        for d in HalfCarDesign::ALL {
+            let sys = model_of(&h).state_space(Some(d.name())).unwrap();
+            let want: Vec<Vec<[C; 2]>> = f
+                .iter()
+                .map(|&fk| {
+                    let one = C::new(1.0, 0.0);
+                    let zero = C::new(0.0, 0.0);
+                    let run = |xf: C, xr: C| match d {
+                        HalfCarDesign::Coupled => coupled_direct(&h, None, fk, xf, xr),
+                        HalfCarDesign::DualDamper => {
+                            coupled_direct(&h, Some(h.dual_damper_gain()), fk, xf, xr)
+                        }
+                        HalfCarDesign::IdealDecoupled => decoupled_direct(&h, fk, xf, xr),
+                    };
+                    let (pf, pr) = (run(one, zero), run(zero, one));
+                    OUTPUTS
+                        .iter()
+                        .map(|o| {
+                            [
+                                half_car_output(&pf, &h, o, fk),
+                                half_car_output(&pr, &h, o, fk),
+                            ]
+                        })
+                        .collect()
+                })
+                .collect();
+            let modal_ok = ModalForm::new(&sys).is_ok();
+            for path in [
+                ResponsePath::Auto,
+                ResponsePath::Modal,
+                ResponsePath::Hessenberg,
+                ResponsePath::Lu,
+            ] {
+                let fr = match freqresp_with(&sys, &f, path) {
+                    Ok(fr) => fr,
+                    // the modal path may refuse; it must never answer wrongly
+                    Err(e) if path == ResponsePath::Modal && !modal_ok => {
+                        assert!(e.to_string().contains("not accurate"), "{e}");
+                        continue;
+                    }
+                    Err(e) => panic!("{name} {d} {path:?}: {e}"),
+                };
+                for (oi, o) in OUTPUTS.iter().enumerate() {
+                    let i = sys.output_index(o).unwrap();
+                    let scale = want
+                        .iter()
+                        .flat_map(|row| row[oi].iter().map(|z| z.norm()))
+                        .fold(0.0, f64::max);
+                    for (k, fk) in f.iter().enumerate() {
+                        for (j, inp) in ["road_front", "road_rear"].iter().enumerate() {
+                            let jj = sys.input_index(inp).unwrap();
+                            let got = fr.at(k, i, jj);
+                            let e = (got - want[k][oi][j]).norm();
+                            assert!(
+                                e <= tol * scale,
+                                "{name} {d} {path:?} {o}/{inp} at {fk} Hz: {got} vs {} (error {e:.2e} > {tol:e} × {scale:.3e})",
+                                want[k][oi][j]
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// The DI = 1 car takes the modal path (its vectors repaired, not rejected) and the rear body
+/// does not move for a front input: exact 0, not 1.3e-2 as before the repair.
+#[test]
+fn the_naturally_decoupled_car_is_decoupled_on_the_modal_path() {
+    let h = di1(1.37, 1.37);
+    let sys = model_of(&h).state_space(Some("coupled")).unwrap();
+    let eig = Eigen::new(&sys.a).unwrap();
+    assert!(eig.residual < 1e-14, "repaired residual {:e}", eig.residual);
+    assert!(eig.is_well_conditioned());
+    let f: Vec<f64> = (0..40).map(|k| 0.5 + 0.5 * k as f64).collect();
+    let fr = freqresp_with(&sys, &f, ResponsePath::Modal).unwrap();
+    let rear = fr.channel("rear_body_disp", "road_front").unwrap();
+    let front = fr.channel("front_body_disp", "road_front").unwrap();
+    let peak = front.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    let leak = rear.iter().map(|z| z.norm()).fold(0.0, f64::max);
+    assert!(leak <= 1e-10 * peak, "rear leakage {leak:e} of {peak:e}");
+    // modes: two double pairs, each a front and a rear corner mode of the wheels
+    let ms = ridelab::analysis::modes::modes(
+        &sys,
+        &model_of(&h).modal_coordinates(),
+        model_of(&h).axle_distances_m(),
+    )
+    .unwrap();
+    assert!(ms.iter().all(|m| m.eigen_residual < 1e-12));
+    let kinds: Vec<&str> = ms.iter().map(|m| m.kind.as_str()).collect();
+    assert!(kinds.contains(&"front_wheel_hop") && kinds.contains(&"rear_wheel_hop"));
+}
+
+/// A decomposition that is well conditioned but wrong (an eigenvalue moved by 1e-6) must not
+/// reach the modal path: the probes against LU refuse it.
+#[test]
+fn a_wrong_but_well_conditioned_decomposition_is_refused() {
+    let sys = zhang().state_space(HalfCarDesign::Coupled).unwrap();
+    let mut eig = Eigen::new(&sys.a).unwrap();
+    let good = ModalForm::from_eigen(&sys, &eig).unwrap();
+    assert!(good.probe_error < 1e-11, "sound: {:e}", good.probe_error);
+    for l in eig.lambda.iter_mut() {
+        *l *= 1.0 + 1e-6;
+    }
+    assert!(
+        eig.is_well_conditioned(),
+        "κ and the stale residual look clean"
+    );
+    let bad = ModalForm::unchecked(&sys, &eig).unwrap();
+    assert!(
+        bad.probe_error > 1e-7,
+        "the probes see it: {:e}",
+        bad.probe_error
+    );
+    let e = ModalForm::from_eigen(&sys, &eig).unwrap_err();
+    assert!(e.to_string().contains("LU reference"), "{e}");
+}
+
+fn excitation(tracks: Tracks) -> RoadExcitation {
+    RoadExcitation {
+        road: RoadSpectrum::class('C').unwrap(),
+        speed_m_s: 20.0,
+        tracks,
+        wheelbase_m: None,
+    }
+}
+
+/// Lyapunov (cascade and modal, as `rms` and `sweep` use them) against the spectral integral,
+/// on stiff springs up to 1e12 N/m: before the scaled coordinates, body_accel was 40× off at
+/// 1e12 with a clean residual. Every output that one route calls finite the other must too.
+#[test]
+fn lyapunov_rms_is_right_on_stiff_springs() {
+    for k in [1e9, 1e10, 1e12] {
+        let mut h = zhang();
+        h.front.spring_stiffness_n_per_m = k;
+        let m = model_of(&h);
+        let sys = m.state_space(Some("coupled")).unwrap();
+        let exc = excitation(Tracks::Independent);
+        let eig = Eigen::new(&sys.a).unwrap();
+        let cascade = rms_lyapunov(&sys, &exc, &[]).unwrap();
+        let modal = rms_exact(&sys, &exc, &[], Some(&eig)).unwrap();
+        let spectral = rms_spectral(&sys, &exc, &[], 1e-10).unwrap();
+        for ((c, md), s) in cascade
+            .outputs
+            .iter()
+            .zip(&modal.outputs)
+            .zip(&spectral.outputs)
+        {
+            assert_eq!(
+                c.rms.is_some(),
+                s.rms.is_some(),
+                "{k:e} {}: {:?} / {:?}",
+                c.output,
+                c.reason,
+                s.reason
+            );
+            assert_eq!(md.rms.is_some(), s.rms.is_some(), "{k:e} {}", c.output);
+            if let (Some(x), Some(y), Some(z)) = (c.rms, md.rms, s.rms) {
+                // spectral to 1e-10, Lyapunov estimated ≤ 1e-6; measured ≤ 1e-8 at 1e12
+                for (route, v) in [("cascade", x), ("modal", y)] {
+                    assert!(
+                        (v / z - 1.0).abs() < 1e-6,
+                        "{k:e} {} {route}: {v} vs spectral {z}",
+                        c.output
+                    );
+                }
+            }
+        }
+        // the outputs that are stationary: accelerations, travel, tyre deflection and load
+        for o in [
+            "body_accel",
+            "front_travel",
+            "rear_travel",
+            "front_tyre_load",
+            "front_wheel_accel",
+        ] {
+            assert!(cascade.rms(o).is_some(), "{k:e}: {o} is finite");
+        }
+    }
+}
+
+/// Tiny masses next to dampers: every solver gave wrong body modes, zero eigenvalues or false
+/// pole refusals. Now the model is refused, as a user error naming the reason and the remedy.
+#[test]
+fn unresolvable_models_are_refused_with_the_reason() {
+    let mut tiny_wheel = zhang();
+    tiny_wheel.front.unsprung_mass_kg = 1e-12;
+    let mut tiny_body = zhang();
+    tiny_body.body_mass_kg = 1e-12;
+    let mut tiny_j = zhang();
+    tiny_j.pitch_inertia_kg_m2 = 1e-12;
+    tiny_j.front.damping_n_s_per_m = 1e9;
+    for h in [tiny_wheel, tiny_body, tiny_j] {
+        for d in ["coupled", "dual_damper", "ideal_decoupled"] {
+            match model_of(&h).state_space(Some(d)) {
+                Err(e @ Error::BadlyScaled(_)) => {
+                    assert!(e.is_user_error());
+                    let msg = e.to_string();
+                    assert!(
+                        msg.contains("double precision")
+                            && msg.contains("make the smallest mass larger"),
+                        "{msg}"
+                    );
+                }
+                // the decoupled design drops the body's pitch inertia: it may be fine
+                Ok(_) if d == "ideal_decoupled" && h.pitch_inertia_kg_m2 < 1.0 => {}
+                other => panic!("{d}: expected a refusal, got {:?}", other.map(|_| ())),
+            }
+        }
+    }
+    // a light wheel that double precision can resolve is still answered (and checked above)
+    let mut light = zhang();
+    light.front.unsprung_mass_kg = 0.05;
+    assert!(model_of(&light).state_space(Some("coupled")).is_ok());
+}
+
+/// ∫ PSD by brute force: Simpson on a log grid from 1e-7 to 1e8 of the pole range.
+fn brute_force_rms(sys: &StateSpace, exc: &RoadExcitation, output: usize) -> f64 {
+    let poles = sys.poles().unwrap();
+    let lo = poles.iter().map(|p| p.norm()).fold(f64::INFINITY, f64::min) / std::f64::consts::TAU;
+    let hi = poles.iter().map(|p| p.norm()).fold(0.0, f64::max) / std::f64::consts::TAU;
+    let (a, b) = ((1e-7 * lo).ln(), (1e8 * hi).ln());
+    let n = 60_000; // even
+    let h = (b - a) / n as f64;
+    let x: Vec<f64> = (0..=n).map(|k| (a + h * k as f64).exp()).collect();
+    let psd = output_psd(sys, exc, &x).unwrap();
+    let mut sum = 0.0;
+    for k in 0..=n {
+        let wgt = if k == 0 || k == n {
+            1.0
+        } else if k % 2 == 1 {
+            4.0
+        } else {
+            2.0
+        };
+        sum += wgt * psd[output][k] * x[k]; // df = f d(ln f)
+    }
+    (sum * h / 3.0).sqrt()
+}
+
+/// Waviness 1.5–3.5: the spectral route is finite where the integral is (inf before for
+/// w ≥ 2.5 at tight tolerance), infinite with a reason where it diverges, and agrees with a
+/// brute-force quadrature (1e-4: the brute force drops the pieces below 1e-7 f_lo and above
+/// 1e8 f_hi, at most (1e-7)^0.5 ≈ 3e-4 of the total for the slowest-converging w = 2.9 and
+/// (1e-8)^0.25 for the tyre load at w = 1.5, hence 2e-3 there).
+#[test]
+fn spectral_rms_over_waviness() {
+    let sys = zhang().state_space(HalfCarDesign::Coupled).unwrap();
+    for w in [1.5, 2.0, 2.5, 2.75, 2.9, 3.5] {
+        let mut exc = excitation(Tracks::OneTrack);
+        exc.road = exc.road.with_waviness(w).unwrap();
+        exc.wheelbase_m = Some(2.74);
+        for tol in [1e-4, 1e-8, 1e-10] {
+            let r = rms_spectral(&sys, &exc, &[], tol).unwrap();
+            for o in &r.outputs {
+                match (o.rms, &o.reason) {
+                    (Some(v), None) => assert!(v.is_finite() && v > 0.0, "w {w} {}: {v}", o.output),
+                    (None, Some(reason)) => assert!(reason.starts_with("infinite"), "{reason}"),
+                    other => panic!("w {w} {}: {other:?}", o.output),
+                }
+            }
+            if tol == 1e-8 {
+                let body_vel = r.rms("body_vel");
+                assert_eq!(
+                    body_vel.is_some(),
+                    w < 3.0,
+                    "w {w}: body velocity is finite iff w < 3"
+                );
+                for name in ["body_accel", "front_travel", "front_tyre_load"] {
+                    let i = sys.output_index(name).unwrap();
+                    let brute = brute_force_rms(&sys, &exc, i);
+                    let got = r.rms(name).unwrap();
+                    let allow = if w >= 2.9 || w < 2.0 { 2e-3 } else { 1e-4 };
+                    assert!(
+                        (got / brute - 1.0).abs() < allow,
+                        "w {w} {name}: {got} vs {brute}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// One pole rule for every path: within 1e-12 (1 + ‖A‖max) rad/s of an eigenvalue is refused,
+/// just outside it is answered, and the paths agree there.
+#[test]
+fn every_path_applies_the_same_pole_rule() {
+    let mut h = zhang();
+    for c in [&mut h.front, &mut h.rear] {
+        c.damping_n_s_per_m = 0.0;
+    }
+    let sys = h.state_space(HalfCarDesign::Coupled).unwrap();
+    let pole = sys
+        .poles()
+        .unwrap()
+        .into_iter()
+        .filter(|p| p.im > 0.0)
+        .fold(f64::INFINITY, |m, p| m.min(p.im));
+    let tol = ridelab::lti::freqresp::pole_tolerance(&sys);
+    let on = (pole + 0.1 * tol) / std::f64::consts::TAU;
+    let off = (pole + 1e3 * tol) / std::f64::consts::TAU;
+    for path in [
+        ResponsePath::Lu,
+        ResponsePath::Hessenberg,
+        ResponsePath::Modal,
+        ResponsePath::Auto,
+    ] {
+        match freqresp_with(&sys, &[1.0, on], path) {
+            Err(Error::PoleOnGrid { freq_hz, .. }) => assert_eq!(freq_hz, on),
+            other => panic!(
+                "{path:?}: expected a pole refusal, got {:?}",
+                other.map(|_| ())
+            ),
+        }
+    }
+    let reference = freqresp_with(&sys, &[off], ResponsePath::Lu).unwrap();
+    let i = sys.output_index("body_accel").unwrap();
+    let want = reference.at(0, i, 0);
+    for path in [
+        ResponsePath::Hessenberg,
+        ResponsePath::Modal,
+        ResponsePath::Auto,
+    ] {
+        let got = freqresp_with(&sys, &[off], path).unwrap().at(0, i, 0);
+        // 1e3·tol from a pole |H| is ≈ 1e9 times its usual size; both are accurate to ≈ 1e-4
+        assert!(
+            (got - want).norm() <= 1e-3 * want.norm(),
+            "{path:?}: {got} vs {want}"
+        );
+    }
+}
