@@ -71,7 +71,52 @@ pub fn integrate_from<G>(
 where
     G: Fn(&[f64]) -> Result<Vec<Vec<f64>>>,
 {
+    let map = |t: f64| {
+        (
+            lower + f_scale * t / (1.0 - t),
+            f_scale / ((1.0 - t) * (1.0 - t)),
+        )
+    };
+    adaptive(g, n_components, map, (0.0, 1.0), rel_tol)
+}
+
+/// ∫_lower^upper g(f) df in the variable u = ln f (power laws are smooth in it, so a band of
+/// many decades costs a few panels per decade). `0 < lower < upper`.
+pub fn integrate_log<G>(
+    g: G,
+    n_components: usize,
+    lower: f64,
+    upper: f64,
+    rel_tol: f64,
+) -> Result<Quadrature>
+where
+    G: Fn(&[f64]) -> Result<Vec<Vec<f64>>>,
+{
+    let map = |u: f64| {
+        let f = u.exp();
+        (f, f)
+    };
+    adaptive(g, n_components, map, (lower.ln(), upper.ln()), rel_tol)
+}
+
+/// Adaptive Gauss–Kronrod over `t ∈ [t0, t1]` of g(map(t).0)·map(t).1.
+fn adaptive<G, M>(
+    g: G,
+    n_components: usize,
+    map: M,
+    (t0, t1): (f64, f64),
+    rel_tol: f64,
+) -> Result<Quadrature>
+where
+    G: Fn(&[f64]) -> Result<Vec<Vec<f64>>>,
+    M: Fn(f64) -> (f64, f64),
+{
     let g = |fs: &[f64]| -> Result<Vec<Vec<f64>>> {
+        if let Some(f) = fs.iter().find(|f| !f.is_finite()) {
+            return Err(Error::Numerical(format!(
+                "spectral integration reached f = {f}: the integrand's tail is too slow for the tolerance"
+            )));
+        }
         let v = g(fs)?;
         for row in &v {
             if let Some(k) = row.iter().position(|x| !x.is_finite()) {
@@ -82,12 +127,6 @@ where
             }
         }
         Ok(v)
-    };
-    let map = |t: f64| {
-        (
-            lower + f_scale * t / (1.0 - t),
-            f_scale / ((1.0 - t) * (1.0 - t)),
-        )
     };
     let panel = |a: f64, b: f64| -> Result<(Vec<f64>, Vec<f64>)> {
         let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
@@ -122,7 +161,8 @@ where
     // Start from 8 panels; t = 1 (f = ∞) is never evaluated (Kronrod nodes are interior).
     let mut panels: Vec<(f64, f64, Vec<f64>, Vec<f64>)> = Vec::new();
     for i in 0..8 {
-        let (a, b) = (i as f64 / 8.0, (i + 1) as f64 / 8.0);
+        let step = (t1 - t0) / 8.0;
+        let (a, b) = (t0 + i as f64 * step, t0 + (i + 1) as f64 * step);
         let (v, e) = panel(a, b)?;
         panels.push((a, b, v, e));
     }

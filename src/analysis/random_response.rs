@@ -13,7 +13,7 @@ use faer::{c64, Mat};
 use serde::Serialize;
 
 use crate::analysis::comfort::{comfort_label, Weighting, K_PITCH_M_PER_RAD};
-use crate::analysis::quadrature::integrate_from;
+use crate::analysis::quadrature::integrate_log;
 use crate::analysis::road::RoadSpectrum;
 use crate::channel::Channel;
 use crate::error::{Error, Result};
@@ -716,6 +716,44 @@ fn low_frequency_tail(f0: f64, p3: &[f64], w: f64) -> Result<f64> {
     Ok(f0 * (g0 / (p + 1.0) + g1 / (p + 2.0) + g2 / (p + 3.0)))
 }
 
+/// ∫_F1^∞ P(f) df for P sampled at 3F1, 1.5F1, F1 (`p3`): with x = F1/f ∈ (0, 1],
+/// P(F1/x) = P(F1)·x^(−q)·r(x), q measured and snapped to the lattice 2k − w, r the quadratic
+/// through the samples, and ∫ = F1·P(F1)·∫_0^1 x^(−q−2) r(x) dx.
+fn high_frequency_tail(f1: f64, p3: &[f64], w: f64) -> Result<f64> {
+    let (a, b, c) = (p3[0], p3[1], p3[2]);
+    if a == 0.0 && b == 0.0 && c == 0.0 {
+        return Ok(0.0);
+    }
+    if !(a > 0.0 && b > 0.0 && c > 0.0) {
+        return Err(Error::Numerical(
+            "the high-frequency end of the spectral integrand is not a power law".into(),
+        ));
+    }
+    // P(3F1)/P(1.5F1) = 2^q (1 + O(f_hi/F1)), and P(1.5F1)/P(F1) = 1.5^q: both must say the
+    // same q, or the samples are rounding noise rather than a power law
+    let q = ((a / b).log2() + w).round() - w;
+    let q_near = ((b / c).ln() / 1.5f64.ln() + w).round() - w;
+    if q != q_near {
+        return Err(Error::Numerical(format!(
+            "the high-frequency end of the spectral integrand is not a power law (f^{q} against f^{q_near})"
+        )));
+    }
+    if q >= -1.0 {
+        return Err(Error::Numerical(format!(
+            "the spectral integrand decays like f^{q} at high frequency: the RMS is infinite"
+        )));
+    }
+    let xs: [f64; 3] = [1.0 / 3.0, 2.0 / 3.0, 1.0];
+    let rs = [a / c * xs[0].powf(q), b / c * xs[1].powf(q), 1.0];
+    let d1 = (rs[1] - rs[0]) / (xs[1] - xs[0]);
+    let d2 = ((rs[2] - rs[1]) / (xs[2] - xs[1]) - d1) / (xs[2] - xs[0]);
+    let r2 = d2;
+    let r1 = d1 - d2 * (xs[0] + xs[1]);
+    let r0 = rs[0] - d1 * xs[0] + d2 * xs[0] * xs[1];
+    let e = -q - 2.0; // ∫_0^1 x^(e+k) dx = 1/(e+k+1)
+    Ok(f1 * c * (r0 / (e + 1.0) + r1 / (e + 2.0) + r2 / (e + 3.0)))
+}
+
 /// RMS by adaptive integration of the output PSDs over 0 < f < ∞ to `rel_tol`, any waviness,
 /// one track or independent tracks. Divergent integrals are detected from the asymptotic slopes
 /// of |H|² at 0 and ∞ against the road's f^(−w) and reported as infinite.
@@ -782,7 +820,7 @@ pub fn rms_spectral(
         .map(|(o, _)| sys.output_index(o))
         .collect::<Result<_>>()?;
     let n_comp = finite.len() + filters.len();
-    let integrand = |fs: &[f64]| -> Result<Vec<Vec<f64>>> {
+    let integrand_on = |exc: &RoadExcitation, fs: &[f64]| -> Result<Vec<Vec<f64>>> {
         let t = transfer_power(sys, exc, fs)?;
         let g: Vec<f64> = fs
             .iter()
@@ -802,19 +840,47 @@ pub fn rms_spectral(
         }
         Ok(out)
     };
+    let integrand = |fs: &[f64]| integrand_on(exc, fs);
     // Below f0 every integrand is c·f^p·(1 + O(f/f_lo)): integrated analytically from a
     // quadratic fit of P(f)/f^p at f0/3, 2f0/3, f0 (relative error ≈ (f0/f_lo)³ = 1e-9 of that
     // piece), so no panel ever evaluates G(f) ~ f^-w where it overflows or |H|² where it
     // underflows (that gave inf for w ≥ 2.5).
+    // Likewise above F1 = 1e3 f_hi, where P(f) = c·f^q·(1 + O(f_hi/f)) with q < −1 for every
+    // finite component; the band between is integrated in ln f.
     let f0 = 1e-3 * f_lo;
-    let probe = integrand(&[f0 / 3.0, 2.0 * f0 / 3.0, f0])?;
-    let mut tails = Vec::with_capacity(n_comp);
-    for row in &probe {
-        tails.push(low_frequency_tail(f0, row, w)?);
-    }
-    let mut q = integrate_from(integrand, n_comp, f0, (f_lo * f_hi).sqrt(), rel_tol)?;
-    for (v, t) in q.values.iter_mut().zip(&tails) {
-        *v += t;
+    let f1 = 1e3 * f_hi;
+    let low = integrand(&[f0 / 3.0, 2.0 * f0 / 3.0, f0])?;
+    // On one track |Σ H_j e^(−jωτ_j)|² oscillates in f; far above the modes its average over
+    // an oscillation is Σ|H_j|² (the cross terms cancel to O(1/(τ F1)) of the tail), a clean
+    // power law: the high tail is taken from that.
+    let incoherent = RoadExcitation {
+        tracks: Tracks::Independent,
+        ..*exc
+    };
+    let high = integrand_on(&incoherent, &[3.0 * f1, 1.5 * f1, f1])?;
+    let mut q = integrate_log(integrand, n_comp, f0, f1, rel_tol)?;
+    for ((v, lo), hi) in q.values.iter_mut().zip(&low).zip(&high) {
+        let middle = *v;
+        // A tail that is rounding noise (an output decaying like f^-8 reaches ε·‖D‖ long
+        // before F1, and noise has no power law) is negligible if bounded by F1·P(F1) and
+        // f0·P(f0) ≪ the tolerance; otherwise it must be a power law.
+        let negligible = |bound: f64| bound <= 0.1 * rel_tol * middle.abs();
+        let low_tail = match low_frequency_tail(f0, lo, w) {
+            Ok(t) => t,
+            Err(_) if negligible(f0 * lo[2]) => 0.0,
+            Err(e) => return Err(e),
+        };
+        let high_tail = match high_frequency_tail(f1, hi, w) {
+            Ok(t) => t,
+            // Samples that are not a power law are rounding noise of a steeply decaying
+            // integrand (P(F1) ≈ 1e-27 against a variance of 1e-4 was seen), or the front/rear
+            // interference of one track (|H_f + H_r e^(−jωτ)|² oscillates): with a decay of at
+            // least f^-2 beyond F1 (every finite component's), the rest is at most
+            // F1·max P, which must be below a tenth of the tolerance, else an error.
+            Err(_) if negligible(f1 * hi.iter().copied().fold(0.0, f64::max)) => 0.0,
+            Err(e) => return Err(e),
+        };
+        *v = middle + low_tail + high_tail;
     }
     let mut outputs = Vec::new();
     let mut it = finite.iter().zip(&q.values);

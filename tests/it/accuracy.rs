@@ -430,3 +430,86 @@ fn every_path_applies_the_same_pole_rule() {
         );
     }
 }
+
+/// The static tyre loads against force and moment balance of the whole car (not against the
+/// code's own equivalent masses): F_f + F_r = (M + m_uf + m_ur) g, and about the body's centre
+/// of mass (F_f − m_uf g)·a = (F_r − m_ur g)·b.
+#[test]
+fn static_tyre_loads_balance_forces_and_moments() {
+    let mut h = zhang();
+    h.cg_to_front_axle_m = 1.1;
+    h.cg_to_rear_axle_m = 1.7;
+    h.front.unsprung_mass_kg = 45.0;
+    h.rear.unsprung_mass_kg = 70.0;
+    let loads = model_of(&h).static_tyre_loads_n();
+    let get = |n: &str| loads.iter().find(|(o, _)| *o == n).unwrap().1;
+    let (ff, fr) = (get("front_tyre_load"), get("rear_tyre_load"));
+    let g = 9.80665;
+    let total = (h.body_mass_kg + h.front.unsprung_mass_kg + h.rear.unsprung_mass_kg) * g;
+    assert!(
+        (ff + fr - total).abs() < 1e-9 * total,
+        "{ff} + {fr} vs {total}"
+    );
+    let (mf, mr) = (
+        (ff - h.front.unsprung_mass_kg * g) * h.cg_to_front_axle_m,
+        (fr - h.rear.unsprung_mass_kg * g) * h.cg_to_rear_axle_m,
+    );
+    assert!((mf - mr).abs() < 1e-9 * mf.abs(), "moments {mf} vs {mr}");
+    assert!(ff > fr, "the axle nearer the centre of mass carries more");
+}
+
+/// The delayed rear road against the same road shifted explicitly: by linearity, the one-track
+/// run equals the front-only run plus a rear-only run whose bump starts wheelbase/speed later.
+/// Evaluating the delayed road one sample late moves the sum by ≈ dt·rate (a 1e-2 relative
+/// change here); the exact routes agree to rounding.
+#[test]
+fn the_delayed_rear_road_is_the_front_road_shifted_by_wheelbase_over_speed() {
+    use ridelab::time::road::RoadSignal;
+    use ridelab::time::scenario::{road_inputs, simulate, RearRoad, Suspension};
+    let model = Model::zhang2016();
+    let speed = 10.0;
+    let bump = |start_s: f64| RoadSignal::Bump {
+        height_m: 0.05,
+        length_m: 0.5,
+        speed_m_s: speed,
+        start_s,
+    };
+    let dt = 0.0015;
+    let time_s: Vec<f64> = (0..800).map(|k| k as f64 * dt).collect();
+    let design = Suspension::Design(None);
+    let one_track = road_inputs(
+        &model,
+        bump(0.1),
+        RearRoad::Delayed {
+            speed_m_s: Some(speed),
+        },
+    )
+    .unwrap();
+    let both = simulate(&model, &design, one_track, &time_s).unwrap();
+    let tau = match &model.vehicle {
+        Vehicle::HalfCar(h) => h.wheelbase_m() / speed,
+        _ => unreachable!(),
+    };
+    let front = simulate(&model, &design, vec![bump(0.1), RoadSignal::Flat], &time_s).unwrap();
+    let rear = simulate(
+        &model,
+        &design,
+        vec![RoadSignal::Flat, bump(0.1 + tau)],
+        &time_s,
+    )
+    .unwrap();
+    for (i, ch) in both.channels.iter().enumerate() {
+        let peak = both.values[i].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        for k in 0..time_s.len() {
+            let sum = front.values[i][k] + rear.values[i][k];
+            assert!(
+                (both.values[i][k] - sum).abs() <= 1e-9 * peak,
+                "{} at {} s: {} vs {}",
+                ch.name,
+                time_s[k],
+                both.values[i][k],
+                sum
+            );
+        }
+    }
+}

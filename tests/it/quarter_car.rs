@@ -20,37 +20,6 @@ fn check_closed_form(q: &QuarterCar) {
     let sys = ridelab::StateSpace::from_mechanical(&q.mechanical()).unwrap();
     let f: Vec<f64> = (0..=400).map(|k| k as f64 * 0.05).collect();
     let fr = freqresp(&sys, &f).unwrap();
-    let ib = fr
-        .outputs
-        .iter()
-        .position(|c| c.name == "body_disp")
-        .unwrap();
-    let iw = fr
-        .outputs
-        .iter()
-        .position(|c| c.name == "wheel_disp")
-        .unwrap();
-    let ia = fr
-        .outputs
-        .iter()
-        .position(|c| c.name == "body_accel")
-        .unwrap();
-    let it = fr.outputs.iter().position(|c| c.name == "travel").unwrap();
-    let iwv = fr
-        .outputs
-        .iter()
-        .position(|c| c.name == "wheel_vel")
-        .unwrap();
-    let itr = fr
-        .outputs
-        .iter()
-        .position(|c| c.name == "travel_rate")
-        .unwrap();
-    let id = fr
-        .outputs
-        .iter()
-        .position(|c| c.name == "tyre_deflection")
-        .unwrap();
     // Absolute floor: 1e-12 of the channel's peak, for points where the response is ~0
     // (accelerations at 0 Hz come out as C x + D cancelling to ~1e-13).
     let accel_peak = f
@@ -63,19 +32,42 @@ fn check_closed_form(q: &QuarterCar) {
         let (xs, xu) = quarter_car_closed_form(q, fk);
         let w = 2.0 * std::f64::consts::PI * fk;
         let jw = num_complex::Complex64::new(0.0, w);
-        let cases = [
-            ("body_disp", fr.at(k, ib, 0), xs),
-            ("wheel_disp", fr.at(k, iw, 0), xu),
-            ("body_accel", fr.at(k, ia, 0), -w * w * xs),
-            ("travel", fr.at(k, it, 0), xs - xu),
-            ("wheel_vel", fr.at(k, iwv, 0), jw * xu),
-            ("travel_rate", fr.at(k, itr, 0), jw * (xs - xu)),
-            ("tyre_deflection", fr.at(k, id, 0), xu - 1.0),
-        ];
+        // Every output the model has, by name, against the closed form: an output without
+        // a closed form here fails the test (so a new output cannot go unchecked).
+        let zt =
+            num_complex::Complex64::new(q.tyre_stiffness_n_per_m, w * q.tyre_damping_n_s_per_m);
+        let cases: Vec<(String, num_complex::Complex64, num_complex::Complex64)> = fr
+            .outputs
+            .iter()
+            .enumerate()
+            .map(|(i, ch)| {
+                let want = match ch.name.as_ref() {
+                    "body_disp" => xs,
+                    "wheel_disp" => xu,
+                    "body_vel" => jw * xs,
+                    "wheel_vel" => jw * xu,
+                    "travel_rate" => jw * (xs - xu),
+                    "body_accel" => -w * w * xs,
+                    "wheel_accel" => -w * w * xu,
+                    "travel" => xs - xu,
+                    "tyre_deflection" => xu - 1.0,
+                    // dynamic tyre load: positive when the tyre presses harder on the road
+                    "tyre_load" => zt * (1.0 - xu),
+                    other => panic!("no closed form for quarter-car output {other}"),
+                };
+                (ch.name.to_string(), fr.at(k, i, 0), want)
+            })
+            .collect();
         for (name, got, want) in cases {
             let err = (got - want).norm();
+            // the tyre load is k_t times a displacement: its floor scales with k_t
+            let floor = if name == "tyre_load" {
+                1e-12 * accel_peak * q.tyre_stiffness_n_per_m
+            } else {
+                1e-12 * accel_peak
+            };
             assert!(
-                err <= 1e-10 * want.norm() + 1e-12 * accel_peak,
+                err <= 1e-10 * want.norm() + floor,
                 "{name} at {fk} Hz: {got} vs closed form {want}"
             );
         }
