@@ -374,14 +374,17 @@ pub fn rms_exact(
 
 /// Output and weighted-output variances by one Lyapunov solve on the cascade
 /// [vehicle; weighting filters], with the solve's relative residual.
-/// Each variance comes with Σ|c_a||X_ab||c_b| (for the error estimate), and the solve with its
-/// residual and the operator's condition ‖A‖/sep.
-#[allow(clippy::type_complexity)]
+/// A variance with Σ|c_a||X_ab||c_b|, the size of the terms it was summed from (for the error
+/// estimate).
+type Estimated = (f64, f64);
+
+/// Each variance with its term size, and the solve with its residual and the operator's
+/// condition ‖A‖/sep.
 fn cascade_variances(
     v: &StateSpace,
     weights: &[(&'static str, Weighting)],
     q: f64,
-) -> Result<(Vec<(f64, f64)>, Vec<(f64, f64)>, f64, f64)> {
+) -> Result<(Vec<Estimated>, Vec<Estimated>, f64, f64)> {
     let filters: Vec<StateSpace> = weights
         .iter()
         .map(|(o, w)| {
@@ -532,7 +535,7 @@ fn modal_variances(
     weights: &[(&'static str, Weighting)],
     q: f64,
     wanted: &[bool],
-) -> Option<(Vec<(f64, f64)>, Vec<(f64, f64)>)> {
+) -> Option<(Vec<Estimated>, Vec<Estimated>)> {
     let (ny, nu) = (v.outputs.len(), v.inputs.len());
     let wb = eig.solve(&v.b);
     let cv = eig.times_v(&v.c);

@@ -65,7 +65,7 @@ impl ModalForm {
             )));
         }
         let form = ModalForm::unchecked(sys, eig)?;
-        if !(form.probe_error <= MODAL_PROBE_LIMIT) {
+        if form.probe_error.is_nan() || form.probe_error > MODAL_PROBE_LIMIT {
             return Err(Error::Numerical(format!(
                 "the modal path is not accurate here: it differs from the LU reference by {:.1e} (relative) at a probe frequency, limit {MODAL_PROBE_LIMIT:.0e}; use the hessenberg or lu path",
                 form.probe_error

@@ -60,7 +60,7 @@ pub fn coordinates_for_stiff(sys: &StateSpace) -> Option<Similarity> {
 /// condition ≤ 1e8; `None` otherwise (then the physical coordinates are used as they are).
 pub fn second_order_coordinates(sys: &StateSpace) -> Option<Similarity> {
     let n = sys.n_states();
-    if n == 0 || n % 2 != 0 {
+    if n == 0 || !n.is_multiple_of(2) {
         return None;
     }
     let h = n / 2;
@@ -73,13 +73,13 @@ pub fn second_order_coordinates(sys: &StateSpace) -> Option<Similarity> {
     }
     let minus_x = Mat::<f64>::from_fn(h, h, |i, j| -a[(h + i, j)]);
     let eig = Eigen::new(&minus_x).ok()?;
-    if !(eig.condition <= 1e8) {
+    if eig.condition.is_nan() || eig.condition > 1e8 {
         return None;
     }
     let scale = minus_x.norm_max();
     let mut omega = Vec::with_capacity(h);
     for l in &eig.lambda {
-        if l.im.abs() > 1e-9 * l.norm() || !(l.re > 1e-300 * scale.max(1.0)) {
+        if l.im.abs() > 1e-9 * l.norm() || l.re.is_nan() || l.re <= 1e-300 * scale.max(1.0) {
             return None;
         }
         omega.push(l.re.sqrt());

@@ -70,16 +70,17 @@ fn di1(a: f64, b: f64) -> HalfCar {
 
 /// The family the tests run every path on, with the tolerance each is held to and why.
 fn family() -> Vec<(&'static str, HalfCar, f64)> {
-    let mut v = Vec::new();
     // Well-scaled models: every path's rounding is ≈ κ·ε ≤ 1e-12; 1e-9 leaves margin.
-    v.push(("di1 symmetric", di1(1.37, 1.37), 1e-9));
-    v.push(("di1 asymmetric", di1(1.1, 1.64), 1e-9));
-    v.push((
-        "di1 with tyre damping",
-        with_tyre_damping(di1(1.37, 1.37), 150.0, 150.0),
-        1e-9,
-    ));
-    v.push(("table 1", zhang(), 1e-9));
+    let mut v = vec![
+        ("di1 symmetric", di1(1.37, 1.37), 1e-9),
+        ("di1 asymmetric", di1(1.1, 1.64), 1e-9),
+        (
+            "di1 with tyre damping",
+            with_tyre_damping(di1(1.37, 1.37), 150.0, 150.0),
+            1e-9,
+        ),
+        ("table 1", zhang(), 1e-9),
+    ];
     // Stiff springs: the direct solve itself carries ε·k_max/k_min (1e-16·1e12/1e4 ≈ 1e-8 at
     // the top), so the tolerance is 1e-6 for 1e10 and 1e12.
     for (k, tol) in [(1e8, 1e-8), (1e10, 1e-6), (1e12, 1e-6)] {
@@ -371,7 +372,7 @@ fn spectral_rms_over_waviness() {
                     let i = sys.output_index(name).unwrap();
                     let brute = brute_force_rms(&sys, &exc, i);
                     let got = r.rms(name).unwrap();
-                    let allow = if w >= 2.9 || w < 2.0 { 2e-3 } else { 1e-4 };
+                    let allow = if (2.0..2.9).contains(&w) { 1e-4 } else { 2e-3 };
                     assert!(
                         (got / brute - 1.0).abs() < allow,
                         "w {w} {name}: {got} vs {brute}"
@@ -500,13 +501,13 @@ fn the_delayed_rear_road_is_the_front_road_shifted_by_wheelbase_over_speed() {
     .unwrap();
     for (i, ch) in both.channels.iter().enumerate() {
         let peak = both.values[i].iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        for k in 0..time_s.len() {
+        for (k, t) in time_s.iter().enumerate() {
             let sum = front.values[i][k] + rear.values[i][k];
             assert!(
                 (both.values[i][k] - sum).abs() <= 1e-9 * peak,
                 "{} at {} s: {} vs {}",
                 ch.name,
-                time_s[k],
+                t,
                 both.values[i][k],
                 sum
             );
