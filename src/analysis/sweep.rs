@@ -281,6 +281,19 @@ pub fn evaluate_design(
         };
         require_decaying(model, &full, &eig.lambda)?;
         let r = rms_exact(&full, &exc, &model.static_tyre_loads_n(), Some(&eig))?;
+        // A row never drops a column silently: an RMS the Lyapunov route cannot vouch for
+        // refuses the design (with --skip-invalid it is skipped and counted).
+        if let Some(o) = r.outputs.iter().find(|o| {
+            o.reason
+                .as_deref()
+                .is_some_and(|x| x.starts_with("not computed"))
+        }) {
+            return Err(Error::Numerical(format!(
+                "rms_{}: {}",
+                o.output,
+                o.reason.as_deref().unwrap_or_default()
+            )));
+        }
         for o in &r.outputs {
             if let Some(v) = o.rms {
                 row.push(col(format!("rms_{}", o.output), &o.unit, Cell::Num(v)));

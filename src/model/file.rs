@@ -92,16 +92,18 @@ impl Model {
 
     /// Parses model-file text; `file` is the name used in error messages.
     pub fn from_json_str(text: &str, file: &str) -> Result<Model> {
+        // a key that holds a raw newline or other control character is quoted in messages, so
+        // every message stays one line
         check_nesting(text, file)?;
         let mut de = serde_json::Deserializer::from_str(text);
         let raw: RawModel = serde_path_to_error::deserialize(&mut de).map_err(|e| {
-            let path = e.path().to_string();
+            let path = one_line(&e.path().to_string());
             let inner = e.into_inner();
-            let message = if path == "." || path.is_empty() {
+            let message = one_line(&if path == "." || path.is_empty() {
                 inner.to_string()
             } else {
                 format!("{path}: {inner}")
-            };
+            });
             Error::Parse {
                 file: file.to_string(),
                 message,
@@ -119,10 +121,10 @@ impl Model {
     /// same rules and messages as [`Model::from_json_str`].
     pub fn from_json_value(value: serde_json::Value, file: &str) -> Result<Model> {
         let raw: RawModel = serde_path_to_error::deserialize(value).map_err(|e| {
-            let path = e.path().to_string();
+            let path = one_line(&e.path().to_string());
             Error::Parse {
                 file: file.to_string(),
-                message: format!("{path}: {}", e.into_inner()),
+                message: one_line(&format!("{path}: {}", e.into_inner())),
             }
         })?;
         Model::from_raw(raw, file)
@@ -347,5 +349,22 @@ fn invalid(file: &str, field: &str, value: impl std::fmt::Display, rule: &str) -
         field: field.to_string(),
         value: value.to_string(),
         rule: rule.to_string(),
+    }
+}
+
+/// `s` with control characters escaped (`\n`, `\u{0}`), so a message stays on one line.
+fn one_line(s: &str) -> String {
+    if s.chars().any(char::is_control) {
+        s.chars()
+            .flat_map(|c| {
+                if c.is_control() {
+                    c.escape_debug().collect::<Vec<_>>()
+                } else {
+                    vec![c]
+                }
+            })
+            .collect()
+    } else {
+        s.to_string()
     }
 }

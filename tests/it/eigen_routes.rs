@@ -115,15 +115,23 @@ fn both_routes_flag_a_defective_matrix() {
         f64::from(u8::from(i == j)) + 0.3 * (((i * 7 + j * 3) % 5) as f64 - 2.0) / 2.0
     });
     let a = t.partial_piv_lu().solve(&(&a * &t));
+    // A route may refuse the matrix (an error is an honest answer), but at least one answers
+    // and every answer flags the basis.
+    let mut answered = 0;
     for route in [EigenRoute::SchurBackSubstitution, EigenRoute::Faer] {
-        if let Ok(e) = Eigen::with_route(&a, route) {
-            assert!(
-                e.condition > MODAL_CONDITION_LIMIT,
-                "{route:?}: κ {:e}",
-                e.condition
-            );
+        match Eigen::with_route(&a, route) {
+            Ok(e) => {
+                answered += 1;
+                assert!(
+                    e.condition > MODAL_CONDITION_LIMIT,
+                    "{route:?}: κ {:e}",
+                    e.condition
+                );
+            }
+            Err(e) => assert!(matches!(e, ridelab::Error::Numerical(_)), "{route:?}: {e}"),
         }
     }
+    assert!(answered >= 1, "no route answered");
     // and the automatic choice still returns a usable decomposition for the pole list
     let e = Eigen::new(&a).unwrap();
     assert!(!e.is_well_conditioned());

@@ -88,17 +88,52 @@ fn delayed_rear_road_is_the_front_road_wheelbase_over_speed_later() {
         "json",
     ]);
     let v: Value = serde_json::from_str(&out).unwrap();
-    let rear: Vec<f64> = v["outputs"]["rear_wheel_disp"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect();
-    // Wheelbase 2.74 m at 10 m/s: the rear wheel is untouched (by the road) until 0.274 s; it
-    // only moves through the body before then, far less than after.
-    let before = rear[..130].iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    let after = rear[137..].iter().fold(0.0f64, |m, x| m.max(x.abs()));
-    assert!(after > 10.0 * before, "before {before}, after {after}");
+    // The same run with the rear bump given explicitly at wheelbase/speed = 2.74/10 = 0.274 s
+    // must agree sample for sample: a delay off by one sample (2 ms) moves the rear tyre
+    // deflection by 20 % of its peak here (measured).
+    let explicit = ok_stdout(&[
+        "simulate",
+        "--road",
+        "bump:height_m=0.05,length_m=0.5,speed_m_s=10",
+        "--rear-road",
+        "bump:height_m=0.05,length_m=0.5,speed_m_s=10,start_s=0.274",
+        "--duration-s",
+        "1",
+        "--dt-s",
+        "0.002",
+        "--outputs",
+        "front_tyre_deflection,rear_tyre_deflection,rear_wheel_disp",
+        "--format",
+        "json",
+    ]);
+    let w: Value = serde_json::from_str(&explicit).unwrap();
+    for name in [
+        "front_tyre_deflection",
+        "rear_tyre_deflection",
+        "rear_wheel_disp",
+    ] {
+        let a: Vec<f64> = v["outputs"][name]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        let b: Vec<f64> = w["outputs"][name]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect();
+        assert_eq!(a.len(), b.len());
+        let peak = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        assert!(peak > 1e-3, "{name} moves");
+        for (k, (x, y)) in a.iter().zip(&b).enumerate() {
+            assert!(
+                (x - y).abs() <= 1e-9 * peak,
+                "{name} sample {k}: delayed {x} vs explicit {y}"
+            );
+        }
+    }
     let e = run_cli(&[
         "simulate",
         "--road",
