@@ -71,7 +71,7 @@ pub fn modes(
     coords: &[ModalCoordinate],
     axles: Option<(f64, f64)>,
 ) -> Result<Vec<Mode>> {
-    modes_of(sys, &Eigen::new(&sys.a)?, coords, axles)
+    modes_of(sys, &Eigen::of_system(sys)?, coords, axles)
 }
 
 /// [`modes`] from an eigendecomposition of `sys.a` already at hand (a sweep shares one).
@@ -91,7 +91,7 @@ pub fn modes_of(
     let a_norm = frobenius(&sys.a);
 
     let mut out = Vec::new();
-    let resolution = crate::lti::eigenvalue_resolution(&sys.a);
+    let resolution = sys.eigenvalue_resolution();
     for (k, &lam) in lambdas.iter().enumerate() {
         // a real part below the eigenvalues' own accuracy is an undamped mode
         let lam = if lam.re.abs() <= resolution {

@@ -501,8 +501,10 @@ fn modal_kernel(poles: &[c64]) -> Vec<c64> {
 
 /// σ² = q Σ_j Σ_a Σ_b c_aj conj(c_bj) g_ab for H_j(s) = Σ_a c_aj/(s − p_a): the Lyapunov
 /// solution in modal coordinates, contracted with the output row.
-/// Returns (σ², Σ|terms|), the second for the error estimate.
+/// Returns (σ², Σ|terms|), the second for the error estimate (moduli in the l1 sense,
+/// |re| + |im|: within √2 of the true ones, and no `hypot` in an O(n²) loop per output).
 fn modal_sum(kernel: &[c64], residues: &[Vec<c64>], q: f64) -> (f64, f64) {
+    let l1 = |z: c64| z.re.abs() + z.im.abs();
     let mut total = 0.0;
     let mut abs = 0.0;
     for c in residues {
@@ -510,16 +512,16 @@ fn modal_sum(kernel: &[c64], residues: &[Vec<c64>], q: f64) -> (f64, f64) {
         for (a, &ca) in c.iter().enumerate() {
             let gaa = g.next().copied().unwrap_or_default();
             total += ca.norm_sqr() * gaa.re;
-            abs += ca.norm_sqr() * gaa.norm();
+            abs += ca.norm_sqr() * l1(gaa);
             // the (a, b) and (b, a) terms are conjugate: each pair counts twice its real part
             let mut acc = c64::new(0.0, 0.0);
             let mut acc_abs = 0.0;
             for (&cb, &gab) in c[a + 1..].iter().zip(g.by_ref()) {
                 acc += cb.conj() * gab;
-                acc_abs += cb.norm() * gab.norm();
+                acc_abs += l1(cb) * l1(gab);
             }
             total += 2.0 * (ca * acc).re;
-            abs += 2.0 * ca.norm() * acc_abs;
+            abs += 2.0 * l1(ca) * acc_abs;
         }
     }
     (q * total, q * abs)

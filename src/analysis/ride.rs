@@ -41,17 +41,32 @@ pub fn rms(
         Method::Lyapunov => true,
         Method::Spectral => false,
     };
-    if lyap {
-        rms_lyapunov(sys, exc, &loads)
-    } else {
-        rms_spectral(sys, exc, &loads, rel_tol)
+    if !lyap {
+        return rms_spectral(sys, exc, &loads, rel_tol);
+    }
+    let exact = rms_lyapunov(sys, exc, &loads);
+    // Auto takes the safe route when the Lyapunov route cannot vouch for an output (its
+    // forward-error estimate is over tolerance: a stiff or heavily damped model).
+    let unsure = |r: &RmsResult| {
+        r.outputs.iter().any(|o| {
+            o.reason
+                .as_deref()
+                .is_some_and(|x| x.starts_with("not computed"))
+        })
+    };
+    match exact {
+        Ok(r) if method == Method::Auto && unsure(&r) => rms_spectral(sys, exc, &loads, rel_tol),
+        Err(Error::Numerical(_)) if method == Method::Auto => {
+            rms_spectral(sys, exc, &loads, rel_tol)
+        }
+        other => other,
     }
 }
 
 /// Refuses a model with a mode that does not decay (real part within the eigenvalues' own
 /// accuracy of zero, or positive): a stationary RMS needs asymptotic stability.
 pub fn require_decaying(model: &Model, sys: &StateSpace, poles: &[c64]) -> Result<()> {
-    let resolution = crate::lti::eigenvalue_resolution(&sys.a);
+    let resolution = sys.eigenvalue_resolution();
     if let Some(p) = poles.iter().find(|p| p.re >= -resolution) {
         return Err(Error::InvalidArgument {
             name: "model".into(),

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::analysis::modes::modes_of;
-use crate::analysis::random_response::{rms_exact, RoadExcitation, Tracks};
+use crate::analysis::random_response::{rms_exact, rms_spectral, RoadExcitation, Tracks};
 use crate::analysis::ride::require_decaying;
 use crate::analysis::road::RoadSpectrum;
 use crate::channel::ratio_unit;
@@ -215,7 +215,7 @@ pub fn evaluate_design(
 ) -> Result<Vec<Column>> {
     let full = model.state_space(design)?;
     // One eigendecomposition serves the modes, the modal response and the modal covariance.
-    let eig = Eigen::new(&full.a)?;
+    let eig = Eigen::of_system(&full)?;
     let mut row = Vec::new();
     if opts.metrics.modes {
         let found = modes_of(
@@ -280,9 +280,23 @@ pub fn evaluate_design(
             wheelbase_m: None,
         };
         require_decaying(model, &full, &eig.lambda)?;
-        let r = rms_exact(&full, &exc, &model.static_tyre_loads_n(), Some(&eig))?;
-        // A row never drops a column silently: an RMS the Lyapunov route cannot vouch for
-        // refuses the design (with --skip-invalid it is skipped and counted).
+        let loads = model.static_tyre_loads_n();
+        let unsure = |r: &crate::analysis::random_response::RmsResult| {
+            r.outputs.iter().any(|o| {
+                o.reason
+                    .as_deref()
+                    .is_some_and(|x| x.starts_with("not computed"))
+            })
+        };
+        // The safe route (spectral integration, ms instead of µs) for a design whose
+        // Lyapunov forward-error estimate is over tolerance.
+        let r = match rms_exact(&full, &exc, &loads, Some(&eig)) {
+            Ok(r) if !unsure(&r) => r,
+            Ok(_) | Err(Error::Numerical(_)) => rms_spectral(&full, &exc, &loads, 1e-8)?,
+            Err(e) => return Err(e),
+        };
+        // A row never drops a column silently: an RMS no route can vouch for refuses the
+        // design (with --skip-invalid it is skipped and counted).
         if let Some(o) = r.outputs.iter().find(|o| {
             o.reason
                 .as_deref()

@@ -75,19 +75,51 @@ impl Eigen {
         }
     }
 
+    /// The decomposition of a system's A, computed in the well-scaled coordinates of
+    /// `lti::scaling` when the model is stiff (the eigenvalues there are known to ε‖A_z‖
+    /// instead of ε‖A‖, ‖A‖ ≈ k_max/m_min) and mapped back, `V = T V_z`, so that vectors and
+    /// residual are in the physical coordinates every caller reads.
+    pub fn of_system(sys: &crate::lti::StateSpace) -> Result<Eigen> {
+        match crate::lti::scaling::coordinates_for_stiff(sys) {
+            None => Eigen::new(&sys.a),
+            Some(s) => {
+                let az = &s.t_inv * &sys.a * &s.t;
+                let ez = Eigen::new(&az)?;
+                let n = az.nrows();
+                let v = Mat::<c64>::from_fn(n, n, |i, j| {
+                    (0..n).map(|k| ez.v[(k, j)] * s.t[(i, k)]).sum::<c64>()
+                });
+                // clusters were repaired in the scaled coordinates, where it is accurate
+                let mut e = Eigen::from_pairs(&sys.a, ez.lambda, v, false)?;
+                // the physical residual is relative to ‖A‖ ≈ k_max/m_min, which hides nothing
+                // and shows nothing about the slow modes: the scaled one is the evidence
+                e.residual = e.residual.max(ez.residual);
+                e.condition = e.condition.max(ez.condition);
+                Ok(e)
+            }
+        }
+    }
+
     /// The decomposition by a chosen route (the tests compare them).
     pub fn with_route(a: &Mat<f64>, route: EigenRoute) -> Result<Eigen> {
         let (lambda, v) = match route {
             EigenRoute::SchurBackSubstitution => schur_pairs(a)?,
             EigenRoute::Faer => faer_pairs(a)?,
         };
-        Eigen::from_pairs(a, lambda, v)
+        Eigen::from_pairs(a, lambda, v, true)
     }
 
-    fn from_pairs(a: &Mat<f64>, mut lambda: Vec<c64>, mut v: Mat<c64>) -> Result<Eigen> {
+    fn from_pairs(
+        a: &Mat<f64>,
+        mut lambda: Vec<c64>,
+        mut v: Mat<c64>,
+        repair: bool,
+    ) -> Result<Eigen> {
         let n = a.nrows();
         normalise_columns(&mut v);
-        repair_clusters(a, &mut lambda, &mut v);
+        if repair {
+            repair_clusters(a, &mut lambda, &mut v);
+        }
         let mut res: f64 = 0.0;
         for j in 0..n {
             for i in 0..n {
@@ -147,10 +179,11 @@ fn normalise_columns(v: &mut Mat<c64>) {
     }
 }
 
-/// Two computed eigenvalues closer than this are one repeated eigenvalue: 1e-9 relative, or
+/// Two computed eigenvalues closer than this are one repeated eigenvalue: ≈ 1e-9 relative, or
 /// a few hundred ε‖A‖ (the absolute accuracy of every computed eigenvalue), whichever is larger.
-fn cluster_tolerance(a_norm: f64, x: c64, y: c64) -> f64 {
-    (1e-9 * (x.norm() + y.norm())).max(256.0 * f64::EPSILON * a_norm)
+/// (Squared, compared with squared distances; 1e-9 (|x| + |y|) bounded by √2·1e-9·√(|x|² + |y|²).)
+fn cluster_tolerance_sqr(a_norm: f64, x: c64, y: c64) -> f64 {
+    (2e-18 * (x.norm_sqr() + y.norm_sqr())).max((256.0 * f64::EPSILON * a_norm).powi(2))
 }
 
 /// Repeated eigenvalues (every symmetric vehicle: identical corners, DI = 1) come out of any
@@ -169,12 +202,13 @@ fn repair_clusters(a: &Mat<f64>, lambda: &mut [c64], v: &mut Mat<c64>) {
         if assigned[i] || lambda[i].im < 0.0 {
             continue;
         }
+        // squared distances against squared tolerances: no hypot in this O(n²) screen
         let members: Vec<usize> = (i..n)
             .filter(|&j| {
                 !assigned[j]
                     && lambda[j].im >= 0.0
-                    && (lambda[j] - lambda[i]).norm()
-                        <= cluster_tolerance(a_norm, lambda[i], lambda[j])
+                    && (lambda[j] - lambda[i]).norm_sqr()
+                        <= cluster_tolerance_sqr(a_norm, lambda[i], lambda[j])
             })
             .collect();
         for &j in &members {

@@ -47,7 +47,7 @@ const REAL_TOL: f64 = 1e-12;
 
 impl ModalForm {
     pub fn new(sys: &StateSpace) -> Result<ModalForm> {
-        ModalForm::from_eigen(sys, &Eigen::new(&sys.a)?)
+        ModalForm::from_eigen(sys, &Eigen::of_system(sys)?)
     }
 
     /// The modal form of `sys` from an eigendecomposition of `sys.a` already at hand, refused
@@ -165,15 +165,15 @@ impl ModalForm {
         let (ny, nu) = (self.n_out, self.n_in);
         let m = ny * nu;
         let mut modal = vec![c64::new(0.0, 0.0); omegas.len() * m];
-        let mut acc = vec![0.0; self.scratch_len()];
+        let mut acc = vec![0.0; 2 * self.n_states() * omegas.len()];
         if !self.evaluate_into(&omegas, &mut modal, &mut acc) {
             return f64::INFINITY;
         }
         let mut reference = Vec::with_capacity(omegas.len() * m);
         for &w in &omegas {
-            match crate::lti::freqresp::evaluate_at(sys, c64::new(0.0, w)) {
-                Ok(h) => (0..ny).for_each(|i| (0..nu).for_each(|j| reference.push(h[(i, j)]))),
-                Err(_) => return f64::INFINITY,
+            match reference_response(sys, w) {
+                Some(h) => reference.extend(h),
+                None => return f64::INFINITY,
             }
         }
         let mut worst: f64 = 0.0;
@@ -214,7 +214,7 @@ impl ModalForm {
     /// (`omega.len() × outputs × inputs`, row-major). `acc` is scratch of [`Self::scratch_len`].
     /// Returns `false` if any value written is not finite.
     pub fn evaluate_into(&self, omega: &[f64], out: &mut [c64], acc: &mut [f64]) -> bool {
-        assert!(omega.len() <= MODAL_CHUNK && acc.len() >= self.scratch_len());
+        assert!(omega.len() <= MODAL_CHUNK && acc.len() >= 2 * self.n_states() * omega.len());
         assert_eq!(
             out.len(),
             omega.len() * self.n_out * self.n_in,
@@ -244,6 +244,82 @@ impl ModalForm {
     pub fn n_inputs(&self) -> usize {
         self.n_in
     }
+}
+
+/// H(jω) row-major by Gaussian elimination with partial pivoting on (jωI − A) X = B: the
+/// reference LU route, written out for the small systems a sweep probes per design (faer's LU
+/// and its allocations cost more than the 8 × 8 solve). `None` if singular or not finite.
+fn reference_response(sys: &StateSpace, w: f64) -> Option<Vec<c64>> {
+    let n = sys.n_states();
+    let (ny, nu) = (sys.outputs.len(), sys.inputs.len());
+    if n > 32 {
+        let h = crate::lti::freqresp::evaluate_at(sys, c64::new(0.0, w)).ok()?;
+        let mut out = Vec::with_capacity(ny * nu);
+        for i in 0..ny {
+            for j in 0..nu {
+                out.push(h[(i, j)]);
+            }
+        }
+        return Some(out);
+    }
+    let cols = n + nu;
+    let mut z = vec![c64::new(0.0, 0.0); n * cols];
+    for i in 0..n {
+        for j in 0..n {
+            z[i * cols + j] = c64::new(-sys.a[(i, j)], if i == j { w } else { 0.0 });
+        }
+        for j in 0..nu {
+            z[i * cols + n + j] = c64::new(sys.b[(i, j)], 0.0);
+        }
+    }
+    for k in 0..n {
+        let p = (k..n).max_by(|&x, &y| {
+            z[x * cols + k]
+                .norm_sqr()
+                .total_cmp(&z[y * cols + k].norm_sqr())
+        })?;
+        if z[p * cols + k].norm_sqr() == 0.0 {
+            return None;
+        }
+        if p != k {
+            for j in 0..cols {
+                z.swap(k * cols + j, p * cols + j);
+            }
+        }
+        let inv = z[k * cols + k].inv();
+        for i in k + 1..n {
+            let f = z[i * cols + k] * inv;
+            if f.norm_sqr() != 0.0 {
+                for j in k..cols {
+                    let v = z[k * cols + j];
+                    z[i * cols + j] -= f * v;
+                }
+            }
+        }
+    }
+    let mut x = vec![c64::new(0.0, 0.0); n * nu];
+    for j in 0..nu {
+        for i in (0..n).rev() {
+            let mut v = z[i * cols + n + j];
+            for k in i + 1..n {
+                v -= z[i * cols + k] * x[k * nu + j];
+            }
+            x[i * nu + j] = v / z[i * cols + i];
+        }
+    }
+    let s = c64::new(0.0, w);
+    let mut h = Vec::with_capacity(ny * nu);
+    for i in 0..ny {
+        for j in 0..nu {
+            let cx: c64 = (0..n).map(|k| x[k * nu + j] * sys.c[(i, k)]).sum();
+            let v = cx + sys.d[(i, j)] + s * sys.e[(i, j)];
+            if !(v.re.is_finite() && v.im.is_finite()) {
+                return None;
+            }
+            h.push(v);
+        }
+    }
+    Some(h)
 }
 
 /// The modal path is used only where it agrees with the LU reference at the probes to this

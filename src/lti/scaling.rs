@@ -52,6 +52,17 @@ pub const SCALING_NEEDED_RATIO: f64 = 1e4;
 
 /// [`second_order_coordinates`] when the model needs them ([`SCALING_NEEDED_RATIO`]).
 pub fn coordinates_for_stiff(sys: &StateSpace) -> Option<Similarity> {
+    // Cheap first: κ_∞(M⁻¹K) ≥ (ω_max/ω_min)² up to the basis' conditioning, so a model well
+    // under the threshold is known not to need the eigendecomposition (a sweep asks per design).
+    let h = sys.n_states() / 2;
+    if h > 0 && sys.n_states() == 2 * h {
+        let x = Mat::<f64>::from_fn(h, h, |i, j| sys.a[(h + i, j)]);
+        let inv = x.partial_piv_lu().inverse();
+        let kappa = x.norm_max() * inv.norm_max() * (h * h) as f64;
+        if kappa.is_finite() && kappa <= SCALING_NEEDED_RATIO {
+            return None;
+        }
+    }
     second_order_coordinates(sys).filter(|s| s.stiffness_ratio() > SCALING_NEEDED_RATIO)
 }
 
@@ -129,6 +140,11 @@ pub const RESOLVABLE_CONDITION: f64 = 1e-6 / (64.0 * f64::EPSILON);
 /// every solver gave wrong body modes, zero eigenvalues or refusals naming false poles). The
 /// check is on the well-scaled coordinates, so a stiff spring that is merely stiff passes.
 pub fn check_resolvable(sys: &StateSpace) -> Result<()> {
+    // If the physical coordinates already resolve it, nothing more to ask (cheap: one LU).
+    let phys_inv = sys.a.partial_piv_lu().inverse();
+    if sys.a.norm_l2() * phys_inv.norm_l2() <= RESOLVABLE_CONDITION {
+        return Ok(());
+    }
     let Some(s) = second_order_coordinates(sys) else {
         return Ok(());
     };

@@ -165,11 +165,25 @@ impl StateSpace {
         })
     }
 
-    /// Eigenvalues of A (rad/s), unsorted.
+    /// Eigenvalues of A (rad/s), unsorted; of the well-scaled A when the model is stiff
+    /// (`lti::scaling`), where they are known to ε‖A_z‖ rather than ε‖A‖.
     pub fn poles(&self) -> Result<Vec<c64>> {
-        self.a
+        let scaled =
+            crate::lti::scaling::coordinates_for_stiff(self).map(|s| &s.t_inv * &self.a * &s.t);
+        scaled
+            .as_ref()
+            .unwrap_or(&self.a)
             .eigenvalues()
             .map_err(|e| Error::Numerical(format!("eigenvalues of A: {e:?}")))
+    }
+
+    /// How well the eigenvalues are known, rad/s (`lti::eigenvalue_resolution` of the A they
+    /// are computed from): a real part smaller than this is indistinguishable from 0.
+    pub fn eigenvalue_resolution(&self) -> f64 {
+        match crate::lti::scaling::coordinates_for_stiff(self) {
+            Some(s) => crate::lti::eigenvalue_resolution(&(&s.t_inv * &self.a * &s.t)),
+            None => crate::lti::eigenvalue_resolution(&self.a),
+        }
     }
 
     /// True when no output depends on an input rate (E = 0), i.e. the system is proper.

@@ -70,7 +70,7 @@ fn fuzz_corpus_replays_on_every_path() {
                                 .flat_map(|k| (0..want.inputs.len()).map(move |j| (k, j)))
                                 .map(|(k, j)| want.at(k, i, j).norm())
                                 .fold(0.0, f64::max);
-                            for k in 0..f.len() {
+                            for (k, fk) in f.iter().enumerate() {
                                 for j in 0..want.inputs.len() {
                                     let (a, b) = (got.at(k, i, j), want.at(k, i, j));
                                     assert!(a.re.is_finite() && a.im.is_finite());
@@ -78,7 +78,7 @@ fn fuzz_corpus_replays_on_every_path() {
                                         (a - b).norm() <= AGREE * scale,
                                         "{design} {path:?} {} at {} Hz: {a} vs LU {b}",
                                         want.outputs[i].name,
-                                        f[k]
+                                        fk
                                     );
                                 }
                             }
