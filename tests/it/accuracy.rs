@@ -514,3 +514,71 @@ fn the_delayed_rear_road_is_the_front_road_shifted_by_wheelbase_over_speed() {
         }
     }
 }
+
+/// Sweep rows on the DI = 1 car: the rear body's peak response to the front road is 0 (it was
+/// 0.644 m/s² per m), and a front/rear symmetric car has equal front and rear RMS (they
+/// differed). Tolerances: 1e-9 of the front peak; 1e-9 relative between the RMS values.
+#[test]
+fn a_sweep_row_of_the_naturally_decoupled_car_is_decoupled_and_symmetric() {
+    use ridelab::analysis::sweep::{evaluate_design, Cell, MetricOptions, MetricSet};
+    let model = model_of(&di1(1.37, 1.37));
+    let opts = MetricOptions {
+        metrics: MetricSet::ALL,
+        freq_hz: (0..400).map(|k| 0.05 * (k + 1) as f64).collect(),
+        road: RoadSpectrum::class('C').unwrap(),
+        speed_m_s: 20.0,
+    };
+    let row = evaluate_design(&model, Some("coupled"), &opts).unwrap();
+    let num = |name: &str| match row.iter().find(|c| c.name == name).map(|c| &c.value) {
+        Some(Cell::Num(v)) => *v,
+        other => panic!("{name}: {other:?}"),
+    };
+    let front = num("peak_front_body_accel_per_road_front");
+    let rear = num("peak_rear_body_accel_per_road_front");
+    assert!(rear <= 1e-9 * front, "rear {rear} vs front {front}");
+    for (f, r) in [
+        ("rms_front_body_accel", "rms_rear_body_accel"),
+        ("rms_front_travel", "rms_rear_travel"),
+        ("rms_front_tyre_load", "rms_rear_tyre_load"),
+    ] {
+        let (a, b) = (num(f), num(r));
+        assert!((a / b - 1.0).abs() < 1e-9, "{f} {a} vs {r} {b}");
+    }
+}
+
+/// The refusals reach the command line as user errors: exit 2, one line, nothing on stdout.
+#[test]
+fn the_command_line_refuses_an_unresolvable_model_with_exit_2() {
+    let dir = scratch_dir("accuracy-tiny");
+    let path = dir.join("tiny.json");
+    let mut v: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(repo_path("data/zhang2016_table1.json")).unwrap(),
+    )
+    .unwrap();
+    v["half_car"]["front"]["unsprung_mass_kg"] = serde_json::json!(1e-12);
+    std::fs::write(&path, v.to_string()).unwrap();
+    for cmd in [
+        vec!["modes"],
+        vec![
+            "freqresp",
+            "--fmin-hz",
+            "0.5",
+            "--fmax-hz",
+            "20",
+            "--points",
+            "5",
+        ],
+        vec!["rms", "--road", "C", "--speed-m-s", "20"],
+    ] {
+        let mut args = cmd.clone();
+        args.extend(["--model", path.to_str().unwrap()]);
+        let out = run_cli(&args);
+        assert_eq!(out.status.code(), Some(2), "{cmd:?}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains("cannot be solved accurately") && err.lines().count() == 1,
+            "{err}"
+        );
+        assert!(out.stdout.is_empty());
+    }
+}
