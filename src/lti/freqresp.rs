@@ -77,6 +77,8 @@ impl FrequencyResponse {
 
 /// H(s) at one complex point (`outputs × inputs`), by one LU solve; `s` must not be a pole.
 pub fn evaluate_at(sys: &StateSpace, s: c64) -> Result<Mat<c64>> {
+    let scaled = crate::lti::scaling::coordinates_for_stiff(sys).map(|t| t.apply(sys));
+    let sys = scaled.as_ref().unwrap_or(sys);
     let n = sys.n_states();
     let z = Mat::<c64>::from_fn(n, n, |i, j| {
         let diag = if i == j { s } else { c64::new(0.0, 0.0) };

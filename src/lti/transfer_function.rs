@@ -82,13 +82,28 @@ impl TransferFunction {
         };
         sort(&mut poles);
         sort(&mut zeros);
-        // Gain from one evaluation away from every pole and zero.
-        let radius = poles
+        // Gain from one evaluation away from every pole and zero, at the scale of the median
+        // pole: far beyond the largest one, H ~ s^-r is swamped by the rounding of C B (a
+        // 1e-9 s zero of a stiff model put s0 at 2e9 rad/s and the gain off by 100 %).
+        let mut sizes: Vec<f64> = poles.iter().chain(&zeros).map(|v| v.norm()).collect();
+        sizes.sort_by(f64::total_cmp);
+        let median = sizes
+            .get(sizes.len() / 2)
+            .copied()
+            .unwrap_or(1.0)
+            .max(1e-300);
+        let clearance = |s: c64| {
+            poles
+                .iter()
+                .chain(&zeros)
+                .map(|v| (s - v).norm() / s.norm())
+                .fold(f64::INFINITY, f64::min)
+        };
+        let s0 = [1.0, 2.0, 0.5, 4.0, 0.25, 8.0]
             .iter()
-            .chain(&zeros)
-            .map(|v| v.norm())
-            .fold(1.0, f64::max);
-        let s0 = c64::new(0.3 * radius, 1.9 * radius);
+            .map(|r| c64::new(0.3 * r * median, 1.9 * r * median))
+            .max_by(|a, b| clearance(*a).total_cmp(&clearance(*b)))
+            .expect("candidates");
         let h0 = evaluate_at(&one, s0)?[(0, 0)];
         let ratio: c64 = poles.iter().map(|p| s0 - p).product::<c64>()
             / zeros.iter().map(|zz| s0 - zz).product::<c64>();

@@ -30,6 +30,10 @@ pub struct Zeros {
 const INFINITE_EIGENVALUE_RATIO: f64 = 1e-12;
 
 pub fn transmission_zeros(sys: &StateSpace) -> Result<Zeros> {
+    // Zeros are invariant under similarity; a stiff model's pencil is solved in the well-scaled
+    // coordinates (a 1e12 N/m spring put six of body_accel's seven zeros at 0 otherwise).
+    let scaled = crate::lti::scaling::coordinates_for_stiff(sys).map(|s| s.apply(sys));
+    let sys = scaled.as_ref().unwrap_or(sys);
     let (n, m, p) = (sys.n_states(), sys.inputs.len(), sys.outputs.len());
     if m != p || m == 0 {
         return Err(Error::argument(

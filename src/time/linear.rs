@@ -16,6 +16,9 @@ pub fn simulate_linear(
     time_s: &[f64],
     hold: Hold,
 ) -> Result<TimeResponse> {
+    // From rest, so the coordinates are free: a stiff model steps in the well-scaled ones.
+    let scaled = crate::lti::scaling::coordinates_for_stiff(sys).map(|s| s.apply(sys));
+    let sys = scaled.as_ref().unwrap_or(sys);
     let (n, m, ny) = (sys.n_states(), sys.inputs.len(), sys.outputs.len());
     if roads.len() != m {
         return Err(Error::Numerical(format!(

@@ -582,3 +582,49 @@ fn the_command_line_refuses_an_unresolvable_model_with_exit_2() {
         assert!(out.stdout.is_empty());
     }
 }
+
+/// Zeros and gain of a stiff model: the zero-pole-gain form must reproduce the response (it
+/// put six of seven zeros at 0 before the pencil was solved in scaled coordinates), and the
+/// suspension's own zero −k/c appears. At 1e12 N/m (a zero at −1e9 rad/s beside modes at
+/// 7 rad/s) a channel may instead be refused (its gain comes out complex): never wrong.
+#[test]
+fn transfer_functions_of_stiff_models_reproduce_the_response() {
+    use ridelab::lti::TransferFunction;
+    for k in [1e8, 1e10, 1e12] {
+        let mut h = zhang();
+        h.front.spring_stiffness_n_per_m = k;
+        let sys = model_of(&h).state_space(Some("coupled")).unwrap();
+        for out in ["body_accel", "front_travel", "pitch"] {
+            let tf = match TransferFunction::of_channel(&sys, "road_front", out) {
+                Ok(tf) => tf,
+                Err(e) if k > 1e11 => {
+                    assert!(e.to_string().contains("not real"), "{e}");
+                    continue;
+                }
+                Err(e) => panic!("{k:e} {out}: {e}"),
+            };
+            // zpk products over 7–8 factors spanning 1e0–1e9 rad/s: 1e-6 (1e-5 at 1e12 N/m)
+            let tol = if k > 1e11 { 1e-5 } else { 1e-6 };
+            let f = [0.3, 1.2, 5.0, 9.2, 30.0];
+            let fr = freqresp_with(&sys, &f, ResponsePath::Lu).unwrap();
+            let want = fr.channel(out, "road_front").unwrap();
+            for (fk, w) in f.iter().zip(&want) {
+                let s = C::new(0.0, std::f64::consts::TAU * fk);
+                let got = tf.eval_zpk(s);
+                assert!(
+                    (got - w).norm() <= tol * w.norm(),
+                    "{k:e} {out} at {fk} Hz: zpk {got} vs {w}"
+                );
+            }
+        }
+        let tf = TransferFunction::of_channel(&sys, "road_front", "body_accel").unwrap();
+        let own = -k / h.front.damping_n_s_per_m;
+        assert!(
+            tf.zeros
+                .iter()
+                .any(|z| (z.re / own - 1.0).abs() < 1e-6 && z.im.abs() < 1e-6 * own.abs()),
+            "{k:e}: the zero −k/c = {own:e} ({:?})",
+            tf.zeros
+        );
+    }
+}
