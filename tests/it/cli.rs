@@ -9,6 +9,10 @@ use common::run_cli as run;
 use common::*;
 use serde_json::Value;
 
+fn h_wheelbase() -> f64 {
+    zhang().wheelbase_m()
+}
+
 fn fails_with(args: &[&str], wants: &[&str]) {
     let out = run(args);
     let err = String::from_utf8_lossy(&out.stderr);
@@ -414,6 +418,46 @@ fn modes_json_contract() {
         assert!(modes.iter().all(|m| !m[key].is_null()), "modes[].{key}");
     }
     assert!(modes[0]["eigenvalue"]["re"].is_f64() && modes[0]["eigenvalue"]["im"].is_f64());
+    // the values, not just their types: each eigenvalue is a root of det(λ²M + λC + K) for
+    // the Table 1 car, evaluated here from the physical parameters (relative 1e-9)
+    let h = zhang();
+    let (a, b) = (h.cg_to_front_axle_m, h.cg_to_rear_axle_m);
+    for m in modes {
+        let l = num_complex::Complex64::new(
+            m["eigenvalue"]["re"].as_f64().unwrap(),
+            m["eigenvalue"]["im"].as_f64().unwrap(),
+        );
+        let (kf, kr, cf, cr) = (
+            h.front.spring_stiffness_n_per_m,
+            h.rear.spring_stiffness_n_per_m,
+            h.front.damping_n_s_per_m,
+            h.rear.damping_n_s_per_m,
+        );
+        let (tf, tr) = ([1.0, -a, -1.0, 0.0], [1.0, b, 0.0, -1.0]);
+        let mass = [
+            h.body_mass_kg,
+            h.pitch_inertia_kg_m2,
+            h.front.unsprung_mass_kg,
+            h.rear.unsprung_mass_kg,
+        ];
+        let dyn_stiff = nalgebra::DMatrix::from_fn(4, 4, |i, j| {
+            let s = (kf + l * cf) * tf[i] * tf[j] + (kr + l * cr) * tr[i] * tr[j];
+            let tyre = match (i, j) {
+                (2, 2) => h.front.tyre_stiffness_n_per_m,
+                (3, 3) => h.rear.tyre_stiffness_n_per_m,
+                _ => 0.0,
+            };
+            let inertia = if i == j { l * l * mass[i] } else { 0.0.into() };
+            s + tyre + inertia
+        });
+        let sv = dyn_stiff.singular_values();
+        let (smin, smax) = (sv.min(), sv.max());
+        assert!(
+            smin <= 1e-9 * smax,
+            "λ = {l} is not a root: σ_min/σ_max = {:e}",
+            smin / smax
+        );
+    }
     let f: Vec<f64> = modes
         .iter()
         .map(|m| m["natural_freq_hz"].as_f64().unwrap())
@@ -610,6 +654,23 @@ fn rms_json_contract_and_errors() {
     }
     let body = outs.iter().find(|o| o["output"] == "body_accel").unwrap();
     assert_eq!(body["unit"], "m/s^2");
+    // the values, not just their types: the CLI prints what the library's spectral route
+    // computes for the same road (independently checked against Lyapunov and quadrature)
+    let exc = ridelab::analysis::random_response::RoadExcitation {
+        road: ridelab::analysis::road::RoadSpectrum::class('C').unwrap(),
+        speed_m_s: 20.0,
+        tracks: ridelab::analysis::random_response::Tracks::OneTrack,
+        wheelbase_m: Some(h_wheelbase()),
+    };
+    let lib = ridelab::analysis::random_response::rms_spectral(&h, &exc, &[], 1e-8).unwrap();
+    for o in outs {
+        let name = o["output"].as_str().unwrap();
+        match (o["rms"].as_f64(), lib.rms(name)) {
+            (Some(x), Some(y)) => assert!((x / y - 1.0).abs() < 1e-12, "{name}: {x} vs {y}"),
+            (None, None) => {}
+            other => panic!("{name}: CLI and library disagree on finiteness {other:?}"),
+        }
+    }
     assert!(outs
         .iter()
         .find(|o| o["output"] == "front_tyre_load")
