@@ -688,6 +688,21 @@ pub fn output_psd(
         .collect())
 }
 
+/// The nodes (relative to the tail's edge) at which both spectral tails are sampled.
+const TAIL_NODES: [f64; 3] = [1.0 / 3.0, 2.0 / 3.0, 1.0];
+
+/// Monomial coefficients [c0, c1, c2] of the quadratic through (x_k, y_k), by Newton's divided
+/// differences.
+fn quadratic_through(x: &[f64; 3], y: [f64; 3]) -> [f64; 3] {
+    let d1 = (y[1] - y[0]) / (x[1] - x[0]);
+    let d2 = ((y[2] - y[1]) / (x[2] - x[1]) - d1) / (x[2] - x[0]);
+    [
+        y[0] - d1 * x[0] + d2 * x[0] * x[1],
+        d1 - d2 * (x[0] + x[1]),
+        d2,
+    ]
+}
+
 /// ∫_0^f0 P(f) df for P sampled at f0/3, 2f0/3, f0 (`p3`), with P(f) = f^p g(f), p the
 /// exponent measured from the samples and snapped to the lattice 2k − w of |H|²·G(f), and g
 /// the quadratic through the three samples. An exponent ≤ −1 means a divergent integral,
@@ -709,14 +724,10 @@ fn low_frequency_tail(f0: f64, p3: &[f64], w: f64) -> Result<f64> {
         )));
     }
     // g at x = f/f0 ∈ {1/3, 2/3, 1}; fit g = g0 + g1 x + g2 x² and integrate x^p g(x) on [0, 1]
-    let xs: [f64; 3] = [1.0 / 3.0, 2.0 / 3.0, 1.0];
-    let gs = [a / xs[0].powf(p), b / xs[1].powf(p), c];
-    // Newton's divided differences on the three nodes, then to monomial coefficients
-    let d1 = (gs[1] - gs[0]) / (xs[1] - xs[0]);
-    let d2 = ((gs[2] - gs[1]) / (xs[2] - xs[1]) - d1) / (xs[2] - xs[0]);
-    let g2 = d2;
-    let g1 = d1 - d2 * (xs[0] + xs[1]);
-    let g0 = gs[0] - d1 * xs[0] + d2 * xs[0] * xs[1];
+    let [g0, g1, g2] = quadratic_through(
+        &TAIL_NODES,
+        [a / TAIL_NODES[0].powf(p), b / TAIL_NODES[1].powf(p), c],
+    );
     // ∫_0^f0 f^p g(f/f0) df, with P(f0) = c so that g's units carry f0^-p
     Ok(f0 * (g0 / (p + 1.0) + g1 / (p + 2.0) + g2 / (p + 3.0)))
 }
@@ -748,13 +759,14 @@ fn high_frequency_tail(f1: f64, p3: &[f64], w: f64) -> Result<f64> {
             "the spectral integrand decays like f^{q} at high frequency: the RMS is infinite"
         )));
     }
-    let xs: [f64; 3] = [1.0 / 3.0, 2.0 / 3.0, 1.0];
-    let rs = [a / c * xs[0].powf(q), b / c * xs[1].powf(q), 1.0];
-    let d1 = (rs[1] - rs[0]) / (xs[1] - xs[0]);
-    let d2 = ((rs[2] - rs[1]) / (xs[2] - xs[1]) - d1) / (xs[2] - xs[0]);
-    let r2 = d2;
-    let r1 = d1 - d2 * (xs[0] + xs[1]);
-    let r0 = rs[0] - d1 * xs[0] + d2 * xs[0] * xs[1];
+    let [r0, r1, r2] = quadratic_through(
+        &TAIL_NODES,
+        [
+            a / c * TAIL_NODES[0].powf(q),
+            b / c * TAIL_NODES[1].powf(q),
+            1.0,
+        ],
+    );
     let e = -q - 2.0; // ∫_0^1 x^(e+k) dx = 1/(e+k+1)
     Ok(f1 * c * (r0 / (e + 1.0) + r1 / (e + 2.0) + r2 / (e + 3.0)))
 }

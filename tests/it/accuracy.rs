@@ -20,44 +20,7 @@ use ridelab::lti::fast_freqresp::{freqresp_with, ResponsePath};
 use ridelab::lti::modal::ModalForm;
 use ridelab::{Error, HalfCar, HalfCarDesign, Model, StateSpace, Vehicle};
 
-const OUTPUTS: [&str; 26] = [
-    "body_disp",
-    "pitch",
-    "front_body_disp",
-    "rear_body_disp",
-    "front_wheel_disp",
-    "rear_wheel_disp",
-    "body_vel",
-    "pitch_rate",
-    "front_body_vel",
-    "rear_body_vel",
-    "front_wheel_vel",
-    "rear_wheel_vel",
-    "front_travel_rate",
-    "rear_travel_rate",
-    "body_accel",
-    "pitch_accel",
-    "front_body_accel",
-    "rear_body_accel",
-    "front_wheel_accel",
-    "rear_wheel_accel",
-    "front_travel",
-    "rear_travel",
-    "front_tyre_deflection",
-    "rear_tyre_deflection",
-    "front_tyre_load",
-    "rear_tyre_load",
-];
-
-fn model_of(h: &HalfCar) -> Model {
-    Model {
-        name: "adversarial".into(),
-        source: None,
-        notes: None,
-        assumptions: Default::default(),
-        vehicle: Vehicle::HalfCar(h.clone()),
-    }
-}
+use common::half_car_model as model_of;
 
 /// Dynamic index 1 with identical corners: every mode is double.
 fn di1(a: f64, b: f64) -> HalfCar {
@@ -101,6 +64,8 @@ fn every_path_matches_the_direct_solve_on_adversarial_models() {
     for (name, h, tol) in family() {
         for d in HalfCarDesign::ALL {
             let sys = model_of(&h).state_space(Some(d.name())).unwrap();
+            // every output the model has: the direct route panics on one it does not know
+            let outputs: Vec<String> = sys.outputs.iter().map(|c| c.name.to_string()).collect();
             let want: Vec<Vec<[C; 2]>> = f
                 .iter()
                 .map(|&fk| {
@@ -114,7 +79,7 @@ fn every_path_matches_the_direct_solve_on_adversarial_models() {
                         HalfCarDesign::IdealDecoupled => decoupled_direct(&h, fk, xf, xr),
                     };
                     let (pf, pr) = (run(one, zero), run(zero, one));
-                    OUTPUTS
+                    outputs
                         .iter()
                         .map(|o| {
                             [
@@ -141,7 +106,7 @@ fn every_path_matches_the_direct_solve_on_adversarial_models() {
                     }
                     Err(e) => panic!("{name} {d} {path:?}: {e}"),
                 };
-                for (oi, o) in OUTPUTS.iter().enumerate() {
+                for (oi, o) in outputs.iter().enumerate() {
                     let i = sys.output_index(o).unwrap();
                     let scale = want
                         .iter()

@@ -11,17 +11,9 @@ use ridelab::analysis::modes::modes;
 use ridelab::analysis::random_response::{rms_lyapunov, RoadExcitation, Tracks};
 use ridelab::analysis::road::RoadSpectrum;
 use ridelab::lti::freqresp;
-use ridelab::{Error, HalfCar, HalfCarDesign, Model, Vehicle};
+use ridelab::{Error, HalfCar, HalfCarDesign};
 
-fn model_of(h: &HalfCar) -> Model {
-    Model {
-        name: "hard".into(),
-        source: None,
-        notes: None,
-        assumptions: Default::default(),
-        vehicle: Vehicle::HalfCar(h.clone()),
-    }
-}
+use common::half_car_model as model_of;
 
 /// freqresp vs direct solve for every design; returns the worst relative error where |H| > 1e-6 peak.
 fn check(h: &HalfCar, tol: f64) -> f64 {

@@ -10,6 +10,17 @@ use num_complex::Complex64 as C;
 use ridelab::{HalfCar, Model, QuarterCar, Vehicle};
 use serde_json::Value;
 
+/// A model file's worth of metadata around a half car built in code.
+pub fn half_car_model(h: &HalfCar) -> ridelab::Model {
+    ridelab::Model {
+        name: "test".into(),
+        source: None,
+        notes: None,
+        assumptions: Default::default(),
+        vehicle: ridelab::Vehicle::HalfCar(h.clone()),
+    }
+}
+
 pub fn zhang() -> HalfCar {
     match Model::zhang2016().vehicle {
         Vehicle::HalfCar(h) => h,
