@@ -72,58 +72,43 @@ fn json_has_time_and_outputs_keys_and_agrees_with_csv() {
 
 #[test]
 fn delayed_rear_road_is_the_front_road_wheelbase_over_speed_later() {
-    let out = ok_stdout(&[
-        "simulate",
-        "--road",
-        "bump:height_m=0.05,length_m=0.5,speed_m_s=10",
-        "--rear-road",
-        "delayed",
-        "--duration-s",
-        "1",
-        "--dt-s",
-        "0.002",
-        "--outputs",
-        "front_tyre_deflection,rear_tyre_deflection,rear_wheel_disp",
-        "--format",
-        "json",
-    ]);
-    let v: Value = serde_json::from_str(&out).unwrap();
+    let run = |rear: &str| -> Value {
+        serde_json::from_str(&ok_stdout(&[
+            "simulate",
+            "--road",
+            "bump:height_m=0.05,length_m=0.5,speed_m_s=10",
+            "--rear-road",
+            rear,
+            "--duration-s",
+            "1",
+            "--dt-s",
+            "0.002",
+            "--outputs",
+            "front_tyre_deflection,rear_tyre_deflection,rear_wheel_disp",
+            "--format",
+            "json",
+        ]))
+        .unwrap()
+    };
+    let v = run("delayed");
     // The same run with the rear bump given explicitly at wheelbase/speed = 2.74/10 = 0.274 s
     // must agree sample for sample: a delay off by one sample (2 ms) moves the rear tyre
     // deflection by 20 % of its peak here (measured).
-    let explicit = ok_stdout(&[
-        "simulate",
-        "--road",
-        "bump:height_m=0.05,length_m=0.5,speed_m_s=10",
-        "--rear-road",
-        "bump:height_m=0.05,length_m=0.5,speed_m_s=10,start_s=0.274",
-        "--duration-s",
-        "1",
-        "--dt-s",
-        "0.002",
-        "--outputs",
-        "front_tyre_deflection,rear_tyre_deflection,rear_wheel_disp",
-        "--format",
-        "json",
-    ]);
-    let w: Value = serde_json::from_str(&explicit).unwrap();
+    let w = run("bump:height_m=0.05,length_m=0.5,speed_m_s=10,start_s=0.274");
     for name in [
         "front_tyre_deflection",
         "rear_tyre_deflection",
         "rear_wheel_disp",
     ] {
-        let a: Vec<f64> = v["outputs"][name]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_f64().unwrap())
-            .collect();
-        let b: Vec<f64> = w["outputs"][name]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_f64().unwrap())
-            .collect();
+        let series = |r: &Value| -> Vec<f64> {
+            r["outputs"][name]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect()
+        };
+        let (a, b) = (series(&v), series(&w));
         assert_eq!(a.len(), b.len());
         let peak = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
         assert!(peak > 1e-3, "{name} moves");
