@@ -158,18 +158,20 @@ pub fn run(a: Args) -> Result<()> {
     match a.format {
         TableFormat::Json => {
             let doc = json!({"workloads": results, "threads": rayon::current_num_threads()});
-            println!(
+            say!(
                 "{}",
                 serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))?
             );
         }
         TableFormat::Table => {
-            println!(
+            say!(
                 "{:<32} {:>12} {:>16}  note",
-                "workload", "median", "throughput"
+                "workload",
+                "median",
+                "throughput"
             );
             for r in &results {
-                println!(
+                say!(
                     "{:<32} {:>10.3} ms {:>12.0} {}/s  {}",
                     r.name,
                     r.median_s * 1e3,
@@ -207,6 +209,6 @@ fn export(dir: &std::path::Path) -> Result<()> {
         "halfcar_sweep_1000.json",
         json!({"systems": systems, "freq_hz": sweep.options.freq_hz}),
     )?;
-    println!("wrote 3 workload files to {}", dir.display());
+    say!("wrote 3 workload files to {}", dir.display());
     Ok(())
 }

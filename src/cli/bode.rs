@@ -78,6 +78,6 @@ pub fn run(a: Args) -> Result<()> {
         )?;
     }
     atomic::write(&a.out, svg.as_bytes())?;
-    println!("wrote {}", a.out.display());
+    say!("wrote {}", a.out.display());
     Ok(())
 }

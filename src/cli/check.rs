@@ -10,9 +10,9 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     let model = a.model.load()?;
-    println!("ok: '{}' is a valid {} model", model.name, model.kind());
+    say!("ok: '{}' is a valid {} model", model.name, model.kind());
     if let Some(s) = &model.source {
-        println!("source: {s}");
+        say!("source: {s}");
     }
     let params = model.to_json();
     let body = params
@@ -20,14 +20,14 @@ pub fn run(a: Args) -> Result<()> {
         .or_else(|| params.get("quarter_car"))
         .cloned()
         .unwrap_or_default();
-    println!("parameters (SI):");
-    print_fields(&body, "  ");
+    say!("parameters (SI):");
+    print_fields(&body, "  ")?;
     for (field, why) in &model.assumptions {
-        println!("assumed: {field}: {why}");
+        say!("assumed: {field}: {why}");
     }
     for design in model.design_names() {
         let ss = model.state_space(Some(design))?;
-        println!("design {design}: {} states", ss.n_states());
+        say!("design {design}: {} states", ss.n_states());
         if design == model.design_names()[0] {
             let list = |cs: &[ridelab::Channel]| {
                 cs.iter()
@@ -35,22 +35,23 @@ pub fn run(a: Args) -> Result<()> {
                     .collect::<Vec<_>>()
                     .join(", ")
             };
-            println!("  inputs: {}", list(&ss.inputs));
-            println!("  outputs: {}", list(&ss.outputs));
+            say!("  inputs: {}", list(&ss.inputs));
+            say!("  outputs: {}", list(&ss.outputs));
         }
     }
     Ok(())
 }
 
-fn print_fields(v: &serde_json::Value, indent: &str) {
+fn print_fields(v: &serde_json::Value, indent: &str) -> ridelab::Result<()> {
     if let Some(obj) = v.as_object() {
         for (k, x) in obj {
             if x.is_object() {
-                println!("{indent}{k}:");
-                print_fields(x, &format!("{indent}  "));
+                say!("{indent}{k}:");
+                print_fields(x, &format!("{indent}  "))?;
             } else {
-                println!("{indent}{k} = {x}");
+                say!("{indent}{k} = {x}");
             }
         }
     }
+    Ok(())
 }

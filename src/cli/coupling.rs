@@ -45,25 +45,30 @@ pub fn run(a: Args) -> Result<()> {
                 "rear_leakage": cmp.rear_leakage,
             });
             ensure_no_null(&doc, "$")?;
-            println!(
+            say!(
                 "{}",
                 serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))?
             );
         }
         Format::Table => {
-            println!("model: {}", model.name);
-            println!(
+            say!("model: {}", model.name);
+            say!(
                 "coupling coefficient K_c = (a b M_g - J)/(a + b) = {:.6} kg m",
                 m.coupling_coefficient
             );
-            println!("dynamic index J/(M_g a b) = {:.6}", m.dynamic_index);
-            println!("rear response to the front road over 0-{REPORT_FMAX_HZ} Hz:");
-            println!(
+            say!("dynamic index J/(M_g a b) = {:.6}", m.dynamic_index);
+            say!("rear response to the front road over 0-{REPORT_FMAX_HZ} Hz:");
+            say!(
                 "{:<18} {:>14} {:>10} {:>14} {:>10} {:>12}",
-                "design", "peak T_sr", "at [Hz]", "peak T_dr", "at [Hz]", "T_sr/coupled"
+                "design",
+                "peak T_sr",
+                "at [Hz]",
+                "peak T_dr",
+                "at [Hz]",
+                "T_sr/coupled"
             );
             for r in &cmp.rear_leakage {
-                println!(
+                say!(
                     "{:<18} {:>14.6} {:>10.4} {:>14.6} {:>10.4} {:>12.4}",
                     r.design.name(),
                     r.peak_rear_body_transmissibility.value,

@@ -1,5 +1,23 @@
 //! Command-line arguments (clap derive) and the dispatch to one function per subcommand.
 
+/// `println!` for commands: every line goes through [`write_stdout`] (in a function returning
+/// `Result`), so a closed pipe or a full disk never panics.
+macro_rules! say {
+    () => {
+        $crate::cli::write_stdout(format_args!("\n"))?
+    };
+    ($($t:tt)*) => {
+        $crate::cli::write_stdout(format_args!("{}\n", format_args!($($t)*)))?
+    };
+}
+
+/// `print!` for commands, as [`say!`].
+macro_rules! say_raw {
+    ($($t:tt)*) => {
+        $crate::cli::write_stdout(format_args!($($t)*))?
+    };
+}
+
 mod bench;
 mod bode;
 mod check;
@@ -98,20 +116,32 @@ impl ModelArg {
     }
 }
 
+/// The one home for writing to stdout. A closed pipe (`ridelab modes | head`) is the reader's
+/// choice: output stops quietly and the command carries on with its work (a report still
+/// writes every directory), exit 0. Any other write error (a full disk) is an error.
+pub(crate) fn write_stdout(args: std::fmt::Arguments<'_>) -> Result<()> {
+    use std::io::Write;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    static CLOSED: AtomicBool = AtomicBool::new(false);
+    if CLOSED.load(Ordering::Relaxed) {
+        return Ok(());
+    }
+    let mut out = std::io::stdout().lock();
+    match out.write_fmt(args).and_then(|()| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+            CLOSED.store(true, Ordering::Relaxed);
+            Ok(())
+        }
+        Err(e) => Err(ridelab::Error::io("<stdout>", e)),
+        Ok(()) => Ok(()),
+    }
+}
+
 /// Writes to `--out` atomically, or to stdout.
 fn emit(out: Option<&PathBuf>, text: &str) -> Result<()> {
     match out {
         Some(p) => atomic::write(p, text.as_bytes()),
-        None => {
-            use std::io::Write;
-            // A closed pipe (`| head`) is the reader's choice, not an error.
-            match std::io::stdout().lock().write_all(text.as_bytes()) {
-                Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-                    Err(ridelab::Error::io("<stdout>", e))
-                }
-                _ => Ok(()),
-            }
-        }
+        None => write_stdout(format_args!("{text}")),
     }
 }
 

@@ -34,12 +34,12 @@ pub fn run(a: Args) -> Result<()> {
             let doc =
                 json!({"model": model.name, "design": design, "modes": ms, "undamped_modes": um});
             ensure_no_null(&doc, "$")?;
-            println!(
+            say!(
                 "{}",
                 serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))?
             );
         }
-        Format::Table => print!("{}", table(&model, &design, &ms, &um)),
+        Format::Table => say_raw!("{}", table(&model, &design, &ms, &um)),
     }
     Ok(())
 }

@@ -33,7 +33,7 @@ pub fn run(a: Args) -> Result<()> {
     }
     let written = write_coupling_report(&model, &a.out, a.force)?;
     let m = &written.comparison.metrics;
-    println!(
+    say!(
         "wrote {} files to {} (K_c = {:.4} kg m, dynamic index {:.4}); open {}/index.html",
         written.files.len(),
         written.dir.display(),
@@ -55,7 +55,7 @@ pub fn run(a: Args) -> Result<()> {
             "ridelab: simulating seed 003's semi-active half car and seed 002's active rig ..."
         );
         let files = write_controlled_report(&controlled_out, a.force)?;
-        println!(
+        say!(
             "wrote {} files to {}; see {}/summary.md",
             files.len(),
             controlled_out.display(),

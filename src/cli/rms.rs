@@ -112,12 +112,12 @@ pub fn run(a: Args) -> Result<()> {
                 "accuracy": accuracy(&r),
             });
             ensure_no_null(&doc, "$")?;
-            println!(
+            say!(
                 "{}",
                 serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))?
             );
         }
-        Format::Table => print!("{}", table(&model.name, &design, &exc, &r)),
+        Format::Table => say_raw!("{}", table(&model.name, &design, &exc, &r)),
     }
     Ok(())
 }

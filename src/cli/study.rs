@@ -17,7 +17,7 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     let files = write_ali2023_study(&a.out, a.force)?;
-    println!(
+    say!(
         "wrote {} files to {}; see {}/summary.md",
         files.len(),
         a.out.display(),

@@ -38,12 +38,12 @@ pub fn run(a: Args) -> Result<()> {
         Format::Json => {
             let v = serde_json::to_value(&tf).map_err(|e| Error::Numerical(e.to_string()))?;
             ensure_no_null(&v, "$")?;
-            println!(
+            say!(
                 "{}",
                 serde_json::to_string_pretty(&v).map_err(|e| Error::Numerical(e.to_string()))?
             );
         }
-        Format::Text => print!("{}", text(&tf)),
+        Format::Text => say_raw!("{}", text(&tf)),
     }
     Ok(())
 }

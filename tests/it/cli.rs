@@ -878,3 +878,77 @@ fn an_interrupted_report_leaves_the_previous_one_intact() {
         .unwrap()
         .contains("Thuan"));
 }
+
+/// Every command that prints: a closed pipe ends quietly (exit 0, no panic), a full device is
+/// an error (exit ≠ 0, one line, no panic). Before, 12 commands panicked with exit 101.
+#[test]
+fn stdout_closed_or_full_never_panics() {
+    let cases: [&[&str]; 9] = [
+        &["modes"],
+        &["modes", "--format", "json"],
+        &["check"],
+        &["coupling"],
+        &["tf", "--input", "road_front", "--output", "pitch"],
+        &[
+            "tf",
+            "--input",
+            "road_front",
+            "--output",
+            "pitch",
+            "--format",
+            "json",
+        ],
+        &["rms", "--road", "C", "--speed-m-s", "20"],
+        &[
+            "rms",
+            "--road",
+            "C",
+            "--speed-m-s",
+            "20",
+            "--format",
+            "json",
+        ],
+        &[
+            "freqresp",
+            "--points",
+            "2000",
+            "--fmin-hz",
+            "0.1",
+            "--fmax-hz",
+            "20",
+        ],
+    ];
+    for args in cases {
+        // closed pipe: the reading end is dropped before the command writes
+        let mut child = Command::new(bin())
+            .args(args)
+            .current_dir(repo_path(""))
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(0), "{args:?} | closed: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        // a full device
+        if let Ok(full) = std::fs::OpenOptions::new().write(true).open("/dev/full") {
+            let out = Command::new(bin())
+                .args(args)
+                .current_dir(repo_path(""))
+                .stdout(full)
+                .output()
+                .unwrap();
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(
+                matches!(out.status.code(), Some(c) if c != 0 && c != 101),
+                "{args:?} > /dev/full: {err}"
+            );
+            assert!(
+                err.contains("No space left") && err.lines().count() == 1,
+                "{args:?}: {err}"
+            );
+        }
+    }
+}
