@@ -79,7 +79,24 @@ impl Model {
                 ),
             });
         }
-        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        // The metadata size is 0 for /dev/zero, a pipe or /dev/stdin: the read itself is
+        // bounded, one byte past the limit, so an endless source is refused, not swallowed.
+        let mut bytes = Vec::new();
+        {
+            use std::io::Read;
+            let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+            file.take(MAX_MODEL_FILE_BYTES + 1)
+                .read_to_end(&mut bytes)
+                .map_err(|e| Error::io(path, e))?;
+        }
+        if bytes.len() as u64 > MAX_MODEL_FILE_BYTES {
+            return Err(Error::Parse {
+                file: label,
+                message: format!(
+                    "more than {MAX_MODEL_FILE_BYTES} bytes (reading stopped there); a model file may be at most {MAX_MODEL_FILE_BYTES} bytes"
+                ),
+            });
+        }
         let text = String::from_utf8(bytes).map_err(|e| Error::Parse {
             file: label.clone(),
             message: format!(

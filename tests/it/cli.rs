@@ -952,3 +952,34 @@ fn stdout_closed_or_full_never_panics() {
         }
     }
 }
+
+/// Endless inputs are refused at the size limit, not read forever (/dev/zero grew ~300 MB/s).
+#[test]
+fn an_endless_model_file_is_refused_at_the_limit() {
+    for source in ["/dev/zero", "/dev/urandom"] {
+        if !std::path::Path::new(source).exists() {
+            continue;
+        }
+        let mut child = Command::new(bin())
+            .args(["check", "--model", source])
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        let t0 = std::time::Instant::now();
+        let status = loop {
+            if let Some(s) = child.try_wait().unwrap() {
+                break s;
+            }
+            if t0.elapsed().as_secs() > 30 {
+                child.kill().unwrap();
+                panic!("{source}: still reading after 30 s");
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        };
+        let mut err = String::new();
+        std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+        assert_eq!(status.code(), Some(2), "{source}: {err}");
+        assert!(err.contains("more than 1048576 bytes"), "{source}: {err}");
+    }
+}
