@@ -7,7 +7,29 @@ use std::path::Path;
 use crate::error::{Error, Result};
 
 /// Writes `contents` to `path` atomically (temporary file in the same directory, then rename).
+///
+/// Rename-over is right for regular files only. A device or a FIFO (`--out /dev/null`, a
+/// named pipe) is written directly, and its write errors reported (`/dev/full`); a symlink is
+/// resolved and its target replaced atomically in the target's own directory, so the link
+/// stays a link.
 pub fn write(path: &Path, contents: &[u8]) -> Result<()> {
+    if let Ok(meta) = std::fs::metadata(path) {
+        if !meta.is_file() && !meta.is_dir() {
+            let result = std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .and_then(|mut f| f.write_all(contents).and_then(|()| f.flush()));
+            return result.map_err(|e| Error::io(path, e));
+        }
+    }
+    let resolved;
+    let path = match std::fs::symlink_metadata(path) {
+        Ok(m) if m.file_type().is_symlink() => {
+            resolved = std::fs::canonicalize(path).map_err(|e| Error::io(path, e))?;
+            resolved.as_path()
+        }
+        _ => path,
+    };
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),

@@ -983,3 +983,52 @@ fn an_endless_model_file_is_refused_at_the_limit() {
         assert!(err.contains("more than 1048576 bytes"), "{source}: {err}");
     }
 }
+
+/// `--out` onto a symlink writes the link's target (the link stays a link); onto a FIFO it
+/// writes into the pipe (the FIFO stays a FIFO). Before, both were replaced by a regular file
+/// (so was a device node: `--out /dev/null` as root replaced /dev/null).
+#[test]
+fn out_onto_a_symlink_or_a_fifo_keeps_what_it_is() {
+    use std::os::unix::fs::FileTypeExt;
+    let dir = scratch_dir("cli-out-kinds");
+    let target = dir.join("target.json");
+    let link = dir.join("link.json");
+    std::fs::write(&target, "old").unwrap();
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let args = [
+        "freqresp",
+        "--points",
+        "3",
+        "--fmin-hz",
+        "1",
+        "--fmax-hz",
+        "2",
+        "--out",
+    ];
+    let mut with = args.to_vec();
+    with.push(link.to_str().unwrap());
+    ok_stdout(&with);
+    assert!(std::fs::symlink_metadata(&link)
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    let v: Value = serde_json::from_str(&std::fs::read_to_string(&target).unwrap()).unwrap();
+    assert_eq!(v["freq_hz"].as_array().unwrap().len(), 3);
+    let fifo = dir.join("pipe");
+    if Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|s| s.success())
+    {
+        let reader = {
+            let fifo = fifo.clone();
+            std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap())
+        };
+        let mut with = args.to_vec();
+        with.push(fifo.to_str().unwrap());
+        ok_stdout(&with);
+        let text = reader.join().unwrap();
+        assert!(text.contains("\"freq_hz\""), "{text}");
+        assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
+    }
+}
