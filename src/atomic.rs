@@ -123,13 +123,20 @@ pub fn write_report_dir(dir: &Path, files: &[(String, Vec<u8>)], force: bool) ->
     let delay = std::env::var("RIDELAB_TEST_WRITE_DELAY_MS")
         .ok()
         .and_then(|v| v.parse::<u64>().ok());
-    for (n, bytes) in files {
-        std::fs::write(tmp.join(n), bytes).map_err(io(&tmp.join(n)))?;
-        if let Some(ms) = delay {
-            std::thread::sleep(std::time::Duration::from_millis(ms)); // test hook: widen the window
+    let filled = (|| -> Result<()> {
+        for (n, bytes) in files {
+            std::fs::write(tmp.join(n), bytes).map_err(io(&tmp.join(n)))?;
+            if let Some(ms) = delay {
+                std::thread::sleep(std::time::Duration::from_millis(ms)); // test hook: widen the window
+            }
         }
+        std::fs::write(tmp.join(REPORT_MARKER), &marker).map_err(io(&tmp))
+    })();
+    if let Err(e) = filled {
+        // a full disk must not stay full of our half-written report
+        let _ = std::fs::remove_dir_all(&tmp);
+        return Err(e);
     }
-    std::fs::write(tmp.join(REPORT_MARKER), &marker).map_err(io(&tmp))?;
     if !dir.exists() {
         return std::fs::rename(&tmp, dir).map_err(io(dir));
     }

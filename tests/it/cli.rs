@@ -1032,3 +1032,37 @@ fn out_onto_a_symlink_or_a_fifo_keeps_what_it_is() {
         assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
     }
 }
+
+/// A full disk during `report`: exit 2 naming the file, and nothing left behind (the
+/// half-written `.zhang2016.tmp-PID/` kept the disk full). Needs a small tmpfs, so root; the
+/// test says when it cannot run.
+#[test]
+fn a_full_disk_during_report_leaves_nothing_behind() {
+    let dir = scratch_dir("cli-full-disk");
+    let mounted = Command::new("mount")
+        .args([
+            "-t",
+            "tmpfs",
+            "-o",
+            "size=200k",
+            "tmpfs",
+            dir.to_str().unwrap(),
+        ])
+        .stderr(std::process::Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !mounted {
+        eprintln!("skipped: cannot mount a small tmpfs here (not root)");
+        return;
+    }
+    let out = run(&["report", "--out", dir.join("zhang2016").to_str().unwrap()]);
+    let left: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    let _ = Command::new("umount").arg(&dir).status();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("No space left on device"), "{err}");
+    assert!(left.is_empty(), "left behind: {left:?}");
+}
