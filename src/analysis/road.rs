@@ -91,6 +91,26 @@ impl RoadSpectrum {
     }
 }
 
+/// The slowest speed a random-road RMS is computed at. Below it the one-track delay
+/// wheelbase/v is longer than a minute, its interference fringes in the spectrum are finer
+/// than any quadrature resolves, and at v ≈ 1e-300 the road PSD itself underflows (an infinite
+/// RMS came out as 0): the RMS of a parked car on a rough road is not a ride question.
+pub const MIN_RMS_SPEED_M_S: f64 = 0.5;
+
+/// Checks the speed of a random-road RMS (m/s): [`check_speed`] and at least
+/// [`MIN_RMS_SPEED_M_S`].
+pub fn check_rms_speed(speed_m_s: f64) -> Result<()> {
+    check_speed(speed_m_s)?;
+    if speed_m_s < MIN_RMS_SPEED_M_S {
+        return Err(Error::argument(
+            "--speed-m-s",
+            format!("{speed_m_s:e}"),
+            "a random-road RMS needs 0.5 <= v <= 150 m/s (below 0.5 m/s the rear-wheel delay and the road spectrum are outside what the spectral route resolves)",
+        ));
+    }
+    Ok(())
+}
+
 /// Checks a vehicle speed argument (m/s).
 pub fn check_speed(speed_m_s: f64) -> Result<()> {
     if !(speed_m_s.is_finite() && speed_m_s > 0.0 && speed_m_s <= 150.0) {

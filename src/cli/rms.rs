@@ -8,7 +8,7 @@ use serde_json::json;
 use super::TableFormat as Format;
 use ridelab::analysis::random_response::{RmsResult, RoadExcitation, Tracks};
 use ridelab::analysis::ride::{rms, Method};
-use ridelab::analysis::road::{check_speed, RoadSpectrum};
+use ridelab::analysis::road::{check_rms_speed, RoadSpectrum};
 use ridelab::report::data::ensure_no_null;
 use ridelab::{Error, Result, Vehicle};
 
@@ -61,7 +61,7 @@ enum MethodArg {
 
 pub fn run(a: Args) -> Result<()> {
     let model = a.model.load()?;
-    check_speed(a.speed_m_s)?;
+    check_rms_speed(a.speed_m_s)?;
     if !(a.tolerance.is_finite() && (1e-12..=1e-2).contains(&a.tolerance)) {
         return Err(Error::InvalidArgument {
             name: "--tolerance".into(),

@@ -228,7 +228,7 @@ pub fn run(a: Args) -> Result<()> {
         None => grid_points(&vars)?,
     };
     let grid = FrequencyGrid::linear(a.fmin_hz, a.fmax_hz, a.points)?;
-    ridelab::analysis::road::check_speed(a.speed_m_s)?;
+    ridelab::analysis::road::check_rms_speed(a.speed_m_s)?;
     let sweep = Sweep {
         template,
         keys: vars.iter().map(|v| v.key().to_string()).collect(),
