@@ -107,12 +107,24 @@ impl FrequencyGrid {
     }
 }
 
+/// The highest frequency ridelab evaluates: far above any vehicle mode, and low enough that
+/// jω − λ stays representable next to the largest legal model's ‖A‖ (1e300 Hz overflowed the
+/// solves into an internal error).
+pub const MAX_FREQ_HZ: f64 = 1e9;
+
 fn check_value(name: &str, f: f64) -> Result<()> {
     if !f.is_finite() {
         return Err(Error::argument(name, f, "must be a finite number"));
     }
     if f < 0.0 {
         return Err(Error::argument(name, f, "must be >= 0 Hz"));
+    }
+    if f > MAX_FREQ_HZ {
+        return Err(Error::argument(
+            name,
+            format!("{f:e}"),
+            "must be at most 1e9 Hz (far above any vehicle mode)",
+        ));
     }
     Ok(())
 }

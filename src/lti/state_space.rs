@@ -219,9 +219,14 @@ fn solve_mass(
     let residual = (m * &x - y).norm_max();
     let scale = m.norm_max() * x.norm_max() + y.norm_max();
     if !all_finite(&x) || residual > 1e-10 * scale.max(f64::MIN_POSITIVE) {
-        return Err(Error::Numerical(
-            "the mass matrix is singular or too badly conditioned to invert".to_string(),
-        ));
+        // every legal mass is > 0, so this is a mass or inertia too small for double precision:
+        // the user's input, with the value to change
+        let smallest = (0..m.nrows())
+            .map(|i| m[(i, i)])
+            .fold(f64::INFINITY, f64::min);
+        return Err(Error::BadlyScaled(format!(
+            "the mass matrix cannot be inverted in double precision (smallest mass or inertia {smallest:e}): make the smallest mass or inertia larger"
+        )));
     }
     Ok(x)
 }

@@ -515,36 +515,47 @@ fn a_sweep_row_of_the_naturally_decoupled_car_is_decoupled_and_symmetric() {
 #[test]
 fn the_command_line_refuses_an_unresolvable_model_with_exit_2() {
     let dir = scratch_dir("accuracy-tiny");
-    let path = dir.join("tiny.json");
-    let mut v: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(repo_path("data/zhang2016_table1.json")).unwrap(),
-    )
-    .unwrap();
-    v["half_car"]["front"]["unsprung_mass_kg"] = serde_json::json!(1e-12);
-    std::fs::write(&path, v.to_string()).unwrap();
-    for cmd in [
-        vec!["modes"],
-        vec![
-            "freqresp",
-            "--fmin-hz",
-            "0.5",
-            "--fmax-hz",
-            "20",
-            "--points",
-            "5",
-        ],
-        vec!["rms", "--road", "C", "--speed-m-s", "20"],
+    // a 1e-12 kg wheel beside a damper; a body of 5e-324 kg (the mass matrix cannot even be
+    // inverted: it was an internal error, exit 1)
+    for (name, key, value) in [
+        ("tiny.json", ["front", "unsprung_mass_kg"], 1e-12),
+        ("denormal.json", ["body_mass_kg", ""], 5e-324),
     ] {
-        let mut args = cmd.clone();
-        args.extend(["--model", path.to_str().unwrap()]);
-        let out = run_cli(&args);
-        assert_eq!(out.status.code(), Some(2), "{cmd:?}");
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(
-            err.contains("cannot be solved accurately") && err.lines().count() == 1,
-            "{err}"
-        );
-        assert!(out.stdout.is_empty());
+        let path = dir.join(name);
+        let mut v: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(repo_path("data/zhang2016_table1.json")).unwrap(),
+        )
+        .unwrap();
+        if key[1].is_empty() {
+            v["half_car"][key[0]] = serde_json::json!(value);
+        } else {
+            v["half_car"][key[0]][key[1]] = serde_json::json!(value);
+        }
+        std::fs::write(&path, v.to_string()).unwrap();
+        for cmd in [
+            vec!["modes"],
+            vec![
+                "freqresp",
+                "--fmin-hz",
+                "0.5",
+                "--fmax-hz",
+                "20",
+                "--points",
+                "5",
+            ],
+            vec!["rms", "--road", "C", "--speed-m-s", "20"],
+        ] {
+            let mut args = cmd.clone();
+            args.extend(["--model", path.to_str().unwrap()]);
+            let out = run_cli(&args);
+            assert_eq!(out.status.code(), Some(2), "{name} {cmd:?}");
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert!(
+                err.contains("cannot be solved accurately") && err.lines().count() == 1,
+                "{err}"
+            );
+            assert!(out.stdout.is_empty());
+        }
     }
 }
 
