@@ -19,6 +19,7 @@ use super::TableFormat;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
+    /// Output format.
     #[arg(long, value_enum, default_value = "table")]
     format: TableFormat,
     /// Timed runs per workload (the median is reported).

@@ -19,8 +19,10 @@ pub struct Args {
     /// Design; `all` overlays every design of the model.
     #[arg(long)]
     design: Option<String>,
+    /// Input channel, e.g. road_front.
     #[arg(long)]
     input: String,
+    /// Output channel, e.g. pitch_accel.
     #[arg(long)]
     output: String,
     /// Grid (default 0.1–20 Hz, 400 log-spaced points).

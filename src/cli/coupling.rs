@@ -13,6 +13,7 @@ use ridelab::{Error, FrequencyGrid, Result, Vehicle};
 pub struct Args {
     #[command(flatten)]
     model: super::ModelArg,
+    /// Output format.
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
 }

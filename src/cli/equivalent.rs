@@ -36,6 +36,7 @@ pub struct Args {
     /// Grid (default 0.5–20 Hz, 40 linear points); one simulation per point.
     #[command(flatten)]
     grid: GridArgs,
+    /// Output format.
     #[arg(long, value_enum, default_value = "json")]
     format: DataFormat,
     /// Write the data here (default: stdout).

@@ -27,6 +27,7 @@ pub struct Args {
     outputs: Vec<String>,
     #[command(flatten)]
     grid: GridArgs,
+    /// Output format.
     #[arg(long, value_enum, default_value = "json")]
     format: DataFormat,
     /// Computation path: auto (modal when the eigenvectors are well conditioned, else

@@ -16,6 +16,7 @@ pub struct Args {
     /// Design (half car: coupled, dual_damper, ideal_decoupled; quarter car: passive).
     #[arg(long)]
     design: Option<String>,
+    /// Output format.
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
 }

@@ -16,6 +16,7 @@ use ridelab::{Error, Result, Vehicle};
 pub struct Args {
     #[command(flatten)]
     model: super::ModelArg,
+    /// Design (half car: coupled, dual_damper, ideal_decoupled; quarter car: passive).
     #[arg(long)]
     design: Option<String>,
     /// ISO 8608 class A–H (geometric mean of the class).
@@ -40,8 +41,9 @@ pub struct Args {
     #[arg(long, value_enum, default_value = "auto")]
     method: MethodArg,
     /// Relative tolerance of the spectral integration.
-    #[arg(long, default_value_t = 1e-8, allow_negative_numbers = true)]
+    #[arg(long, default_value = "1e-8", allow_negative_numbers = true)]
     tolerance: f64,
+    /// Output format.
     #[arg(long, value_enum, default_value = "table")]
     format: Format,
 }

@@ -42,6 +42,7 @@ pub struct Args {
     /// Outputs to write, comma-separated (default: all).
     #[arg(long, value_delimiter = ',')]
     outputs: Vec<String>,
+    /// Output format.
     #[arg(long, value_enum, default_value = "csv")]
     format: DataFormat,
     /// Write the data here (default: stdout).

@@ -12,6 +12,7 @@ use ridelab::{Error, Result};
 pub struct Args {
     #[command(flatten)]
     model: super::ModelArg,
+    /// Design (half car: coupled, dual_damper, ideal_decoupled; quarter car: passive).
     #[arg(long)]
     design: Option<String>,
     /// Input channel, e.g. road_front.
@@ -20,6 +21,7 @@ pub struct Args {
     /// Output channel, e.g. pitch_accel.
     #[arg(long)]
     output: String,
+    /// Output format.
     #[arg(long, value_enum, default_value = "text")]
     format: Format,
 }

@@ -1066,3 +1066,50 @@ fn a_full_disk_during_report_leaves_nothing_behind() {
     assert!(err.contains("No space left on device"), "{err}");
     assert!(left.is_empty(), "left behind: {left:?}");
 }
+
+/// Every option of every subcommand says what it is for in `--help` (`--format`,
+/// `tf --design`, `rms --design`, `bode --input/--output` had no description), and defaults
+/// print readably (`1e-8`, not `0.00000001`).
+#[test]
+fn every_option_has_a_description() {
+    let top = ok_stdout(&["--help"]);
+    let subcommands: Vec<String> = top
+        .lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next().map(String::from))
+        .filter(|c| c != "help")
+        .collect();
+    assert!(subcommands.len() >= 10, "{subcommands:?}");
+    for c in &subcommands {
+        let help = ok_stdout(&[c.as_str(), "-h"]);
+        let lines: Vec<&str> = help.lines().collect();
+        for (i, line) in lines.iter().enumerate() {
+            if !line.trim_start().starts_with('-') {
+                continue;
+            }
+            // "  -x, --name <VALUE>  Description", or clap's long layout with the description
+            // on the next, deeper-indented line
+            let same_line = line
+                .trim_start()
+                .split("  ")
+                .filter(|s| !s.trim().is_empty())
+                .count()
+                >= 2;
+            let next_line = lines.get(i + 1).is_some_and(|n| {
+                n.starts_with("          ")
+                    && !n.trim().is_empty()
+                    && !n.trim_start().starts_with('-')
+            });
+            assert!(
+                same_line || next_line,
+                "ridelab {c}: option without a description: {line}"
+            );
+        }
+        assert!(
+            !help.contains("0.00000001"),
+            "ridelab {c}: unreadable default"
+        );
+    }
+}
