@@ -119,8 +119,9 @@ impl ControlledVehicle {
                 }
             };
         let plant = StateSpace::from_mechanical(&mech)?;
-        // the same refusal as every linear design's (Model::state_space)
-        crate::lti::scaling::check_resolvable(&model.state_space(None)?)?;
+        // the same refusal as every linear design's: the passive car (Model::state_space checks
+        // it) and the plant as actuated here (semi-active: without its passive dampers)
+        model.state_space(None)?;
         crate::lti::scaling::check_resolvable(&plant)?;
         let n_act = prefixes.len();
         let n_road = plant.inputs.len() - n_act;
