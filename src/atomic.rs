@@ -2,7 +2,7 @@
 //! an interrupted run never leaves a half-written output.
 
 use std::io::Write;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
 
@@ -13,43 +13,147 @@ use crate::error::{Error, Result};
 /// resolved and its target replaced atomically in the target's own directory, so the link
 /// stays a link.
 pub fn write(path: &Path, contents: &[u8]) -> Result<()> {
-    if let Ok(meta) = std::fs::metadata(path) {
-        if !meta.is_file() && !meta.is_dir() {
-            let result = std::fs::OpenOptions::new()
-                .write(true)
-                .open(path)
-                .and_then(|mut f| f.write_all(contents).and_then(|()| f.flush()));
-            return result.map_err(|e| Error::io(path, e));
+    let mut file = StreamFile::create(path)?;
+    file.write_all(contents).map_err(|e| Error::io(path, e))?;
+    file.commit()
+}
+
+/// Writes several files as one output: every file is written to its temporary first, and only
+/// when all succeeded are they renamed into place, so a run that fails (a bad path, a full
+/// disk) leaves none of them new.
+pub fn write_all(files: &[(&Path, &[u8])]) -> Result<()> {
+    let mut staged = Vec::with_capacity(files.len());
+    for (path, contents) in files {
+        let mut file = StreamFile::create(path)?;
+        file.write_all(contents).map_err(|e| Error::io(*path, e))?;
+        file.flush_to_disk()?;
+        staged.push(file);
+    }
+    staged.into_iter().try_for_each(StreamFile::commit)
+}
+
+/// An output file written as it is computed: bytes go to a temporary file beside the target
+/// (straight to a device or FIFO), and [`StreamFile::commit`] renames it into place. Dropped
+/// without a commit (an error on the way), the temporary file is removed: a failed run leaves
+/// the earlier file as it was and no partial one.
+pub struct StreamFile {
+    out: std::io::BufWriter<std::fs::File>,
+    /// `(temporary, target)` for a regular file; `None` for a device or FIFO.
+    rename: Option<(PathBuf, PathBuf)>,
+    shown: PathBuf,
+}
+
+impl StreamFile {
+    pub fn create(path: &Path) -> Result<StreamFile> {
+        let shown = path.to_path_buf();
+        if path.as_os_str().to_string_lossy().ends_with('/') {
+            return Err(Error::argument(
+                "--out",
+                path.display(),
+                "ends with '/': name a file",
+            ));
+        }
+        if let Ok(meta) = std::fs::metadata(path) {
+            if meta.is_dir() {
+                return Err(Error::argument(
+                    "--out",
+                    path.display(),
+                    "is a directory; name a file",
+                ));
+            }
+            if !meta.is_file() {
+                let f = std::fs::OpenOptions::new()
+                    .write(true)
+                    .open(path)
+                    .map_err(|e| Error::io(path, e))?;
+                return Ok(StreamFile {
+                    out: std::io::BufWriter::with_capacity(1 << 16, f),
+                    rename: None,
+                    shown,
+                });
+            }
+        }
+        let target = match std::fs::symlink_metadata(path) {
+            Ok(m) if m.file_type().is_symlink() => {
+                std::fs::canonicalize(path).map_err(|e| Error::io(path, e))?
+            }
+            _ => path.to_path_buf(),
+        };
+        let name = target
+            .file_name()
+            .ok_or_else(|| Error::argument("--out", path.display(), "must name a file"))?
+            .to_string_lossy()
+            .into_owned();
+        let dir = match target.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        if !dir.is_dir() {
+            let why = if dir.exists() {
+                "is not a directory"
+            } else {
+                "does not exist"
+            };
+            return Err(Error::argument(
+                "--out",
+                path.display(),
+                &format!("its directory {} {why}", dir.display()),
+            ));
+        }
+        let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+        let f = std::fs::File::create(&tmp).map_err(|e| Error::io(&target, e))?;
+        Ok(StreamFile {
+            out: std::io::BufWriter::with_capacity(1 << 16, f),
+            rename: Some((tmp, target)),
+            shown,
+        })
+    }
+
+    /// Flushes and syncs the temporary file (a full disk shows here, before any rename).
+    fn flush_to_disk(&mut self) -> Result<()> {
+        self.out.flush().map_err(|e| Error::io(&self.shown, e))?;
+        if self.rename.is_some() {
+            self.out
+                .get_ref()
+                .sync_all()
+                .map_err(|e| Error::io(&self.shown, e))?;
+        }
+        Ok(())
+    }
+
+    /// Puts the file in place (renames the temporary over the target).
+    pub fn commit(mut self) -> Result<()> {
+        self.flush_to_disk()?;
+        if let Some((tmp, target)) = self.rename.take() {
+            std::fs::rename(&tmp, &target).map_err(|e| {
+                let _ = std::fs::remove_file(&tmp);
+                Error::io(&target, e)
+            })?;
+        }
+        Ok(())
+    }
+}
+
+impl Write for StreamFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.out.write(buf)
+    }
+
+    fn write_all(&mut self, buf: &[u8]) -> std::io::Result<()> {
+        self.out.write_all(buf)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.out.flush()
+    }
+}
+
+impl Drop for StreamFile {
+    fn drop(&mut self) {
+        if let Some((tmp, _)) = &self.rename {
+            let _ = std::fs::remove_file(tmp);
         }
     }
-    let resolved;
-    let path = match std::fs::symlink_metadata(path) {
-        Ok(m) if m.file_type().is_symlink() => {
-            resolved = std::fs::canonicalize(path).map_err(|e| Error::io(path, e))?;
-            resolved.as_path()
-        }
-        _ => path,
-    };
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let name = path
-        .file_name()
-        .ok_or_else(|| Error::argument("path", path.display(), "must name a file"))?
-        .to_string_lossy();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let result = (|| -> std::io::Result<()> {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(contents)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(Error::io(path, e));
-    }
-    Ok(())
 }
 
 /// The file that marks a directory as written by `ridelab report`, listing what it wrote.

@@ -52,6 +52,10 @@ pub enum Error {
     /// change it, so it is a user error).
     #[error("the model cannot be solved accurately: {0}")]
     BadlyScaled(String),
+    /// A legal request that cannot be carried out as asked (a switching rule that chatters, a run
+    /// that leaves the range of doubles); the message says what to change. A user error.
+    #[error("{0}")]
+    Refused(String),
     /// A numerical step failed or produced a non-finite number.
     #[error("numerical failure: {0}")]
     Numerical(String),
@@ -90,3 +94,45 @@ impl Error {
 }
 
 pub type Result<T> = std::result::Result<T, Error>;
+
+/// `text` with every long decimal number in short scientific form (`1e300`, not 301 digits), as
+/// messages print values that came from the user.
+pub fn short_numbers(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut token = String::new();
+    let flush = |token: &mut String, out: &mut String| {
+        let digits = token.chars().filter(char::is_ascii_digit).count();
+        match token.parse::<f64>() {
+            Ok(v) if digits > 17 && v != 0.0 && (v.abs() >= 1e17 || v.abs() < 1e-6) => {
+                out.push_str(&format!("{v:e}"))
+            }
+            _ => out.push_str(token),
+        }
+        token.clear();
+    };
+    for c in text.chars() {
+        let continues =
+            c.is_ascii_digit() || (c == '.' && !token.is_empty()) || (c == '-' && token.is_empty());
+        if continues {
+            token.push(c);
+        } else {
+            flush(&mut token, &mut out);
+            out.push(c);
+        }
+    }
+    flush(&mut token, &mut out);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn long_numbers_are_shortened_and_short_ones_kept() {
+        let long = format!("{} Hz", 1e300);
+        assert_eq!(super::short_numbers(&long), "1e300 Hz");
+        let tiny = format!("mass_kg = {}", 1e-30);
+        assert_eq!(super::short_numbers(&tiny), "mass_kg = 1e-30");
+        let plain = "fmin 0.5 > fmax 0.25, seed 12345678901, v1.2.3, t = 0.10814061791462103 s";
+        assert_eq!(super::short_numbers(plain), plain);
+    }
+}

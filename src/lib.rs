@@ -7,6 +7,7 @@
 
 pub mod analysis;
 pub mod atomic;
+pub mod budget;
 pub mod channel;
 pub mod error;
 pub mod lti;

@@ -35,7 +35,10 @@ fn main() -> ExitCode {
     match cli::run(args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("ridelab: error: {e}");
+            eprintln!(
+                "ridelab: error: {}",
+                ridelab::error::short_numbers(&e.to_string())
+            );
             ExitCode::from(if e.is_user_error() { 2 } else { 1 })
         }
     }

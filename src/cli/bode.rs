@@ -46,6 +46,7 @@ enum Axis {
 }
 
 pub fn run(a: Args) -> Result<()> {
+    super::require_extension(&a.out, "--out", "svg")?;
     let model = a.model.load()?;
     let grid = a.grid.grid(Some((0.1, 20.0, 400, Spacing::Log)))?;
     let designs: Vec<String> = match a.design.as_deref() {
@@ -70,16 +71,18 @@ pub fn run(a: Args) -> Result<()> {
     }
     let curves: Vec<(String, &_)> = data.iter().map(|(d, b)| (d.clone(), b)).collect();
     let svg = bode_svg(&curves, log_axis)?;
+    let mut files: Vec<(&std::path::Path, Vec<u8>)> = vec![(a.out.as_path(), svg.into_bytes())];
     if let Some(p) = &a.data {
         let v = serde_json::json!({"model": model.name, "bode": data.iter().map(|(d, b)| serde_json::json!({"design": d, "data": b})).collect::<Vec<_>>()});
         ensure_no_null(&v, "$")?;
-        atomic::write(
-            p,
-            (serde_json::to_string_pretty(&v).map_err(|e| Error::Numerical(e.to_string()))? + "\n")
-                .as_bytes(),
-        )?;
+        let text =
+            serde_json::to_string_pretty(&v).map_err(|e| Error::Numerical(e.to_string()))? + "\n";
+        files.push((p.as_path(), text.into_bytes()));
     }
-    atomic::write(&a.out, svg.as_bytes())?;
+    // one run's outputs are all written or none
+    let staged: Vec<(&std::path::Path, &[u8])> =
+        files.iter().map(|(p, b)| (*p, b.as_slice())).collect();
+    atomic::write_all(&staged)?;
     say!("wrote {}", a.out.display());
     Ok(())
 }

@@ -9,7 +9,7 @@ use ridelab::lti::Spacing;
 use ridelab::plot::line_chart::{render_stacked_svg, LineChart, Series};
 use ridelab::time::control::CONTROLLER_GRAMMAR;
 use ridelab::time::equivalent::{equivalent_transmissibility, HarmonicTest};
-use ridelab::{atomic, Error, Result};
+use ridelab::{Error, Result};
 
 use super::grid::GridArgs;
 use super::DataFormat;
@@ -54,11 +54,11 @@ pub fn run(a: Args) -> Result<()> {
         value: v.to_string(),
         rule: rule.into(),
     };
-    if !(a.amp_m.is_finite() && a.amp_m > 0.0) {
+    if !(a.amp_m.is_finite() && a.amp_m > 0.0 && a.amp_m <= 1e3) {
         return Err(bad(
             "--amp-m",
             a.amp_m,
-            "must be a positive number of metres",
+            "must be a positive number of metres, at most 1000",
         ));
     }
     if !(a.settle_s.is_finite() && a.settle_s >= 0.0) {
@@ -69,13 +69,7 @@ pub fn run(a: Args) -> Result<()> {
         ));
     }
     if let Some(p) = &a.plot {
-        if p.extension().and_then(|e| e.to_str()) != Some("svg") {
-            return Err(Error::InvalidArgument {
-                name: "--plot".into(),
-                value: p.display().to_string(),
-                rule: "must name a .svg file".into(),
-            });
-        }
+        super::require_extension(p, "--plot", "svg")?;
     }
     let grid = a.grid.grid(Some((0.5, 20.0, 40, Spacing::Linear)))?;
     let suspension = a.suspension.suspension()?;
@@ -87,6 +81,10 @@ pub fn run(a: Args) -> Result<()> {
     let outputs: Vec<&str> = a.outputs.iter().map(String::as_str).collect();
     for o in &outputs {
         linear.output_index(o)?;
+    }
+    let warnings = transient_warnings(&linear, &a, &grid)?;
+    for w in &warnings {
+        eprintln!("ridelab: warning: {w}");
     }
     eprintln!(
         "ridelab: {} harmonic runs ({} cm on {}) ...",
@@ -120,6 +118,7 @@ pub fn run(a: Args) -> Result<()> {
                 "input": input_name,
                 "equivalent": eq,
                 "linear_design": a.suspension.design.clone().unwrap_or_else(|| model.design_names()[0].to_string()),
+                "warnings": warnings,
                 "linear_magnitude": outputs.iter().zip(&lin).map(|(o, v)| json!({"output": o, "values": v})).collect::<Vec<_>>(),
             });
             ridelab::report::data::ensure_no_null(&v, "$")?;
@@ -144,6 +143,7 @@ pub fn run(a: Args) -> Result<()> {
             s
         }
     };
+    let mut plot_svg = None;
     if let Some(p) = &a.plot {
         let charts: Vec<LineChart> = eq
             .curves
@@ -169,7 +169,48 @@ pub fn run(a: Args) -> Result<()> {
             })
             .collect();
         let svg = render_stacked_svg(&charts, (900, 320 * charts.len() as u32))?;
-        atomic::write(p, svg.as_bytes())?;
+        plot_svg = Some((p.as_path(), svg));
     }
-    super::emit(a.out.as_ref(), &text)
+    let side: Vec<(&std::path::Path, &[u8])> =
+        plot_svg.iter().map(|(p, s)| (*p, s.as_bytes())).collect();
+    super::emit_with(a.out.as_ref(), &text, &side)
+}
+
+/// A linear design whose slowest mode outlasts the settling time: the measured periods still
+/// hold the free transient, so the ratios are not the steady-state ones. (A controller's
+/// damping is its own; the warning is for linear designs, whose poles say it exactly.)
+fn transient_warnings(
+    linear: &ridelab::StateSpace,
+    a: &Args,
+    grid: &ridelab::FrequencyGrid,
+) -> Result<Vec<String>> {
+    if a.suspension.controller.is_some() {
+        return Ok(Vec::new());
+    }
+    let slowest = linear
+        .poles()?
+        .iter()
+        .map(|p| -p.re)
+        .fold(f64::INFINITY, f64::min);
+    let f_max = grid.freq_hz().iter().fold(0.0, |m: f64, &f| m.max(f));
+    let settle = a.settle_s.max(10.0 / f_max.max(f64::MIN_POSITIVE));
+    // 5 time constants leave e^-5 < 1 % of the transient
+    if slowest <= 0.0 {
+        return Ok(vec![
+            "the design has an undamped mode (a pole on the imaginary axis): its transient never \
+             decays, so the ratios include it and depend on --settle-s"
+                .to_string(),
+        ]);
+    }
+    let tau = 1.0 / slowest;
+    if 5.0 * tau > settle {
+        return Ok(vec![format!(
+            "the slowest mode decays with time constant {tau:.3} s; after the {settle:.3} s of \
+             settling {:.1} % of the transient is left in the measured periods; use \
+             --settle-s {:.0} or more for steady-state ratios",
+            100.0 * (-settle / tau).exp(),
+            (5.0 * tau).ceil()
+        )]);
+    }
+    Ok(Vec::new())
 }

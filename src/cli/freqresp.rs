@@ -2,11 +2,12 @@
 
 use std::path::PathBuf;
 
-use serde_json::json;
+use std::fmt::Write as _;
+
+use faer::c64;
 
 use ridelab::channel::ratio_unit;
-use ridelab::lti::{freqresp_with, ResponsePath};
-use ridelab::report::data::ensure_no_null;
+use ridelab::lti::{freqresp_blocks, ResponseAccuracy, ResponsePath};
 use ridelab::{Error, Result};
 
 use super::grid::GridArgs;
@@ -59,52 +60,165 @@ pub fn run(a: Args) -> Result<()> {
     };
     let sys = full.select(&inputs, &outputs)?;
     let grid = a.grid.grid(None)?;
-    let fr = freqresp_with(&sys, grid.freq_hz(), a.response_path.into())?;
     let design = a
         .design
         .clone()
         .unwrap_or_else(|| model.design_names()[0].to_string());
-
-    let text = match a.format {
-        DataFormat::Json => {
-            let mut responses = Vec::new();
-            for (i, o) in fr.outputs.iter().enumerate() {
-                for (j, u) in fr.inputs.iter().enumerate() {
-                    let h: Vec<_> = (0..fr.freq_hz.len()).map(|k| fr.at(k, i, j)).collect();
-                    responses.push(json!({
-                        "input": u.name, "output": o.name, "unit": ratio_unit(o, u),
-                        "re": h.iter().map(|z| z.re).collect::<Vec<_>>(),
-                        "im": h.iter().map(|z| z.im).collect::<Vec<_>>(),
-                    }));
-                }
-            }
-            let doc = json!({"model": model.name, "design": design, "freq_hz": fr.freq_hz, "responses": responses,
-                "accuracy": fr.accuracy});
-            ensure_no_null(&doc, "$")?;
-            serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))? + "\n"
-        }
+    let (ny, nu) = (sys.outputs.len(), sys.inputs.len());
+    let path: ResponsePath = a.response_path.into();
+    let mut out = super::Output::open(a.out.as_ref())?;
+    match a.format {
         DataFormat::Csv => {
-            let mut s = String::from("freq_hz");
-            for o in &fr.outputs {
-                for u in &fr.inputs {
-                    s.push_str(&format!(",{0}:{1}:re,{0}:{1}:im", o.name, u.name));
+            // Streams: memory for one block, any number of points.
+            let mut head = String::from("freq_hz");
+            for o in &sys.outputs {
+                for u in &sys.inputs {
+                    head.push_str(&format!(",{0}:{1}:re,{0}:{1}:im", o.name, u.name));
                 }
             }
-            s.push('\n');
-            for (k, f) in fr.freq_hz.iter().enumerate() {
-                s.push_str(&f.to_string());
-                for i in 0..fr.outputs.len() {
-                    for j in 0..fr.inputs.len() {
-                        let z = fr.at(k, i, j);
-                        s.push_str(&format!(",{},{}", z.re, z.im));
+            head.push('\n');
+            out.put(&head)?;
+            let mut text = String::new();
+            freqresp_blocks(&sys, grid.freq_hz(), path, |freq, values| {
+                text.clear();
+                for (f, row) in freq.iter().zip(values.chunks(ny * nu)) {
+                    let _ = write!(text, "{f}");
+                    for z in row {
+                        let _ = write!(text, ",{},{}", z.re, z.im);
                     }
+                    text.push('\n');
                 }
-                s.push('\n');
-            }
-            s
+                out.put(&text)?;
+                Ok(!out.closed())
+            })?;
         }
-    };
-    super::emit(a.out.as_ref(), &text)
+        DataFormat::Json => {
+            // The layout is per channel, so the values are held (16 bytes each), the text is not.
+            let bytes = 16.0 * (grid.len() * ny * nu) as f64 + 8.0 * grid.len() as f64;
+            ridelab::budget::check_memory(
+                &format!(
+                    "a JSON response of {} points x {} channels",
+                    grid.len(),
+                    ny * nu
+                ),
+                bytes,
+                "--points",
+                grid.len(),
+            )
+            .map_err(|e| match e {
+                Error::InvalidArgument { name, value, rule } => Error::InvalidArgument {
+                    name,
+                    value,
+                    rule: rule + ", or use --format csv (it streams any number of points)",
+                },
+                other => other,
+            })?;
+            let mut values = Vec::with_capacity(grid.len() * ny * nu);
+            let accuracy = freqresp_blocks(&sys, grid.freq_hz(), path, |_, v| {
+                values.extend_from_slice(v);
+                Ok(true)
+            })?;
+            write_json(
+                &mut out,
+                &model.name,
+                &design,
+                &sys,
+                grid.freq_hz(),
+                &values,
+                &accuracy,
+            )?;
+        }
+    }
+    out.finish()
+}
+
+/// The JSON document, written as it is formatted: `{model, design, freq_hz, responses:
+/// [{input, output, unit, re, im}], accuracy}` (values row-major `[frequency][output][input]`).
+fn write_json(
+    out: &mut super::Output,
+    model: &str,
+    design: &str,
+    sys: &ridelab::StateSpace,
+    freq_hz: &[f64],
+    values: &[c64],
+    accuracy: &ResponseAccuracy,
+) -> Result<()> {
+    let (ny, nu) = (sys.outputs.len(), sys.inputs.len());
+    let mut text = format!(
+        "{{\n  \"model\": {},\n  \"design\": {},\n  \"freq_hz\": ",
+        js(model),
+        js(design)
+    );
+    numbers(out, &mut text, freq_hz.iter().copied(), "  ")?;
+    text.push_str(",\n  \"responses\": [");
+    for i in 0..ny {
+        for j in 0..nu {
+            let (o, u) = (&sys.outputs[i], &sys.inputs[j]);
+            text.push_str(if i + j == 0 { "\n" } else { ",\n" });
+            let _ = write!(
+                text,
+                "    {{\n      \"input\": {},\n      \"output\": {},\n      \"unit\": {},\n      \"re\": ",
+                js(&u.name),
+                js(&o.name),
+                js(&ratio_unit(o, u))
+            );
+            let at = move |k: usize| values[(k * ny + i) * nu + j];
+            numbers(
+                out,
+                &mut text,
+                (0..freq_hz.len()).map(|k| at(k).re),
+                "      ",
+            )?;
+            text.push_str(",\n      \"im\": ");
+            numbers(
+                out,
+                &mut text,
+                (0..freq_hz.len()).map(|k| at(k).im),
+                "      ",
+            )?;
+            text.push_str("\n    }");
+            if out.closed() {
+                return Ok(());
+            }
+        }
+    }
+    let _ = write!(text, "\n  ],\n  \"accuracy\": {}\n}}\n", js(accuracy));
+    out.put(&text)
+}
+
+/// A JSON array of finite numbers (serde_json's formatting), flushed to `out` as it grows.
+fn numbers(
+    out: &mut super::Output,
+    text: &mut String,
+    xs: impl Iterator<Item = f64>,
+    indent: &str,
+) -> Result<()> {
+    text.push('[');
+    let mut first = true;
+    for x in xs {
+        if !x.is_finite() {
+            return Err(Error::Numerical(format!("non-finite response value {x}")));
+        }
+        text.push_str(if first { "\n  " } else { ",\n  " });
+        text.push_str(indent);
+        first = false;
+        let _ = write!(text, "{}", serde_json::Number::from_f64(x).expect("finite"));
+        if text.len() > 1 << 16 {
+            out.put(text)?;
+            text.clear();
+        }
+    }
+    if !first {
+        text.push('\n');
+        text.push_str(indent);
+    }
+    text.push(']');
+    Ok(())
+}
+
+/// A small value of the document (a string, the accuracy block) as serde_json writes it.
+fn js<T: serde::Serialize + ?Sized>(v: &T) -> String {
+    serde_json::to_string(v).unwrap_or_else(|_| "null".into())
 }
 
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]

@@ -145,6 +145,119 @@ fn emit(out: Option<&PathBuf>, text: &str) -> Result<()> {
     }
 }
 
+/// [`emit`] with side files (`--plot`): all files of the run are written or none.
+fn emit_with(out: Option<&PathBuf>, text: &str, side: &[(&std::path::Path, &[u8])]) -> Result<()> {
+    let mut files: Vec<(&std::path::Path, &[u8])> = side.to_vec();
+    if let Some(p) = out {
+        files.push((p.as_path(), text.as_bytes()));
+    }
+    atomic::write_all(&files)?;
+    match out {
+        Some(_) => Ok(()),
+        None => write_stdout(format_args!("{text}")),
+    }
+}
+
+/// A data command's output, written as it is produced: `--out` through an
+/// [`atomic::StreamFile`] (renamed into place by [`Output::finish`], removed on an error), or
+/// stdout, where a closed pipe ends the output quietly ([`Output::closed`] lets the command
+/// stop computing).
+pub(crate) struct Output {
+    sink: Sink,
+    shown: PathBuf,
+    closed: bool,
+}
+
+enum Sink {
+    File(atomic::StreamFile),
+    Stdout(std::io::BufWriter<std::io::Stdout>),
+}
+
+impl Output {
+    pub(crate) fn open(out: Option<&PathBuf>) -> Result<Output> {
+        Ok(match out {
+            Some(p) => Output {
+                sink: Sink::File(atomic::StreamFile::create(p)?),
+                shown: p.clone(),
+                closed: false,
+            },
+            None => Output {
+                sink: Sink::Stdout(std::io::BufWriter::with_capacity(
+                    1 << 16,
+                    std::io::stdout(),
+                )),
+                shown: PathBuf::from("<stdout>"),
+                closed: false,
+            },
+        })
+    }
+
+    /// True once the reader of stdout has gone away.
+    pub(crate) fn closed(&self) -> bool {
+        self.closed
+    }
+
+    pub(crate) fn put(&mut self, text: &str) -> Result<()> {
+        self.put_bytes(text.as_bytes())
+    }
+
+    pub(crate) fn put_bytes(&mut self, bytes: &[u8]) -> Result<()> {
+        use std::io::Write;
+        if self.closed {
+            return Ok(());
+        }
+        let r = match &mut self.sink {
+            Sink::File(f) => f.write_all(bytes),
+            Sink::Stdout(w) => w.write_all(bytes),
+        };
+        self.check(r)
+    }
+
+    fn check(&mut self, r: std::io::Result<()>) -> Result<()> {
+        match r {
+            Err(e)
+                if e.kind() == std::io::ErrorKind::BrokenPipe
+                    && matches!(self.sink, Sink::Stdout(_)) =>
+            {
+                self.closed = true;
+                Ok(())
+            }
+            Err(e) => Err(ridelab::Error::io(&self.shown, e)),
+            Ok(()) => Ok(()),
+        }
+    }
+
+    /// Completes the output: flushes stdout, or puts the file in place.
+    pub(crate) fn finish(mut self) -> Result<()> {
+        use std::io::Write;
+        let r = match &mut self.sink {
+            Sink::Stdout(w) if !self.closed => w.flush(),
+            _ => Ok(()),
+        };
+        self.check(r)?;
+        match self.sink {
+            Sink::File(f) => f.commit(),
+            Sink::Stdout(_) => Ok(()),
+        }
+    }
+}
+
+/// Refuses an output path whose extension is not `ext` (an SVG written to `x.png` would be
+/// a file no viewer opens).
+fn require_extension(path: &std::path::Path, option: &str, ext: &str) -> Result<()> {
+    if path.extension().and_then(|e| e.to_str()) == Some(ext) {
+        return Ok(());
+    }
+    Err(ridelab::Error::InvalidArgument {
+        name: option.into(),
+        value: path.display().to_string(),
+        rule: format!(
+            "must name a .{ext} file (ridelab writes {} only)",
+            ext.to_uppercase()
+        ),
+    })
+}
+
 /// `--format table|json` of the commands that print a table by default.
 #[derive(Debug, Clone, Copy, ValueEnum)]
 enum TableFormat {

@@ -11,7 +11,7 @@ use ridelab::time::control::CONTROLLER_GRAMMAR;
 use ridelab::time::road::ROAD_GRAMMAR;
 use ridelab::time::scenario::{road_inputs, simulate, RearRoad, Suspension};
 use ridelab::time::{time_grid, RoadSignal};
-use ridelab::{atomic, Error, Result};
+use ridelab::{Error, Result};
 
 use super::DataFormat;
 
@@ -67,13 +67,7 @@ pub fn run(a: Args) -> Result<()> {
         ridelab::analysis::road::check_speed(v)?;
     }
     if let Some(p) = &a.plot {
-        if p.extension().and_then(|e| e.to_str()) != Some("svg") {
-            return Err(Error::InvalidArgument {
-                name: "--plot".into(),
-                value: p.display().to_string(),
-                rule: "must name a .svg file".into(),
-            });
-        }
+        super::require_extension(p, "--plot", "svg")?;
     }
     let suspension = a.suspension.suspension()?;
     let roads = road_inputs(&model, front, rear)?;
@@ -84,6 +78,17 @@ pub fn run(a: Args) -> Result<()> {
     } else {
         full.select(&a.outputs)?
     };
+    // the text is built whole (about 24 bytes a number) before it is written
+    ridelab::budget::check_memory(
+        &format!(
+            "the text of {} samples x {} outputs",
+            resp.time_s.len(),
+            resp.channels.len()
+        ),
+        24.0 * (resp.time_s.len() * (resp.channels.len() + 1)) as f64,
+        "--duration-s / --dt-s / --outputs",
+        format!("{} samples", resp.time_s.len()),
+    )?;
     let text = match a.format {
         DataFormat::Csv => time_csv(&resp),
         DataFormat::Json => {
@@ -110,6 +115,7 @@ pub fn run(a: Args) -> Result<()> {
             serde_json::to_string(&v).map_err(|e| Error::Numerical(e.to_string()))? + "\n"
         }
     };
+    let mut plot_svg = None;
     if let Some(p) = &a.plot {
         let label = match &suspension {
             Suspension::Design(d) => d.clone().unwrap_or_else(|| model.design_names()[0].into()),
@@ -125,9 +131,11 @@ pub fn run(a: Args) -> Result<()> {
             &[(label, &resp)],
             &shown,
         )?;
-        atomic::write(p, svg.as_bytes())?;
+        plot_svg = Some((p.as_path(), svg));
     }
-    super::emit(a.out.as_ref(), &text)?;
+    let side: Vec<(&std::path::Path, &[u8])> =
+        plot_svg.iter().map(|(p, s)| (*p, s.as_bytes())).collect();
+    super::emit_with(a.out.as_ref(), &text, &side)?;
     if let Some(p) = &a.plot {
         eprintln!("wrote {}", p.display());
     }

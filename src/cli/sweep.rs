@@ -282,6 +282,18 @@ pub fn run(a: Args) -> Result<()> {
             eprintln!("skipped design {index} ({at}): {reason}");
         }
     }
+    if invalid > 0 && invalid == outcomes.len() {
+        // an empty file (no header either) would pass for a result
+        return Err(Error::InvalidArgument {
+            name: "--skip-invalid".into(),
+            value: format!("{invalid} of {invalid} designs skipped"),
+            rule: format!(
+                "every design of this run is invalid (reasons above), so there is nothing to write; \
+                 narrow the ranges; {} was not written",
+                a.out.display()
+            ),
+        });
+    }
     let text = match format {
         Format::Csv => sweep_csv(&sweep.keys, &outcomes, k == 1),
         Format::Jsonl => sweep_jsonl(&sweep.keys, &outcomes),

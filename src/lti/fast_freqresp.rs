@@ -331,6 +331,66 @@ pub fn freqresp_with(
     ))
 }
 
+/// Frequencies per block of [`freqresp_blocks`]: 16 chunks, enough for every thread.
+pub const STREAM_BLOCK: usize = 16 * CHUNK;
+
+/// The response on `freq_hz` delivered block by block (at most [`STREAM_BLOCK`] frequencies
+/// each), so that an output of any length needs memory for one block: the system is factorised
+/// once and `emit(block_freq_hz, values)` receives each block's values (row-major
+/// `[frequency][output][input]`) in grid order; it returns `false` to stop early (a reader
+/// went away). Every frequency is checked against the poles before the first block, so a grid
+/// point on a pole is refused before anything is emitted. Returns the accuracy evidence over
+/// all blocks (the worst of each measure).
+pub fn freqresp_blocks<F>(
+    sys: &StateSpace,
+    freq_hz: &[f64],
+    path: ResponsePath,
+    mut emit: F,
+) -> Result<ResponseAccuracy>
+where
+    F: FnMut(&[f64], &[c64]) -> Result<bool>,
+{
+    let scaled = crate::lti::scaling::coordinates_for_stiff(sys).map(|s| s.apply(sys));
+    let sys = scaled.as_ref().unwrap_or(sys);
+    let poles = sys.poles()?;
+    let tol = crate::lti::freqresp::pole_tolerance(sys);
+    for &f in freq_hz {
+        if let Some(p) = crate::lti::freqresp::pole_near(&poles, f, tol) {
+            return Err(Error::PoleOnGrid {
+                freq_hz: f,
+                pole_re: p.re,
+                pole_im: p.im,
+            });
+        }
+    }
+    let plan = match path {
+        ResponsePath::Lu => None,
+        _ => Some(ResponsePlan::new(sys, path, freq_hz.len())?),
+    };
+    let (ny, nu) = ResponsePlan::shape(sys);
+    let mut values = vec![c64::new(0.0, 0.0); STREAM_BLOCK.min(freq_hz.len()) * ny * nu];
+    let mut worst: Option<ResponseAccuracy> = None;
+    for block in freq_hz.chunks(STREAM_BLOCK) {
+        let out = &mut values[..block.len() * ny * nu];
+        let accuracy = match &plan {
+            Some(p) => p.evaluate_into(sys, block, out, Threads::Auto)?,
+            None => {
+                let fr = crate::lti::freqresp::freqresp(sys, block)?;
+                out.copy_from_slice(fr.values());
+                fr.accuracy
+            }
+        };
+        worst = Some(match worst {
+            None => accuracy,
+            Some(w) => w.worst(accuracy),
+        });
+        if !emit(block, out)? {
+            break;
+        }
+    }
+    worst.ok_or_else(|| Error::argument("freq_hz", "[]", "needs at least one frequency"))
+}
+
 /// The frequency response on the automatically chosen fast path.
 pub fn freqresp_fast(sys: &StateSpace, freq_hz: &[f64]) -> Result<FrequencyResponse> {
     freqresp_with(sys, freq_hz, ResponsePath::Auto)

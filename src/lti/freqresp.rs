@@ -40,6 +40,26 @@ pub struct ResponseAccuracy {
     pub min_relative_pivot: Option<f64>,
 }
 
+impl ResponseAccuracy {
+    /// The worse of two pieces of evidence for the same path (blocks of one grid).
+    pub fn worst(self, other: ResponseAccuracy) -> ResponseAccuracy {
+        let max = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(x), Some(y)) => Some(x.max(y)),
+            (x, y) => x.or(y),
+        };
+        let min = |a: Option<f64>, b: Option<f64>| match (a, b) {
+            (Some(x), Some(y)) => Some(x.min(y)),
+            (x, y) => x.or(y),
+        };
+        ResponseAccuracy {
+            path: self.path,
+            max_relative_residual: self.max_relative_residual.max(other.max_relative_residual),
+            eigenvector_condition: max(self.eigenvector_condition, other.eigenvector_condition),
+            min_relative_pivot: min(self.min_relative_pivot, other.min_relative_pivot),
+        }
+    }
+}
+
 impl FrequencyResponse {
     pub(crate) fn from_parts(
         sys: &StateSpace,

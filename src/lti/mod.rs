@@ -21,7 +21,9 @@ pub mod zeros;
 use faer::c64;
 use serde::Serialize;
 
-pub use fast_freqresp::{freqresp_fast, freqresp_with, ResponsePath, ResponsePlan, Threads};
+pub use fast_freqresp::{
+    freqresp_blocks, freqresp_fast, freqresp_with, ResponsePath, ResponsePlan, Threads,
+};
 pub use feedback::close_static_loop;
 pub use freqresp::{evaluate_at, freqresp, FrequencyResponse, ResponseAccuracy};
 pub use grid::{FrequencyGrid, Spacing};

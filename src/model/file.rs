@@ -24,12 +24,48 @@ struct RawModel {
     source: Option<String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     notes: Option<String>,
-    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    #[serde(
+        default,
+        skip_serializing_if = "BTreeMap::is_empty",
+        deserialize_with = "unique_keys"
+    )]
     assumptions: BTreeMap<String, String>,
     #[serde(skip_serializing_if = "Option::is_none")]
     half_car: Option<HalfCar>,
     #[serde(skip_serializing_if = "Option::is_none")]
     quarter_car: Option<QuarterCar>,
+}
+
+/// A string map that refuses a key given twice (serde's map would keep the last silently; the
+/// format says duplicates are errors, as they are in every other object of the file).
+fn unique_keys<'de, D>(de: D) -> std::result::Result<BTreeMap<String, String>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+{
+    struct Unique;
+    impl<'de> serde::de::Visitor<'de> for Unique {
+        type Value = BTreeMap<String, String>;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("an object of notes (field path: text)")
+        }
+        fn visit_map<A: serde::de::MapAccess<'de>>(
+            self,
+            mut map: A,
+        ) -> std::result::Result<Self::Value, A::Error> {
+            let mut out = BTreeMap::new();
+            while let Some((k, v)) = map.next_entry::<String, String>()? {
+                if out.contains_key(&k) {
+                    return Err(serde::de::Error::custom(format!(
+                        "duplicate key '{}'",
+                        one_line(&k)
+                    )));
+                }
+                out.insert(k, v);
+            }
+            Ok(out)
+        }
+    }
+    de.deserialize_map(Unique)
 }
 
 /// A rule on a numeric field: an inclusive or exclusive lower bound and an upper bound.
@@ -181,8 +217,10 @@ impl Model {
                 }
             }
         }
+        let gain_key =
+            matches!(vehicle, Vehicle::HalfCar(_)).then_some("half_car.dual_damper_gain_kg_m");
         for key in raw.assumptions.keys() {
-            if !fields.iter().any(|(p, _, _)| p == key) {
+            if !fields.iter().any(|(p, _, _)| p == key) && Some(key.as_str()) != gain_key {
                 return Err(invalid(
                     file,
                     &format!("assumptions.{key}"),

@@ -383,6 +383,25 @@ impl ControlledVehicle {
         let extra = self.extra_channels();
         let mut channels = self.plant.outputs.clone();
         channels.extend(extra.iter().cloned());
+        crate::budget::check_memory(
+            &format!(
+                "a time response of {} samples x {} outputs",
+                time_s.len(),
+                channels.len()
+            ),
+            8.0 * (time_s.len() * (channels.len() + 1)) as f64,
+            "--duration-s / --dt-s",
+            format!("{} samples", time_s.len()),
+        )?;
+        if let Some(period) = self.sample_period_s() {
+            crate::budget::check_count(
+                "controller samples (duration x sample_hz)",
+                (t_end - time_s[0]) / period,
+                crate::budget::MAX_CONTROLLER_SAMPLES,
+                "--controller sample_hz",
+                1.0 / period,
+            )?;
+        }
         let n_out = self.plant.outputs.len();
         let mut values = vec![Vec::with_capacity(time_s.len()); channels.len()];
         let (ns, nu) = (self.n_plant(), self.plant.inputs.len());

@@ -26,6 +26,12 @@ pub fn simulate_linear(
             roads.len()
         )));
     }
+    crate::budget::check_memory(
+        &format!("a time response of {} samples x {ny} outputs", time_s.len()),
+        8.0 * (time_s.len() * (ny + 1)) as f64,
+        "--duration-s / --dt-s",
+        format!("{} samples", time_s.len()),
+    )?;
     let dt = uniform_step(time_s)?;
     let disc = discretize(&sys.a, &sys.b, dt, hold)?;
     let phi = row_major(&disc.phi);

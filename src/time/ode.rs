@@ -92,8 +92,9 @@ pub fn integrate<S: Switched>(
         st.fsal_valid = false;
         while t < stop {
             if stats.accepted_steps + stats.rejected_steps >= tol.max_steps {
-                return Err(Error::Numerical(format!(
-                    "the integrator needed more than {} steps by t = {t} s (stiff or chattering)",
+                return Err(Error::Refused(format!(
+                    "the integrator needed more than {} steps by t = {t} s (stiff or chattering): \
+                     shorten --duration-s, or give a switching controller a sample rate (sample_hz > 0)",
                     tol.max_steps
                 )));
             }
@@ -141,7 +142,7 @@ pub fn integrate<S: Switched>(
             if event {
                 stats.switching_events += 1;
                 if stats.switching_events > MAX_SWITCHING_EVENTS {
-                    return Err(Error::Numerical(format!(
+                    return Err(Error::Refused(format!(
                         "more than {MAX_SWITCHING_EVENTS} switching events by t = {t} s: the \
                          switching rule chatters (a sliding mode); give the controller a sample \
                          rate (sample_hz > 0)"

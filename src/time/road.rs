@@ -362,7 +362,7 @@ impl RoadSignal {
         let road = match kind.as_str() {
             "flat" | "none" => RoadSignal::Flat,
             "sine" => RoadSignal::Sine {
-                amp_m: keys.take_f64("amp_m", None, Rule::Any)?,
+                amp_m: keys.take_f64("amp_m", None, Rule::Displacement)?,
                 freq_hz: keys.take_f64("freq_hz", None, Rule::Positive)?,
                 phase_rad: keys
                     .take_f64("phase_deg", Some(0.0), Rule::Any)?
@@ -370,12 +370,12 @@ impl RoadSignal {
                 start_s: keys.take_f64("start_s", Some(0.0), Rule::NonNegative)?,
             },
             "step" => RoadSignal::Step {
-                height_m: keys.take_f64("height_m", None, Rule::Any)?,
+                height_m: keys.take_f64("height_m", None, Rule::Displacement)?,
                 start_s: keys.take_f64("start_s", Some(0.0), Rule::NonNegative)?,
                 rise_s: keys.take_f64("rise_s", Some(0.0), Rule::NonNegative)?,
             },
             "pulse" => RoadSignal::Pulse {
-                vm_m: keys.take_f64("vm_m", Some(0.02), Rule::Any)?,
+                vm_m: keys.take_f64("vm_m", Some(0.02), Rule::Displacement)?,
                 omega0_rad_s: keys.take_f64("omega0_rad_s", Some(10.4), Rule::Positive)?,
                 gamma: keys.take_f64("gamma", Some(3.0), Rule::Positive)?,
                 start_s: keys.take_f64("start_s", Some(0.0), Rule::NonNegative)?,
@@ -387,8 +387,16 @@ impl RoadSignal {
                 } else {
                     "depth_m"
                 };
+                let size = keys.take_f64(size_key, None, Rule::Positive)?;
+                if size > MAX_ROAD_DISPLACEMENT_M {
+                    return Err(Error::argument(
+                        &format!("--road {size_key}"),
+                        size,
+                        "must be a road displacement of at most 1000 m",
+                    ));
+                }
                 RoadSignal::Bump {
-                    height_m: sign * keys.take_f64(size_key, None, Rule::Positive)?,
+                    height_m: sign * size,
                     length_m: keys.take_f64("length_m", None, Rule::Positive)?,
                     speed_m_s: keys.take_f64("speed_m_s", None, Rule::Positive)?,
                     start_s: keys.take_f64("start_s", Some(0.0), Rule::NonNegative)?,
@@ -413,6 +421,10 @@ impl RoadSignal {
         Ok(road)
     }
 }
+
+/// The largest road displacement a SPEC may give, m: a kilometre is far beyond any road, and
+/// responses, which scale with it, stay far from overflow (a 1e306 m sine overflowed).
+pub const MAX_ROAD_DISPLACEMENT_M: f64 = 1e3;
 
 /// The road kinds `--road` accepts.
 pub const ROAD_KINDS: &str = "flat, sine, step, pulse, bump, pothole, iso8608";
@@ -440,6 +452,8 @@ fn table_value_rate(time_s: &[f64], disp_m: &[f64], t: f64) -> (f64, f64) {
 #[derive(Debug, Clone, Copy)]
 pub(crate) enum Rule {
     Any,
+    /// A road displacement, |v| ≤ [`MAX_ROAD_DISPLACEMENT_M`].
+    Displacement,
     Positive,
     NonNegative,
     /// A whole number ≥ 0.
@@ -511,6 +525,7 @@ impl KeyedSpec {
         let ok = v.is_finite()
             && match rule {
                 Rule::Any => true,
+                Rule::Displacement => v.abs() <= MAX_ROAD_DISPLACEMENT_M,
                 Rule::Positive => v > 0.0,
                 Rule::NonNegative => v >= 0.0,
                 Rule::Count => v >= 0.0 && v.fract() == 0.0 && v < 9.0e15,
@@ -518,6 +533,9 @@ impl KeyedSpec {
         if !ok {
             let why = match rule {
                 Rule::Any => "must be a finite number",
+                Rule::Displacement => {
+                    "must be a road displacement of at most 1000 m in size (responses scale with it)"
+                }
                 Rule::Positive => "must be a positive finite number",
                 Rule::NonNegative => "must be zero or positive",
                 Rule::Count => "must be a whole number >= 0",
