@@ -48,7 +48,7 @@ impl StreamFile {
         let shown = path.to_path_buf();
         if path.as_os_str().to_string_lossy().ends_with('/') {
             return Err(Error::argument(
-                "--out",
+                "output file",
                 path.display(),
                 "ends with '/': name a file",
             ));
@@ -56,7 +56,7 @@ impl StreamFile {
         if let Ok(meta) = std::fs::metadata(path) {
             if meta.is_dir() {
                 return Err(Error::argument(
-                    "--out",
+                    "output file",
                     path.display(),
                     "is a directory; name a file",
                 ));
@@ -81,7 +81,7 @@ impl StreamFile {
         };
         let name = target
             .file_name()
-            .ok_or_else(|| Error::argument("--out", path.display(), "must name a file"))?
+            .ok_or_else(|| Error::argument("output file", path.display(), "must name a file"))?
             .to_string_lossy()
             .into_owned();
         let dir = match target.parent() {
@@ -95,7 +95,7 @@ impl StreamFile {
                 "does not exist"
             };
             return Err(Error::argument(
-                "--out",
+                "output file",
                 path.display(),
                 &format!("its directory {} {why}", dir.display()),
             ));
@@ -160,11 +160,18 @@ impl Drop for StreamFile {
 pub const REPORT_MARKER: &str = ".ridelab-report";
 
 /// Writes a set of files as one directory, replacing an earlier run's directory as a whole:
-/// everything goes into a temporary sibling first, then two renames swap it in, so an
-/// interrupted run leaves the previous report intact. A directory that ridelab did not write
-/// (no [`REPORT_MARKER`], not empty) is refused unless `force`, in which case the files are
-/// written into it one by one (each atomically) and nothing is deleted. Files that someone
-/// else put into a report directory are carried over, never deleted.
+/// everything goes into a temporary sibling first, then one atomic exchange
+/// (`renameat2(RENAME_EXCHANGE)` on Linux) swaps it in, so at every instant the directory holds
+/// either the previous report or the new one. Where the exchange is not available (other
+/// systems, some file systems) two renames do it, and for the moment between them the
+/// directory is absent; the next run puts the previous one back if a crash fell there.
+///
+/// A directory that ridelab did not write (no [`REPORT_MARKER`], not empty) is refused unless
+/// `force`, in which case the files are written into it one by one (each atomically) and
+/// nothing is deleted. Files that someone else put into a report directory are carried over,
+/// never deleted — also when a run is killed half way (the next run finishes the carry-over).
+/// Concurrent runs into the same parent directory take turns (an exclusive lock on the parent,
+/// released when a run ends or dies): the last one wins and nothing is lost.
 pub fn write_report_dir(dir: &Path, files: &[(String, Vec<u8>)], force: bool) -> Result<()> {
     for (name, _) in files {
         if name.is_empty() || name.contains(['/', '\\']) || name.starts_with('.') {
@@ -190,6 +197,7 @@ pub fn write_report_dir(dir: &Path, files: &[(String, Vec<u8>)], force: bool) ->
         ));
     }
     std::fs::create_dir_all(&parent).map_err(|e| Error::io(&parent, e))?;
+    let _turn = lock_dir(&parent);
     recover_interrupted(&parent, &name, dir)?;
     let io = |p: &Path| {
         let p = p.to_path_buf();
@@ -213,13 +221,13 @@ pub fn write_report_dir(dir: &Path, files: &[(String, Vec<u8>)], force: bool) ->
         Some(Vec::new())
     };
     let marker = marker_text(files);
-    let Some(previous) = previous else {
+    if previous.is_none() {
         // --force into a foreign directory: file by file, delete nothing
         for (n, bytes) in files {
             write(&dir.join(n), bytes)?;
         }
         return write(&dir.join(REPORT_MARKER), marker.as_bytes());
-    };
+    }
     let pid = std::process::id();
     let tmp = parent.join(format!(".{name}.tmp-{pid}"));
     let _ = std::fs::remove_dir_all(&tmp);
@@ -227,12 +235,15 @@ pub fn write_report_dir(dir: &Path, files: &[(String, Vec<u8>)], force: bool) ->
     let delay = std::env::var("RIDELAB_TEST_WRITE_DELAY_MS")
         .ok()
         .and_then(|v| v.parse::<u64>().ok());
+    let pause = || {
+        if let Some(ms) = delay {
+            std::thread::sleep(std::time::Duration::from_millis(ms)); // test hook: widen the window
+        }
+    };
     let filled = (|| -> Result<()> {
         for (n, bytes) in files {
             std::fs::write(tmp.join(n), bytes).map_err(io(&tmp.join(n)))?;
-            if let Some(ms) = delay {
-                std::thread::sleep(std::time::Duration::from_millis(ms)); // test hook: widen the window
-            }
+            pause();
         }
         std::fs::write(tmp.join(REPORT_MARKER), &marker).map_err(io(&tmp))
     })();
@@ -244,12 +255,75 @@ pub fn write_report_dir(dir: &Path, files: &[(String, Vec<u8>)], force: bool) ->
     if !dir.exists() {
         return std::fs::rename(&tmp, dir).map_err(io(dir));
     }
+    // test hook: the two-rename swap of systems without an exchange
+    let may_exchange = std::env::var_os("RIDELAB_TEST_NO_EXCHANGE").is_none();
+    if may_exchange && exchange(&tmp, dir).map_err(io(dir))? {
+        // `tmp` now holds the previous report (the new marker names this pid, which is how an
+        // interrupted run's leftover is told apart from a half-written new one)
+        pause();
+        return carry_over(&tmp, dir);
+    }
     let old = parent.join(format!(".{name}.old-{pid}"));
     std::fs::rename(dir, &old).map_err(io(dir))?;
+    pause();
     std::fs::rename(&tmp, dir).map_err(io(dir))?;
-    // carry over what someone else put there; remove only what the earlier run wrote
-    for entry in std::fs::read_dir(&old).map_err(io(&old))? {
-        let entry = entry.map_err(io(&old))?;
+    pause();
+    carry_over(&old, dir)
+}
+
+/// Swaps two directories atomically; `Ok(false)` where the system cannot.
+#[cfg(target_os = "linux")]
+fn exchange(a: &Path, b: &Path) -> std::io::Result<bool> {
+    use std::os::unix::ffi::OsStrExt;
+    let c =
+        |p: &Path| std::ffi::CString::new(p.as_os_str().as_bytes()).map_err(std::io::Error::other);
+    let (ca, cb) = (c(a)?, c(b)?);
+    // SAFETY: two valid NUL-terminated paths, relative to the working directory.
+    let r = unsafe {
+        libc::renameat2(
+            libc::AT_FDCWD,
+            ca.as_ptr(),
+            libc::AT_FDCWD,
+            cb.as_ptr(),
+            libc::RENAME_EXCHANGE,
+        )
+    };
+    if r == 0 {
+        return Ok(true);
+    }
+    let e = std::io::Error::last_os_error();
+    match e.raw_os_error() {
+        Some(libc::EINVAL) | Some(libc::ENOSYS) | Some(libc::EOPNOTSUPP) => Ok(false),
+        _ => Err(e),
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn exchange(_: &Path, _: &Path) -> std::io::Result<bool> {
+    Ok(false)
+}
+
+/// An exclusive lock on `dir`, held until dropped (the process ending releases it too); `None`
+/// where directories cannot be locked, and runs then do not take turns.
+fn lock_dir(dir: &Path) -> Option<std::fs::File> {
+    let f = std::fs::File::open(dir).ok()?;
+    f.lock().ok()?;
+    Some(f)
+}
+
+/// Moves what someone else put into the previous report `old` over to the new one `dir`,
+/// removes what the previous run wrote, and then `old` itself (it stays only if a foreign
+/// file clashed with a new one of the same name).
+fn carry_over(old: &Path, dir: &Path) -> Result<()> {
+    let io = |p: &Path| {
+        let p = p.to_path_buf();
+        move |e| Error::io(p, e)
+    };
+    let previous = std::fs::read_to_string(old.join(REPORT_MARKER))
+        .map(|t| marker_files(&t))
+        .unwrap_or_default();
+    for entry in std::fs::read_dir(old).map_err(io(old))? {
+        let entry = entry.map_err(io(old))?;
         let n = entry.file_name().to_string_lossy().into_owned();
         if n == REPORT_MARKER || previous.contains(&n) {
             let _ = std::fs::remove_file(entry.path());
@@ -257,13 +331,15 @@ pub fn write_report_dir(dir: &Path, files: &[(String, Vec<u8>)], force: bool) ->
             std::fs::rename(entry.path(), dir.join(&n)).map_err(io(&entry.path()))?;
         }
     }
-    let _ = std::fs::remove_dir(&old); // stays only if a foreign file clashed with a new one
+    let _ = std::fs::remove_dir(old);
     Ok(())
 }
 
 fn marker_text(files: &[(String, Vec<u8>)]) -> String {
     let names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
-    serde_json::json!({"written_by": "ridelab report", "files": names}).to_string() + "\n"
+    serde_json::json!({"written_by": "ridelab report", "pid": std::process::id(), "files": names})
+        .to_string()
+        + "\n"
 }
 
 fn marker_files(text: &str) -> Vec<String> {
@@ -278,9 +354,19 @@ fn marker_files(text: &str) -> Vec<String> {
         .unwrap_or_default()
 }
 
-/// Undoes what an interrupted run left behind: a `.NAME.old-PID` whose swap did not finish is
-/// moved back, and `.NAME.tmp-PID` directories of dead runs are removed (they hold only files
-/// ridelab wrote).
+fn marker_pid(dir: &Path) -> Option<u64> {
+    let text = std::fs::read_to_string(dir.join(REPORT_MARKER)).ok()?;
+    serde_json::from_str::<serde_json::Value>(&text)
+        .ok()?
+        .get("pid")?
+        .as_u64()
+}
+
+/// Finishes what an interrupted run left behind (called under the parent's lock, so no other
+/// run is writing): `.NAME.old-PID` is the previous report — put back if the swap did not
+/// finish, else its foreign files are carried over; `.NAME.tmp-PID` is either a half-written
+/// report (removed) or, when the directory's marker names that PID, the previous report after
+/// the exchange (its foreign files are carried over).
 fn recover_interrupted(parent: &Path, name: &str, dir: &Path) -> Result<()> {
     let Ok(entries) = std::fs::read_dir(parent) else {
         return Ok(());
@@ -294,14 +380,19 @@ fn recover_interrupted(parent: &Path, name: &str, dir: &Path) -> Result<()> {
             Some((k, p)) => (k, p.parse::<u32>().ok()),
             None => continue,
         };
+        // where directories cannot be locked, another live run may own it
         let alive = pid
-            .is_some_and(|p| p == std::process::id() || Path::new(&format!("/proc/{p}")).exists());
+            .is_some_and(|p| p != std::process::id() && Path::new(&format!("/proc/{p}")).exists());
         if alive {
             continue;
         }
         match kind {
             "old" if !dir.exists() => {
                 std::fs::rename(entry.path(), dir).map_err(|e| Error::io(dir, e))?
+            }
+            "old" => carry_over(&entry.path(), dir)?,
+            "tmp" if pid.is_some() && marker_pid(dir) == pid.map(u64::from) => {
+                carry_over(&entry.path(), dir)?
             }
             "tmp" => {
                 let _ = std::fs::remove_dir_all(entry.path());

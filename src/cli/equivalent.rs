@@ -82,6 +82,13 @@ pub fn run(a: Args) -> Result<()> {
     for o in &outputs {
         linear.output_index(o)?;
     }
+    let test = HarmonicTest {
+        amp_m: a.amp_m,
+        input,
+        settle_s: a.settle_s,
+        ..HarmonicTest::default()
+    };
+    ridelab::time::equivalent::check_size(&model.state_space(None)?, grid.freq_hz(), &test)?;
     let warnings = transient_warnings(&linear, &a, &grid)?;
     for w in &warnings {
         eprintln!("ridelab: warning: {w}");
@@ -92,12 +99,6 @@ pub fn run(a: Args) -> Result<()> {
         100.0 * a.amp_m,
         linear.inputs[input].name
     );
-    let test = HarmonicTest {
-        amp_m: a.amp_m,
-        input,
-        settle_s: a.settle_s,
-        ..HarmonicTest::default()
-    };
     let eq = equivalent_transmissibility(&model, &suspension, &outputs, grid.freq_hz(), &test)?;
     let fr = ridelab::lti::freqresp(&linear, grid.freq_hz())?;
     let input_name = linear.inputs[input].name.clone();

@@ -74,35 +74,7 @@ pub fn equivalent_transmissibility(
     }
     let linear = model.state_space(None)?;
     let n_inputs = linear.inputs.len();
-    // Size before work: the samples of every run, and the runs held at once (one per thread).
-    let run_samples = |f: f64| {
-        let settle = (test.settle_s * f).ceil().max(10.0);
-        (settle + test.periods as f64) * test.samples_per_period as f64 + 1.0
-    };
-    let total: f64 = freq_hz.iter().map(|&f| run_samples(f)).sum();
-    let option = "--settle-s / --freq-hz";
-    let value = format!(
-        "{} s / up to {} Hz",
-        test.settle_s,
-        freq_hz.iter().fold(0.0, |a: f64, &b| a.max(b))
-    );
-    crate::budget::check_count(
-        "time samples over all harmonic runs",
-        total,
-        crate::budget::MAX_TOTAL_SAMPLES,
-        option,
-        &value,
-    )?;
-    let largest = freq_hz.iter().map(|&f| run_samples(f)).fold(0.0, f64::max);
-    let held = rayon::current_num_threads().min(freq_hz.len()).max(1) as f64;
-    // every output of the model (a controller adds a few) and the time axis, per sample
-    let per_sample = 8.0 * (linear.outputs.len() + 16) as f64;
-    crate::budget::check_memory(
-        "the harmonic runs held at once",
-        largest * per_sample * held,
-        option,
-        &value,
-    )?;
+    check_size(&linear, freq_hz, test)?;
     let rows: Vec<Vec<[f64; 3]>> = freq_hz
         .par_iter()
         .map(|&f| {
@@ -166,4 +138,39 @@ pub fn equivalent_transmissibility(
         amp_m: test.amp_m,
         curves,
     })
+}
+
+/// Refuses a harmonic test that would not fit before any run starts: the samples over all runs
+/// (at most [`crate::budget::MAX_TOTAL_SAMPLES`]) and the memory of the runs held at once (one
+/// per thread). `linear` is the model's default design (its outputs size a run).
+pub fn check_size(linear: &crate::StateSpace, freq_hz: &[f64], test: &HarmonicTest) -> Result<()> {
+    let run_samples = |f: f64| {
+        let settle = (test.settle_s * f).ceil().max(10.0);
+        (settle + test.periods as f64) * test.samples_per_period as f64 + 1.0
+    };
+    let total: f64 = freq_hz.iter().map(|&f| run_samples(f)).sum();
+    let option = "--settle-s / --freq-hz";
+    let value = format!(
+        "{} s / up to {} Hz",
+        test.settle_s,
+        freq_hz.iter().fold(0.0, |a: f64, &b| a.max(b))
+    );
+    crate::budget::check_count(
+        "time samples over all harmonic runs",
+        total,
+        crate::budget::MAX_TOTAL_SAMPLES,
+        option,
+        &value,
+    )?;
+    let largest = freq_hz.iter().map(|&f| run_samples(f)).fold(0.0, f64::max);
+    let held = rayon::current_num_threads().min(freq_hz.len()).max(1) as f64;
+    // every output of the model (a controller adds a few) and the time axis, per sample
+    let per_sample = 8.0 * (linear.outputs.len() + 16) as f64;
+    crate::budget::check_memory(
+        "the harmonic runs held at once",
+        largest * per_sample * held,
+        option,
+        &value,
+    )?;
+    Ok(())
 }

@@ -16,6 +16,7 @@ mod golden;
 mod hard_models;
 mod model_file;
 mod modes;
+mod process_edges;
 mod properties;
 mod quarter_car;
 mod random_road;

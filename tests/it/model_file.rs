@@ -283,3 +283,27 @@ fn the_builtin_model_is_table_1_and_round_trips() {
     };
     assert_eq!(h2.front.tyre_damping_n_s_per_m, 0.0);
 }
+
+/// Every field a half-car file may hold can carry an assumption note, the dual-damper gain
+/// included (it was refused as "must name a numeric field"); a key given twice is an error, as
+/// it is everywhere else in the file.
+#[test]
+fn assumptions_cover_every_field_and_refuse_duplicates() {
+    let mut v = zhang_json();
+    v["assumptions"] = json!({"half_car.dual_damper_gain_kg_m": "K_c of eq. (9)"});
+    let m = Model::from_json_str(&v.to_string(), "m.json").unwrap();
+    assert_eq!(
+        m.assumptions["half_car.dual_damper_gain_kg_m"],
+        "K_c of eq. (9)"
+    );
+    v["assumptions"] = json!({"half_car.nope": "x"});
+    assert!(err_of(&v.to_string()).contains("assumptions.half_car.nope"));
+    v["assumptions"] = json!({});
+    let text = v.to_string().replace(
+        "\"assumptions\":{}",
+        "\"assumptions\":{\"half_car.body_mass_kg\":\"a\",\"half_car.body_mass_kg\":\"b\"}",
+    );
+    assert!(text.contains("\"b\""), "the duplicate made it into the text");
+    let e = err_of(&text);
+    assert!(e.contains("duplicate key 'half_car.body_mass_kg'"), "{e}");
+}
