@@ -28,15 +28,28 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
         Err(e) => {
-            eprintln!("ridelab: {}", one_line(&e.render().to_string()));
+            eprintln!(
+                "ridelab: {} (see '{}')",
+                one_line(&e.render().to_string()),
+                help_command()
+            );
             return ExitCode::from(2);
         }
     };
     match cli::run(args) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
+            let hint = match &e {
+                ridelab::Error::UnknownChannel { .. } => {
+                    " (see 'ridelab channels' for the names)".to_string()
+                }
+                ridelab::Error::InvalidArgument { .. } | ridelab::Error::UnknownDesign { .. } => {
+                    format!(" (see '{}')", help_command())
+                }
+                _ => String::new(),
+            };
             eprintln!(
-                "ridelab: error: {}",
+                "ridelab: error: {}{hint}",
                 ridelab::error::short_numbers(&e.to_string())
             );
             ExitCode::from(if e.is_user_error() { 2 } else { 1 })
@@ -53,5 +66,19 @@ fn one_line(rendered: &str) -> String {
             !l.is_empty() && !l.starts_with("For more information") && !l.starts_with("Usage:")
         })
         .collect();
-    format!("{} (see 'ridelab --help')", parts.join(" "))
+    parts.join(" ")
+}
+
+/// `ridelab SUBCOMMAND --help` for the subcommand on the command line, else `ridelab --help`.
+fn help_command() -> String {
+    use clap::CommandFactory;
+    let named = std::env::args().nth(1).filter(|a| {
+        cli::Cli::command()
+            .get_subcommands()
+            .any(|c| c.get_name() == a)
+    });
+    match named {
+        Some(sub) => format!("ridelab {sub} --help"),
+        None => "ridelab --help".into(),
+    }
 }

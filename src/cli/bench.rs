@@ -17,20 +17,24 @@ use ridelab::{Error, Model, Result};
 
 use super::TableFormat;
 
+/// Shown at the end of `ridelab bench --help` (each is run by the tests).
+pub const EXAMPLES: &str = "Examples:\n  ridelab bench --repeats 3\n  ridelab bench --format json";
+
 #[derive(Debug, clap::Args)]
+#[command(after_help = EXAMPLES)]
 pub struct Args {
     /// Output format.
     #[arg(long, value_enum, default_value = "table")]
     format: TableFormat,
     /// Timed runs per workload (the median is reported).
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, value_name = "N", default_value_t = 5)]
     repeats: usize,
     /// Run only the workloads whose names contain this text.
-    #[arg(long)]
+    #[arg(long, value_name = "TEXT")]
     only: Option<String>,
     /// Write the workloads' systems as JSON into this directory (for benches/python_control.py)
     /// instead of timing.
-    #[arg(long)]
+    #[arg(long, value_name = "DIR")]
     export: Option<PathBuf>,
 }
 

@@ -12,18 +12,28 @@ use ridelab::{atomic, Error, Result};
 
 use super::grid::GridArgs;
 
+/// Shown at the end of `ridelab bode --help` (each is run by the tests).
+pub const EXAMPLES: &str = "Examples:\n  ridelab bode --input road_front --output pitch_accel --design all --out bode.svg --data bode.json";
+
 #[derive(Debug, clap::Args)]
+#[command(after_help = EXAMPLES)]
+#[command(
+    mut_arg("fmin_hz", |a| a.help("Lowest frequency of a spaced grid, Hz [default: 0.1]")),
+    mut_arg("fmax_hz", |a| a.help("Highest frequency of a spaced grid, Hz [default: 20]")),
+    mut_arg("points", |a| a.help("Number of grid points [default: 400]")),
+    mut_arg("spacing", |a| a.help("Grid spacing [default: log]"))
+)]
 pub struct Args {
     #[command(flatten)]
     model: super::ModelArg,
     /// Design; `all` overlays every design of the model.
-    #[arg(long)]
+    #[arg(long, value_name = "NAME")]
     design: Option<String>,
     /// Input channel, e.g. road_front.
-    #[arg(long)]
+    #[arg(long, value_name = "NAME")]
     input: String,
     /// Output channel, e.g. pitch_accel.
-    #[arg(long)]
+    #[arg(long, value_name = "NAME")]
     output: String,
     /// Grid (default 0.1–20 Hz, 400 log-spaced points).
     #[command(flatten)]
@@ -32,10 +42,10 @@ pub struct Args {
     #[arg(long, value_enum, default_value = "log")]
     axis: Axis,
     /// The SVG file to write.
-    #[arg(long)]
+    #[arg(long, value_name = "FILE")]
     out: PathBuf,
     /// Also write the Bode data as JSON here.
-    #[arg(long)]
+    #[arg(long, value_name = "FILE")]
     data: Option<PathBuf>,
 }
 

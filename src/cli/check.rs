@@ -2,7 +2,11 @@
 
 use ridelab::Result;
 
+/// Shown at the end of `ridelab check --help` (each is run by the tests).
+pub const EXAMPLES: &str = "Examples:\n  ridelab check --model data/zhang2016_table1.json";
+
 #[derive(Debug, clap::Args)]
+#[command(after_help = EXAMPLES)]
 pub struct Args {
     #[command(flatten)]
     model: super::ModelArg,

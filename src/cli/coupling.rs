@@ -9,7 +9,11 @@ use ridelab::report::data::ensure_no_null;
 use ridelab::report::{REPORT_FMAX_HZ, REPORT_POINTS};
 use ridelab::{Error, FrequencyGrid, Result, Vehicle};
 
+/// Shown at the end of `ridelab coupling --help` (each is run by the tests).
+pub const EXAMPLES: &str = "Examples:\n  ridelab coupling\n  ridelab coupling --model data/thuan_half_car.json --format json";
+
 #[derive(Debug, clap::Args)]
+#[command(after_help = EXAMPLES)]
 pub struct Args {
     #[command(flatten)]
     model: super::ModelArg,

@@ -14,24 +14,48 @@ use ridelab::{Error, Result};
 use super::grid::GridArgs;
 use super::DataFormat;
 
+/// Shown at the end of `ridelab equivalent --help` (each is run by the tests).
+pub const EXAMPLES: &str = "Examples:\n  ridelab equivalent --controller skyhook --outputs body_disp --fmin-hz 0.5 --fmax-hz 10 --points 20 --plot eq.svg --out eq.json";
+
 #[derive(Debug, clap::Args)]
-#[command(after_help = format!("Controller SPEC: {CONTROLLER_GRAMMAR}"))]
+#[command(after_help = format!("Controller SPEC: {CONTROLLER_GRAMMAR}\n\n{EXAMPLES}"))]
+#[command(
+    mut_arg("fmin_hz", |a| a.help("Lowest frequency of a spaced grid, Hz [default: 0.5]")),
+    mut_arg("fmax_hz", |a| a.help("Highest frequency of a spaced grid, Hz [default: 20]")),
+    mut_arg("points", |a| a.help("Number of grid points [default: 40]")),
+    mut_arg("spacing", |a| a.help("Grid spacing [default: linear]"))
+)]
 pub struct Args {
     #[command(flatten)]
     model: super::ModelArg,
     #[command(flatten)]
     suspension: super::SuspensionArg,
     /// The road input driven (default: the front / only wheel); the others stay flat.
-    #[arg(long)]
+    #[arg(long, value_name = "NAME")]
     input: Option<String>,
     /// Outputs (displacements give transmissibility in m/m), comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "body_disp")]
+    #[arg(
+        long,
+        value_name = "NAMES",
+        value_delimiter = ',',
+        default_value = "body_disp"
+    )]
     outputs: Vec<String>,
     /// Harmonic amplitude, m (a nonlinear system's curve depends on it).
-    #[arg(long, default_value_t = 0.025, allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "METRES",
+        default_value_t = 0.025,
+        allow_hyphen_values = true
+    )]
     amp_m: f64,
     /// Time left for the transient at each frequency, s (at least 10 periods are used).
-    #[arg(long, default_value_t = 4.0, allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 4.0,
+        allow_hyphen_values = true
+    )]
     settle_s: f64,
     /// Grid (default 0.5–20 Hz, 40 linear points); one simulation per point.
     #[command(flatten)]
@@ -40,10 +64,10 @@ pub struct Args {
     #[arg(long, value_enum, default_value = "json")]
     format: DataFormat,
     /// Write the data here (default: stdout).
-    #[arg(long)]
+    #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
     /// Also plot the curves beside the linear |H| of the model's default design.
-    #[arg(long)]
+    #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
 }
 

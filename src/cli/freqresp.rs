@@ -13,18 +13,26 @@ use ridelab::{Error, Result};
 use super::grid::GridArgs;
 use super::DataFormat;
 
+/// Shown at the end of `ridelab freqresp --help` (each is run by the tests).
+pub const EXAMPLES: &str = "Examples:\n  ridelab freqresp --outputs body_accel --inputs road_front --fmin-hz 0.5 --fmax-hz 20 --points 200 --format csv\n  ridelab freqresp --model data/ali2023_quarter_car.json --freq-hz 1,1.5,10 --out h.json";
+
 #[derive(Debug, clap::Args)]
+#[command(after_help = EXAMPLES)]
+#[command(
+    mut_arg("fmin_hz", |a| a.help("Lowest frequency of a spaced grid, Hz (with --fmax-hz and --points)")),
+    mut_arg("spacing", |a| a.help("Grid spacing [default: linear]"))
+)]
 pub struct Args {
     #[command(flatten)]
     model: super::ModelArg,
     /// Design (half car: coupled, dual_damper, ideal_decoupled; quarter car: passive).
-    #[arg(long)]
+    #[arg(long, value_name = "NAME")]
     design: Option<String>,
     /// Inputs, comma separated (default: all).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_name = "NAMES", value_delimiter = ',')]
     inputs: Vec<String>,
     /// Outputs, comma separated (default: all).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_name = "NAMES", value_delimiter = ',')]
     outputs: Vec<String>,
     #[command(flatten)]
     grid: GridArgs,
@@ -35,13 +43,14 @@ pub struct Args {
     /// Hessenberg), or force one; lu is the reference (one complex LU per frequency).
     #[arg(
         long = "path",
+        value_name = "PATH",
         id = "response_path",
         value_enum,
         default_value = "auto"
     )]
     response_path: PathArg,
     /// Write to this file (atomically) instead of stdout.
-    #[arg(long)]
+    #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
 }
 

@@ -8,18 +8,18 @@ use ridelab::{Error, Result};
 #[derive(Debug, Clone, clap::Args)]
 pub struct GridArgs {
     /// Explicit frequencies in Hz, comma separated.
-    #[arg(long = "freq-hz", value_delimiter = ',', allow_negative_numbers = true, conflicts_with_all = ["fmin_hz", "fmax_hz", "points"])]
+    #[arg(long = "freq-hz", value_name = "HZ", value_delimiter = ',', allow_negative_numbers = true, conflicts_with_all = ["fmin_hz", "fmax_hz", "points"])]
     pub freq_hz: Vec<f64>,
     /// Lowest frequency of a spaced grid, Hz.
-    #[arg(long = "fmin-hz", allow_negative_numbers = true)]
+    #[arg(long = "fmin-hz", value_name = "HZ", allow_negative_numbers = true)]
     pub fmin_hz: Option<f64>,
     /// Highest frequency of a spaced grid, Hz.
-    #[arg(long = "fmax-hz", allow_negative_numbers = true)]
+    #[arg(long = "fmax-hz", value_name = "HZ", allow_negative_numbers = true)]
     pub fmax_hz: Option<f64>,
     /// Number of grid points.
-    #[arg(long)]
+    #[arg(long, value_name = "N")]
     pub points: Option<usize>,
-    /// Grid spacing (default: linear for freqresp, log for bode).
+    /// Grid spacing.
     #[arg(long, value_enum)]
     pub spacing: Option<SpacingArg>,
 }

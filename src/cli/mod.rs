@@ -20,6 +20,7 @@ macro_rules! say_raw {
 
 mod bench;
 mod bode;
+mod channels;
 mod check;
 mod coupling;
 mod equivalent;
@@ -68,6 +69,8 @@ enum Command {
     Rms(rms::Args),
     /// Validate a model file and print what was understood.
     Check(check::Args),
+    /// List a design's input, output and state names with units.
+    Channels(channels::Args),
     /// Evaluate many model variants (grid or Latin hypercube) in parallel, as CSV or JSON lines.
     Sweep(sweep::Args),
     /// Write seed 001's quarter-car parameter study (27 designs, effects, Pareto front).
@@ -90,6 +93,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Bode(a) => bode::run(a),
         Command::Rms(a) => rms::run(a),
         Command::Check(a) => check::run(a),
+        Command::Channels(a) => channels::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Study(a) => study::run(a),
@@ -102,7 +106,7 @@ pub fn run(cli: Cli) -> Result<()> {
 #[derive(Debug, Clone, clap::Args)]
 pub struct ModelArg {
     /// Model file (JSON); default: the built-in Zhang et al. 2016 Table 1 half car.
-    #[arg(long = "model")]
+    #[arg(long = "model", value_name = "FILE")]
     path: Option<PathBuf>,
 }
 
@@ -276,10 +280,10 @@ enum DataFormat {
 #[derive(Debug, Clone, clap::Args)]
 pub struct SuspensionArg {
     /// A linear design of the model (default: passive / coupled); simulated exactly.
-    #[arg(long, conflicts_with = "controller")]
+    #[arg(long, value_name = "NAME", conflicts_with = "controller")]
     design: Option<String>,
     /// A controlled suspension (SPEC below); integrated with error control.
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, value_name = "SPEC", allow_hyphen_values = true)]
     controller: Option<String>,
 }
 

@@ -9,12 +9,16 @@ use ridelab::analysis::modes::{describe_pitch_centre, modes, undamped_modes, Mod
 use ridelab::report::data::ensure_no_null;
 use ridelab::{Error, Model, Result};
 
+/// Shown at the end of `ridelab modes --help` (each is run by the tests).
+pub const EXAMPLES: &str = "Examples:\n  ridelab modes --design ideal_decoupled\n  ridelab modes --model data/thuan_half_car.json --format json";
+
 #[derive(Debug, clap::Args)]
+#[command(after_help = EXAMPLES)]
 pub struct Args {
     #[command(flatten)]
     model: super::ModelArg,
     /// Design (half car: coupled, dual_damper, ideal_decoupled; quarter car: passive).
-    #[arg(long)]
+    #[arg(long, value_name = "NAME")]
     design: Option<String>,
     /// Output format.
     #[arg(long, value_enum, default_value = "table")]

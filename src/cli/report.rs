@@ -6,17 +6,21 @@ use ridelab::report::time_domain::CONTROLLED_REPORT_DIR;
 use ridelab::report::{write_controlled_report, write_coupling_report, DEFAULT_REPORT_DIR};
 use ridelab::Result;
 
+/// Shown at the end of `ridelab report --help` (each is run by the tests).
+pub const EXAMPLES: &str = "Examples:\n  ridelab report\n  ridelab report --model data/thuan_half_car.json --out reports/thuan";
+
 #[derive(Debug, clap::Args)]
+#[command(after_help = EXAMPLES)]
 pub struct Args {
     #[command(flatten)]
     model: super::ModelArg,
     /// Output directory.
-    #[arg(long, default_value = DEFAULT_REPORT_DIR)]
+    #[arg(long, value_name = "DIR", default_value = DEFAULT_REPORT_DIR)]
     out: PathBuf,
     /// Where the seeds' controlled suspensions (seed 003 semi-active half car, seed 002 active
     /// rig) are written, only without --model (default: `controlled_suspensions` beside --out,
     /// i.e. reports/controlled_suspensions).
-    #[arg(long)]
+    #[arg(long, value_name = "DIR")]
     controlled_out: Option<PathBuf>,
     /// Write into an existing directory that ridelab did not create (nothing is deleted).
     #[arg(long)]

@@ -12,24 +12,42 @@ use ridelab::analysis::road::{check_rms_speed, RoadSpectrum};
 use ridelab::report::data::ensure_no_null;
 use ridelab::{Error, Result, Vehicle};
 
+/// Shown at the end of `ridelab rms --help` (each is run by the tests).
+pub const EXAMPLES: &str = "Examples:\n  ridelab rms --road C --speed-m-s 20\n  ridelab rms --model data/ali2023_quarter_car.json --road B --speed-m-s 25 --format json";
+
 #[derive(Debug, clap::Args)]
+#[command(after_help = EXAMPLES)]
 pub struct Args {
     #[command(flatten)]
     model: super::ModelArg,
     /// Design (half car: coupled, dual_damper, ideal_decoupled; quarter car: passive).
-    #[arg(long)]
+    #[arg(long, value_name = "NAME")]
     design: Option<String>,
     /// ISO 8608 class A–H (geometric mean of the class).
-    #[arg(long, conflicts_with = "gd_n0", required_unless_present = "gd_n0")]
+    #[arg(
+        long,
+        value_name = "CLASS",
+        conflicts_with = "gd_n0",
+        required_unless_present = "gd_n0"
+    )]
     road: Option<char>,
     /// Explicit G_d(n0) in m³ (n0 = 0.1 cycles/m, one-sided).
-    #[arg(long = "gd-n0", allow_negative_numbers = true)]
+    #[arg(long = "gd-n0", value_name = "M3", allow_negative_numbers = true)]
     gd_n0: Option<f64>,
     /// Waviness w of G_d(n) = G_d(n0) (n/n0)^-w.
-    #[arg(long, default_value_t = 2.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "W",
+        default_value_t = 2.0,
+        allow_negative_numbers = true
+    )]
     waviness: f64,
     /// Vehicle speed, m/s.
-    #[arg(long = "speed-m-s", allow_negative_numbers = true)]
+    #[arg(
+        long = "speed-m-s",
+        value_name = "SPEED",
+        allow_negative_numbers = true
+    )]
     speed_m_s: f64,
     /// Comfort weighting.
     #[arg(long, value_enum, default_value = "iso2631")]
@@ -41,7 +59,12 @@ pub struct Args {
     #[arg(long, value_enum, default_value = "auto")]
     method: MethodArg,
     /// Relative tolerance of the spectral integration.
-    #[arg(long, default_value = "1e-8", allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "REL",
+        default_value = "1e-8",
+        allow_negative_numbers = true
+    )]
     tolerance: f64,
     /// Output format.
     #[arg(long, value_enum, default_value = "table")]

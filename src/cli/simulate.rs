@@ -15,8 +15,11 @@ use ridelab::{Error, Result};
 
 use super::DataFormat;
 
+/// Shown at the end of `ridelab simulate --help` (each is run by the tests).
+pub const EXAMPLES: &str = "Examples:\n  ridelab simulate --road pulse --duration-s 4 --outputs body_accel,pitch_accel --plot pulse.svg --out pulse.csv\n  ridelab simulate --road iso8608:class=C,speed_m_s=20 --rear-road delayed --duration-s 10 --controller skyhook --out road.csv";
+
 #[derive(Debug, clap::Args)]
-#[command(after_help = format!("Road SPEC: {ROAD_GRAMMAR}\n\nController SPEC: {CONTROLLER_GRAMMAR}"))]
+#[command(after_help = format!("Road SPEC: {ROAD_GRAMMAR}\n\nController SPEC: {CONTROLLER_GRAMMAR}\n\n{EXAMPLES}"))]
 pub struct Args {
     #[command(flatten)]
     model: super::ModelArg,
@@ -24,32 +27,37 @@ pub struct Args {
     suspension: super::SuspensionArg,
     /// The road under the front wheel (the only wheel of a quarter car), e.g. `pulse`,
     /// `sine:amp_m=0.025,freq_hz=1.5`, `iso8608:class=C,speed_m_s=20,seed=1`.
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, value_name = "SPEC", allow_hyphen_values = true)]
     road: String,
     /// The rear wheel's road: a SPEC, `delayed` (the front road wheelbase/speed later) or
     /// nothing (default: flat, as in Zhang's Figs. 8 and 11).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, value_name = "SPEC", allow_hyphen_values = true)]
     rear_road: Option<String>,
     /// Vehicle speed for `--rear-road delayed` when the front road has none, m/s.
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, value_name = "SPEED", allow_hyphen_values = true)]
     speed_m_s: Option<f64>,
     /// Length of the run, s.
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     duration_s: f64,
     /// Output sample interval, s (also the exact-discretisation step).
-    #[arg(long, default_value_t = 0.001, allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 0.001,
+        allow_hyphen_values = true
+    )]
     dt_s: f64,
     /// Outputs to write, comma-separated (default: all).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_name = "NAMES", value_delimiter = ',')]
     outputs: Vec<String>,
     /// Output format.
     #[arg(long, value_enum, default_value = "csv")]
     format: DataFormat,
     /// Write the data here (default: stdout).
-    #[arg(long)]
+    #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
     /// Also plot the chosen outputs over time as SVG.
-    #[arg(long)]
+    #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
 }
 

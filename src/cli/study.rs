@@ -5,10 +5,14 @@ use std::path::PathBuf;
 use ridelab::report::study::{write_ali2023_study, DEFAULT_STUDY_DIR};
 use ridelab::Result;
 
+/// Shown at the end of `ridelab study --help` (each is run by the tests).
+pub const EXAMPLES: &str = "Examples:\n  ridelab study --out study";
+
 #[derive(Debug, clap::Args)]
+#[command(after_help = EXAMPLES)]
 pub struct Args {
     /// Output directory.
-    #[arg(long, default_value = DEFAULT_STUDY_DIR)]
+    #[arg(long, value_name = "DIR", default_value = DEFAULT_STUDY_DIR)]
     out: PathBuf,
     /// Write into an existing directory that ridelab did not create (nothing is deleted).
     #[arg(long)]

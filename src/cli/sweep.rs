@@ -19,49 +19,73 @@ use ridelab::{Error, Result};
 /// The most design points one run may hold (a guard against a typo in a count).
 const MAX_DESIGNS: usize = 10_000_000;
 
+/// Shown at the end of `ridelab sweep --help` (each is run by the tests).
+pub const EXAMPLES: &str = "Examples:\n  ridelab sweep --vary half_car.front.damping_n_s_per_m=800:2400:5 --metrics peaks,rms --out sweep.csv\n  ridelab sweep --samples 100 --vary half_car.front.spring_stiffness_n_per_m=15000:25000 --vary half_car.rear.spring_stiffness_n_per_m=15000:25000 --shard 1/4 --out part-1.csv";
+
 #[derive(Debug, clap::Args)]
+#[command(after_help = EXAMPLES)]
 pub struct Args {
     #[command(flatten)]
     model: super::ModelArg,
     /// KEY=start:stop:count (grid axis) or, with --samples, KEY=lo:hi. KEY is a dotted
     /// numeric key of the model file, e.g. half_car.front.damping_n_s_per_m. Repeatable.
-    #[arg(long, required = true, allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "KEY=RANGE",
+        required = true,
+        allow_hyphen_values = true
+    )]
     vary: Vec<String>,
     /// Latin-hypercube sample count (instead of a full grid).
-    #[arg(long)]
+    #[arg(long, value_name = "N")]
     samples: Option<usize>,
     /// Seed of the Latin hypercube.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, value_name = "N", default_value_t = 1)]
     seed: u64,
     /// Design (half car: coupled, dual_damper, ideal_decoupled; quarter car: passive).
-    #[arg(long)]
+    #[arg(long, value_name = "NAME")]
     design: Option<String>,
     /// Metric groups, comma separated: modes, peaks, rms, coupling (default: all).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_name = "GROUPS", value_delimiter = ',')]
     metrics: Vec<String>,
     /// Lowest frequency of the peak grid, Hz.
-    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "HZ",
+        default_value_t = 0.1,
+        allow_negative_numbers = true
+    )]
     fmin_hz: f64,
     /// Highest frequency of the peak grid, Hz.
-    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "HZ",
+        default_value_t = 20.0,
+        allow_negative_numbers = true
+    )]
     fmax_hz: f64,
     /// Points of the (linear) peak grid.
-    #[arg(long, default_value_t = 400)]
+    #[arg(long, value_name = "N", default_value_t = 400)]
     points: usize,
     /// ISO 8608 road class for the RMS metrics.
-    #[arg(long, default_value = "C")]
+    #[arg(long, value_name = "CLASS", default_value = "C")]
     road: char,
     /// Speed for the RMS metrics, m/s.
-    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
+    #[arg(
+        long,
+        value_name = "SPEED",
+        default_value_t = 20.0,
+        allow_negative_numbers = true
+    )]
     speed_m_s: f64,
     /// Run only slice K of N (1-based), e.g. 2/8; slices concatenate to the full output.
-    #[arg(long)]
+    #[arg(long, value_name = "K/N")]
     shard: Option<String>,
     /// Skip designs that are invalid or fail (listed on stderr) instead of stopping.
     #[arg(long)]
     skip_invalid: bool,
     /// Output file: .csv or .jsonl (written atomically).
-    #[arg(long)]
+    #[arg(long, value_name = "FILE")]
     out: PathBuf,
 }
 

@@ -8,18 +8,22 @@ use ridelab::lti::{ComplexValue, TransferFunction};
 use ridelab::report::data::ensure_no_null;
 use ridelab::{Error, Result};
 
+/// Shown at the end of `ridelab tf --help` (each is run by the tests).
+pub const EXAMPLES: &str = "Examples:\n  ridelab tf --input road_front --output body_accel\n  ridelab tf --model data/ali2023_quarter_car.json --input road --output body_accel --format json";
+
 #[derive(Debug, clap::Args)]
+#[command(after_help = EXAMPLES)]
 pub struct Args {
     #[command(flatten)]
     model: super::ModelArg,
     /// Design (half car: coupled, dual_damper, ideal_decoupled; quarter car: passive).
-    #[arg(long)]
+    #[arg(long, value_name = "NAME")]
     design: Option<String>,
     /// Input channel, e.g. road_front.
-    #[arg(long)]
+    #[arg(long, value_name = "NAME")]
     input: String,
     /// Output channel, e.g. pitch_accel.
-    #[arg(long)]
+    #[arg(long, value_name = "NAME")]
     output: String,
     /// Output format.
     #[arg(long, value_enum, default_value = "text")]

@@ -1113,3 +1113,101 @@ fn every_option_has_a_description() {
         );
     }
 }
+
+fn subcommands() -> Vec<String> {
+    ok_stdout(&["--help"])
+        .lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next().map(String::from))
+        .filter(|c| c != "help")
+        .collect()
+}
+
+/// A newcomer reads `--help`: metavars are words (`<FILE>`, `<HZ>`, not `<response_path>`), and
+/// every subcommand ends with examples — each of which runs as printed (from a directory
+/// with the repository's `data/`), so an example cannot rot.
+#[test]
+fn every_subcommand_shows_examples_that_run() {
+    let dir = scratch_dir("cli-examples");
+    let cmds = subcommands();
+    assert!(cmds.contains(&"channels".to_string()), "{cmds:?}");
+    for c in &cmds {
+        let help = ok_stdout(&[c.as_str(), "--help"]);
+        for line in help.lines().filter(|l| l.trim_start().starts_with("--")) {
+            let Some(open) = line.find('<') else { continue };
+            let name = &line[open + 1..open + line[open..].find('>').unwrap()];
+            assert!(
+                name.chars()
+                    .all(|ch| ch.is_ascii_uppercase() || ch.is_ascii_digit() || "=/".contains(ch)),
+                "ridelab {c}: metavar <{name}> is not a word: {line}"
+            );
+        }
+        let examples: Vec<&str> = help
+            .lines()
+            .skip_while(|l| *l != "Examples:")
+            .skip(1)
+            .filter_map(|l| l.trim().strip_prefix("ridelab "))
+            .collect();
+        assert!(!examples.is_empty(), "ridelab {c}: no examples in --help");
+        for ex in examples {
+            if c == "bench" {
+                continue; // a timing run, minutes in a debug build; `cargo bench` covers it
+            }
+            let args: Vec<String> = ex
+                .split_whitespace()
+                .map(|a| a.replace("data/", &repo_path("data/").to_string_lossy()))
+                .collect();
+            let out = Command::new(bin())
+                .args(&args)
+                .current_dir(&dir)
+                .output()
+                .unwrap();
+            assert!(
+                out.status.success(),
+                "example 'ridelab {ex}' failed: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+        }
+    }
+}
+
+/// Errors point to the help of the subcommand that was run, and a wrong channel name to
+/// `ridelab channels`, which lists them.
+#[test]
+fn errors_point_to_the_subcommands_help() {
+    let out = run_cli(&["freqresp", "--points", "x"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.trim_end().ends_with("(see 'ridelab freqresp --help')"),
+        "{err}"
+    );
+    let out = run_cli(&["rms", "--road", "C", "--speed-m-s", "0.1"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.trim_end().ends_with("(see 'ridelab rms --help')"),
+        "{err}"
+    );
+    let out = run_cli(&["freqresp", "--freq-hz", "1", "--outputs", "nope"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("see 'ridelab channels'"), "{err}");
+    // and `ridelab channels` lists exactly what the model has
+    let listed = ok_stdout(&["channels", "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_str(&listed).unwrap();
+    let sys = ridelab::Model::zhang2016().state_space(None).unwrap();
+    let names = |k: &str| -> Vec<String> {
+        v[k].as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c["name"].as_str().unwrap().to_string())
+            .collect()
+    };
+    let want = |cs: &[ridelab::Channel]| -> Vec<String> {
+        cs.iter().map(|c| c.name.to_string()).collect()
+    };
+    assert_eq!(names("inputs"), want(&sys.inputs));
+    assert_eq!(names("outputs"), want(&sys.outputs));
+    assert_eq!(names("states"), want(&sys.states));
+    assert_eq!(v["outputs"][14]["unit"], "m/s^2");
+}

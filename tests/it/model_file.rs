@@ -303,7 +303,10 @@ fn assumptions_cover_every_field_and_refuse_duplicates() {
         "\"assumptions\":{}",
         "\"assumptions\":{\"half_car.body_mass_kg\":\"a\",\"half_car.body_mass_kg\":\"b\"}",
     );
-    assert!(text.contains("\"b\""), "the duplicate made it into the text");
+    assert!(
+        text.contains("\"b\""),
+        "the duplicate made it into the text"
+    );
     let e = err_of(&text);
     assert!(e.contains("duplicate key 'half_car.body_mass_kg'"), "{e}");
 }
