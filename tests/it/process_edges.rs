@@ -144,7 +144,7 @@ fn freqresp_csv_streams_while_json_is_sized_first() {
     // spot-check rows on both sides of the block edge against the library
     let grid = FrequencyGrid::linear(0.5, 20.0, 200_000).unwrap();
     let sys = siso();
-    for k in [0, 1, 131_071, 131_072, 199_999] {
+    for k in [0, 1, STREAM_BLOCK - 1, STREAM_BLOCK, 199_999] {
         let cells: Vec<f64> = rows[k + 1].split(',').map(|x| x.parse().unwrap()).collect();
         let want = ridelab::lti::freqresp(&sys, &[grid.freq_hz()[k]]).unwrap();
         let h = want.at(0, 0, 0);
