@@ -117,14 +117,17 @@ impl Model {
         }
         // The metadata size is 0 for /dev/zero, a pipe or /dev/stdin: the read itself is
         // bounded, one byte past the limit, so an endless source is refused, not swallowed.
-        let mut bytes = Vec::new();
-        {
+        let bytes = if meta.is_file() {
             use std::io::Read;
+            let mut bytes = Vec::new();
             let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
             file.take(MAX_MODEL_FILE_BYTES + 1)
                 .read_to_end(&mut bytes)
                 .map_err(|e| Error::io(path, e))?;
-        }
+            bytes
+        } else {
+            crate::model::stream_read::read_stream(path, MAX_MODEL_FILE_BYTES + 1)?
+        };
         if bytes.len() as u64 > MAX_MODEL_FILE_BYTES {
             return Err(Error::Parse {
                 file: label,

@@ -5,6 +5,7 @@ pub mod file;
 pub mod half_car;
 pub mod mechanical;
 pub mod quarter_car;
+mod stream_read;
 pub mod variation;
 
 use std::collections::BTreeMap;

@@ -426,3 +426,54 @@ fn concurrent_runs_take_turns_and_lose_nothing() {
         assert!(out.join("summary.md").exists());
     }
 }
+
+/// A FIFO that nothing writes to hung `check` forever; it is refused after the read deadline
+/// (2 s here through the test hook), while a writer that comes late is still read.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_fifo_with_no_writer_is_refused_and_a_late_writer_is_read() {
+    let dir = scratch_dir("edges-fifo");
+    let fifo = dir.join("model");
+    if !Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .is_ok_and(|s| s.success())
+    {
+        eprintln!("no mkfifo here; skipped");
+        return;
+    }
+    let t0 = Instant::now();
+    let out = Command::new(bin())
+        .args(["check", "--model", fifo.to_str().unwrap()])
+        .env("RIDELAB_READ_TIMEOUT_S", "2")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("no complete model file within 2 s"), "{err}");
+    assert!(
+        t0.elapsed() < Duration::from_secs(60),
+        "refused at the deadline"
+    );
+    // a writer one second late
+    let text = std::fs::read(repo_path("data/zhang2016_table1.json")).unwrap();
+    let writer = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || {
+            std::thread::sleep(Duration::from_secs(1));
+            std::fs::write(&fifo, text).unwrap();
+        })
+    };
+    let out = Command::new(bin())
+        .args(["check", "--model", fifo.to_str().unwrap()])
+        .env("RIDELAB_READ_TIMEOUT_S", "30")
+        .output()
+        .unwrap();
+    writer.join().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).starts_with("ok: 'Zhang et al. 2016"));
+}
