@@ -32,6 +32,7 @@ mod rms;
 mod simulate;
 mod study;
 mod sweep;
+mod sweep_cluster;
 mod tf;
 
 use std::path::PathBuf;

@@ -13,18 +13,27 @@ use ridelab::analysis::sweep::{
 };
 use ridelab::lti::FrequencyGrid;
 use ridelab::model::variation::ModelTemplate;
+use ridelab::report::sweep_parts::{self, Manifest};
 use ridelab::report::sweep_table::{sweep_csv, sweep_jsonl};
 use ridelab::{Error, Result};
+
+use super::sweep_cluster::{self, ClusterArgs, LogProgress, MergeArgs, PartFormat};
 
 /// The most design points one run may hold (a guard against a typo in a count).
 const MAX_DESIGNS: usize = 10_000_000;
 
 /// Shown at the end of `ridelab sweep --help` (each is run by the tests).
-pub const EXAMPLES: &str = "Examples:\n  ridelab sweep --vary half_car.front.damping_n_s_per_m=800:2400:5 --metrics peaks,rms --out sweep.csv\n  ridelab sweep --samples 100 --vary half_car.front.spring_stiffness_n_per_m=15000:25000 --vary half_car.rear.spring_stiffness_n_per_m=15000:25000 --shard 1/4 --out part-1.csv";
+pub const EXAMPLES: &str = "Examples:\n  ridelab sweep --vary half_car.front.damping_n_s_per_m=800:2400:5 --metrics peaks,rms --out sweep.csv\n  ridelab sweep --samples 100 --vary half_car.front.spring_stiffness_n_per_m=15000:25000 --vary half_car.rear.spring_stiffness_n_per_m=15000:25000 --shard 1/4 --out part-1.csv\n  ridelab sweep --vary half_car.front.damping_n_s_per_m=800:2400:40 --emit-slurm sweep-dir --tasks 4";
 
 #[derive(Debug, clap::Args)]
-#[command(after_help = EXAMPLES)]
+#[command(
+    after_help = EXAMPLES,
+    args_conflicts_with_subcommands = true,
+    subcommand_negates_reqs = true
+)]
 pub struct Args {
+    #[command(subcommand)]
+    action: Option<Action>,
     #[command(flatten)]
     model: super::ModelArg,
     /// KEY=start:stop:count (grid axis) or, with --samples, KEY=lo:hi. KEY is a dotted
@@ -84,9 +93,19 @@ pub struct Args {
     /// Skip designs that are invalid or fail (listed on stderr) instead of stopping.
     #[arg(long)]
     skip_invalid: bool,
-    /// Output file: .csv or .jsonl (written atomically).
-    #[arg(long, value_name = "FILE")]
-    out: PathBuf,
+    /// Output file: .csv or .jsonl (written atomically); not with --part-of or --emit-slurm.
+    #[arg(long, value_name = "FILE", required_unless_present_any = ["part_of", "emit_slurm"])]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    cluster: ClusterArgs,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum Action {
+    /// Check every part of a sweep directory (--part-of, --emit-slurm) and join them into one
+    /// file, byte for byte the unsharded sweep's output; names any missing or damaged part with
+    /// the command that runs it again.
+    Merge(MergeArgs),
 }
 
 fn parse_number(spec: &str, part: &str) -> Result<f64> {
@@ -193,16 +212,31 @@ enum Format {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let format = match a.out.extension().and_then(|e| e.to_str()) {
-        Some("csv") => Format::Csv,
-        Some("jsonl") => Format::Jsonl,
-        _ => {
+    if let Some(Action::Merge(m)) = a.action {
+        return sweep_cluster::merge(m);
+    }
+    let format = match a
+        .out
+        .as_ref()
+        .map(|o| o.extension().and_then(|e| e.to_str()))
+    {
+        Some(Some("csv")) => Format::Csv,
+        Some(Some("jsonl")) => Format::Jsonl,
+        Some(_) => {
             return Err(Error::InvalidArgument {
                 name: "--out".into(),
-                value: a.out.display().to_string(),
+                value: a
+                    .out
+                    .as_ref()
+                    .map(|o| o.display().to_string())
+                    .unwrap_or_default(),
                 rule: "must end in .csv or .jsonl".into(),
             })
         }
+        None => match a.cluster.format {
+            PartFormat::Csv => Format::Csv,
+            PartFormat::Jsonl => Format::Jsonl,
+        },
     };
     let model = a.model.load()?;
     let label = a
@@ -265,11 +299,53 @@ pub fn run(a: Args) -> Result<()> {
             speed_m_s: a.speed_m_s,
         },
     };
-    let (k, n) = match &a.shard {
-        Some(s) => parse_shard(s)?,
-        None => (1, 1),
+    if a.cluster.resume && a.cluster.part_of.is_none() {
+        return Err(Error::InvalidArgument {
+            name: "--resume".into(),
+            value: "(set)".into(),
+            rule: "needs --part-of DIR (it skips a shard whose part there is complete)".into(),
+        });
+    }
+    let total = sweep.points.len();
+    let ext = match format {
+        Format::Csv => "csv",
+        Format::Jsonl => "jsonl",
     };
-    let range = shard_range(sweep.points.len(), k, n)?;
+    if let Some(dir) = &a.cluster.emit_slurm {
+        let tasks = a.cluster.tasks.unwrap_or(4);
+        check_tasks(tasks, total)?;
+        let m = Manifest::new(canonical_args(&a)?, fingerprint(&model), total, tasks, ext);
+        return sweep_cluster::emit_slurm(dir, &m, &a.cluster);
+    }
+    let (k, n) = match (&a.shard, a.cluster.shard_from_env) {
+        (Some(s), _) => parse_shard(s)?,
+        (None, true) => sweep_cluster::shard_from_env(a.cluster.tasks)?,
+        (None, false) => (1, 1),
+    };
+    let range = shard_range(total, k, n)?;
+    let part = match &a.cluster.part_of {
+        Some(dir) => {
+            check_tasks(n, total)?;
+            let m = Manifest::new(canonical_args(&a)?, fingerprint(&model), total, n, ext);
+            let m = sweep_cluster::manifest_for(dir, m)?;
+            if a.cluster.resume {
+                if let Some(rows) = sweep_cluster::already_done(dir, &m, k) {
+                    eprintln!(
+                        "sweep: part {k} of {n} in {} is complete ({rows} rows), skipped (--resume)",
+                        dir.display()
+                    );
+                    return Ok(());
+                }
+            }
+            Some((dir.clone(), m))
+        }
+        None => None,
+    };
+    let target = match (&part, &a.out) {
+        (Some((dir, m)), _) => dir.join(m.part_name(k)),
+        (None, Some(out)) => out.clone(),
+        (None, None) => unreachable!("clap requires --out without --part-of"),
+    };
 
     let bar = if std::io::stderr().is_terminal() && range.len() >= 200 {
         let b = ProgressBar::new(range.len() as u64);
@@ -281,8 +357,16 @@ pub fn run(a: Args) -> Result<()> {
     } else {
         ProgressBar::hidden()
     };
+    // off a terminal (a scheduler's log), a line every few seconds instead of a bar
+    let log = (!std::io::stderr().is_terminal() && (n > 1 || range.len() >= 200))
+        .then(|| LogProgress::new(format!("sweep shard {k}/{n}"), range.len()));
     let started = Instant::now();
-    let outcomes = sweep.run(range.clone(), &|| bar.inc(1));
+    let outcomes = sweep.run(range.clone(), &|| {
+        bar.inc(1);
+        if let Some(l) = &log {
+            l.inc();
+        }
+    });
     bar.finish_and_clear();
     let elapsed = started.elapsed().as_secs_f64();
 
@@ -306,15 +390,16 @@ pub fn run(a: Args) -> Result<()> {
             eprintln!("skipped design {index} ({at}): {reason}");
         }
     }
-    if invalid > 0 && invalid == outcomes.len() {
+    let header_needed = k == 1 && matches!(format, Format::Csv);
+    if invalid > 0 && invalid == outcomes.len() && (n == 1 || header_needed) {
         // an empty file (no header either) would pass for a result
         return Err(Error::InvalidArgument {
             name: "--skip-invalid".into(),
             value: format!("{invalid} of {invalid} designs skipped"),
             rule: format!(
-                "every design of this run is invalid (reasons above), so there is nothing to write; \
-                 narrow the ranges; {} was not written",
-                a.out.display()
+                "every design of this run is invalid (reasons above), so there is nothing to write \
+                 (not even the CSV header); narrow the ranges; {} was not written",
+                target.display()
             ),
         });
     }
@@ -322,16 +407,84 @@ pub fn run(a: Args) -> Result<()> {
         Format::Csv => sweep_csv(&sweep.keys, &outcomes, k == 1),
         Format::Jsonl => sweep_jsonl(&sweep.keys, &outcomes),
     };
-    super::emit(Some(&a.out), &text)?;
+    match &part {
+        Some((dir, m)) => {
+            let rows = outcomes.len() - invalid;
+            sweep_parts::write_part(dir, m, k, text.as_bytes(), rows)?;
+        }
+        None => super::emit(Some(&target), &text)?,
+    }
     eprintln!(
         "sweep: {} designs (shard {k}/{n}: {}..{}), {invalid} skipped, {:.0} designs/s, wrote {}",
         range.len(),
         range.start,
         range.end,
         range.len() as f64 / elapsed.max(1e-9),
-        a.out.display()
+        target.display()
     );
     Ok(())
+}
+
+fn check_tasks(tasks: usize, designs: usize) -> Result<()> {
+    if tasks == 0 || tasks > designs {
+        return Err(Error::InvalidArgument {
+            name: "--tasks".into(),
+            value: tasks.to_string(),
+            rule: format!("must be between 1 and the number of designs ({designs})"),
+        });
+    }
+    Ok(())
+}
+
+/// The sweep's arguments in one canonical form (what the manifest records and every shard's
+/// command repeats): the model's path absolute, defaults written out.
+fn canonical_args(a: &Args) -> Result<Vec<String>> {
+    let mut w: Vec<String> = Vec::new();
+    if let Some(p) = &a.model.path {
+        let abs = std::fs::canonicalize(p).map_err(|e| Error::io(p, e))?;
+        w.extend(["--model".into(), abs.display().to_string()]);
+    }
+    for v in &a.vary {
+        w.extend(["--vary".into(), v.clone()]);
+    }
+    if let Some(n) = a.samples {
+        w.extend([
+            "--samples".into(),
+            n.to_string(),
+            "--seed".into(),
+            a.seed.to_string(),
+        ]);
+    }
+    if let Some(d) = &a.design {
+        w.extend(["--design".into(), d.clone()]);
+    }
+    if !a.metrics.is_empty() {
+        w.extend(["--metrics".into(), a.metrics.join(",")]);
+    }
+    w.extend([
+        "--fmin-hz".into(),
+        a.fmin_hz.to_string(),
+        "--fmax-hz".into(),
+        a.fmax_hz.to_string(),
+        "--points".into(),
+        a.points.to_string(),
+        "--road".into(),
+        a.road.to_string(),
+        "--speed-m-s".into(),
+        a.speed_m_s.to_string(),
+    ]);
+    if a.skip_invalid {
+        w.push("--skip-invalid".into());
+    }
+    Ok(w)
+}
+
+/// The model as parsed, fingerprinted (the file may change between the split and a re-run).
+fn fingerprint(model: &ridelab::Model) -> String {
+    format!(
+        "{:016x}",
+        sweep_parts::fnv1a64(model.to_json().to_string().as_bytes())
+    )
 }
 
 fn describe(keys: &[String], values: &[f64]) -> String {

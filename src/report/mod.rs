@@ -8,6 +8,7 @@ pub mod modes;
 pub mod ride;
 pub mod study;
 pub mod summary;
+pub mod sweep_parts;
 pub mod sweep_table;
 pub mod time_domain;
 pub mod time_table;

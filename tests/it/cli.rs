@@ -1140,7 +1140,7 @@ fn every_subcommand_shows_examples_that_run() {
             let name = &line[open + 1..open + line[open..].find('>').unwrap()];
             assert!(
                 name.chars()
-                    .all(|ch| ch.is_ascii_uppercase() || ch.is_ascii_digit() || "=/".contains(ch)),
+                    .all(|ch| ch.is_ascii_uppercase() || ch.is_ascii_digit() || "=/:".contains(ch)),
                 "ridelab {c}: metavar <{name}> is not a word: {line}"
             );
         }

@@ -26,6 +26,7 @@ mod simulate_cli;
 mod study;
 mod svg_structure;
 mod sweep;
+mod sweep_cluster;
 mod time_controlled;
 mod time_golden;
 mod time_linear;

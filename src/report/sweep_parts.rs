@@ -1,0 +1,349 @@
+//! A sweep split into shards on a cluster: the directory's manifest (`sweep.json`: the exact
+//! arguments, the ridelab version, the split), each shard's part file with a `.done` sidecar
+//! (row count, byte count, checksum), and the checks that decide whether a part can be merged
+//! or must be run again. Running shards and writing scheduler scripts is the CLI's business.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::analysis::sweep::shard_range;
+use crate::atomic;
+use crate::error::{Error, Result};
+
+/// The manifest's file name inside a sweep directory.
+pub const MANIFEST: &str = "sweep.json";
+
+/// What every shard of one sweep shares; `sweep_id` fingerprints the rest.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    pub sweep_id: String,
+    pub ridelab_version: String,
+    /// The sweep's arguments, as `ridelab sweep` takes them (no --shard, --out or cluster
+    /// options), with the model file's path made absolute.
+    pub args: Vec<String>,
+    /// Fingerprint of the model as parsed (the file may be edited after the split).
+    pub model_fingerprint: String,
+    pub designs: usize,
+    pub tasks: usize,
+    /// `csv` or `jsonl`.
+    pub format: String,
+}
+
+impl Manifest {
+    /// The manifest of a sweep; `sweep_id` is computed from the other fields.
+    pub fn new(
+        args: Vec<String>,
+        model_fingerprint: String,
+        designs: usize,
+        tasks: usize,
+        format: &str,
+    ) -> Manifest {
+        let version = env!("CARGO_PKG_VERSION").to_string();
+        let mut text = format!("{version}\0{model_fingerprint}\0{designs}\0{format}");
+        for a in &args {
+            text.push('\0');
+            text.push_str(a);
+        }
+        Manifest {
+            sweep_id: format!("{:016x}", fnv1a64(text.as_bytes())),
+            ridelab_version: version,
+            args,
+            model_fingerprint,
+            designs,
+            tasks,
+            format: format.to_string(),
+        }
+    }
+
+    pub fn read(dir: &Path) -> Result<Option<Manifest>> {
+        let path = dir.join(MANIFEST);
+        match std::fs::read_to_string(&path) {
+            Ok(text) => serde_json::from_str(&text)
+                .map(Some)
+                .map_err(|e| Error::Parse {
+                    file: path.display().to_string(),
+                    message: format!("not a ridelab sweep manifest: {e}"),
+                }),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
+            Err(e) => Err(Error::io(path, e)),
+        }
+    }
+
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        let text = serde_json::to_string_pretty(self).expect("a manifest serialises") + "\n";
+        atomic::write(&dir.join(MANIFEST), text.as_bytes())
+    }
+
+    /// `part-K-of-N.csv`.
+    pub fn part_name(&self, k: usize) -> String {
+        format!("part-{k}-of-{}.{}", self.tasks, self.format)
+    }
+}
+
+/// The sidecar written after a part is in place: a part without one, or whose bytes do not
+/// match it, is not merged.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PartRecord {
+    pub sweep_id: String,
+    pub ridelab_version: String,
+    pub shard: usize,
+    pub of: usize,
+    /// Design indices `[start, end)` this shard evaluated.
+    pub designs: [usize; 2],
+    /// Data rows written (designs skipped under --skip-invalid have none).
+    pub rows: usize,
+    pub bytes: u64,
+    pub fnv1a64: String,
+}
+
+/// The sidecar's path for a part.
+pub fn sidecar_path(part: &Path) -> PathBuf {
+    let mut name = part.file_name().unwrap_or_default().to_os_string();
+    name.push(".done");
+    part.with_file_name(name)
+}
+
+/// Writes shard `k`'s part and then its sidecar, each atomically: killed at any point, the
+/// shard leaves either nothing merge accepts or a complete part.
+pub fn write_part(
+    dir: &Path,
+    manifest: &Manifest,
+    k: usize,
+    bytes: &[u8],
+    rows: usize,
+) -> Result<PathBuf> {
+    let range = shard_range(manifest.designs, k, manifest.tasks)?;
+    let part = dir.join(manifest.part_name(k));
+    let _ = std::fs::remove_file(sidecar_path(&part)); // the old sidecar never vouches for new bytes
+    atomic::write(&part, bytes)?;
+    if let Ok(spec) = std::env::var("RIDELAB_TEST_KILL_AFTER_PART") {
+        // test hook: die between the part and its sidecar, as a preempted task would
+        if spec == k.to_string() {
+            std::process::abort();
+        }
+    }
+    let record = PartRecord {
+        sweep_id: manifest.sweep_id.clone(),
+        ridelab_version: manifest.ridelab_version.clone(),
+        shard: k,
+        of: manifest.tasks,
+        designs: [range.start, range.end],
+        rows,
+        bytes: bytes.len() as u64,
+        fnv1a64: format!("{:016x}", fnv1a64(bytes)),
+    };
+    let text = serde_json::to_string_pretty(&record).expect("a record serialises") + "\n";
+    atomic::write(&sidecar_path(&part), text.as_bytes())?;
+    Ok(part)
+}
+
+/// Why a part cannot be merged.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PartProblem {
+    Missing,
+    /// The part is there but its sidecar is not: the shard died before it finished.
+    Incomplete,
+    /// The sidecar belongs to another sweep (other arguments, model or version).
+    Foreign {
+        sweep_id: String,
+        version: String,
+    },
+    /// The sidecar names another shard or split, or another design range.
+    Mismatched(String),
+    /// The bytes are not the ones the sidecar vouches for (truncated, edited).
+    Damaged(String),
+}
+
+impl std::fmt::Display for PartProblem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PartProblem::Missing => write!(f, "missing"),
+            PartProblem::Incomplete => write!(f, "incomplete (no .done sidecar: the shard did not finish)"),
+            PartProblem::Foreign { sweep_id, version } => write!(
+                f,
+                "from another sweep (id {sweep_id}, ridelab {version}): other arguments, model or version"
+            ),
+            PartProblem::Mismatched(why) => write!(f, "mismatched: {why}"),
+            PartProblem::Damaged(why) => write!(f, "damaged: {why}"),
+        }
+    }
+}
+
+/// Checks shard `k`'s part in `dir` against the manifest; `Ok(rows)` if it can be merged.
+pub fn check_part(
+    dir: &Path,
+    manifest: &Manifest,
+    k: usize,
+) -> std::result::Result<usize, PartProblem> {
+    let part = dir.join(manifest.part_name(k));
+    let bytes = match std::fs::read(&part) {
+        Ok(b) => b,
+        Err(_) => return Err(PartProblem::Missing),
+    };
+    let Ok(text) = std::fs::read_to_string(sidecar_path(&part)) else {
+        return Err(PartProblem::Incomplete);
+    };
+    let record: PartRecord = serde_json::from_str(&text)
+        .map_err(|e| PartProblem::Damaged(format!("unreadable sidecar ({e})")))?;
+    if record.sweep_id != manifest.sweep_id {
+        return Err(PartProblem::Foreign {
+            sweep_id: record.sweep_id,
+            version: record.ridelab_version,
+        });
+    }
+    let range = shard_range(manifest.designs, k, manifest.tasks)
+        .map_err(|e| PartProblem::Mismatched(e.to_string()))?;
+    if record.shard != k
+        || record.of != manifest.tasks
+        || record.designs != [range.start, range.end]
+    {
+        return Err(PartProblem::Mismatched(format!(
+            "the sidecar says shard {}/{} over designs {}..{}, this is shard {k}/{} over {}..{}",
+            record.shard,
+            record.of,
+            record.designs[0],
+            record.designs[1],
+            manifest.tasks,
+            range.start,
+            range.end
+        )));
+    }
+    if record.bytes != bytes.len() as u64 {
+        return Err(PartProblem::Damaged(format!(
+            "{} bytes, the shard wrote {}",
+            bytes.len(),
+            record.bytes
+        )));
+    }
+    let sum = format!("{:016x}", fnv1a64(&bytes));
+    if sum != record.fnv1a64 {
+        return Err(PartProblem::Damaged(format!(
+            "checksum {sum}, the shard wrote {}",
+            record.fnv1a64
+        )));
+    }
+    Ok(record.rows)
+}
+
+/// Part files in `dir` that belong to no shard of this split (another N, or K > N): merging
+/// beside them would double-count designs.
+pub fn stray_parts(dir: &Path, manifest: &Manifest) -> Vec<String> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut stray: Vec<String> = entries
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("part-") && !n.ends_with(".done"))
+        .filter(|n| !(1..=manifest.tasks).any(|k| *n == manifest.part_name(k)))
+        .collect();
+    stray.sort();
+    stray
+}
+
+/// The merged output (the parts in shard order, which is the unsharded sweep's output byte
+/// for byte), or every problem found, by shard.
+pub fn merge(
+    dir: &Path,
+    manifest: &Manifest,
+) -> std::result::Result<Vec<u8>, Vec<(usize, PartProblem)>> {
+    let mut problems = Vec::new();
+    for k in 1..=manifest.tasks {
+        if let Err(p) = check_part(dir, manifest, k) {
+            problems.push((k, p));
+        }
+    }
+    for name in stray_parts(dir, manifest) {
+        problems.push((
+            0,
+            PartProblem::Mismatched(format!(
+                "{name} is not a part of this {}-way split (remove it)",
+                manifest.tasks
+            )),
+        ));
+    }
+    if !problems.is_empty() {
+        return Err(problems);
+    }
+    let mut out = Vec::new();
+    for k in 1..=manifest.tasks {
+        match std::fs::read(dir.join(manifest.part_name(k))) {
+            Ok(b) => out.extend_from_slice(&b),
+            Err(_) => return Err(vec![(k, PartProblem::Missing)]),
+        }
+    }
+    Ok(out)
+}
+
+/// FNV-1a, 64 bit: a checksum against truncation and edits (not against an adversary).
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fnv1a64_matches_the_reference_vectors() {
+        assert_eq!(fnv1a64(b""), 0xcbf29ce484222325);
+        assert_eq!(fnv1a64(b"a"), 0xaf63dc4c8601ec8c);
+        assert_eq!(fnv1a64(b"foobar"), 0x85944171f73967e8);
+    }
+
+    #[test]
+    fn the_sweep_id_changes_with_every_field() {
+        let base = Manifest::new(
+            vec!["--vary".into(), "k=1:2:3".into()],
+            "m".into(),
+            3,
+            2,
+            "csv",
+        );
+        let other = [
+            Manifest::new(
+                vec!["--vary".into(), "k=1:2:4".into()],
+                "m".into(),
+                3,
+                2,
+                "csv",
+            ),
+            Manifest::new(
+                vec!["--vary".into(), "k=1:2:3".into()],
+                "n".into(),
+                3,
+                2,
+                "csv",
+            ),
+            Manifest::new(
+                vec!["--vary".into(), "k=1:2:3".into()],
+                "m".into(),
+                4,
+                2,
+                "csv",
+            ),
+            Manifest::new(
+                vec!["--vary".into(), "k=1:2:3".into()],
+                "m".into(),
+                3,
+                2,
+                "jsonl",
+            ),
+        ];
+        for o in &other {
+            assert_ne!(o.sweep_id, base.sweep_id, "{o:?}");
+        }
+        // the split itself is not part of the identity: a re-split is the same sweep
+        let resplit = Manifest::new(
+            vec!["--vary".into(), "k=1:2:3".into()],
+            "m".into(),
+            3,
+            5,
+            "csv",
+        );
+        assert_eq!(resplit.sweep_id, base.sweep_id);
+    }
+}
