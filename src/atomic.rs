@@ -159,6 +159,11 @@ impl Drop for StreamFile {
 /// The file that marks a directory as written by `ridelab report`, listing what it wrote.
 pub const REPORT_MARKER: &str = ".ridelab-report";
 
+/// The pid of the run that swapped a report directory in, present only until that run has
+/// finished carrying the user's files over: how the next run tells an interrupted swap's
+/// leftover (the previous report) from a half-written new one. A finished report has none.
+pub const RUN_MARKER: &str = ".ridelab-run";
+
 /// Writes a set of files as one directory, replacing an earlier run's directory as a whole:
 /// everything goes into a temporary sibling first, then one atomic exchange
 /// (`renameat2(RENAME_EXCHANGE)` on Linux) swaps it in, so at every instant the directory holds
@@ -245,30 +250,38 @@ pub fn write_report_dir(dir: &Path, files: &[(String, Vec<u8>)], force: bool) ->
             std::fs::write(tmp.join(n), bytes).map_err(io(&tmp.join(n)))?;
             pause();
         }
-        std::fs::write(tmp.join(REPORT_MARKER), &marker).map_err(io(&tmp))
+        std::fs::write(tmp.join(REPORT_MARKER), &marker).map_err(io(&tmp))?;
+        std::fs::write(tmp.join(RUN_MARKER), pid.to_string()).map_err(io(&tmp))
     })();
     if let Err(e) = filled {
         // a full disk must not stay full of our half-written report
         let _ = std::fs::remove_dir_all(&tmp);
         return Err(e);
     }
+    let finish = || {
+        let _ = std::fs::remove_file(dir.join(RUN_MARKER));
+        Ok(())
+    };
     if !dir.exists() {
-        return std::fs::rename(&tmp, dir).map_err(io(dir));
+        std::fs::rename(&tmp, dir).map_err(io(dir))?;
+        return finish();
     }
     // test hook: the two-rename swap of systems without an exchange
     let may_exchange = std::env::var_os("RIDELAB_TEST_NO_EXCHANGE").is_none();
     if may_exchange && exchange(&tmp, dir).map_err(io(dir))? {
-        // `tmp` now holds the previous report (the new marker names this pid, which is how an
+        // `tmp` now holds the previous report (the run marker names this pid, which is how an
         // interrupted run's leftover is told apart from a half-written new one)
         pause();
-        return carry_over(&tmp, dir);
+        carry_over(&tmp, dir)?;
+        return finish();
     }
     let old = parent.join(format!(".{name}.old-{pid}"));
     std::fs::rename(dir, &old).map_err(io(dir))?;
     pause();
     std::fs::rename(&tmp, dir).map_err(io(dir))?;
     pause();
-    carry_over(&old, dir)
+    carry_over(&old, dir)?;
+    finish()
 }
 
 /// Swaps two directories atomically; `Ok(false)` where the system cannot.
@@ -325,7 +338,7 @@ fn carry_over(old: &Path, dir: &Path) -> Result<()> {
     for entry in std::fs::read_dir(old).map_err(io(old))? {
         let entry = entry.map_err(io(old))?;
         let n = entry.file_name().to_string_lossy().into_owned();
-        if n == REPORT_MARKER || previous.contains(&n) {
+        if n == REPORT_MARKER || n == RUN_MARKER || previous.contains(&n) {
             let _ = std::fs::remove_file(entry.path());
         } else if !dir.join(&n).exists() {
             std::fs::rename(entry.path(), dir.join(&n)).map_err(io(&entry.path()))?;
@@ -337,9 +350,7 @@ fn carry_over(old: &Path, dir: &Path) -> Result<()> {
 
 fn marker_text(files: &[(String, Vec<u8>)]) -> String {
     let names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
-    serde_json::json!({"written_by": "ridelab report", "pid": std::process::id(), "files": names})
-        .to_string()
-        + "\n"
+    serde_json::json!({"written_by": "ridelab report", "files": names}).to_string() + "\n"
 }
 
 fn marker_files(text: &str) -> Vec<String> {
@@ -355,18 +366,18 @@ fn marker_files(text: &str) -> Vec<String> {
 }
 
 fn marker_pid(dir: &Path) -> Option<u64> {
-    let text = std::fs::read_to_string(dir.join(REPORT_MARKER)).ok()?;
-    serde_json::from_str::<serde_json::Value>(&text)
+    std::fs::read_to_string(dir.join(RUN_MARKER))
         .ok()?
-        .get("pid")?
-        .as_u64()
+        .trim()
+        .parse()
+        .ok()
 }
 
 /// Finishes what an interrupted run left behind (called under the parent's lock, so no other
 /// run is writing): `.NAME.old-PID` is the previous report — put back if the swap did not
 /// finish, else its foreign files are carried over; `.NAME.tmp-PID` is either a half-written
-/// report (removed) or, when the directory's marker names that PID, the previous report after
-/// the exchange (its foreign files are carried over).
+/// report (removed) or, when the directory's run marker names that PID, the previous report
+/// after the exchange (its foreign files are carried over).
 fn recover_interrupted(parent: &Path, name: &str, dir: &Path) -> Result<()> {
     let Ok(entries) = std::fs::read_dir(parent) else {
         return Ok(());
@@ -392,7 +403,8 @@ fn recover_interrupted(parent: &Path, name: &str, dir: &Path) -> Result<()> {
             }
             "old" => carry_over(&entry.path(), dir)?,
             "tmp" if pid.is_some() && marker_pid(dir) == pid.map(u64::from) => {
-                carry_over(&entry.path(), dir)?
+                carry_over(&entry.path(), dir)?;
+                let _ = std::fs::remove_file(dir.join(RUN_MARKER));
             }
             "tmp" => {
                 let _ = std::fs::remove_dir_all(entry.path());

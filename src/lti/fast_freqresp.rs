@@ -156,17 +156,7 @@ impl ResponsePlan {
                 // A small pivot means jω may be near an eigenvalue: then the reference path's
                 // rule decides (|jω − λ| ≤ 1e-12 (1 + ‖A‖max) refuses), so the paths agree.
                 if r.min_pivot <= SUSPECT_PIVOT || r.first_nonfinite.is_some() {
-                    let poles = sys.poles()?;
-                    let tol = crate::lti::freqresp::pole_tolerance(sys);
-                    for &f in freq_hz {
-                        if let Some(p) = crate::lti::freqresp::pole_near(&poles, f, tol) {
-                            return Err(Error::PoleOnGrid {
-                                freq_hz: f,
-                                pole_re: p.re,
-                                pole_im: p.im,
-                            });
-                        }
-                    }
+                    crate::lti::freqresp::refuse_poles_on_grid(sys, freq_hz)?;
                 }
                 r
             }
@@ -352,17 +342,7 @@ where
 {
     let scaled = crate::lti::scaling::coordinates_for_stiff(sys).map(|s| s.apply(sys));
     let sys = scaled.as_ref().unwrap_or(sys);
-    let poles = sys.poles()?;
-    let tol = crate::lti::freqresp::pole_tolerance(sys);
-    for &f in freq_hz {
-        if let Some(p) = crate::lti::freqresp::pole_near(&poles, f, tol) {
-            return Err(Error::PoleOnGrid {
-                freq_hz: f,
-                pole_re: p.re,
-                pole_im: p.im,
-            });
-        }
-    }
+    crate::lti::freqresp::refuse_poles_on_grid(sys, freq_hz)?;
     let plan = match path {
         ResponsePath::Lu => None,
         _ => Some(ResponsePlan::new(sys, path, freq_hz.len())?),

@@ -143,6 +143,23 @@ pub fn pole_near(poles: &[c64], freq_hz: f64, tol: f64) -> Option<c64> {
     poles.iter().copied().find(|p| (s - p).norm() <= tol)
 }
 
+/// Refuses the first frequency of `freq_hz` that lies on a pole of `sys` by the reference rule
+/// ([`pole_tolerance`]), naming it and the pole.
+pub fn refuse_poles_on_grid(sys: &StateSpace, freq_hz: &[f64]) -> Result<()> {
+    let poles = sys.poles()?;
+    let tol = pole_tolerance(sys);
+    for &f in freq_hz {
+        if let Some(p) = pole_near(&poles, f, tol) {
+            return Err(Error::PoleOnGrid {
+                freq_hz: f,
+                pole_re: p.re,
+                pole_im: p.im,
+            });
+        }
+    }
+    Ok(())
+}
+
 /// Evaluates the response at every frequency (Hz) of `freq_hz`.
 ///
 /// A frequency within `1e-12 · (1 + ‖A‖_max)` rad/s of a pole — closer than the eigenvalues

@@ -2,6 +2,7 @@
 //! CSV data, `summary.md` and a self-contained `index.html`. Every file is rendered in memory
 //! first and then written atomically, so a failure never leaves a half-written report.
 
+pub mod claims;
 pub mod data;
 pub mod html;
 pub mod modes;
@@ -100,12 +101,41 @@ pub fn render_coupling_report(model: &Model) -> Result<(DesignComparison, Vec<Re
     ));
     let time = time_domain::zhang_section(model, &cmp)?;
     files.extend(time.files.iter().cloned());
+    // the ledger holds the paper's statements, so only for the paper's own car
+    let (claims_md, claims_html) = match (is_zhang_table1(model), time.runsets.as_slice()) {
+        (true, [fig6, fig8, fig11]) => {
+            let paper = "Zhang et al. (2016)";
+            let ledger = claims::zhang2016(&claims::ZhangEvidence {
+                comparison: &cmp,
+                modes: &all_modes,
+                fig6,
+                fig8,
+                fig11,
+            });
+            let doc = claims::claims_json(paper, &ledger);
+            data::ensure_no_null(&doc, "$")?;
+            files.push((
+                "claims.json".into(),
+                (serde_json::to_string_pretty(&doc)
+                    .map_err(|e| Error::Numerical(e.to_string()))?
+                    + "\n")
+                    .into_bytes(),
+            ));
+            (
+                claims::claims_markdown(paper, &ledger),
+                claims::claims_html(paper, &ledger),
+            )
+        }
+        _ => (String::new(), String::new()),
+    };
     let summary = summary::summary_markdown(model, &cmp, &svg_names)
+        + &claims_md
         + &modes::modes_markdown(&all_modes, &mode_svg_names)
         + &ride::ride_markdown(&study, &ride_svg_names)
         + &time.markdown;
     files.push(("summary.md".into(), summary.into_bytes()));
-    let modes_html = modes::modes_html(&all_modes, &mode_svgs)
+    let modes_html = claims_html
+        + &modes::modes_html(&all_modes, &mode_svgs)
         + &ride::ride_html(&study, &ride_svgs)
         + &time.html;
     files.push((
@@ -113,6 +143,11 @@ pub fn render_coupling_report(model: &Model) -> Result<(DesignComparison, Vec<Re
         html::index_html(model, &cmp, &panels, &modes_html).into_bytes(),
     ));
     Ok((cmp, files))
+}
+
+/// True for the car of Zhang et al. (2016) Table 1 (the built-in model, or a file equal to it).
+pub fn is_zhang_table1(model: &Model) -> bool {
+    model.to_json().get("half_car") == Model::zhang2016().to_json().get("half_car")
 }
 
 /// Renders the report in memory and writes it into `dir` as a whole (created if missing).

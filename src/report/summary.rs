@@ -85,14 +85,26 @@ pub fn findings(cmp: &DesignComparison) -> Vec<String> {
                 |best, (f, v)| if *v > best.0 { (*v, *f) } else { best },
             )
     };
-    let (c_hop, _) = band_max(HalfCarDesign::Coupled, "t_dr");
+    let (c_hop, c_hop_f) = band_max(HalfCarDesign::Coupled, "t_dr");
     let (d_hop, d_hop_f) = band_max(HalfCarDesign::DualDamper, "t_dr");
     if c_hop > 0.0 && d_hop > 1.5 * c_hop {
+        // compare at the same frequency: the coupled car's own maximum lies elsewhere
+        let coupled_at = cmp
+            .designs
+            .iter()
+            .find(|x| x.design == HalfCarDesign::Coupled)
+            .map(|x| {
+                let c = x.curve("t_dr");
+                let k = cmp.freq_hz.iter().position(|&f| f == d_hop_f).unwrap_or(0);
+                c.values[k]
+            })
+            .unwrap_or(f64::NAN);
         out.push(format!(
             "Rear travel around wheel hop (≥ {WHEEL_HOP_BAND_HZ} Hz): the dual damper raises T_dr to {d_hop:.3} at {d_hop_f:.2} Hz, \
-             {:.1}× the coupled car's {c_hop:.3}: its rear force F_ur = -g φ'' drives the rear wheel with the front's \
+             where the coupled car's is {coupled_at:.4} ({:.0}×; the coupled car's own maximum above {WHEEL_HOP_BAND_HZ} Hz is \
+             {c_hop:.3} at {c_hop_f:.2} Hz): its rear force F_ur = -g φ'' drives the rear wheel with the front's \
              wheel-hop pitch, so the rear suspension works harder, not less.",
-            d_hop / c_hop
+            d_hop / coupled_at
         ));
     }
     let rms: Vec<_> = HalfCarDesign::ALL

@@ -28,6 +28,8 @@ pub struct Section {
     pub markdown: String,
     pub html: String,
     pub files: Vec<RenderedFile>,
+    /// The runs behind the section (Figs. 6, 8, 11 for Zhang), for the claims ledger.
+    pub runsets: Vec<RunSet>,
 }
 
 fn svg_file(set: &RunSet) -> Result<RenderedFile> {
@@ -93,12 +95,13 @@ fn peak_abs(set: &RunSet, run: &str, output: &str) -> f64 {
         .map_or(f64::NAN, |e| e.max.abs().max(e.min.abs()))
 }
 
-/// The fraction of samples before `until_s` with the front MR command at its maximum.
-fn full_voltage_fraction(set: &RunSet, run: &str, until_s: f64) -> f64 {
+/// The fraction of samples before `until_s` with one corner's (`front`, `rear`) MR command
+/// at its maximum.
+fn full_voltage_fraction(set: &RunSet, run: &str, corner: &str, until_s: f64) -> f64 {
     let Some((_, r)) = set.runs.iter().find(|(l, _)| l == run) else {
         return f64::NAN;
     };
-    let Ok(cmd) = r.series("front_mr_command") else {
+    let Ok(cmd) = r.series(&format!("{corner}_mr_command")) else {
         return f64::NAN;
     };
     let n = r.time_s.partition_point(|&t| t < until_s).max(1);
@@ -128,7 +131,7 @@ pub fn zhang_time_findings(fig8: &RunSet, fig11: &RunSet) -> Vec<String> {
     let mr = "semi_decoupled_mr";
     let c11 = peak_abs(fig11, "coupled", "pitch_accel");
     out.push(format!(
-        "Semi-decoupled with MR dampers (Fig. 11): peak |pitch accel| {:.3} rad/s² ({:+.1} % against coupled, dual damper {:+.1} %), peak |body accel| {:.3} m/s² ({:+.1} %), peak |rear travel| {:.2} mm ({:+.1} %). The front damper is at full voltage only {:.0} % of the first 2 s: at 0 V its force (c0a = 2100 N s/m between wheel and road) already exceeds the desired |K_c φ''| most of the time, which is also why the wheel-hop peak of T_df drops.",
+        "Semi-decoupled with MR dampers (Fig. 11): peak |pitch accel| {:.3} rad/s² ({:+.1} % against coupled, dual damper {:+.1} %), peak |body accel| {:.3} m/s² ({:+.1} %), peak |rear travel| {:.2} mm ({:+.1} %). The front damper is at full voltage only {:.0} % of the first 2 s (the rear {:.0} %): at 0 V its force (c0a = 2100 N s/m between wheel and road) already exceeds the desired |K_c φ''| most of the time, which is also why the wheel-hop peak of T_df drops.",
         peak_abs(fig11, mr, "pitch_accel"),
         pct(peak_abs(fig11, mr, "pitch_accel"), c11),
         pct(peak_abs(fig11, "dual_damper", "pitch_accel"), c11),
@@ -136,7 +139,8 @@ pub fn zhang_time_findings(fig8: &RunSet, fig11: &RunSet) -> Vec<String> {
         pct(peak_abs(fig11, mr, "body_accel"), peak_abs(fig11, "coupled", "body_accel")),
         1e3 * peak_abs(fig11, mr, "rear_travel"),
         pct(peak_abs(fig11, mr, "rear_travel"), peak_abs(fig11, "coupled", "rear_travel")),
-        100.0 * full_voltage_fraction(fig11, mr, 2.0),
+        100.0 * full_voltage_fraction(fig11, mr, "front", 2.0),
+        100.0 * full_voltage_fraction(fig11, mr, "rear", 2.0),
     ));
     out
 }
@@ -270,6 +274,7 @@ pub fn zhang_section(model: &Model, cmp: &DesignComparison) -> Result<Section> {
         );
     }
     let _ = writeln!(h, "<h3>Equivalent transmissibility of the semi-decoupled design</h3>\n<figure id=\"fig_equivalent_transmissibility.svg\">\n{eq_svg}\n</figure>");
+    sec.runsets = vec![fig6, fig8, fig11];
     Ok(sec)
 }
 

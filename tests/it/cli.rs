@@ -43,6 +43,7 @@ fn report_writes_every_file_and_nothing_else() {
     names.sort();
     let want = [
         ".ridelab-report",
+        "claims.json",
         "data.json",
         "fig11_semi_decoupled.svg",
         "fig6_forces.svg",
@@ -1072,15 +1073,7 @@ fn a_full_disk_during_report_leaves_nothing_behind() {
 /// print readably (`1e-8`, not `0.00000001`).
 #[test]
 fn every_option_has_a_description() {
-    let top = ok_stdout(&["--help"]);
-    let subcommands: Vec<String> = top
-        .lines()
-        .skip_while(|l| !l.starts_with("Commands:"))
-        .skip(1)
-        .take_while(|l| l.starts_with("  "))
-        .filter_map(|l| l.split_whitespace().next().map(String::from))
-        .filter(|c| c != "help")
-        .collect();
+    let subcommands = subcommands();
     assert!(subcommands.len() >= 10, "{subcommands:?}");
     for c in &subcommands {
         let help = ok_stdout(&[c.as_str(), "-h"]);

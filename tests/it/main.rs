@@ -6,6 +6,7 @@ mod common;
 
 mod accuracy;
 mod bad_inputs;
+mod claims;
 mod cli;
 mod decoupling;
 mod eigen_routes;

@@ -374,12 +374,12 @@ fn killed_right_after_the_swap_the_users_file_survives() {
     assert!(study(&out, "0").status().unwrap().success());
     std::fs::write(out.join("my_notes.txt"), "keep").unwrap();
     let mut child = study(&out, "300").spawn().unwrap();
-    let ours = format!("\"pid\":{}", child.id());
+    let ours = child.id().to_string();
     let t0 = Instant::now();
     loop {
         assert!(out.is_dir(), "the report directory is never absent");
-        let marker = std::fs::read_to_string(out.join(".ridelab-report")).unwrap_or_default();
-        if marker.contains(&ours) {
+        let marker = std::fs::read_to_string(out.join(".ridelab-run")).unwrap_or_default();
+        if marker.trim() == ours {
             break; // swapped in; the carry-over is 300 ms away
         }
         assert!(t0.elapsed() < Duration::from_secs(120), "never swapped");

@@ -1,0 +1,105 @@
+//! The claims ledger: every verdict of the Zhang et al. (2016) ledger is pinned here, so a change
+//! in the code that flips one is noticed (and its explanation re-read). The numbers behind the
+//! verdicts are checked by their own tests (decoupling, modes, time responses).
+
+use std::collections::BTreeMap;
+
+use ridelab::report::render_coupling_report;
+use ridelab::Model;
+use serde_json::Value;
+
+fn ledger(model: &Model) -> Option<Value> {
+    let (_, files) = render_coupling_report(model).unwrap();
+    files
+        .iter()
+        .find(|(n, _)| n == "claims.json")
+        .map(|(_, b)| serde_json::from_slice(b).unwrap())
+}
+
+#[test]
+fn every_zhang_verdict_is_pinned() {
+    let doc = ledger(&Model::zhang2016()).expect("the paper's car carries its ledger");
+    let got: BTreeMap<String, String> = doc["claims"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            (
+                c["id"].as_str().unwrap().to_string(),
+                c["verdict"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    let want: BTreeMap<String, String> = [
+        ("zhang.kc_value", "agrees"),
+        ("zhang.sprung_resonance_1_5_hz", "differs"),
+        ("zhang.fig6_fsf_much_larger_than_fsr", "agrees"),
+        ("zhang.fig6_fsf_larger_than_fdf", "agrees"),
+        ("zhang.fig6_fsr_lower_than_fdr", "differs"),
+        ("zhang.coupled_rear_vibrates", "agrees"),
+        ("zhang.pitch_lower_at_wheel_hop", "agrees"),
+        ("zhang.pitch_lower_at_1_5_hz", "differs"),
+        ("zhang.decoupled_rear_still_ideal_model", "agrees"),
+        ("zhang.decoupled_rear_still_dual_damper", "differs"),
+        ("zhang.tg_unchanged", "agrees"),
+        ("zhang.front_changes_slight", "differs"),
+        ("zhang.fig8_body_accel_same", "agrees"),
+        ("zhang.fig8_pitch_lower", "differs"),
+        ("zhang.fig8_rear_zero", "differs"),
+        ("zhang.fig8_body_accel_axis", "agrees"),
+        ("zhang.fig11_semi_reduces_body", "agrees"),
+        ("zhang.fig11_settling_delayed", "differs"),
+        ("zhang.fig11_rear_weakened", "agrees"),
+        ("zhang.fig11_hil_is_measured", "cannot_check"),
+    ]
+    .iter()
+    .map(|(k, v)| (k.to_string(), v.to_string()))
+    .collect();
+    assert_eq!(
+        got, want,
+        "a verdict changed: re-read its claim and explanation"
+    );
+    let counts = &doc["counts"];
+    assert_eq!(counts["agrees"], 11);
+    assert_eq!(counts["differs"], 8);
+    assert_eq!(counts["cannot_check"], 1);
+    for c in doc["claims"].as_array().unwrap() {
+        for key in [
+            "claim",
+            "source",
+            "paper_value",
+            "ridelab_value",
+            "explanation",
+        ] {
+            let text = c[key].as_str().unwrap();
+            assert!(!text.trim().is_empty(), "{}: empty {key}", c["id"]);
+            assert!(
+                !text.contains("NaN") && !text.contains("inf"),
+                "{}: {key} = {text}",
+                c["id"]
+            );
+        }
+        assert!(
+            ["quantitative", "qualitative"].contains(&c["kind"].as_str().unwrap()),
+            "{c}"
+        );
+    }
+}
+
+/// The ledger holds the paper's statements about the paper's car: another half car's report
+/// has none (its numbers would be held against claims about a different vehicle).
+#[test]
+fn only_the_papers_car_carries_the_ledger() {
+    assert!(ledger(&Model::thuan()).is_none());
+}
+
+/// The paper's authors, as its first page gives them (they were cited as "Zhang, Zhu, Liu, Li").
+#[test]
+fn the_paper_is_cited_with_its_authors() {
+    let m = Model::zhang2016();
+    let source = m.source.unwrap();
+    assert!(
+        source.starts_with("H. Zhang, N. Zhang, F. Min, S. Rakheja, C.-Y. Su, E. Wang (2016)"),
+        "{source}"
+    );
+}
