@@ -61,18 +61,25 @@ pub struct Claim {
     pub explanation: String,
 }
 
-/// The ledger as `claims.json`.
-pub fn claims_json(paper: &str, claims: &[Claim]) -> serde_json::Value {
-    let count = |v: Verdict| claims.iter().filter(|c| c.verdict == v).count();
-    serde_json::json!({
-        "paper": paper,
-        "counts": {
-            "agrees": count(Verdict::Agrees),
-            "differs": count(Verdict::Differs),
-            "cannot_check": count(Verdict::CannotCheck),
-        },
-        "claims": claims,
-    })
+/// The ledgers of one report directory as `claims.json`: `{"papers": [{"paper", "counts",
+/// "claims": [...]}]}` (one entry per paper the directory reproduces).
+pub fn claims_json(ledgers: &[(&str, &[Claim])]) -> serde_json::Value {
+    let papers: Vec<serde_json::Value> = ledgers
+        .iter()
+        .map(|(paper, claims)| {
+            let count = |v: Verdict| claims.iter().filter(|c| c.verdict == v).count();
+            serde_json::json!({
+                "paper": paper,
+                "counts": {
+                    "agrees": count(Verdict::Agrees),
+                    "differs": count(Verdict::Differs),
+                    "cannot_check": count(Verdict::CannotCheck),
+                },
+                "claims": claims,
+            })
+        })
+        .collect();
+    serde_json::json!({ "papers": papers })
 }
 
 /// The "Claims" section of a summary.
@@ -519,6 +526,365 @@ pub fn zhang2016(e: &ZhangEvidence) -> Vec<Claim> {
         ridelab_value: "a simulation of the experiment's setting (no measured data)".into(),
         verdict: Verdict::CannotCheck,
         explanation: "the measured signals are not published, and the damper's parameters are not given; ridelab's Fig. 11 is labelled a simulation of the setting, not a reproduction".into(),
+    });
+    out
+}
+
+/// Every result Patil and Joshi (2012) state (Sec. IV–VII, Table 2), against ridelab's run of
+/// the rig (Table 1 masses, spring and damper; assumed tyre, cam speed and active law).
+pub fn patil2012(study: &crate::time::paper_runs::RigStudy, freq_hz: &[f64]) -> Vec<Claim> {
+    use Kind::{Qualitative, Quantitative};
+    let rig = &study.runs;
+    let mut out = Vec::new();
+    out.push(Claim {
+        id: "patil.road_amplitude",
+        claim: "the cam gives a 0.03 m peak-to-peak stroke, modelled as r(t) = 0.03 sin t".into(),
+        source: "Sec. IV, eq. (7)".into(),
+        kind: Quantitative,
+        paper_value: "0.03 m peak to peak (text); amplitude 0.03 m (eq. 7)".into(),
+        ridelab_value: "amplitude 0.03 m (eq. 7), at 3 Hz (the cam speed is not given)".into(),
+        verdict: Verdict::Differs,
+        explanation: "the two statements differ by a factor 2 (a 0.03 m stroke is an amplitude of 0.015 m); ridelab follows eq. (7), the input of the paper's Simulink model that Table 2's MATLAB columns come from; the rig is linear, so for the cam's stroke every response is exactly half".into(),
+    });
+    let pk = |run: &str, o: &str| peak(rig, run, o);
+    let (dp, da) = (
+        pk("passive", "body_disp"),
+        pk("active_skyhook", "body_disp"),
+    );
+    out.push(Claim {
+        id: "patil.active_lowers_body_displacement",
+        claim: "the active suspension lowers the sprung-mass displacement (Table 2, MATLAB: 1.350e-5 → 0.900e-5, −33 %)".into(),
+        source: "Sec. VII, Table 2".into(),
+        kind: Qualitative,
+        paper_value: "−33 % (MATLAB), −99 % (experiment)".into(),
+        ridelab_value: format!(
+            "peak body displacement {:.1} mm → {:.1} mm ({:+.1} %) at 3 Hz",
+            1e3 * dp,
+            1e3 * da,
+            change_pct(da, dp)
+        ),
+        verdict: Verdict::of(da < dp),
+        explanation: "the direction agrees; the size depends on the active law, which the paper does not give (ridelab: ideal skyhook, c_sky = 500 N s/m)".into(),
+    });
+    let (ap, aa) = (
+        pk("passive", "body_accel"),
+        pk("active_skyhook", "body_accel"),
+    );
+    out.push(Claim {
+        id: "patil.active_lowers_body_acceleration",
+        claim: "the active suspension lowers the sprung-mass acceleration (Table 2, MATLAB: 4.9e-5 → 3.2e-6, −93 %)".into(),
+        source: "Sec. VII, Table 2".into(),
+        kind: Qualitative,
+        paper_value: "−93 % (MATLAB), −92 % (experiment)".into(),
+        ridelab_value: format!(
+            "peak body acceleration {ap:.2} → {aa:.2} m/s² ({:+.1} %)",
+            change_pct(aa, ap)
+        ),
+        verdict: Verdict::of(aa < ap),
+        explanation: "the direction agrees; the size depends on the unstated active law".into(),
+    });
+    out.push(Claim {
+        id: "patil.table2_magnitudes",
+        claim: "Table 2's values are the responses in m, m/s and m/s² (displacements of 1e-5 m, accelerations of 1e-5 m/s²)".into(),
+        source: "Table 2".into(),
+        kind: Quantitative,
+        paper_value: "sprung displacement 1.350e-5 m, acceleration 4.9e-5 m/s² (passive, MATLAB)".into(),
+        ridelab_value: format!("peak body displacement {:.4} m, acceleration {ap:.2} m/s² (passive, 0.03 m road)", dp),
+        verdict: Verdict::CannotCheck,
+        explanation: "with a 0.03 m road input a 1e-5 m body displacement is three decades too small, and an acceleration of 1e-5 m/s² with a velocity of 1e-4 m/s implies a frequency of 0.1 rad/s; the table's quantities (perhaps FFT-analyser spectral amplitudes) and units are not defined, so its values cannot be compared".into(),
+    });
+    // near resonance: the exact |H| of the two designs over the grid
+    let curve = |label: &str| {
+        study
+            .exact_body_transmissibility
+            .iter()
+            .find(|(l, _)| l == label)
+            .map(|(_, v)| v.clone())
+            .unwrap_or_default()
+    };
+    let (hp, ha) = (curve("passive"), curve("active_skyhook"));
+    let k_res = (0..hp.len())
+        .max_by(|&a, &b| hp[a].total_cmp(&hp[b]))
+        .unwrap_or(0);
+    let (f_res, hp_res, ha_res) = (
+        freq_hz.get(k_res).copied().unwrap_or(f64::NAN),
+        hp.get(k_res).copied().unwrap_or(f64::NAN),
+        ha.get(k_res).copied().unwrap_or(f64::NAN),
+    );
+    out.push(Claim {
+        id: "patil.lower_near_resonance",
+        claim: "the active suspension's values are reduced substantially near the region of resonance".into(),
+        source: "Sec. VII".into(),
+        kind: Qualitative,
+        paper_value: "substantially lower near resonance".into(),
+        ridelab_value: format!(
+            "body displacement transmissibility at the passive peak of the report's 0.5 Hz grid ({f_res:.2} Hz): {hp_res:.3} → {ha_res:.3} ({:+.1} %)",
+            change_pct(ha_res, hp_res)
+        ),
+        verdict: Verdict::of(ha_res < 0.7 * hp_res),
+        explanation: "taken as substantial at 30 % or more below the passive peak; exact closed-loop |H| of the linear rig".into(),
+    });
+    out.push(Claim {
+        id: "patil.experiment_matches_simulation",
+        claim: "experiment and simulation both show the improvement (Table 2, experimental column)".into(),
+        source: "Sec. VII, Figs. 9–14".into(),
+        kind: Qualitative,
+        paper_value: "measured on the rig".into(),
+        ridelab_value: "no measured data".into(),
+        verdict: Verdict::CannotCheck,
+        explanation: "the rig's measurements are published only as Table 2's unexplained numbers and FFT screenshots; ridelab can only simulate the rig".into(),
+    });
+    out
+}
+
+/// Every result Ali, Faraj and Mohammed (2023) state (Simulation results, Conclusion), against
+/// ridelab's 27-design study of the same three parameters (main effects on RMS over an ISO 8608
+/// road; the paper's own road is a Signal Builder profile that is not given).
+pub fn ali2023(rows: &[crate::report::study::StudyRow]) -> Vec<Claim> {
+    use crate::report::study::main_effect;
+    use Kind::Qualitative;
+    let mean =
+        |o: usize| rows.iter().map(|r| r.objectives[o]).sum::<f64>() / rows.len().max(1) as f64;
+    // relative main effect of parameter p on objective o (0 body accel, 1 tyre deflection)
+    let rel = |p: usize, o: usize| main_effect(rows, p, o) / mean(o);
+    let show = |p: usize, o: usize, unit: &str, scale: f64| {
+        format!(
+            "main effect {:+.4} {unit} ({:+.1} % of the mean {:.4})",
+            scale * main_effect(rows, p, o),
+            100.0 * rel(p, o),
+            scale * mean(o)
+        )
+    };
+    let road = "ridelab's road is ISO 8608 class C at 20 m/s (RMS by Lyapunov); the paper's Signal Builder profile (Fig. 3) is not given, and a trend can depend on the input";
+    let small = |p: usize, o: usize| rel(p, o).abs() <= 0.10;
+    let mut out = Vec::new();
+    let mut push = |id: &'static str,
+                    claim: &str,
+                    source: &str,
+                    paper: &str,
+                    value: String,
+                    holds: bool,
+                    why: &str| {
+        out.push(Claim {
+            id,
+            claim: claim.into(),
+            source: source.into(),
+            kind: Qualitative,
+            paper_value: paper.into(),
+            ridelab_value: value,
+            verdict: Verdict::of(holds),
+            explanation: format!("{why}; {road}"),
+        });
+    };
+    push(
+        "ali.stiffer_spring_more_tyre_deflection",
+        "a stiffer spring (17 → 23 kN/m) increases the tyre deflection",
+        "Simulation results, Fig. 5",
+        "increases (small)",
+        show(0, 1, "mm", 1e3),
+        main_effect(rows, 0, 1) > 0.0,
+        "ridelab finds the opposite sign, though as small as the paper says (a few per cent)",
+    );
+    push(
+        "ali.stiffer_spring_more_body_acceleration",
+        "a stiffer spring increases the sprung-mass acceleration",
+        "Simulation results, Fig. 6",
+        "increases (small)",
+        show(0, 0, "m/s²", 1.0),
+        main_effect(rows, 0, 0) > 0.0,
+        "the body mode rises with k_s, and the road spectrum passes more acceleration there",
+    );
+    push(
+        "ali.damping_small_on_tyre_deflection",
+        "the damping coefficient (1050 → 1450 N s/m) has a small, not significant effect on the tyre deflection",
+        "Simulation results, Fig. 7",
+        "small, not significant",
+        show(1, 1, "mm", 1e3),
+        small(1, 1),
+        "taken as small within 10 % of the mean",
+    );
+    push(
+        "ali.damping_small_on_body_acceleration",
+        "the damping coefficient has a small, not significant effect on the sprung-mass acceleration",
+        "Simulation results, Fig. 8",
+        "small, not significant",
+        show(1, 0, "m/s²", 1.0),
+        small(1, 0),
+        "taken as small within 10 % of the mean",
+    );
+    push(
+        "ali.heavier_wheel_more_tyre_deflection",
+        "a heavier wheel (55 → 95 kg, an in-wheel motor) worsens the tyre deflection",
+        "Simulation results, Fig. 9",
+        "worse (small)",
+        show(2, 1, "mm", 1e3),
+        main_effect(rows, 2, 1) > 0.0,
+        "the heavier wheel lowers the wheel-hop mode and its damping ratio",
+    );
+    push(
+        "ali.heavier_wheel_better_comfort",
+        "a heavier wheel improves the passengers' comfort (lower sprung-mass acceleration)",
+        "Simulation results, Fig. 10",
+        "better",
+        show(2, 0, "m/s²", 1.0),
+        main_effect(rows, 2, 0) < 0.0,
+        "on this road the body acceleration rises slightly with the wheel mass",
+    );
+    let (largest, lp, lo) = (0..3)
+        .flat_map(|p| (0..2).map(move |o| (p, o)))
+        .map(|(p, o)| (rel(p, o).abs(), p, o))
+        .fold((0.0, 0, 0), |best, x| if x.0 > best.0 { x } else { best });
+    let params = ["spring rate", "damping", "wheel mass"];
+    let objectives = ["body acceleration", "tyre deflection"];
+    push(
+        "ali.all_effects_slight",
+        "in general the three variables have only a slight effect on the performance",
+        "Conclusion",
+        "slight",
+        format!(
+            "largest main effect {:.1} % of its mean ({} on {})",
+            100.0 * largest,
+            params[lp],
+            objectives[lo]
+        ),
+        largest <= 0.10,
+        "taken as slight when every main effect on body acceleration and tyre deflection is within 10 % of the mean",
+    );
+    out.push(Claim {
+        id: "ali.figures_magnitudes",
+        claim: "Figs. 5–10 give the tyre deflection and sprung-mass acceleration over time for each level".into(),
+        source: "Figs. 3, 5–10".into(),
+        kind: Kind::Quantitative,
+        paper_value: "time histories (axis values illegible in the text)".into(),
+        ridelab_value: "RMS values per design in study.csv".into(),
+        verdict: Verdict::CannotCheck,
+        explanation: "the paper gives neither its road profile nor its sprung mass and tyre stiffness, and the figures' values are not legible: ridelab checks the trends the text states, not the curves".into(),
+    });
+    out
+}
+
+/// Every result the Thuan thesis states (Ch. 3–5, Tables 4–5, the ride criterion), against
+/// ridelab's runs of its car (Tables 1–3) on an assumed road with an assumed on–off rule.
+pub fn thuan(sine: &RunSet, modes: &[DesignModes]) -> Vec<Claim> {
+    use Kind::{Qualitative, Quantitative};
+    let pk = |run: &str, o: &str| peak(sine, run, o);
+    let red = |o: &str| change_pct(pk("semi_active", o), pk("passive", o));
+    let assumed = "ridelab's road (a 5 cm, 1 Hz sine on the front, the rear on the same track) and limits (c = 300–3000 N s/m) are assumptions: the thesis gives neither";
+    let mut out = Vec::new();
+    out.push(Claim {
+        id: "thuan.body_displacement_reduced",
+        claim: "the semi-active suspension reduces the body displacement".into(),
+        source: "Sec. 3.3, Conclusion 5.1".into(),
+        kind: Qualitative,
+        paper_value: "reduced".into(),
+        ridelab_value: format!("peak body displacement {:+.1} %", red("body_disp")),
+        verdict: Verdict::of(red("body_disp") < 0.0),
+        explanation: format!("the direction agrees; {assumed}"),
+    });
+    out.push(Claim {
+        id: "thuan.body_displacement_58_97",
+        claim: "the vehicle body displacement is 'reduced to 58.97 %'".into(),
+        source: "Conclusion 5.1, Table 6".into(),
+        kind: Quantitative,
+        paper_value: "58.97 % of passive (or −58.97 %: the wording allows both)".into(),
+        ridelab_value: format!(
+            "{:.1} % of passive ({:+.1} %)",
+            100.0 + red("body_disp"),
+            red("body_disp")
+        ),
+        verdict: Verdict::CannotCheck,
+        explanation: format!(
+            "the size of the reduction depends on the road and the damping limits; {assumed}"
+        ),
+    });
+    let (tf, tr) = (red("front_travel"), red("rear_travel"));
+    out.push(Claim {
+        id: "thuan.travel_almost_unchanged",
+        claim: "the semi-active car keeps almost the same suspension travel as the passive one (−5.89 % front, −13.17 % rear)".into(),
+        source: "Conclusion 5.1".into(),
+        kind: Quantitative,
+        paper_value: "−5.89 % front, −13.17 % rear".into(),
+        ridelab_value: format!("peak travel {tf:+.1} % front, {tr:+.1} % rear"),
+        verdict: Verdict::of(tf.abs() <= 15.0 && tr.abs() <= 20.0),
+        explanation: format!("on ridelab's road the on–off skyhook cuts the travel far more than 'almost the same'; whether travel is kept depends on the road frequency relative to the body modes; {assumed}"),
+    });
+    let (va, aa) = (red("front_body_vel"), red("front_body_accel"));
+    out.push(Claim {
+        id: "thuan.velocity_acceleration_improved",
+        claim: "the semi-active suspension improves body velocity and acceleration, thus ride comfort".into(),
+        source: "Conclusion 5.1".into(),
+        kind: Qualitative,
+        paper_value: "improved".into(),
+        ridelab_value: format!("peak front body velocity {va:+.1} %, acceleration {aa:+.1} %"),
+        verdict: Verdict::of(va < 0.0 && aa < 0.0),
+        explanation: format!("on the sine; on ridelab's step road the front body acceleration rises instead (see thuan_step); {assumed}"),
+    });
+    for (id, table, x, v, a) in [
+        (
+            "thuan.table4_one_sine",
+            "Table 4 (front)",
+            0.0698,
+            0.4697,
+            7.108,
+        ),
+        (
+            "thuan.table5_one_sine",
+            "Table 5 (rear)",
+            0.0886,
+            0.6672,
+            11.25,
+        ),
+    ] {
+        let (w1, w2): (f64, f64) = (v / x, a / v);
+        out.push(Claim {
+            id,
+            claim: format!("{table}: the passive sprung mass's maxima (displacement {x} m, velocity {v} m/s, acceleration {a} m/s²) are one response that ridelab can reproduce"),
+            source: table.into(),
+            kind: Quantitative,
+            paper_value: format!("{x} m, {v} m/s, {a} m/s²"),
+            ridelab_value: format!("velocity/displacement {w1:.2} rad/s, acceleration/velocity {w2:.2} rad/s"),
+            verdict: Verdict::CannotCheck,
+            explanation: if (w1 / w2 - 1.0).abs() > 0.2 {
+                format!("a steady sine gives both ratios equal to its ω; these differ by a factor {:.1}, so the maxima come from several frequencies (a transient or a multi-harmonic road) that the thesis does not give", w2 / w1)
+            } else {
+                "the ratios agree with one steady sine, but its amplitude and the road are not given".into()
+            },
+        });
+    }
+    let body: Vec<(String, f64)> = modes
+        .first()
+        .map(|d| {
+            d.modes
+                .iter()
+                .filter(|m| m.kind.starts_with("body_"))
+                .map(|m| (m.kind.clone(), m.natural_freq_hz))
+                .collect()
+        })
+        .unwrap_or_default();
+    let inside = !body.is_empty() && body.iter().all(|(_, f)| (1.0..=1.5).contains(f));
+    out.push(Claim {
+        id: "thuan.ride_frequency_criterion",
+        claim: "a car's oscillation frequency must lie within 1–1.5 Hz (the ride criterion the thesis evaluates against)".into(),
+        source: "Sec. 1.4.1".into(),
+        kind: Quantitative,
+        paper_value: "1–1.5 Hz".into(),
+        ridelab_value: body
+            .iter()
+            .map(|(k, f)| format!("{k} {f:.3} Hz"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        verdict: Verdict::of(inside),
+        explanation: "natural frequencies of the body modes of the thesis's own car (Tables 1–3, passive); the pitch mode lies below the band".into(),
+    });
+    out.push(Claim {
+        id: "thuan.controller_rules",
+        claim: "the logic controller applies 'the rules given' with sprung-mass and relative velocity as inputs and the damping as output".into(),
+        source: "Sec. 3.3".into(),
+        kind: Qualitative,
+        paper_value: "rules referenced but not listed".into(),
+        ridelab_value: "on–off skyhook (c_max when x_s'·(x_s' − x_u') > 0, else c_min), assumed".into(),
+        verdict: Verdict::CannotCheck,
+        explanation: "the thesis lists the controller's inputs and output but not its rules; ridelab's rule is an assumption, not the thesis's".into(),
     });
     out
 }

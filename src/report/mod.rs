@@ -112,7 +112,7 @@ pub fn render_coupling_report(model: &Model) -> Result<(DesignComparison, Vec<Re
                 fig8,
                 fig11,
             });
-            let doc = claims::claims_json(paper, &ledger);
+            let doc = claims::claims_json(&[(paper, &ledger)]);
             data::ensure_no_null(&doc, "$")?;
             files.push((
                 "claims.json".into(),

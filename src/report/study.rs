@@ -141,10 +141,20 @@ fn short_label(v: &[f64]) -> String {
     format!("{:.0}/{:.0}/{:.0}", v[0] / 1000.0, v[1], v[2])
 }
 
+/// How the study's paper is cited in its claims ledger.
+const ALI_PAPER: &str = "Ali, Faraj and Mohammed (2023)";
+
 /// Every study file rendered in memory.
 pub fn render_ali2023_study(model: &Model) -> Result<Vec<RenderedFile>> {
     let (rows, front, csv) = run_ali2023(model)?;
     let mut files: Vec<RenderedFile> = vec![("study.csv".into(), csv.into_bytes())];
+    let ledger = crate::report::claims::ali2023(&rows);
+    let doc = crate::report::claims::claims_json(&[(ALI_PAPER, &ledger)]);
+    files.push((
+        "claims.json".into(),
+        (serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))? + "\n")
+            .into_bytes(),
+    ));
     let template = ModelTemplate::new(model, "data/ali2023_quarter_car.json");
     let grid = FrequencyGrid::linear(0.1, 20.0, 400)?;
     let mid: Vec<f64> = ALI2023_LEVELS.iter().map(|l| l.2[1]).collect();
@@ -223,7 +233,9 @@ pub fn render_ali2023_study(model: &Model) -> Result<Vec<RenderedFile>> {
     ));
     files.push((
         "summary.md".into(),
-        summary(model, &rows, &front).into_bytes(),
+        (summary(model, &rows, &front)
+            + &crate::report::claims::claims_markdown(ALI_PAPER, &ledger))
+            .into_bytes(),
     ));
     Ok(files)
 }

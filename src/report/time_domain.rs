@@ -324,6 +324,22 @@ pub fn render_controlled_report(
         &study.active_equivalent,
     );
     let mut files = vec![svg_file(&sine)?, svg_file(&step)?, svg_file(rig)?];
+    let patil_paper = "Patil and Joshi (2012)";
+    let patil_claims = crate::report::claims::patil2012(&study, &eq_grid);
+    let thuan_paper = "Le Minh Thuan (specialised project, semi-active half car)";
+    let thuan_modes = crate::analysis::modes::design_modes(thuan_model)?;
+    let thuan_claims = crate::report::claims::thuan(&sine, &thuan_modes);
+    let claims_doc = crate::report::claims::claims_json(&[
+        (thuan_paper, &thuan_claims),
+        (patil_paper, &patil_claims),
+    ]);
+    ensure_no_null(&claims_doc, "$")?;
+    files.push((
+        "claims.json".into(),
+        (serde_json::to_string_pretty(&claims_doc).map_err(|e| Error::Numerical(e.to_string()))?
+            + "\n")
+            .into_bytes(),
+    ));
 
     // Semi-active vs passive transmissibility (front input), and the rig's.
     let mut charts = Vec::new();
@@ -437,7 +453,14 @@ pub fn render_controlled_report(
     for s in [&sine, &step] {
         let _ = writeln!(md, "\n### {}\n\nRoad `{}`, rear on the same track; extremes from {} s on.\n\n{}\n![{k}.svg]({k}.svg)", s.title, s.road, s.extremes_from_s, extremes_markdown(s), k = s.key);
     }
-    md.push_str("\n![thuan_equivalent_transmissibility.svg](thuan_equivalent_transmissibility.svg)\n\n## Seed 002: the lab rig, passive vs active\n\n");
+    md.push_str(
+        "\n![thuan_equivalent_transmissibility.svg](thuan_equivalent_transmissibility.svg)\n",
+    );
+    md.push_str(&crate::report::claims::claims_markdown(
+        thuan_paper,
+        &thuan_claims,
+    ));
+    md.push_str("\n## Seed 002: the lab rig, passive vs active\n\n");
     let _ = writeln!(md, "Model: {}.\n\nAssumed:\n", patil_model.name);
     for a in &rig.assumptions {
         let _ = writeln!(md, "- {a}");
@@ -459,6 +482,10 @@ pub fn render_controlled_report(
         worst
     );
     let _ = writeln!(md, "\nExtremes from {} s on (past the start of the cam).\n\n{}\n![patil_rig.svg](patil_rig.svg)\n\n![patil_transmissibility.svg](patil_transmissibility.svg)", rig.extremes_from_s, extremes_markdown(rig));
+    md.push_str(&crate::report::claims::claims_markdown(
+        patil_paper,
+        &patil_claims,
+    ));
     files.push(("summary.md".into(), md.into_bytes()));
     Ok(files)
 }
@@ -479,10 +506,10 @@ pub fn thuan_findings(sine: &RunSet, step: &RunSet) -> Vec<String> {
             1e3 * b("passive", "body_disp"),
             1e3 * b("semi_active", "body_disp"),
             pct(b("semi_active", "body_disp"), b("passive", "body_disp")),
-            if std::ptr::eq(s, sine) { "; the paper: -58.97 % on its sine" } else { "" },
+            if std::ptr::eq(s, sine) { "; the thesis: 'reduced to 58.97 %' on its unstated road" } else { "" },
             pct(b("semi_active", "front_travel"), b("passive", "front_travel")),
             pct(b("semi_active", "rear_travel"), b("passive", "rear_travel")),
-            if std::ptr::eq(s, sine) { " (the paper: -5.89 %, -13.17 %)" } else { "" },
+            if std::ptr::eq(s, sine) { " (the thesis: -5.89 %, -13.17 %, 'almost the same'; see the claims below)" } else { "" },
             pct(b("semi_active", "front_body_accel"), b("passive", "front_body_accel")),
         ));
     }

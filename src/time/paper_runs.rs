@@ -298,7 +298,7 @@ pub const THUAN_OUTPUTS: [&str; 10] = [
 fn thuan_assumptions() -> Vec<String> {
     vec![
         format!("road: not given; sine '{THUAN_SINE}' and step '{THUAN_STEP}' on the front wheel, the rear on the same track {THUAN_SPEED_M_S} m/s later (wheelbase/speed)"),
-        format!("semi-active limits: not given; '{THUAN_CONTROLLER}' (on-off skyhook per corner, the paper's rule; decided at 1 kHz)"),
+        format!("semi-active limits: not given; '{THUAN_CONTROLLER}' (on-off skyhook per corner, an assumption: the thesis names its controller's inputs, sprung-mass and relative velocity, and its output, the damping, but not its rules; decided at 1 kHz)"),
     ]
 }
 

@@ -19,7 +19,7 @@ fn ledger(model: &Model) -> Option<Value> {
 #[test]
 fn every_zhang_verdict_is_pinned() {
     let doc = ledger(&Model::zhang2016()).expect("the paper's car carries its ledger");
-    let got: BTreeMap<String, String> = doc["claims"]
+    let got: BTreeMap<String, String> = doc["papers"][0]["claims"]
         .as_array()
         .unwrap()
         .iter()
@@ -59,11 +59,11 @@ fn every_zhang_verdict_is_pinned() {
         got, want,
         "a verdict changed: re-read its claim and explanation"
     );
-    let counts = &doc["counts"];
+    let counts = &doc["papers"][0]["counts"];
     assert_eq!(counts["agrees"], 11);
     assert_eq!(counts["differs"], 8);
     assert_eq!(counts["cannot_check"], 1);
-    for c in doc["claims"].as_array().unwrap() {
+    for c in doc["papers"][0]["claims"].as_array().unwrap() {
         for key in [
             "claim",
             "source",
@@ -84,6 +84,91 @@ fn every_zhang_verdict_is_pinned() {
             "{c}"
         );
     }
+}
+
+/// Patil and Joshi (2012): every verdict pinned, from the controlled-suspension report.
+#[test]
+fn every_thuan_and_patil_verdict_is_pinned() {
+    let files = ridelab::report::time_domain::render_controlled_report(
+        &Model::thuan(),
+        &Model::patil2012(),
+    )
+    .unwrap();
+    let doc: Value = files
+        .iter()
+        .find(|(n, _)| n == "claims.json")
+        .map(|(_, b)| serde_json::from_slice(b).unwrap())
+        .expect("the controlled report carries Thuan's and Patil's ledgers");
+    assert_eq!(
+        doc["papers"][0]["paper"],
+        "Le Minh Thuan (specialised project, semi-active half car)"
+    );
+    let got: BTreeMap<String, String> = doc["papers"][1]["claims"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            (
+                c["id"].as_str().unwrap().to_string(),
+                c["verdict"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    let want: BTreeMap<String, String> = [
+        ("patil.road_amplitude", "differs"),
+        ("patil.active_lowers_body_displacement", "agrees"),
+        ("patil.active_lowers_body_acceleration", "agrees"),
+        ("patil.table2_magnitudes", "cannot_check"),
+        ("patil.lower_near_resonance", "agrees"),
+        ("patil.experiment_matches_simulation", "cannot_check"),
+    ]
+    .iter()
+    .map(|(k, v)| (k.to_string(), v.to_string()))
+    .collect();
+    assert_eq!(
+        got, want,
+        "a verdict changed: re-read its claim and explanation"
+    );
+}
+
+/// Ali, Faraj and Mohammed (2023): every verdict pinned, from the 27-design study.
+#[test]
+fn every_ali_verdict_is_pinned() {
+    let model = ridelab::report::study::ali2023_model().unwrap();
+    let files = ridelab::report::study::render_ali2023_study(&model).unwrap();
+    let doc: Value = files
+        .iter()
+        .find(|(n, _)| n == "claims.json")
+        .map(|(_, b)| serde_json::from_slice(b).unwrap())
+        .expect("the study carries Ali's ledger");
+    let got: BTreeMap<String, String> = doc["papers"][0]["claims"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            (
+                c["id"].as_str().unwrap().to_string(),
+                c["verdict"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect();
+    let want: BTreeMap<String, String> = [
+        ("ali.stiffer_spring_more_tyre_deflection", "differs"),
+        ("ali.stiffer_spring_more_body_acceleration", "agrees"),
+        ("ali.damping_small_on_tyre_deflection", "agrees"),
+        ("ali.damping_small_on_body_acceleration", "agrees"),
+        ("ali.heavier_wheel_more_tyre_deflection", "agrees"),
+        ("ali.heavier_wheel_better_comfort", "differs"),
+        ("ali.all_effects_slight", "differs"),
+        ("ali.figures_magnitudes", "cannot_check"),
+    ]
+    .iter()
+    .map(|(k, v)| (k.to_string(), v.to_string()))
+    .collect();
+    assert_eq!(
+        got, want,
+        "a verdict changed: re-read its claim and explanation"
+    );
 }
 
 /// The ledger holds the paper's statements about the paper's car: another half car's report

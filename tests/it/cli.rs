@@ -79,6 +79,7 @@ fn report_writes_every_file_and_nothing_else() {
         controlled,
         [
             ".ridelab-report",
+            "claims.json",
             "data.json",
             "patil_rig.svg",
             "patil_transmissibility.svg",

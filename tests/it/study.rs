@@ -97,8 +97,12 @@ fn study_command_writes_its_directory_and_refuses_a_foreign_one() {
     let dir = scratch_dir("study_cli");
     let out = dir.join("study");
     let o = out.to_str().unwrap();
-    assert!(ok_stdout(&["study", "--out", o]).contains("wrote 6 files"));
+    assert!(ok_stdout(&["study", "--out", o]).contains("wrote 7 files"));
     assert!(out.join("tradeoff.svg").exists() && out.join("study.csv").exists());
+    assert!(
+        out.join("claims.json").exists(),
+        "the study carries its claims ledger"
+    );
     ok_stdout(&["study", "--out", o]); // its own directory: replaced
     let foreign = dir.join("foreign");
     std::fs::create_dir_all(&foreign).unwrap();
