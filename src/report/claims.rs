@@ -264,6 +264,20 @@ pub fn zhang2016(e: &ZhangEvidence) -> Vec<Claim> {
 
     let tsr = pk("coupled", "t_sr");
     let tsf = pk("coupled", "t_sf");
+    let di = cmp.metrics.dynamic_index;
+    out.push(Claim {
+        id: "zhang.coupling_needs_kc",
+        claim: "the coupling depends on K_c: with K_c = 0 the front and rear never couple, and a real car has K_c ≠ 0".into(),
+        source: "Sec. 2.3 (iii)".into(),
+        kind: Qualitative,
+        paper_value: "K_c ≠ 0 couples; K_c = 0 would not".into(),
+        ridelab_value: format!(
+            "Table 1 car: K_c = {kc:.1} kg m (DI = {di:.4}), rear peak T_sr {:.3} under front excitation",
+            tsr.value
+        ),
+        verdict: Verdict::of(kc.abs() > 1e-6 && tsr.value > 0.05),
+        explanation: "K_c = 0 is DI = J/(M a b) = 1; ridelab's test accuracy::the_naturally_decoupled_car_is_decoupled_on_the_modal_path shows such a car's rear stays still to 1e-10 of the front under front excitation, and the Table 1 car (DI ≠ 1) couples".into(),
+    });
     out.push(Claim {
         id: "zhang.coupled_rear_vibrates",
         claim: "with only the front tyre excited, the rear of the conventional (coupled) car still vibrates, by coupling".into(),

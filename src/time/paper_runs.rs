@@ -251,7 +251,7 @@ pub fn zhang_fig11(model: &Model) -> Result<RunSet> {
     ));
     RunSet::new(
         "fig11_semi_decoupled",
-        "Zhang Fig. 11: coupled, decoupled and semi-decoupled (MR dampers), rounded pulse",
+        "Zhang Fig. 11 setting, simulated (the paper's is a HIL test): coupled, decoupled, semi-decoupled MR",
         ZHANG_PULSE,
         &ZHANG_PULSE_OUTPUTS,
         runs,

@@ -37,6 +37,7 @@ fn every_zhang_verdict_is_pinned() {
         ("zhang.fig6_fsf_larger_than_fdf", "agrees"),
         ("zhang.fig6_fsr_lower_than_fdr", "differs"),
         ("zhang.coupled_rear_vibrates", "agrees"),
+        ("zhang.coupling_needs_kc", "agrees"),
         ("zhang.pitch_lower_at_wheel_hop", "agrees"),
         ("zhang.pitch_lower_at_1_5_hz", "differs"),
         ("zhang.decoupled_rear_still_ideal_model", "agrees"),
@@ -60,7 +61,7 @@ fn every_zhang_verdict_is_pinned() {
         "a verdict changed: re-read its claim and explanation"
     );
     let counts = &doc["papers"][0]["counts"];
-    assert_eq!(counts["agrees"], 11);
+    assert_eq!(counts["agrees"], 12);
     assert_eq!(counts["differs"], 8);
     assert_eq!(counts["cannot_check"], 1);
     for c in doc["papers"][0]["claims"].as_array().unwrap() {
