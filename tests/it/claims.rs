@@ -8,6 +8,28 @@ use ridelab::report::render_coupling_report;
 use ridelab::Model;
 use serde_json::Value;
 
+/// `id -> verdict` of one paper's ledger in a claims.json document.
+fn verdicts(doc: &Value, paper: usize) -> BTreeMap<String, String> {
+    doc["papers"][paper]["claims"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| {
+            (
+                c["id"].as_str().unwrap().to_string(),
+                c["verdict"].as_str().unwrap().to_string(),
+            )
+        })
+        .collect()
+}
+
+fn pinned(pairs: &[(&str, &str)]) -> BTreeMap<String, String> {
+    pairs
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect()
+}
+
 fn ledger(model: &Model) -> Option<Value> {
     let (_, files) = render_coupling_report(model).unwrap();
     files
@@ -19,18 +41,8 @@ fn ledger(model: &Model) -> Option<Value> {
 #[test]
 fn every_zhang_verdict_is_pinned() {
     let doc = ledger(&Model::zhang2016()).expect("the paper's car carries its ledger");
-    let got: BTreeMap<String, String> = doc["papers"][0]["claims"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|c| {
-            (
-                c["id"].as_str().unwrap().to_string(),
-                c["verdict"].as_str().unwrap().to_string(),
-            )
-        })
-        .collect();
-    let want: BTreeMap<String, String> = [
+    let got = verdicts(&doc, 0);
+    let want = pinned(&[
         ("zhang.kc_value", "agrees"),
         ("zhang.sprung_resonance_1_5_hz", "differs"),
         ("zhang.fig6_fsf_much_larger_than_fsr", "agrees"),
@@ -52,10 +64,7 @@ fn every_zhang_verdict_is_pinned() {
         ("zhang.fig11_settling_delayed", "differs"),
         ("zhang.fig11_rear_weakened", "agrees"),
         ("zhang.fig11_hil_is_measured", "cannot_check"),
-    ]
-    .iter()
-    .map(|(k, v)| (k.to_string(), v.to_string()))
-    .collect();
+    ]);
     assert_eq!(
         got, want,
         "a verdict changed: re-read its claim and explanation"
@@ -104,32 +113,30 @@ fn every_thuan_and_patil_verdict_is_pinned() {
         doc["papers"][0]["paper"],
         "Le Minh Thuan (specialised project, semi-active half car)"
     );
-    let got: BTreeMap<String, String> = doc["papers"][1]["claims"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|c| {
-            (
-                c["id"].as_str().unwrap().to_string(),
-                c["verdict"].as_str().unwrap().to_string(),
-            )
-        })
-        .collect();
-    let want: BTreeMap<String, String> = [
+    let got = verdicts(&doc, 1);
+    let want = pinned(&[
         ("patil.road_amplitude", "differs"),
         ("patil.active_lowers_body_displacement", "agrees"),
         ("patil.active_lowers_body_acceleration", "agrees"),
         ("patil.table2_magnitudes", "cannot_check"),
         ("patil.lower_near_resonance", "agrees"),
         ("patil.experiment_matches_simulation", "cannot_check"),
-    ]
-    .iter()
-    .map(|(k, v)| (k.to_string(), v.to_string()))
-    .collect();
+    ]);
     assert_eq!(
         got, want,
         "a verdict changed: re-read its claim and explanation"
     );
+    let thuan = pinned(&[
+        ("thuan.body_displacement_reduced", "agrees"),
+        ("thuan.body_displacement_58_97", "cannot_check"),
+        ("thuan.travel_almost_unchanged", "differs"),
+        ("thuan.velocity_acceleration_improved", "agrees"),
+        ("thuan.table4_one_sine", "cannot_check"),
+        ("thuan.table5_one_sine", "cannot_check"),
+        ("thuan.ride_frequency_criterion", "differs"),
+        ("thuan.controller_rules", "cannot_check"),
+    ]);
+    assert_eq!(verdicts(&doc, 0), thuan, "a Thuan verdict changed");
 }
 
 /// Ali, Faraj and Mohammed (2023): every verdict pinned, from the 27-design study.
@@ -142,18 +149,8 @@ fn every_ali_verdict_is_pinned() {
         .find(|(n, _)| n == "claims.json")
         .map(|(_, b)| serde_json::from_slice(b).unwrap())
         .expect("the study carries Ali's ledger");
-    let got: BTreeMap<String, String> = doc["papers"][0]["claims"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|c| {
-            (
-                c["id"].as_str().unwrap().to_string(),
-                c["verdict"].as_str().unwrap().to_string(),
-            )
-        })
-        .collect();
-    let want: BTreeMap<String, String> = [
+    let got = verdicts(&doc, 0);
+    let want = pinned(&[
         ("ali.stiffer_spring_more_tyre_deflection", "differs"),
         ("ali.stiffer_spring_more_body_acceleration", "agrees"),
         ("ali.damping_small_on_tyre_deflection", "agrees"),
@@ -162,10 +159,7 @@ fn every_ali_verdict_is_pinned() {
         ("ali.heavier_wheel_better_comfort", "differs"),
         ("ali.all_effects_slight", "differs"),
         ("ali.figures_magnitudes", "cannot_check"),
-    ]
-    .iter()
-    .map(|(k, v)| (k.to_string(), v.to_string()))
-    .collect();
+    ]);
     assert_eq!(
         got, want,
         "a verdict changed: re-read its claim and explanation"
