@@ -317,6 +317,9 @@ pub struct UndampedMode {
 }
 
 fn classify(coords: &[ModalCoordinate], energy: &[f64]) -> &'static str {
+    // The group holding most energy (any group names a caller uses, not only body and
+    // wheel; a tie keeps the first group listed, the body), then its most energetic
+    // coordinate (a tie keeps the last listed, as before).
     let group_energy = |g: &str| -> f64 {
         coords
             .iter()
@@ -325,18 +328,27 @@ fn classify(coords: &[ModalCoordinate], energy: &[f64]) -> &'static str {
             .map(|(_, e)| e)
             .sum()
     };
-    let group = if group_energy("body") >= group_energy("wheel") {
-        "body"
-    } else {
-        "wheel"
+    let mut group: Option<&str> = None;
+    for c in coords {
+        if group.is_none_or(|g| group_energy(c.group) > group_energy(g)) {
+            group = Some(c.group);
+        }
+    }
+    let Some(group) = group else {
+        return "mode"; // no coordinates to name it by
     };
-    let (c, _) = coords
+    coords
         .iter()
         .zip(energy)
         .filter(|(c, _)| c.group == group)
-        .max_by(|x, y| x.1.total_cmp(y.1))
-        .expect("every group has a coordinate");
-    c.kind
+        .fold(
+            None::<(&ModalCoordinate, f64)>,
+            |best, (c, &e)| match best {
+                Some((_, b)) if b > e => best,
+                _ => Some((c, e)),
+            },
+        )
+        .map_or("mode", |(c, _)| c.kind)
 }
 
 /// The least-squares node of x(s) = x_g + s φ along the body, if the mode pitches at all.
@@ -412,5 +424,36 @@ fn shape_value(z: c64) -> c64 {
         c64::new(z.re, 0.0)
     } else {
         z
+    }
+}
+
+#[cfg(test)]
+mod classify_tests {
+    use super::*;
+
+    fn coord(group: &'static str, kind: &'static str) -> ModalCoordinate {
+        ModalCoordinate {
+            output: "x",
+            inertia: 1.0,
+            group,
+            kind,
+        }
+    }
+
+    #[test]
+    fn any_group_names_a_mode_and_none_does_not_panic() {
+        // a group the half car does not have (a seat) used to panic ("every group has a
+        // coordinate") when neither body nor wheel held energy
+        let coords = [coord("seat", "seat_bounce"), coord("cab", "cab_roll")];
+        assert_eq!(classify(&coords, &[0.2, 0.8]), "cab_roll");
+        assert_eq!(classify(&coords, &[0.9, 0.1]), "seat_bounce");
+        assert_eq!(classify(&[], &[]), "mode");
+        let car = [
+            coord("body", "body_bounce"),
+            coord("body", "body_pitch"),
+            coord("wheel", "front_wheel_hop"),
+        ];
+        assert_eq!(classify(&car, &[0.3, 0.4, 0.3]), "body_pitch");
+        assert_eq!(classify(&car, &[0.1, 0.1, 0.8]), "front_wheel_hop");
     }
 }
