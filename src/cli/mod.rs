@@ -126,15 +126,14 @@ impl ModelArg {
 /// writes every directory), exit 0. Any other write error (a full disk) is an error.
 pub(crate) fn write_stdout(args: std::fmt::Arguments<'_>) -> Result<()> {
     use std::io::Write;
-    use std::sync::atomic::{AtomicBool, Ordering};
-    static CLOSED: AtomicBool = AtomicBool::new(false);
-    if CLOSED.load(Ordering::Relaxed) {
+    use std::sync::atomic::Ordering;
+    if STDOUT_CLOSED.load(Ordering::Relaxed) {
         return Ok(());
     }
     let mut out = std::io::stdout().lock();
     match out.write_fmt(args).and_then(|()| out.flush()) {
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
-            CLOSED.store(true, Ordering::Relaxed);
+            STDOUT_CLOSED.store(true, Ordering::Relaxed);
             Ok(())
         }
         Err(e) => Err(ridelab::Error::io("<stdout>", e)),
@@ -142,12 +141,12 @@ pub(crate) fn write_stdout(args: std::fmt::Arguments<'_>) -> Result<()> {
     }
 }
 
+/// Set once the reader of stdout has gone away.
+static STDOUT_CLOSED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
 /// Writes to `--out` atomically, or to stdout.
 fn emit(out: Option<&PathBuf>, text: &str) -> Result<()> {
-    match out {
-        Some(p) => atomic::write(p, text.as_bytes()),
-        None => write_stdout(format_args!("{text}")),
-    }
+    emit_with(out, text, &[])
 }
 
 /// [`emit`] with side files (`--plot`): all files of the run are written or none.
@@ -165,84 +164,41 @@ fn emit_with(out: Option<&PathBuf>, text: &str, side: &[(&std::path::Path, &[u8]
 
 /// A data command's output, written as it is produced: `--out` through an
 /// [`atomic::StreamFile`] (renamed into place by [`Output::finish`], removed on an error), or
-/// stdout, where a closed pipe ends the output quietly ([`Output::closed`] lets the command
-/// stop computing).
-pub(crate) struct Output {
-    sink: Sink,
-    shown: PathBuf,
-    closed: bool,
-}
-
-enum Sink {
-    File(atomic::StreamFile),
-    Stdout(std::io::BufWriter<std::io::Stdout>),
+/// stdout through [`write_stdout`], where a closed pipe ends the output quietly
+/// ([`Output::closed`] lets the command stop computing). Callers write in chunks of kilobytes.
+pub(crate) enum Output {
+    File(atomic::StreamFile, PathBuf),
+    Stdout,
 }
 
 impl Output {
     pub(crate) fn open(out: Option<&PathBuf>) -> Result<Output> {
         Ok(match out {
-            Some(p) => Output {
-                sink: Sink::File(atomic::StreamFile::create(p)?),
-                shown: p.clone(),
-                closed: false,
-            },
-            None => Output {
-                sink: Sink::Stdout(std::io::BufWriter::with_capacity(
-                    1 << 16,
-                    std::io::stdout(),
-                )),
-                shown: PathBuf::from("<stdout>"),
-                closed: false,
-            },
+            Some(p) => Output::File(atomic::StreamFile::create(p)?, p.clone()),
+            None => Output::Stdout,
         })
     }
 
     /// True once the reader of stdout has gone away.
     pub(crate) fn closed(&self) -> bool {
-        self.closed
+        matches!(self, Output::Stdout) && STDOUT_CLOSED.load(std::sync::atomic::Ordering::Relaxed)
     }
 
     pub(crate) fn put(&mut self, text: &str) -> Result<()> {
-        self.put_bytes(text.as_bytes())
-    }
-
-    pub(crate) fn put_bytes(&mut self, bytes: &[u8]) -> Result<()> {
         use std::io::Write;
-        if self.closed {
-            return Ok(());
-        }
-        let r = match &mut self.sink {
-            Sink::File(f) => f.write_all(bytes),
-            Sink::Stdout(w) => w.write_all(bytes),
-        };
-        self.check(r)
-    }
-
-    fn check(&mut self, r: std::io::Result<()>) -> Result<()> {
-        match r {
-            Err(e)
-                if e.kind() == std::io::ErrorKind::BrokenPipe
-                    && matches!(self.sink, Sink::Stdout(_)) =>
-            {
-                self.closed = true;
-                Ok(())
-            }
-            Err(e) => Err(ridelab::Error::io(&self.shown, e)),
-            Ok(()) => Ok(()),
+        match self {
+            Output::File(f, shown) => f
+                .write_all(text.as_bytes())
+                .map_err(|e| ridelab::Error::io(&*shown, e)),
+            Output::Stdout => write_stdout(format_args!("{text}")),
         }
     }
 
-    /// Completes the output: flushes stdout, or puts the file in place.
-    pub(crate) fn finish(mut self) -> Result<()> {
-        use std::io::Write;
-        let r = match &mut self.sink {
-            Sink::Stdout(w) if !self.closed => w.flush(),
-            _ => Ok(()),
-        };
-        self.check(r)?;
-        match self.sink {
-            Sink::File(f) => f.commit(),
-            Sink::Stdout(_) => Ok(()),
+    /// Completes the output: puts the file in place (stdout is flushed as it goes).
+    pub(crate) fn finish(self) -> Result<()> {
+        match self {
+            Output::File(f, _) => f.commit(),
+            Output::Stdout => Ok(()),
         }
     }
 }
