@@ -84,7 +84,7 @@ impl Error {
         }
     }
 
-    pub(crate) fn argument(name: &str, value: impl std::fmt::Display, rule: &str) -> Self {
+    pub fn argument(name: &str, value: impl std::fmt::Display, rule: &str) -> Self {
         Error::InvalidArgument {
             name: name.to_string(),
             value: value.to_string(),

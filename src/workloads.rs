@@ -123,6 +123,7 @@ pub fn half_car_sweep(designs_per_damping: usize) -> Result<Sweep> {
             freq_hz: (0..400).map(|k| 0.05 * (k + 1) as f64).collect(),
             road: RoadSpectrum::class('C')?,
             speed_m_s: 20.0,
+            time: None,
         },
     })
 }
@@ -156,6 +157,7 @@ pub enum SimulateRoute {
 /// Runs the time-domain workload and returns the number of samples written.
 pub fn simulate_workload(route: SimulateRoute) -> Result<usize> {
     use crate::time::control::ControllerSpec;
+    use crate::time::controlled::ControlledVehicle;
     use crate::time::scenario::{road_inputs, simulate, RearRoad, Suspension};
     use crate::time::{time_grid, RoadSignal};
     let model = Model::zhang2016();
@@ -166,15 +168,164 @@ pub fn simulate_workload(route: SimulateRoute) -> Result<usize> {
         crate::model::Vehicle::HalfCar(h) => h.front.damping_n_s_per_m,
         crate::model::Vehicle::QuarterCar(q) => q.damping_n_s_per_m,
     };
-    let suspension = match route {
-        SimulateRoute::Exact => Suspension::Design(None),
-        SimulateRoute::Integrated => Suspension::Controller(ControllerSpec::parse(&format!(
-            "skyhook:c_min={c},c_max={c}"
-        ))?),
-        SimulateRoute::MrSemiDecoupled => {
-            Suspension::Controller(ControllerSpec::parse("mr-semi-decoupled")?)
+    let r = match route {
+        SimulateRoute::Exact => simulate(&model, &Suspension::Design(None), roads, &time_s)?,
+        // the integrator explicitly (the automatic choice would step this loop exactly)
+        SimulateRoute::Integrated => {
+            let spec = ControllerSpec::parse(&format!("skyhook:c_min={c},c_max={c}"))?;
+            ControlledVehicle::new(&model, &spec, roads)?.simulate_integrated(&time_s, None)?
         }
+        SimulateRoute::MrSemiDecoupled => simulate(
+            &model,
+            &Suspension::Controller(ControllerSpec::parse("mr-semi-decoupled")?),
+            roads,
+            &time_s,
+        )?,
     };
-    let r = simulate(&model, &suspension, roads, &time_s)?;
     Ok(r.time_s.len())
+}
+
+/// The 8 outputs the 60 s road workloads write (as `benches/scipy_time.py` does).
+pub const ISO60_OUTPUTS: [&str; 8] = [
+    "body_accel",
+    "pitch_accel",
+    "front_travel",
+    "rear_travel",
+    "front_tyre_load",
+    "rear_tyre_load",
+    "front_wheel_accel",
+    "rear_wheel_accel",
+];
+
+/// The road of the 60 s workloads: ISO 8608 class C at 20 m/s, seed 1, the rear on the
+/// front's track.
+pub const ISO60_ROAD: &str = "iso8608:class=C,speed_m_s=20,seed=1";
+
+/// `halfcar_simulate_iso60_*`: 60 s of [`ISO60_ROAD`] at 1 ms, the 8 outputs formatted as CSV
+/// into memory (what `ridelab simulate --out f.csv` writes); returns the bytes of CSV.
+pub fn iso60_workload(controller: Option<&str>) -> Result<usize> {
+    use crate::report::time_table::TimeCsv;
+    use crate::time::control::ControllerSpec;
+    use crate::time::scenario::{road_inputs, simulate_into, RearRoad, Suspension};
+    use crate::time::{time_grid, RoadSignal};
+    let model = Model::zhang2016();
+    let road = RoadSignal::parse(ISO60_ROAD)?;
+    let roads = road_inputs(&model, road, RearRoad::Delayed { speed_m_s: None })?;
+    let time_s = time_grid(60.0, 0.001)?;
+    let suspension = match controller {
+        Some(spec) => Suspension::Controller(ControllerSpec::parse(spec)?),
+        None => Suspension::Design(None),
+    };
+    let outputs: Vec<String> = ISO60_OUTPUTS.iter().map(|s| s.to_string()).collect();
+    let mut bytes = 0;
+    let mut csv = TimeCsv::new(|chunk: &str| {
+        bytes += chunk.len();
+        Ok(true)
+    });
+    simulate_into(&model, &suspension, roads, &time_s, &outputs, &mut csv)?;
+    drop(csv);
+    Ok(bytes)
+}
+
+/// What `benches/scipy_time.py` needs to do the 60 s workloads itself: the coupled car with the
+/// 8 outputs, the road's spectrum and FFT grid, and for the sampled skyhook the actuated plant
+/// (road inputs, then one actuator per corner) with its 8 outputs and 4 velocity sensors.
+pub fn iso60_export() -> Result<Value> {
+    use crate::time::control::{ControllerSpec, DEFAULT_C_MAX, DEFAULT_C_MIN, DEFAULT_SAMPLE_HZ};
+    use crate::time::controlled::ControlledVehicle;
+    use crate::time::random_road::{FFT_NODE_SPACING_M, ISO8608_BAND_CYCLES_PER_M};
+    use crate::time::road::RoadSignal;
+    let model = Model::zhang2016();
+    let crate::model::Vehicle::HalfCar(h) = &model.vehicle else {
+        unreachable!("Table 1 is a half car")
+    };
+    let full = model.state_space(None)?;
+    let inputs: Vec<&str> = full.inputs.iter().map(|c| &*c.name).collect();
+    let sys = full.select(&inputs, &ISO60_OUTPUTS)?;
+    let mut road = RoadSignal::parse(ISO60_ROAD)?;
+    road.prepare(60.0)?;
+    let RoadSignal::Random(p) = &road else {
+        unreachable!("an iso8608 road")
+    };
+    let cv = ControlledVehicle::new(
+        &model,
+        &ControllerSpec::parse("skyhook")?,
+        vec![road.clone(), RoadSignal::Flat],
+    )?;
+    let plant = cv.plant();
+    let sensors = [
+        "front_body_vel",
+        "front_wheel_vel",
+        "rear_body_vel",
+        "rear_wheel_vel",
+    ];
+    let plant_outputs: Vec<&str> = ISO60_OUTPUTS.iter().chain(&sensors).copied().collect();
+    let plant_inputs: Vec<&str> = plant.inputs.iter().map(|c| &*c.name).collect();
+    let plant = plant.select(&plant_inputs, &plant_outputs)?;
+    Ok(json!({
+        "system": system_json(&sys),
+        "wheelbase_m": h.wheelbase_m(),
+        "speed_m_s": p.speed_m_s,
+        "duration_s": 60.0,
+        "dt_s": 0.001,
+        "road": {"gd_n0_m3": p.spectrum.gd_n0_m3, "waviness": p.spectrum.waviness,
+                 "n0_cycles_per_m": p.spectrum.n0_cycles_per_m,
+                 "band_cycles_per_m": [ISO8608_BAND_CYCLES_PER_M.0, ISO8608_BAND_CYCLES_PER_M.1],
+                 "node_spacing_m": FFT_NODE_SPACING_M,
+                 "period_m": p.period_m()},
+        "skyhook": {"plant": system_json(&plant), "c_min_n_s_per_m": DEFAULT_C_MIN,
+                    "c_max_n_s_per_m": DEFAULT_C_MAX, "sample_hz": DEFAULT_SAMPLE_HZ}
+    }))
+}
+
+/// `halfcar_time_sweep_1000`: `designs` Table 1 variants (front damping 600–1400 N s/m in 10
+/// steps × front spring rate 12–22 kN/m), each simulated for 2 + 20 s on [`ISO60_ROAD`] under
+/// `controller` (or the passive car), RMS and peaks of the default time outputs.
+pub fn time_sweep(controller: Option<&str>, designs: usize) -> Result<Sweep> {
+    use crate::time::metrics::TimeMetricOptions;
+    use crate::time::RoadSignal;
+    let model = Model::zhang2016();
+    let per = designs.div_ceil(10).max(1);
+    let vars = [
+        Variation::Grid {
+            key: "half_car.front.damping_n_s_per_m".into(),
+            start: 600.0,
+            stop: 1400.0,
+            count: 10,
+        },
+        Variation::Grid {
+            key: "half_car.front.spring_stiffness_n_per_m".into(),
+            start: 12_000.0,
+            stop: 22_000.0,
+            count: per,
+        },
+    ];
+    let mut road = RoadSignal::parse(ISO60_ROAD)?;
+    road.prepare(22.0)?;
+    Ok(Sweep {
+        template: ModelTemplate::new(&model, "built-in Zhang 2016 model"),
+        keys: vars.iter().map(|v| v.key().to_string()).collect(),
+        points: grid_points(&vars)?,
+        design: None,
+        options: MetricOptions {
+            metrics: MetricSet {
+                modes: false,
+                peaks: false,
+                rms: false,
+                coupling: false,
+            },
+            freq_hz: vec![],
+            road: RoadSpectrum::class('C')?,
+            speed_m_s: 20.0,
+            time: Some(TimeMetricOptions {
+                controller: controller.map(str::to_string),
+                road,
+                rear_delayed: true,
+                settle_s: 2.0,
+                duration_s: 20.0,
+                dt_s: 0.001,
+                outputs: vec![],
+            }),
+        },
+    })
 }

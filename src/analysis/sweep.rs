@@ -20,6 +20,9 @@ use crate::lti::modal::ModalForm;
 use crate::lti::random_system::SplitMix64;
 use crate::model::variation::ModelTemplate;
 use crate::model::{Model, Vehicle};
+use crate::time::metrics::{
+    controller_spec_with, time_metrics, TimeMetricOptions, CONTROLLER_KEY_PREFIX,
+};
 
 /// One varied key and its values.
 #[derive(Debug, Clone, PartialEq)]
@@ -184,6 +187,8 @@ pub struct MetricOptions {
     /// Road and speed for the RMS metrics (exact Lyapunov route; half car: independent tracks).
     pub road: RoadSpectrum,
     pub speed_m_s: f64,
+    /// Time-domain metrics (RMS and peak of simulated outputs), when asked for.
+    pub time: Option<TimeMetricOptions>,
 }
 
 /// The (output, input) channels whose peaks a sweep reports.
@@ -336,6 +341,21 @@ pub fn evaluate_design(
             row.push(col("dynamic_index", "1", Cell::Num(h.dynamic_index())));
         }
     }
+    if let Some(t) = &opts.time {
+        let m = time_metrics(model, design, t.controller.as_deref(), t)?;
+        for (i, c) in m.channels.iter().enumerate() {
+            row.push(col(
+                format!("time_rms_{}", c.name),
+                &c.unit,
+                Cell::Num(m.rms[i]),
+            ));
+            row.push(col(
+                format!("time_peak_{}", c.name),
+                &c.unit,
+                Cell::Num(m.peak_abs[i]),
+            ));
+        }
+    }
     if let Some(c) = row
         .iter()
         .find(|c| matches!(c.value, Cell::Num(v) if !v.is_finite()))
@@ -405,16 +425,38 @@ impl Sweep {
             .iter()
             .map(String::as_str)
             .zip(values.iter().copied())
+            .filter(|(k, _)| !k.starts_with(CONTROLLER_KEY_PREFIX))
             .collect();
         self.template.variant(&assignments)
     }
 
     fn evaluate_point(&self, values: &[f64]) -> Result<Vec<Column>> {
-        evaluate_design(
-            &self.model_at(values)?,
-            self.design.as_deref(),
-            &self.options,
-        )
+        let controller_keys: Vec<(&str, f64)> = self
+            .keys
+            .iter()
+            .zip(values)
+            .filter(|(k, _)| k.starts_with(CONTROLLER_KEY_PREFIX))
+            .map(|(k, v)| (k.as_str(), *v))
+            .collect();
+        let model = self.model_at(values)?;
+        match &self.options.time {
+            Some(t) if !controller_keys.is_empty() => {
+                let base = t.controller.as_deref().ok_or_else(|| {
+                    Error::argument(
+                        "--vary",
+                        controller_keys[0].0,
+                        "sets a controller key: give --controller SPEC",
+                    )
+                })?;
+                let mut opts = self.options.clone();
+                opts.time = Some(TimeMetricOptions {
+                    controller: Some(controller_spec_with(base, &controller_keys)?),
+                    ..t.clone()
+                });
+                evaluate_design(&model, self.design.as_deref(), &opts)
+            }
+            _ => evaluate_design(&model, self.design.as_deref(), &self.options),
+        }
     }
 }
 

@@ -10,8 +10,8 @@ use serde_json::json;
 
 use ridelab::report::render_coupling_report;
 use ridelab::workloads::{
-    half_car_sweep, half_car_system, linear_grid, quarter_car_system, random800_system,
-    simulate_workload, system_json, ResponseWorkload, SimulateRoute,
+    half_car_sweep, half_car_system, iso60_export, iso60_workload, linear_grid, quarter_car_system,
+    random800_system, simulate_workload, system_json, time_sweep, ResponseWorkload, SimulateRoute,
 };
 use ridelab::{Error, Model, Result};
 
@@ -144,6 +144,63 @@ pub fn run(a: Args) -> Result<()> {
             note,
         });
     }
+    for (name, controller) in [
+        ("halfcar_simulate_iso60_linear", None),
+        ("halfcar_simulate_iso60_skyhook", Some("skyhook")),
+        ("halfcar_simulate_iso60_mr", Some("mr-semi-decoupled")),
+    ] {
+        if !wanted(name) {
+            continue;
+        }
+        eprintln!("bench: {name} ...");
+        let (median_s, note) = time(a.repeats, || {
+            Ok(format!(
+                "60 s of class C road at 1 ms, 8 outputs, {} kB of CSV",
+                iso60_workload(controller)? / 1000
+            ))
+        })?;
+        results.push(Timing {
+            name,
+            median_s,
+            per_s: 60_001.0 / median_s,
+            per: "samples",
+            runs: a.repeats,
+            note,
+        });
+    }
+    for (name, controller) in [
+        ("halfcar_time_sweep_1000_passive", None),
+        ("halfcar_time_sweep_1000_skyhook", Some("skyhook")),
+    ] {
+        if !wanted(name) {
+            continue;
+        }
+        eprintln!("bench: {name} ...");
+        let sweep = time_sweep(controller, 1000)?;
+        let n = sweep.points.len();
+        let (median_s, note) = time(a.repeats, || {
+            let out = sweep.run(0..n, &|| {});
+            let bad = out
+                .iter()
+                .filter(|o| matches!(o, ridelab::analysis::sweep::Outcome::Invalid { .. }))
+                .count();
+            if bad > 0 {
+                return Err(Error::Numerical(format!("{bad} sweep designs failed")));
+            }
+            Ok(format!(
+                "{n} designs x 22 s of road on {} threads",
+                rayon::current_num_threads()
+            ))
+        })?;
+        results.push(Timing {
+            name,
+            median_s,
+            per_s: n as f64 / median_s,
+            per: "designs",
+            runs: a.repeats,
+            note,
+        });
+    }
     if wanted("report_zhang2016") {
         eprintln!("bench: report_zhang2016 ...");
         let model = Model::zhang2016();
@@ -214,6 +271,7 @@ fn export(dir: &std::path::Path) -> Result<()> {
         "halfcar_sweep_1000.json",
         json!({"systems": systems, "freq_hz": sweep.options.freq_hz}),
     )?;
-    say!("wrote 3 workload files to {}", dir.display());
+    write("halfcar_simulate_iso60.json", iso60_export()?)?;
+    say!("wrote 4 workload files to {}", dir.display());
     Ok(())
 }

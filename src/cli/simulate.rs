@@ -6,12 +6,13 @@ use std::path::PathBuf;
 use serde_json::{json, Map};
 
 use ridelab::plot::time_series::time_series_svg;
-use ridelab::report::time_table::{time_csv, time_json};
+use ridelab::report::time_table::{time_csv, write_time_json, TimeCsv};
 use ridelab::time::control::CONTROLLER_GRAMMAR;
+use ridelab::time::response::Collect;
 use ridelab::time::road::ROAD_GRAMMAR;
-use ridelab::time::scenario::{road_inputs, simulate, RearRoad, Suspension};
+use ridelab::time::scenario::{road_inputs, simulate_into, RearRoad, Suspension};
 use ridelab::time::{time_grid, RoadSignal};
-use ridelab::{Error, Result};
+use ridelab::Result;
 
 use super::DataFormat;
 
@@ -80,13 +81,53 @@ pub fn run(a: Args) -> Result<()> {
     let suspension = a.suspension.suspension()?;
     let roads = road_inputs(&model, front, rear)?;
     let time_s = time_grid(a.duration_s, a.dt_s)?;
-    let full = simulate(&model, &suspension, roads, &time_s)?;
-    let resp = if a.outputs.is_empty() {
-        full
-    } else {
-        full.select(&a.outputs)?
-    };
-    // the text is built whole (about 24 bytes a number) before it is written
+    let mut context = Map::new();
+    context.insert("model".into(), json!(model.name));
+    match &suspension {
+        Suspension::Design(d) => {
+            let name = d
+                .clone()
+                .unwrap_or_else(|| model.design_names()[0].to_string());
+            context.insert("design".into(), json!(name));
+        }
+        Suspension::Controller(c) => {
+            context.insert("controller".into(), json!(c));
+            context.insert("controller_label".into(), json!(c.label()));
+        }
+    }
+    context.insert("road".into(), json!(a.road));
+    context.insert(
+        "rear_road".into(),
+        json!(a.rear_road.as_deref().unwrap_or("flat")),
+    );
+
+    if a.plot.is_none() {
+        // Streamed: CSV rows leave as they are computed; JSON (laid out per channel) holds the
+        // values, never the text.
+        let mut out = super::Output::open(a.out.as_ref())?;
+        let mut put = |chunk: &str| -> Result<bool> {
+            out.put(chunk)?;
+            Ok(!out.closed())
+        };
+        match a.format {
+            DataFormat::Csv => {
+                let mut csv = TimeCsv::new(&mut put);
+                simulate_into(&model, &suspension, roads, &time_s, &a.outputs, &mut csv)?;
+            }
+            DataFormat::Json => {
+                let mut all = Collect::new();
+                simulate_into(&model, &suspension, roads, &time_s, &a.outputs, &mut all)?;
+                write_time_json(&all.into_response(), &context, &mut put)?;
+            }
+        }
+        return out.finish();
+    }
+
+    let mut all = Collect::new();
+    simulate_into(&model, &suspension, roads, &time_s, &a.outputs, &mut all)?;
+    let resp = all.into_response();
+    // with a plot, the data file and the SVG are written together (all or none), so the text
+    // is built whole first (about 24 bytes a number)
     ridelab::budget::check_memory(
         &format!(
             "the text of {} samples x {} outputs",
@@ -100,27 +141,12 @@ pub fn run(a: Args) -> Result<()> {
     let text = match a.format {
         DataFormat::Csv => time_csv(&resp),
         DataFormat::Json => {
-            let mut ctx = Map::new();
-            ctx.insert("model".into(), json!(model.name));
-            match &suspension {
-                Suspension::Design(d) => {
-                    let name = d
-                        .clone()
-                        .unwrap_or_else(|| model.design_names()[0].to_string());
-                    ctx.insert("design".into(), json!(name));
-                }
-                Suspension::Controller(c) => {
-                    ctx.insert("controller".into(), json!(c));
-                    ctx.insert("controller_label".into(), json!(c.label()));
-                }
-            }
-            ctx.insert("road".into(), json!(a.road));
-            ctx.insert(
-                "rear_road".into(),
-                json!(a.rear_road.as_deref().unwrap_or("flat")),
-            );
-            let v = time_json(&resp, ctx);
-            serde_json::to_string(&v).map_err(|e| Error::Numerical(e.to_string()))? + "\n"
+            let mut text = String::new();
+            write_time_json(&resp, &context, &mut |chunk: &str| {
+                text.push_str(chunk);
+                Ok(true)
+            })?;
+            text
         }
     };
     let mut plot_svg = None;

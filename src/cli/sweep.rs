@@ -15,6 +15,9 @@ use ridelab::lti::FrequencyGrid;
 use ridelab::model::variation::ModelTemplate;
 use ridelab::report::sweep_parts::{self, Manifest};
 use ridelab::report::sweep_table::{sweep_csv, sweep_jsonl};
+use ridelab::time::metrics::{
+    controller_spec_with, time_metrics, TimeMetricOptions, CONTROLLER_KEY_PREFIX,
+};
 use ridelab::{Error, Result};
 
 use super::sweep_cluster::{self, ClusterArgs, LogProgress, MergeArgs, PartFormat};
@@ -54,7 +57,8 @@ pub struct Args {
     /// Design (half car: coupled, dual_damper, ideal_decoupled; quarter car: passive).
     #[arg(long, value_name = "NAME")]
     design: Option<String>,
-    /// Metric groups, comma separated: modes, peaks, rms, coupling (default: all).
+    /// Metric groups, comma separated: modes, peaks, rms, coupling (the default: all four),
+    /// time (RMS and peak of simulated outputs on a seeded road; see the time options).
     #[arg(long, value_name = "GROUPS", value_delimiter = ',')]
     metrics: Vec<String>,
     /// Lowest frequency of the peak grid, Hz.
@@ -87,6 +91,8 @@ pub struct Args {
         allow_negative_numbers = true
     )]
     speed_m_s: f64,
+    #[command(flatten)]
+    time: TimeArgs,
     /// Run only slice K of N (1-based), e.g. 2/8; slices concatenate to the full output.
     #[arg(long, value_name = "K/N")]
     shard: Option<String>,
@@ -98,6 +104,118 @@ pub struct Args {
     out: Option<PathBuf>,
     #[command(flatten)]
     cluster: ClusterArgs,
+}
+
+/// The `time` metric group: every design simulated on one seeded road.
+#[derive(Debug, clap::Args)]
+struct TimeArgs {
+    /// Time metrics: a controller SPEC acting on each design's passive car (as `simulate
+    /// --controller`); its keys can be varied as `--vary controller.KEY=...`.
+    #[arg(long, value_name = "SPEC", allow_hyphen_values = true)]
+    controller: Option<String>,
+    /// Time metrics: the road SPEC under the front wheel (default: iso8608 of --road and
+    /// --speed-m-s, seed 1).
+    #[arg(long, value_name = "SPEC", allow_hyphen_values = true)]
+    time_road: Option<String>,
+    /// Time metrics: the rear wheel's road, `delayed` (the front road wheelbase/speed later,
+    /// one track) or `flat`.
+    #[arg(long, value_name = "ROAD", default_value = "delayed")]
+    time_rear_road: String,
+    /// Time metrics: simulated before measuring, s (the start from rest).
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 2.0,
+        allow_hyphen_values = true
+    )]
+    settle_s: f64,
+    /// Time metrics: measured, s.
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 20.0,
+        allow_hyphen_values = true
+    )]
+    duration_s: f64,
+    /// Time metrics: sample interval, s.
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 0.001,
+        allow_hyphen_values = true
+    )]
+    dt_s: f64,
+    /// Time metrics: outputs measured, comma separated (default: body and pitch acceleration,
+    /// travel and tyre loads).
+    #[arg(long, value_name = "NAMES", value_delimiter = ',')]
+    time_outputs: Vec<String>,
+}
+
+impl TimeArgs {
+    fn options(
+        &self,
+        model: &ridelab::Model,
+        road_class: char,
+        speed_m_s: f64,
+    ) -> Result<TimeMetricOptions> {
+        use ridelab::time::RoadSignal;
+        let spec = self
+            .time_road
+            .clone()
+            .unwrap_or_else(|| format!("iso8608:class={road_class},speed_m_s={speed_m_s},seed=1"));
+        let mut road = RoadSignal::parse(&spec)?;
+        let rear_delayed = match self.time_rear_road.as_str() {
+            "delayed" => true,
+            "flat" => false,
+            other => {
+                return Err(Error::argument(
+                    "--time-rear-road",
+                    other,
+                    "must be delayed or flat",
+                ))
+            }
+        };
+        if rear_delayed && road.speed_m_s().is_none() {
+            return Err(Error::argument(
+                "--time-road",
+                &spec,
+                "has no speed for the rear wheel's delay: use an iso8608 or bump road, or --time-rear-road flat",
+            ));
+        }
+        for (name, v) in [
+            ("--settle-s", self.settle_s),
+            ("--duration-s", self.duration_s),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(Error::argument(
+                    name,
+                    v,
+                    "must be zero or a positive number of seconds",
+                ));
+            }
+        }
+        // one realisation for every design (shared, not rebuilt per design)
+        road.prepare(self.settle_s + self.duration_s)?;
+        let opts = TimeMetricOptions {
+            controller: self.controller.clone(),
+            road,
+            rear_delayed,
+            settle_s: self.settle_s,
+            duration_s: self.duration_s,
+            dt_s: self.dt_s,
+            outputs: self.time_outputs.clone(),
+        };
+        // a bad SPEC, output or grid fails before any work: one short run of the base model
+        let probe = TimeMetricOptions {
+            settle_s: 0.0,
+            duration_s: (10.0 * self.dt_s)
+                .min(self.settle_s + self.duration_s)
+                .max(self.dt_s),
+            ..opts.clone()
+        };
+        time_metrics(model, None, probe.controller.as_deref(), &probe)?;
+        Ok(opts)
+    }
 }
 
 #[derive(Debug, clap::Subcommand)]
@@ -166,10 +284,12 @@ fn parse_variation(spec: &str) -> Result<Variation> {
     }
 }
 
-fn parse_metrics(list: &[String]) -> Result<MetricSet> {
+/// The frequency-domain groups asked for, and whether `time` was.
+fn parse_metrics(list: &[String]) -> Result<(MetricSet, bool)> {
     if list.is_empty() {
-        return Ok(MetricSet::ALL);
+        return Ok((MetricSet::ALL, false));
     }
+    let mut time = false;
     let mut m = MetricSet {
         modes: false,
         peaks: false,
@@ -182,16 +302,17 @@ fn parse_metrics(list: &[String]) -> Result<MetricSet> {
             "peaks" => m.peaks = true,
             "rms" => m.rms = true,
             "coupling" => m.coupling = true,
+            "time" => time = true,
             other => {
                 return Err(Error::InvalidArgument {
                     name: "--metrics".into(),
                     value: other.to_string(),
-                    rule: "must be one of modes, peaks, rms, coupling".into(),
+                    rule: "must be one of modes, peaks, rms, coupling, time".into(),
                 })
             }
         }
     }
-    Ok(m)
+    Ok((m, time))
 }
 
 fn parse_shard(spec: &str) -> Result<(usize, usize)> {
@@ -252,8 +373,35 @@ pub fn run(a: Args) -> Result<()> {
         .iter()
         .map(|s| parse_variation(s))
         .collect::<Result<Vec<_>>>()?;
+    let (metrics, time_metrics_wanted) = parse_metrics(&a.metrics)?;
     for v in &vars {
-        template.check_key(v.key())?;
+        if let Some(key) = v.key().strip_prefix(CONTROLLER_KEY_PREFIX) {
+            let Some(base) = a.time.controller.as_deref().filter(|_| time_metrics_wanted) else {
+                return Err(Error::argument(
+                    "--vary",
+                    v.key(),
+                    "sets a controller key: it needs --metrics time and --controller SPEC",
+                ));
+            };
+            let lo = match v {
+                Variation::Grid { start, .. } => *start,
+                Variation::Range { lo, .. } => *lo,
+            };
+            // the key must be one the controller takes
+            ridelab::time::control::ControllerSpec::parse(&controller_spec_with(
+                base,
+                &[(key, lo)],
+            )?)?;
+        } else {
+            template.check_key(v.key())?;
+        }
+    }
+    if !time_metrics_wanted && a.time.controller.is_some() {
+        return Err(Error::argument(
+            "--controller",
+            a.time.controller.as_deref().unwrap_or_default(),
+            "is for the time metrics: add --metrics time",
+        ));
     }
     if let Some(d) = &a.design {
         model.state_space(Some(d))?; // an unknown design fails before any work
@@ -293,10 +441,15 @@ pub fn run(a: Args) -> Result<()> {
         points,
         design: a.design.clone(),
         options: MetricOptions {
-            metrics: parse_metrics(&a.metrics)?,
+            metrics,
             freq_hz: grid.freq_hz().to_vec(),
             road: RoadSpectrum::class(a.road)?,
             speed_m_s: a.speed_m_s,
+            time: if time_metrics_wanted {
+                Some(a.time.options(&model, a.road, a.speed_m_s)?)
+            } else {
+                None
+            },
         },
     };
     if a.cluster.resume && a.cluster.part_of.is_none() {
@@ -472,6 +625,26 @@ fn canonical_args(a: &Args) -> Result<Vec<String>> {
         a.road.to_string(),
         "--speed-m-s".into(),
         a.speed_m_s.to_string(),
+    ]);
+    let t = &a.time;
+    if let Some(c) = &t.controller {
+        w.extend(["--controller".into(), c.clone()]);
+    }
+    if let Some(r) = &t.time_road {
+        w.extend(["--time-road".into(), r.clone()]);
+    }
+    if !t.time_outputs.is_empty() {
+        w.extend(["--time-outputs".into(), t.time_outputs.join(",")]);
+    }
+    w.extend([
+        "--time-rear-road".into(),
+        t.time_rear_road.clone(),
+        "--settle-s".into(),
+        t.settle_s.to_string(),
+        "--duration-s".into(),
+        t.duration_s.to_string(),
+        "--dt-s".into(),
+        t.dt_s.to_string(),
     ]);
     if a.skip_invalid {
         w.push("--skip-invalid".into());

@@ -13,6 +13,9 @@ use crate::time::ode::{integrate, Switched, Tolerances};
 use crate::time::response::TimeResponse;
 use crate::time::road::RoadSignal;
 
+mod exact;
+pub use exact::Schedule;
+
 /// `y = c·x + d·u_road`: a measured signal that the actuator forces do not feed through.
 #[derive(Debug, Clone)]
 struct Sensor {
@@ -224,6 +227,12 @@ impl ControlledVehicle {
         })
     }
 
+    /// The plant the law closes: road inputs, then one actuator force per element (N, + on
+    /// the body), every output of the car and the sensors.
+    pub fn plant(&self) -> &StateSpace {
+        &self.plant
+    }
+
     fn n_plant(&self) -> usize {
         self.plant.n_states()
     }
@@ -253,8 +262,12 @@ impl ControlledVehicle {
     ) {
         let np = self.n_plant();
         for (k, el) in self.elements.iter().enumerate() {
-            let vb = el.body_vel.read(&x[..np], u);
             let vw = el.wheel_vel.read(&x[..np], u);
+            // the MR law senses the wheel only (the integrator's inner loop: read what is used)
+            let vb = match self.law {
+                Law::Mr { .. } if extra.is_none() => 0.0,
+                _ => el.body_vel.read(&x[..np], u),
+            };
             match &self.law {
                 Law::SemiActive(s) => {
                     let c = s.coefficient(vb, vw, held[k] > 0.5);
@@ -367,8 +380,54 @@ impl ControlledVehicle {
         out
     }
 
-    /// Integrates from rest on `time_s` and returns every plant output plus the element channels.
+    /// The response from rest on `time_s`: every plant output plus the element channels. With no
+    /// tolerances, by exact stepping where the closed loop is linear between controller samples
+    /// ([`ControlledVehicle::exact_schedule`]), else by the adaptive integrator; with
+    /// tolerances, by the integrator.
     pub fn simulate(&self, time_s: &[f64], tol: Option<Tolerances>) -> Result<TimeResponse> {
+        if tol.is_none() && time_s.len() >= 2 {
+            let dt = crate::time::linear::uniform_step(time_s)?;
+            if self.exact_schedule(dt).is_ok() {
+                return self.simulate_exact(time_s);
+            }
+        }
+        self.simulate_integrated(time_s, tol)
+    }
+
+    /// Plant outputs, then element channels, at (t, x) with `held`: `u` and `rate` are scratch of
+    /// the plant's input count.
+    fn outputs_at(
+        &self,
+        t: f64,
+        x: &[f64],
+        held: &[f64],
+        u: &mut [f64],
+        rate: &mut [f64],
+        row: &mut Vec<f64>,
+    ) {
+        let (ns, nu, nr) = (self.n_plant(), self.plant.inputs.len(), self.n_road);
+        self.road_at(t, &mut u[..nr], &mut rate[..nr]);
+        // the element channels first (forces computes them), rotated behind the plant outputs
+        row.clear();
+        let (road_u, forces) = u.split_at_mut(nr);
+        self.forces(x, held, (road_u, &rate[..nr]), forces, Some(row), None);
+        let n_extra = row.len();
+        for i in 0..self.plant.outputs.len() {
+            row.push(
+                dot(&self.c[i * ns..(i + 1) * ns], &x[..ns])
+                    + dot(&self.d[i * nu..(i + 1) * nu], u)
+                    + dot(&self.e[i * nu..(i + 1) * nu], rate),
+            );
+        }
+        row.rotate_left(n_extra);
+    }
+
+    /// The adaptive Dormand–Prince route (see `time::ode`), whatever the law.
+    pub fn simulate_integrated(
+        &self,
+        time_s: &[f64],
+        tol: Option<Tolerances>,
+    ) -> Result<TimeResponse> {
         let n = self.dim();
         let tol = tol.unwrap_or_else(|| default_tolerances(n));
         let t_end = *time_s
@@ -402,12 +461,11 @@ impl ControlledVehicle {
                 1.0 / period,
             )?;
         }
-        let n_out = self.plant.outputs.len();
         let mut values = vec![Vec::with_capacity(time_s.len()); channels.len()];
-        let (ns, nu) = (self.n_plant(), self.plant.inputs.len());
+        let nu = self.plant.inputs.len();
         let mut u = vec![0.0; nu];
         let mut rate = vec![0.0; nu];
-        let mut ex = Vec::new();
+        let mut row = Vec::with_capacity(channels.len());
         let stats = integrate(
             self,
             &vec![0.0; n],
@@ -415,25 +473,8 @@ impl ControlledVehicle {
             &breaks,
             &tol,
             |_, t, x, held| {
-                self.road_at(t, &mut u[..self.n_road], &mut rate[..self.n_road]);
-                ex.clear();
-                let (road_u, forces) = u.split_at_mut(self.n_road);
-                self.forces(
-                    x,
-                    held,
-                    (road_u, &rate[..self.n_road]),
-                    forces,
-                    Some(&mut ex),
-                    None,
-                );
-                for (i, out) in values.iter_mut().take(n_out).enumerate() {
-                    out.push(
-                        dot(&self.c[i * ns..(i + 1) * ns], &x[..ns])
-                            + dot(&self.d[i * nu..(i + 1) * nu], &u)
-                            + dot(&self.e[i * nu..(i + 1) * nu], &rate),
-                    );
-                }
-                for (out, v) in values[n_out..].iter_mut().zip(&ex) {
+                self.outputs_at(t, x, held, &mut u, &mut rate, &mut row);
+                for (out, v) in values.iter_mut().zip(&row) {
                     out.push(*v);
                 }
             },
@@ -471,8 +512,9 @@ impl Switched for ControlledVehicle {
     }
 
     fn decide(&self, t: f64, x: &[f64], held: &mut [f64]) {
-        let mut u = vec![0.0; self.plant.inputs.len()];
-        let mut rate = vec![0.0; self.plant.inputs.len()];
+        let nu = self.plant.inputs.len();
+        let (mut u, mut rate) = ([0.0; 8], [0.0; 8]);
+        let (u, rate) = (&mut u[..nu], &mut rate[..nu]);
         self.road_at(t, &mut u[..self.n_road], &mut rate[..self.n_road]);
         let np = self.n_plant();
         match &self.law {
@@ -490,15 +532,7 @@ impl Switched for ControlledVehicle {
                 ..
             } => {
                 let (road_u, forces) = u.split_at_mut(self.n_road);
-                let mut ex = Vec::new();
-                self.forces(
-                    x,
-                    held,
-                    (road_u, &rate[..self.n_road]),
-                    forces,
-                    Some(&mut ex),
-                    None,
-                );
+                self.forces(x, held, (road_u, &rate[..self.n_road]), forces, None, None);
                 let accel = pitch_accel.read(&x[..np], road_u);
                 for (k, el) in self.elements.iter().enumerate() {
                     let j = el.road.expect("MR elements react on a road");

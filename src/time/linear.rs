@@ -1,12 +1,17 @@
 //! Linear time responses by exact discretisation: one matrix exponential per run, then
-//! `x_{k+1} = Φ x_k + Γ0 u_k + Γ1 (u_{k+1} − u_k)`, so a piecewise-linear road gives the exact
-//! solution at any step size. Nonlinear and switched systems are integrated in `time::controlled`.
+//! `x_{k+1} = Φ x_k + Σ_j Γ_j a_j` with the road over each step a polynomial (held, linear, or
+//! the cubic Hermite interpolant of its value and rate, the default), so a road of that form
+//! gives the exact solution at any step size and a smooth one errs by (ωh)⁴/384. Nonlinear and switched systems are integrated in `time::controlled`.
 
 use crate::error::{Error, Result};
-use crate::lti::discretize::{discretize, Hold};
+use crate::lti::discretize::{discretize, DiscreteStep, Hold};
 use crate::lti::{row_major, StateSpace};
 use crate::time::response::{SolverStats, TimeResponse};
 use crate::time::road::RoadSignal;
+
+/// Samples per block of [`simulate_linear_blocks`]: 1024 × (states + outputs) numbers stay in
+/// cache, and a consumer writes kilobytes at a time.
+pub const TIME_BLOCK: usize = 1024;
 
 /// The response of `sys` (from rest) to one road signal per input, on `time_s` (uniform, from 0).
 /// Outputs are `y = C x + D u + E u'`, with u' the road's exact rate.
@@ -16,6 +21,55 @@ pub fn simulate_linear(
     time_s: &[f64],
     hold: Hold,
 ) -> Result<TimeResponse> {
+    let ny = sys.outputs.len();
+    crate::budget::check_memory(
+        &format!("a time response of {} samples x {ny} outputs", time_s.len()),
+        8.0 * (time_s.len() * (ny + 1)) as f64,
+        "--duration-s / --dt-s",
+        format!("{} samples", time_s.len()),
+    )?;
+    let mut values = vec![Vec::with_capacity(time_s.len()); ny];
+    simulate_linear_blocks(sys, roads, time_s, hold, |_, block| {
+        for row in block.chunks_exact(ny.max(1)) {
+            for (out, v) in values.iter_mut().zip(row) {
+                out.push(*v);
+            }
+        }
+        Ok(true)
+    })?;
+    Ok(TimeResponse {
+        time_s: time_s.to_vec(),
+        channels: sys.outputs.clone(),
+        values,
+        method: method_name(hold).to_string(),
+        stats: SolverStats::default(),
+    })
+}
+
+/// `exact_cubic_hold`, `exact_foh` or `exact_zoh`.
+pub fn method_name(hold: Hold) -> &'static str {
+    match hold {
+        Hold::Cubic => "exact_cubic_hold",
+        Hold::First => "exact_foh",
+        Hold::Zero => "exact_zoh",
+    }
+}
+
+/// [`simulate_linear`] in blocks of [`TIME_BLOCK`] samples: `sink(samples, values)` gets the
+/// range of sample indices and
+/// their outputs row-major `[sample][output]`, and returns false to stop early (a reader that went
+/// away). Memory is one block whatever the run's length; nothing is allocated per step. A
+/// non-finite output is refused before its block reaches the sink.
+pub fn simulate_linear_blocks<F>(
+    sys: &StateSpace,
+    roads: &[RoadSignal],
+    time_s: &[f64],
+    hold: Hold,
+    mut sink: F,
+) -> Result<()>
+where
+    F: FnMut(std::ops::Range<usize>, &[f64]) -> Result<bool>,
+{
     // From rest, so the coordinates are free: a stiff model steps in the well-scaled ones.
     let scaled = crate::lti::scaling::coordinates_for_stiff(sys).map(|s| s.apply(sys));
     let sys = scaled.as_ref().unwrap_or(sys);
@@ -26,76 +80,73 @@ pub fn simulate_linear(
             roads.len()
         )));
     }
-    crate::budget::check_memory(
-        &format!("a time response of {} samples x {ny} outputs", time_s.len()),
-        8.0 * (time_s.len() * (ny + 1)) as f64,
-        "--duration-s / --dt-s",
-        format!("{} samples", time_s.len()),
-    )?;
     let dt = uniform_step(time_s)?;
-    let disc = discretize(&sys.a, &sys.b, dt, hold)?;
-    let phi = row_major(&disc.phi);
-    let g0 = row_major(&disc.gamma0);
-    let g1 = row_major(&disc.gamma1);
+    let step = DiscreteStep::new(&discretize(&sys.a, &sys.b, dt, hold)?);
     let (c, d, e) = (row_major(&sys.c), row_major(&sys.d), row_major(&sys.e));
 
     let mut x = vec![0.0; n];
     let mut next = vec![0.0; n];
-    let mut values = vec![Vec::with_capacity(time_s.len()); ny];
-    let mut u = vec![0.0; m];
-    let mut u_rate = vec![0.0; m];
-    let mut u_next = vec![0.0; m];
-    for (k, &t) in time_s.iter().enumerate() {
-        for j in 0..m {
-            (u[j], u_rate[j]) = roads[j].value_rate(t);
-        }
-        for (i, out) in values.iter_mut().enumerate() {
-            let mut y = 0.0;
-            for s in 0..n {
-                y += c[i * n + s] * x[s];
-            }
-            for j in 0..m {
-                y += d[i * m + j] * u[j] + e[i * m + j] * u_rate[j];
-            }
-            out.push(y);
-        }
-        let Some(&t_next) = time_s.get(k + 1) else {
-            break;
-        };
-        for j in 0..m {
-            u_next[j] = match hold {
-                Hold::First => roads[j].value_before(t_next),
-                Hold::Zero => u[j],
-            };
-        }
-        for i in 0..n {
-            let mut acc = 0.0;
-            for s in 0..n {
-                acc += phi[i * n + s] * x[s];
-            }
-            for j in 0..m {
-                acc += g0[i * m + j] * u[j] + g1[i * m + j] * (u_next[j] - u[j]);
-            }
-            next[i] = acc;
-        }
-        std::mem::swap(&mut x, &mut next);
+    let mut u = vec![(0.0, 0.0); m];
+    let mut coeffs = vec![[0.0; 4]; m];
+    let mut y_block = vec![0.0; TIME_BLOCK * ny];
+    let mut x_block = vec![0.0; TIME_BLOCK * n];
+    let mut u_block = vec![0.0; TIME_BLOCK * m];
+    let mut rate_block = vec![0.0; TIME_BLOCK * m];
+    for (j, r) in roads.iter().enumerate() {
+        u[j] = r.value_rate(time_s[0]);
     }
-    let resp = TimeResponse {
-        time_s: time_s.to_vec(),
-        channels: sys.outputs.clone(),
-        values,
-        method: match hold {
-            Hold::First => "exact_foh".to_string(),
-            Hold::Zero => "exact_zoh".to_string(),
-        },
-        stats: SolverStats::default(),
-    };
-    resp.check_finite()?;
-    Ok(resp)
+    let mut start = 0;
+    while start < time_s.len() {
+        let len = TIME_BLOCK.min(time_s.len() - start);
+        for k in 0..len {
+            x_block[k * n..(k + 1) * n].copy_from_slice(&x);
+            for j in 0..m {
+                (u_block[k * m + j], rate_block[k * m + j]) = u[j];
+            }
+            let Some(&t_next) = time_s.get(start + k + 1) else {
+                break;
+            };
+            for (j, road) in roads.iter().enumerate() {
+                coeffs[j] = hold.coefficients(dt, u[j], road.value_rate_before(t_next));
+                u[j] = road.value_rate(t_next);
+            }
+            step.advance(&x, &coeffs, &mut next);
+            std::mem::swap(&mut x, &mut next);
+        }
+        for k in 0..len {
+            let (xk, uk, rk) = (
+                &x_block[k * n..(k + 1) * n],
+                &u_block[k * m..(k + 1) * m],
+                &rate_block[k * m..(k + 1) * m],
+            );
+            for i in 0..ny {
+                let y = dot(&c[i * n..(i + 1) * n], xk)
+                    + dot(&d[i * m..(i + 1) * m], uk)
+                    + dot(&e[i * m..(i + 1) * m], rk);
+                if !y.is_finite() {
+                    return Err(Error::Numerical(format!(
+                        "output '{}' is not finite at t = {} s (the run diverged)",
+                        sys.outputs[i].name,
+                        time_s[start + k]
+                    )));
+                }
+                y_block[k * ny + i] = y;
+            }
+        }
+        if !sink(start..start + len, &y_block[..len * ny])? {
+            return Ok(());
+        }
+        start += len;
+    }
+    Ok(())
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(p, q)| p * q).sum()
 }
 
 /// The common step of a grid `t_k = k·dt` (at least two points).
-fn uniform_step(time_s: &[f64]) -> Result<f64> {
+pub(crate) fn uniform_step(time_s: &[f64]) -> Result<f64> {
     if time_s.len() < 2 || time_s[0] != 0.0 {
         return Err(Error::Numerical(
             "a time grid needs at least two points starting at 0".into(),

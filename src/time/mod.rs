@@ -1,4 +1,4 @@
-//! Time responses: road signals (`road`), exact linear simulation (`linear`), an adaptive
+//! Time responses: road signals (`road`, random profiles in `random_road`), exact linear simulation (`linear`), an adaptive
 //! Dormand–Prince integrator with switching events (`ode`), the seeds' controlled suspensions
 //! (`control`, `mr_damper`, `controlled`) and the equivalent transmissibility of nonlinear
 //! designs (`equivalent`). Frequency-domain work lives in `lti` and `analysis`.
@@ -7,9 +7,11 @@ pub mod control;
 pub mod controlled;
 pub mod equivalent;
 pub mod linear;
+pub mod metrics;
 pub mod mr_damper;
 pub mod ode;
 pub mod paper_runs;
+pub mod random_road;
 pub mod response;
 pub mod road;
 pub mod scenario;

@@ -87,6 +87,7 @@ pub fn integrate<S: Switched>(
     let mut xi = vec![0.0; n];
     let span = t_end - t;
     let mut h = tol.fixed_step_s.unwrap_or(span * 1e-4);
+    let mut err_prev: f64 = 1e-4;
     for &stop in &stops {
         // Integrate to `stop` with the held values frozen, stopping early at guard crossings.
         st.fsal_valid = false;
@@ -153,17 +154,30 @@ pub fn integrate<S: Switched>(
             } else {
                 st.fsal_valid = true;
                 if tol.fixed_step_s.is_none() {
+                    // PI control (Hairer & Wanner II §IV.2, DOPRI5's β = 0.04): remembering
+                    // the last accepted error damps the accept/reject cycling at a stability
+                    // limit (a stiff MR damper rejected one step in four with I control).
                     let fac = if err == 0.0 {
                         5.0
                     } else {
-                        (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+                        (0.9 * err.powf(-0.17) * err_prev.powf(0.04)).clamp(0.2, 5.0)
                     };
+                    err_prev = err.max(1e-4);
                     h = step * fac;
                 }
             }
         }
         t = stop;
-        if sys.sample_period_s().is_some() || breakpoints.contains(&stop) {
+        // A sampled controller decides at its samples only (a kink of the road is not one); an
+        // unsampled one re-decides where the input jumps or kinks.
+        let decides = match sys.sample_period_s() {
+            Some(p) => {
+                let k = ((stop - out_times[0]) / p).round();
+                k >= 1.0 && (stop - out_times[0] - k * p).abs() <= 1e-9 * p.max(stop)
+            }
+            None => breakpoints.contains(&stop),
+        };
+        if decides {
             stats.controller_samples += usize::from(sys.sample_period_s().is_some());
             sys.decide(t, &x, &mut held);
         }

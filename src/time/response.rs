@@ -29,7 +29,108 @@ pub struct SolverStats {
     pub controller_samples: usize,
 }
 
+/// Where a time response goes as it is computed: the channels first, then blocks of samples
+/// (`values` row-major `[sample][channel]`). `block` returns false to stop the run early.
+pub trait TimeSink {
+    fn start(&mut self, channels: &[Channel], method: &str) -> Result<()>;
+    fn block(&mut self, time_s: &[f64], values: &[f64]) -> Result<bool>;
+    /// True when the sink keeps every value (8 bytes each): the run checks the memory first.
+    fn holds_values(&self) -> bool {
+        false
+    }
+    /// The run is complete; what it cost.
+    fn finish(&mut self, _stats: SolverStats) -> Result<()> {
+        Ok(())
+    }
+}
+
+/// Collects a streamed run into a [`TimeResponse`].
+#[derive(Debug, Default)]
+pub struct Collect {
+    response: Option<TimeResponse>,
+}
+
+impl Collect {
+    pub fn new() -> Self {
+        Collect::default()
+    }
+
+    /// The response (empty if the run never started).
+    pub fn into_response(self) -> TimeResponse {
+        self.response.unwrap_or(TimeResponse {
+            time_s: vec![],
+            channels: vec![],
+            values: vec![],
+            method: String::new(),
+            stats: SolverStats::default(),
+        })
+    }
+}
+
+impl TimeSink for Collect {
+    fn holds_values(&self) -> bool {
+        true
+    }
+
+    fn finish(&mut self, stats: SolverStats) -> Result<()> {
+        if let Some(r) = self.response.as_mut() {
+            r.stats = stats;
+        }
+        Ok(())
+    }
+
+    fn start(&mut self, channels: &[Channel], method: &str) -> Result<()> {
+        self.response = Some(TimeResponse {
+            time_s: vec![],
+            channels: channels.to_vec(),
+            values: vec![vec![]; channels.len()],
+            method: method.to_string(),
+            stats: SolverStats::default(),
+        });
+        Ok(())
+    }
+
+    fn block(&mut self, time_s: &[f64], values: &[f64]) -> Result<bool> {
+        let r = self
+            .response
+            .as_mut()
+            .ok_or_else(|| Error::Numerical("a block before the channels".into()))?;
+        r.time_s.extend_from_slice(time_s);
+        let ny = r.channels.len();
+        if ny > 0 {
+            for row in values.chunks_exact(ny) {
+                for (out, v) in r.values.iter_mut().zip(row) {
+                    out.push(*v);
+                }
+            }
+        }
+        Ok(true)
+    }
+}
+
 impl TimeResponse {
+    /// Hands the response to `sink` in blocks of [`crate::time::linear::TIME_BLOCK`] samples.
+    pub fn feed(&self, sink: &mut dyn TimeSink) -> Result<()> {
+        sink.start(&self.channels, &self.method)?;
+        let ny = self.channels.len();
+        let mut block = Vec::with_capacity(crate::time::linear::TIME_BLOCK * ny);
+        for (first, times) in self
+            .time_s
+            .chunks(crate::time::linear::TIME_BLOCK)
+            .enumerate()
+        {
+            let start = first * crate::time::linear::TIME_BLOCK;
+            block.clear();
+            for k in start..start + times.len() {
+                block.extend(self.values.iter().map(|v| v[k]));
+            }
+            if !sink.block(times, &block)? {
+                break;
+            }
+        }
+        sink.finish(self.stats)
+    }
+
     pub fn channel_index(&self, name: &str) -> Result<usize> {
         self.channels
             .iter()

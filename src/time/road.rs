@@ -5,14 +5,10 @@
 
 use std::collections::BTreeMap;
 use std::f64::consts::{E, PI};
-use std::sync::Arc;
 
-use crate::analysis::road::{check_speed, RoadSpectrum};
+use crate::analysis::road::RoadSpectrum;
 use crate::error::{Error, Result};
-use crate::lti::random_system::SplitMix64;
-
-/// ISO 8608's spatial band, cycles/m (wavelengths 90 m … 0.35 m).
-pub const ISO8608_BAND_CYCLES_PER_M: (f64, f64) = (0.011, 2.83);
+pub use crate::time::random_road::{RandomProfile, Synthesis, ISO8608_BAND_CYCLES_PER_M};
 
 /// A road displacement under one tyre, m, as a function of time.
 #[derive(Debug, Clone, PartialEq)]
@@ -49,161 +45,10 @@ pub enum RoadSignal {
     /// Values at given times, linear in between (constant outside): the one road a first-order
     /// hold reproduces exactly.
     Table { time_s: Vec<f64>, disp_m: Vec<f64> },
-    /// A random profile with the ISO 8608 spectrum, as a sum of cosines with seeded phases.
+    /// A random profile with an ISO 8608 spectrum and seeded phases (`time::random_road`).
     Random(RandomProfile),
     /// Another road `delay_s` later (the rear wheel on the front wheel's track).
     Delayed { road: Box<RoadSignal>, delay_s: f64 },
-}
-
-/// `x(t) = Σ a_i cos(2π n_i v t + φ_i)` with `a_i = √(2 G_d(n_i) Δn)`: the harmonic
-/// superposition whose one-sided PSD is G_d over the band (Cebon 1999, §4; ISO 8608 Annex).
-#[derive(Debug, Clone, PartialEq)]
-pub struct RandomProfile {
-    pub class: char,
-    pub speed_m_s: f64,
-    pub seed: u64,
-    pub waves: usize,
-    amp_m: Vec<f64>,
-    omega_rad_s: Vec<f64>,
-    phase_rad: Vec<f64>,
-    table: Option<Arc<HermiteTable>>,
-}
-
-/// The profile's value and rate on nodes t_k = k·h, for cubic Hermite interpolation: a sum of
-/// thousands of cosines per evaluation made 60 s runs take a minute; the table makes them take
-/// about a second. h keeps ω_max·h ≤ 0.1, so the interpolation error is ≤ (ω_max h)⁴/384 ≈ 3e-7
-/// of the shortest wave's amplitude (and far less for the long waves that carry the variance).
-#[derive(Debug, Clone, PartialEq)]
-struct HermiteTable {
-    step_s: f64,
-    value: Vec<f64>,
-    rate: Vec<f64>,
-}
-
-/// Tables longer than this are not built (the direct sum is used beyond): 64 MB.
-const MAX_TABLE_NODES: usize = 4_000_000;
-
-impl RandomProfile {
-    pub fn new(class: char, speed_m_s: f64, seed: u64, waves: usize) -> Result<Self> {
-        check_speed(speed_m_s)?;
-        if !(16..=100_000).contains(&waves) {
-            return Err(Error::argument(
-                "waves",
-                waves,
-                "must be between 16 and 100000",
-            ));
-        }
-        let spectrum = RoadSpectrum::class(class)?;
-        let (n_lo, n_hi) = ISO8608_BAND_CYCLES_PER_M;
-        let dn = (n_hi - n_lo) / waves as f64;
-        let mut rng = SplitMix64::new(seed);
-        let mut amp_m = Vec::with_capacity(waves);
-        let mut omega_rad_s = Vec::with_capacity(waves);
-        let mut phase_rad = Vec::with_capacity(waves);
-        for i in 0..waves {
-            let n = n_lo + (i as f64 + 0.5) * dn;
-            amp_m.push((2.0 * spectrum.spatial_psd(n) * dn).sqrt());
-            omega_rad_s.push(2.0 * PI * n * speed_m_s);
-            phase_rad.push(2.0 * PI * rng.uniform());
-        }
-        Ok(RandomProfile {
-            class,
-            speed_m_s,
-            seed,
-            waves,
-            amp_m,
-            omega_rad_s,
-            phase_rad,
-            table: None,
-        })
-    }
-
-    /// Tabulates the profile on [0, t_end] (see [`HermiteTable`]); evaluations outside it fall
-    /// back to the direct sum.
-    pub fn tabulate(&mut self, t_end: f64) {
-        let w_max = self.omega_rad_s.iter().fold(0.0f64, |m, w| m.max(*w));
-        if !(t_end > 0.0 && w_max > 0.0) {
-            return;
-        }
-        let step_s = 0.1 / w_max;
-        let nodes = (t_end / step_s).ceil() as usize + 2;
-        if nodes > MAX_TABLE_NODES {
-            return;
-        }
-        let mut value = vec![0.0; nodes];
-        let mut rate = vec![0.0; nodes];
-        // Phasor recurrence z_{k+1} = z_k e^{iωh}, re-anchored exactly every 1024 nodes so the
-        // rounding drift stays ~1e-13.
-        for ((a, w), p) in self
-            .amp_m
-            .iter()
-            .zip(&self.omega_rad_s)
-            .zip(&self.phase_rad)
-        {
-            let (rs, rc) = (w * step_s).sin_cos();
-            let (mut zr, mut zi) = (0.0, 0.0);
-            for k in 0..nodes {
-                if k % 1024 == 0 {
-                    (zi, zr) = (w * (k as f64 * step_s) + p).sin_cos();
-                }
-                value[k] += a * zr;
-                rate[k] -= a * w * zi;
-                (zr, zi) = (zr * rc - zi * rs, zr * rs + zi * rc);
-            }
-        }
-        self.table = Some(Arc::new(HermiteTable {
-            step_s,
-            value,
-            rate,
-        }));
-    }
-
-    fn value_rate(&self, t: f64) -> (f64, f64) {
-        if let Some(tab) = &self.table {
-            let u = t / tab.step_s;
-            let k = u.floor();
-            if k >= 0.0 && (k as usize) + 1 < tab.value.len() {
-                let k = k as usize;
-                let (h, s) = (tab.step_s, u - k as f64);
-                let (y0, y1) = (tab.value[k], tab.value[k + 1]);
-                let (d0, d1) = (tab.rate[k] * h, tab.rate[k + 1] * h);
-                let (s2, s3) = (s * s, s * s * s);
-                let x = (2.0 * s3 - 3.0 * s2 + 1.0) * y0
-                    + (s3 - 2.0 * s2 + s) * d0
-                    + (-2.0 * s3 + 3.0 * s2) * y1
-                    + (s3 - s2) * d1;
-                let dx = ((6.0 * s2 - 6.0 * s) * y0
-                    + (3.0 * s2 - 4.0 * s + 1.0) * d0
-                    + (-6.0 * s2 + 6.0 * s) * y1
-                    + (3.0 * s2 - 2.0 * s) * d1)
-                    / h;
-                return (x, dx);
-            }
-        }
-        self.direct_value_rate(t)
-    }
-
-    /// The sum of cosines itself (what the table interpolates).
-    pub fn direct_value_rate(&self, t: f64) -> (f64, f64) {
-        let mut x = 0.0;
-        let mut v = 0.0;
-        for ((a, w), p) in self
-            .amp_m
-            .iter()
-            .zip(&self.omega_rad_s)
-            .zip(&self.phase_rad)
-        {
-            let (s, c) = (w * t + p).sin_cos();
-            x += a * c;
-            v -= a * w * s;
-        }
-        (x, v)
-    }
-
-    /// Σ a_i²/2: the profile's variance, m² (equals ∫ G_d dn over the band).
-    pub fn variance_m2(&self) -> f64 {
-        self.amp_m.iter().map(|a| a * a / 2.0).sum()
-    }
 }
 
 impl RoadSignal {
@@ -291,12 +136,13 @@ impl RoadSignal {
         }
     }
 
-    /// Prepares the signal for evaluation on [0, t_end] (tabulates random profiles).
-    pub fn prepare(&mut self, t_end: f64) {
+    /// Prepares the signal for evaluation on [0, t_end] (realises or tabulates random
+    /// profiles long enough for the run).
+    pub fn prepare(&mut self, t_end: f64) -> Result<()> {
         match self {
             RoadSignal::Random(p) => p.tabulate(t_end),
             RoadSignal::Delayed { road, .. } => road.prepare(t_end),
-            _ => {}
+            _ => Ok(()),
         }
     }
 
@@ -327,6 +173,65 @@ impl RoadSignal {
             }
             RoadSignal::Delayed { road, delay_s } => road.value_before(t - delay_s),
             _ => self.value(t),
+        }
+    }
+
+    /// The left limits (x_i(t⁻), x_i'(t⁻)): what a step ending at t sees (a cubic hold needs the
+    /// rate before a kink, not after it).
+    pub fn value_rate_before(&self, t: f64) -> (f64, f64) {
+        match self {
+            RoadSignal::Flat | RoadSignal::Random(_) => self.value_rate(t),
+            RoadSignal::Sine { start_s, .. } | RoadSignal::Pulse { start_s, .. }
+                if t <= *start_s =>
+            {
+                (0.0, 0.0)
+            }
+            RoadSignal::Sine { .. } | RoadSignal::Pulse { .. } => self.value_rate(t),
+            RoadSignal::Step {
+                height_m,
+                start_s,
+                rise_s,
+            } => {
+                let tau = t - start_s;
+                if tau <= 0.0 {
+                    (0.0, 0.0)
+                } else if tau > *rise_s {
+                    (*height_m, 0.0)
+                } else {
+                    self.value_rate(t)
+                }
+            }
+            RoadSignal::Bump {
+                length_m,
+                speed_m_s,
+                start_s,
+                ..
+            } => {
+                let tau = t - start_s;
+                if tau <= 0.0 || tau > length_m / speed_m_s {
+                    (0.0, 0.0)
+                } else {
+                    self.value_rate(t)
+                }
+            }
+            RoadSignal::Table { time_s, disp_m } => {
+                let last = time_s.len() - 1;
+                if t <= time_s[0] || t > time_s[last] {
+                    return (
+                        if t <= time_s[0] {
+                            disp_m[0]
+                        } else {
+                            disp_m[last]
+                        },
+                        0.0,
+                    );
+                }
+                // the segment that ends at or after t
+                let k = time_s.partition_point(|&x| x < t).max(1);
+                let slope = (disp_m[k] - disp_m[k - 1]) / (time_s[k] - time_s[k - 1]);
+                (disp_m[k - 1] + slope * (t - time_s[k - 1]), slope)
+            }
+            RoadSignal::Delayed { road, delay_s } => road.value_rate_before(t - delay_s),
         }
     }
 
@@ -406,8 +311,40 @@ impl RoadSignal {
                 let class = keys.take_class()?;
                 let speed = keys.take_f64("speed_m_s", Some(20.0), Rule::Positive)?;
                 let seed = keys.take_f64("seed", Some(1.0), Rule::Count)? as u64;
-                let waves = keys.take_f64("waves", Some(2000.0), Rule::Count)? as usize;
-                RoadSignal::Random(RandomProfile::new(class, speed, seed, waves)?)
+                let waviness = keys.take_f64("waviness", Some(2.0), Rule::Positive)?;
+                let spectrum = RoadSpectrum::class(class)?
+                    .with_waviness(waviness)
+                    .map_err(|_| {
+                        Error::argument(
+                            "--road waviness",
+                            waviness,
+                            "must be between 1 and 4 (ISO 8608 roads: about 1.5 to 3.5)",
+                        )
+                    })?;
+                let waves = keys.take_optional_f64("waves")?;
+                let synthesis = match (keys.take_text("synthesis").as_deref(), waves) {
+                    (None, None) | (Some("fft"), None) => Synthesis::Fft,
+                    (None | Some("cosines"), w) => Synthesis::Cosines {
+                        waves: whole_waves(w.unwrap_or(2000.0))?,
+                    },
+                    (Some("fft"), Some(_)) => {
+                        return Err(Error::argument(
+                            "--road",
+                            spec,
+                            "waves= sets the number of cosines: it goes with synthesis=cosines (the FFT places a line at every k/L)",
+                        ))
+                    }
+                    (Some(other), _) => {
+                        return Err(Error::argument(
+                            "--road synthesis",
+                            other,
+                            "must be fft or cosines",
+                        ))
+                    }
+                };
+                RoadSignal::Random(RandomProfile::with_synthesis(
+                    spectrum, speed, seed, synthesis,
+                )?)
             }
             other => {
                 return Err(Error::argument(
@@ -434,7 +371,19 @@ pub const ROAD_GRAMMAR: &str = "KIND[:key=value,...] with KIND one of \
 flat; sine:amp_m=A,freq_hz=F[,phase_deg=0,start_s=0]; step:height_m=H[,start_s=0,rise_s=0]; \
 pulse[:vm_m=0.02,omega0_rad_s=10.4,gamma=3,start_s=0] (Zhang eq. 20); \
 bump:height_m=H,length_m=L,speed_m_s=V[,start_s=0]; pothole:depth_m=D,length_m=L,speed_m_s=V[,start_s=0]; \
-iso8608[:class=C,speed_m_s=20,seed=1,waves=2000]";
+iso8608[:class=C,speed_m_s=20,seed=1,waviness=2,synthesis=fft] (synthesis=cosines[,waves=2000]: the sum of cosines)";
+
+/// A `waves=` count: a whole number (its range is checked by the synthesis).
+fn whole_waves(w: f64) -> Result<usize> {
+    if w.fract() != 0.0 || !(0.0..9.0e15).contains(&w) {
+        return Err(Error::argument(
+            "--road waves",
+            w,
+            "must be a whole number >= 0",
+        ));
+    }
+    Ok(w as usize)
+}
 
 fn table_value_rate(time_s: &[f64], disp_m: &[f64], t: f64) -> (f64, f64) {
     let last = time_s.len() - 1;
@@ -511,6 +460,14 @@ pub(crate) fn parse_keyed(spec: &str, option: &'static str) -> Result<(String, K
 }
 
 impl KeyedSpec {
+    /// The keys and values as given (sorted by key), for rewriting a SPEC.
+    pub(crate) fn pairs(&self) -> Vec<(String, String)> {
+        self.values
+            .iter()
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect()
+    }
+
     pub(crate) fn take_f64(&mut self, key: &str, default: Option<f64>, rule: Rule) -> Result<f64> {
         self.accepted.push(key.to_string());
         let Some(text) = self.values.remove(key) else {

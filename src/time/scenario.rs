@@ -6,8 +6,8 @@ use crate::lti::discretize::Hold;
 use crate::model::{Model, Vehicle};
 use crate::time::control::ControllerSpec;
 use crate::time::controlled::ControlledVehicle;
-use crate::time::linear::simulate_linear;
-use crate::time::response::TimeResponse;
+use crate::time::linear::{method_name, simulate_linear, simulate_linear_blocks};
+use crate::time::response::{TimeResponse, TimeSink};
 use crate::time::road::RoadSignal;
 
 /// What the rear wheel of a half car sees.
@@ -73,12 +73,12 @@ pub fn simulate(
     time_s: &[f64],
 ) -> Result<TimeResponse> {
     if let Some(&t_end) = time_s.last() {
-        prepare_roads(&mut roads, t_end);
+        prepare_roads(&mut roads, t_end)?;
     }
     match suspension {
         Suspension::Design(d) => {
             let sys = model.state_space(d.as_deref())?;
-            simulate_linear(&sys, &roads, time_s, Hold::First)
+            simulate_linear(&sys, &roads, time_s, Hold::Cubic)
         }
         Suspension::Controller(ControllerSpec::Passive) => {
             simulate(model, &Suspension::Design(None), roads, time_s)
@@ -89,13 +89,75 @@ pub fn simulate(
     }
 }
 
+/// Runs the scenario on `time_s` and hands the named `outputs` (empty: all) to `sink` as they
+/// are computed: a linear design computes only those outputs, block by block, in memory for one
+/// block; a controlled run is computed whole, then fed.
+pub fn simulate_into(
+    model: &Model,
+    suspension: &Suspension,
+    mut roads: Vec<RoadSignal>,
+    time_s: &[f64],
+    outputs: &[String],
+    sink: &mut dyn TimeSink,
+) -> Result<()> {
+    let design = match suspension {
+        Suspension::Design(d) => Some(d.as_deref()),
+        Suspension::Controller(ControllerSpec::Passive) => Some(None),
+        Suspension::Controller(_) => None,
+    };
+    let Some(design) = design else {
+        if let (Suspension::Controller(spec), Some(&t_end)) = (suspension, time_s.last()) {
+            prepare_roads(&mut roads, t_end)?;
+            let cv = ControlledVehicle::new(model, spec, roads.clone())?;
+            let dt = crate::time::linear::uniform_step(time_s)?;
+            if cv.exact_schedule(dt).is_ok() {
+                return cv.simulate_exact_into(time_s, outputs, sink);
+            }
+        }
+        let full = simulate(model, suspension, roads, time_s)?;
+        let resp = if outputs.is_empty() {
+            full
+        } else {
+            full.select(outputs)?
+        };
+        return resp.feed(sink);
+    };
+    if let Some(&t_end) = time_s.last() {
+        prepare_roads(&mut roads, t_end)?;
+    }
+    let full = model.state_space(design)?;
+    let sys = if outputs.is_empty() {
+        full
+    } else {
+        let inputs: Vec<String> = full.inputs.iter().map(|c| c.name.to_string()).collect();
+        full.select(&inputs, outputs)?
+    };
+    if sink.holds_values() {
+        crate::budget::check_memory(
+            &format!(
+                "a time response of {} samples x {} outputs",
+                time_s.len(),
+                sys.outputs.len()
+            ),
+            8.0 * (time_s.len() * (sys.outputs.len() + 1)) as f64,
+            "--duration-s / --dt-s / --outputs",
+            format!("{} samples", time_s.len()),
+        )?;
+    }
+    sink.start(&sys.outputs, method_name(Hold::Cubic))?;
+    simulate_linear_blocks(&sys, &roads, time_s, Hold::Cubic, |samples, values| {
+        sink.block(&time_s[samples], values)
+    })?;
+    sink.finish(Default::default())
+}
+
 /// Prepares every road for [0, t_end]; a rear road that is the front road delayed shares the
 /// front's table instead of building its own.
-fn prepare_roads(roads: &mut [RoadSignal], t_end: f64) {
+fn prepare_roads(roads: &mut [RoadSignal], t_end: f64) -> Result<()> {
     let originals: Vec<RoadSignal> = roads.to_vec();
     for r in roads.iter_mut() {
         if !matches!(r, RoadSignal::Delayed { .. }) {
-            r.prepare(t_end);
+            r.prepare(t_end)?;
         }
     }
     let prepared: Vec<RoadSignal> = roads.to_vec();
@@ -103,8 +165,9 @@ fn prepare_roads(roads: &mut [RoadSignal], t_end: f64) {
         if let RoadSignal::Delayed { road, .. } = r {
             match originals.iter().position(|o| o == road.as_ref()) {
                 Some(i) => **road = prepared[i].clone(),
-                None => road.prepare(t_end),
+                None => road.prepare(t_end)?,
             }
         }
     }
+    Ok(())
 }

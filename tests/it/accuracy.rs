@@ -492,6 +492,7 @@ fn a_sweep_row_of_the_naturally_decoupled_car_is_decoupled_and_symmetric() {
         freq_hz: (0..400).map(|k| 0.05 * (k + 1) as f64).collect(),
         road: RoadSpectrum::class('C').unwrap(),
         speed_m_s: 20.0,
+        time: None,
     };
     let row = evaluate_design(&model, Some("coupled"), &opts).unwrap();
     let num = |name: &str| match row.iter().find(|c| c.name == name).map(|c| &c.value) {

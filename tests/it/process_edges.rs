@@ -241,9 +241,18 @@ fn requests_that_cannot_fit_are_refused_before_they_start() {
         // refused up front, not after a run: well under the seconds any of these would take
         assert!(t0.elapsed() < Duration::from_secs(30), "{args:?}");
     }
-    // the time response itself is sized: 100 s at 1 ms of the half car under a 10 MiB limit
+    // the time response itself is sized: 100 s at 1 ms of the half car under a 10 MiB limit, as
+    // JSON (laid out per channel, so held); as CSV it streams in that limit
     let out = Command::new(bin())
-        .args(["simulate", "--road", "pulse", "--duration-s", "100"])
+        .args([
+            "simulate",
+            "--road",
+            "pulse",
+            "--duration-s",
+            "100",
+            "--format",
+            "json",
+        ])
         .env("RIDELAB_MEMORY_LIMIT_MB", "10")
         .output()
         .unwrap();
@@ -254,6 +263,19 @@ fn requests_that_cannot_fit_are_refused_before_they_start() {
         "{err}"
     );
     assert!(out.stdout.is_empty());
+    let csv = Command::new(bin())
+        .args(["simulate", "--road", "pulse", "--duration-s", "100"])
+        .args(["--outputs", "body_accel,pitch_accel"])
+        .env("RIDELAB_MEMORY_LIMIT_MB", "10")
+        .output()
+        .unwrap();
+    assert_eq!(
+        csv.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&csv.stderr)
+    );
+    assert_eq!(csv.stdout.iter().filter(|&&b| b == b'\n').count(), 100_002);
 }
 
 #[test]

@@ -57,7 +57,7 @@ fn json_has_time_and_outputs_keys_and_agrees_with_csv() {
     assert_eq!(t.len(), 201);
     assert_eq!(a.len(), 201);
     assert_eq!(v["units"]["body_accel"], "m/s^2");
-    assert_eq!(v["method"], "exact_foh");
+    assert_eq!(v["method"], "exact_cubic_hold");
     assert_eq!(v["design"], "coupled");
     let row: Vec<f64> = csv
         .lines()

@@ -334,7 +334,7 @@ fn tabulated_random_profile_equals_the_sum_of_cosines() {
     // rate's σ, one power of ω_max h looser) has margin.
     let mut p = RandomProfile::new('C', 20.0, 5, 500).unwrap();
     let direct = p.clone();
-    p.tabulate(10.0);
+    p.tabulate(10.0).unwrap();
     let sigma = p.variance_m2().sqrt();
     let mut sigma_rate = 0.0;
     let mut worst: (f64, f64) = (0.0, 0.0);
@@ -364,14 +364,15 @@ fn tabulated_random_profile_equals_the_sum_of_cosines() {
 #[test]
 fn a_run_on_a_random_road_uses_the_table_and_agrees_with_the_direct_sum() {
     // scenario::simulate tabulates the road (and shares it with the delayed rear); the exact
-    // linear route on untabulated roads must agree to 1e-7 of each output's peak.
+    // linear route (same cubic hold) on untabulated roads must agree to 1e-7 of each output's
+    // peak (the table's Hermite error is ~3e-7 of the shortest wave, far less of the response).
     use ridelab::time::scenario::{road_inputs, simulate, RearRoad, Suspension};
     let model = Model::zhang2016();
     let front = RoadSignal::parse("iso8608:class=C,speed_m_s=20,seed=2,waves=300").unwrap();
     let roads = road_inputs(&model, front, RearRoad::Delayed { speed_m_s: None }).unwrap();
     let t = time_grid(3.0, 0.002).unwrap();
     let fast = simulate(&model, &Suspension::Design(None), roads.clone(), &t).unwrap();
-    let slow = simulate_linear(&model.state_space(None).unwrap(), &roads, &t, Hold::First).unwrap();
+    let slow = simulate_linear(&model.state_space(None).unwrap(), &roads, &t, Hold::Cubic).unwrap();
     for (c, ch) in slow.channels.iter().enumerate() {
         let peak = max_abs(&slow.values[c]).max(1e-300);
         for k in 0..t.len() {

@@ -1,0 +1,176 @@
+//! Time-domain metrics of one design for sweeps: RMS and peak |y| of simulated outputs over a
+//! seeded road, after a settling time, for a linear design or a controller (whose SPEC keys a
+//! sweep may vary as `controller.KEY`). Runs stream through a sink that keeps only the sums, so
+//! a design costs its stepping and no memory per sample. Frequency-domain metrics live in
+//! `analysis::sweep`.
+
+use crate::channel::Channel;
+use crate::error::{Error, Result};
+use crate::model::{Model, Vehicle};
+use crate::time::control::ControllerSpec;
+use crate::time::response::{time_grid, SolverStats, TimeSink};
+use crate::time::road::{parse_keyed, RoadSignal};
+use crate::time::scenario::{road_inputs, simulate_into, RearRoad, Suspension};
+
+/// The prefix of sweep keys that set a controller SPEC's keys (`controller.c_max`).
+pub const CONTROLLER_KEY_PREFIX: &str = "controller.";
+
+/// What every design of a sweep is simulated on.
+#[derive(Debug, Clone)]
+pub struct TimeMetricOptions {
+    /// A controller SPEC (`None`: the sweep's linear design, stepped exactly).
+    pub controller: Option<String>,
+    /// The road under the front wheel (prepared once, shared by every design).
+    pub road: RoadSignal,
+    /// The rear wheel follows the front on one track (delayed by wheelbase/speed).
+    pub rear_delayed: bool,
+    /// Simulated before the metrics start, s (the start from rest on a road that is not at 0).
+    pub settle_s: f64,
+    /// Measured, s.
+    pub duration_s: f64,
+    pub dt_s: f64,
+    /// Outputs measured (empty: [`default_time_outputs`]).
+    pub outputs: Vec<String>,
+}
+
+/// What engineers read first: body and pitch acceleration, travel, tyre load.
+pub fn default_time_outputs(model: &Model) -> Vec<String> {
+    let names: &[&str] = match model.vehicle {
+        Vehicle::QuarterCar(_) => &["body_accel", "travel", "tyre_deflection", "tyre_load"],
+        Vehicle::HalfCar(_) => &[
+            "body_accel",
+            "pitch_accel",
+            "front_travel",
+            "rear_travel",
+            "front_tyre_load",
+            "rear_tyre_load",
+        ],
+    };
+    names.iter().map(|s| s.to_string()).collect()
+}
+
+/// RMS and peak |y| per output over t ≥ settle.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TimeMetrics {
+    pub channels: Vec<Channel>,
+    pub rms: Vec<f64>,
+    pub peak_abs: Vec<f64>,
+    /// The time of each peak, s.
+    pub peak_time_s: Vec<f64>,
+    pub samples: usize,
+    pub method: String,
+    pub stats: SolverStats,
+}
+
+/// A [`TimeSink`] keeping Σy², max |y| and where, from `settle_s` on.
+#[derive(Debug)]
+struct Accumulate {
+    settle_s: f64,
+    out: TimeMetrics,
+    sum_sq: Vec<f64>,
+}
+
+impl TimeSink for Accumulate {
+    fn start(&mut self, channels: &[Channel], method: &str) -> Result<()> {
+        let n = channels.len();
+        self.out.channels = channels.to_vec();
+        self.out.method = method.to_string();
+        self.out.peak_abs = vec![0.0; n];
+        self.out.peak_time_s = vec![f64::NAN; n];
+        self.sum_sq = vec![0.0; n];
+        Ok(())
+    }
+
+    fn block(&mut self, time_s: &[f64], values: &[f64]) -> Result<bool> {
+        let n = self.out.channels.len();
+        for (k, &t) in time_s.iter().enumerate() {
+            // half a step of slack: t = k·dt lands on settle_s up to rounding
+            if t < self.settle_s - 1e-9 {
+                continue;
+            }
+            self.out.samples += 1;
+            for i in 0..n {
+                let y = values[k * n + i];
+                self.sum_sq[i] += y * y;
+                if y.abs() > self.out.peak_abs[i] || self.out.peak_time_s[i].is_nan() {
+                    self.out.peak_abs[i] = y.abs();
+                    self.out.peak_time_s[i] = t;
+                }
+            }
+        }
+        Ok(true)
+    }
+
+    fn finish(&mut self, stats: SolverStats) -> Result<()> {
+        self.out.stats = stats;
+        let m = self.out.samples.max(1) as f64;
+        self.out.rms = self.sum_sq.iter().map(|s| (s / m).sqrt()).collect();
+        Ok(())
+    }
+}
+
+/// The controller SPEC with `controller.KEY` assignments applied (a key given overrides the
+/// SPEC's own value).
+pub fn controller_spec_with(base: &str, assignments: &[(&str, f64)]) -> Result<String> {
+    if assignments.is_empty() {
+        return Ok(base.to_string());
+    }
+    let (kind, keyed) = parse_keyed(base, "--controller")?;
+    let mut pairs = keyed.pairs();
+    for (key, value) in assignments {
+        let key = key.strip_prefix(CONTROLLER_KEY_PREFIX).unwrap_or(key);
+        match pairs.iter_mut().find(|(k, _)| k == key) {
+            Some(p) => p.1 = value.to_string(),
+            None => pairs.push((key.to_string(), value.to_string())),
+        }
+    }
+    let keys: Vec<String> = pairs.iter().map(|(k, v)| format!("{k}={v}")).collect();
+    Ok(format!("{kind}:{}", keys.join(",")))
+}
+
+/// Simulates `model` (with the controller SPEC `controller`, already specialised) and measures.
+pub fn time_metrics(
+    model: &Model,
+    design: Option<&str>,
+    controller: Option<&str>,
+    opts: &TimeMetricOptions,
+) -> Result<TimeMetrics> {
+    let suspension = match controller {
+        Some(spec) => Suspension::Controller(ControllerSpec::parse(spec)?),
+        None => Suspension::Design(design.map(str::to_string)),
+    };
+    let rear = if opts.rear_delayed && matches!(model.vehicle, Vehicle::HalfCar(_)) {
+        RearRoad::Delayed { speed_m_s: None }
+    } else {
+        RearRoad::Flat
+    };
+    let roads = road_inputs(model, opts.road.clone(), rear)?;
+    let time_s = time_grid(opts.settle_s + opts.duration_s, opts.dt_s)?;
+    let outputs = if opts.outputs.is_empty() {
+        default_time_outputs(model)
+    } else {
+        opts.outputs.clone()
+    };
+    let mut acc = Accumulate {
+        settle_s: opts.settle_s,
+        out: TimeMetrics {
+            channels: vec![],
+            rms: vec![],
+            peak_abs: vec![],
+            peak_time_s: vec![],
+            samples: 0,
+            method: String::new(),
+            stats: SolverStats::default(),
+        },
+        sum_sq: vec![],
+    };
+    simulate_into(model, &suspension, roads, &time_s, &outputs, &mut acc)?;
+    if acc.out.samples == 0 {
+        return Err(Error::argument(
+            "--settle-s",
+            opts.settle_s,
+            "leaves no samples to measure",
+        ));
+    }
+    Ok(acc.out)
+}
