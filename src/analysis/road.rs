@@ -80,6 +80,17 @@ impl RoadSpectrum {
         self.gd_n0_m3 * (n_cycles_per_m / self.n0_cycles_per_m).powf(-self.waviness)
     }
 
+    /// ∫ G_d dn over [a, b] cycles/m, m² (closed form of the power law): the variance a band
+    /// of the road holds.
+    pub fn band_variance_m2(&self, a: f64, b: f64) -> f64 {
+        let (w, n0) = (self.waviness, self.n0_cycles_per_m);
+        if (w - 1.0).abs() < 1e-12 {
+            self.gd_n0_m3 * n0 * (b / a).ln()
+        } else {
+            self.gd_n0_m3 * n0.powf(w) * (b.powf(1.0 - w) - a.powf(1.0 - w)) / (1.0 - w)
+        }
+    }
+
     /// G(f) = G_d(f/v)/v, m²/Hz, one-sided, at speed v.
     pub fn temporal_psd(&self, f_hz: f64, speed_m_s: f64) -> f64 {
         self.spatial_psd(f_hz / speed_m_s) / speed_m_s

@@ -73,7 +73,7 @@ enum Command {
     /// List a design's input, output and state names with units.
     Channels(channels::Args),
     /// Evaluate many model variants (grid or Latin hypercube) in parallel, as CSV or JSON lines.
-    Sweep(sweep::Args),
+    Sweep(Box<sweep::Args>),
     /// Write seed 001's quarter-car parameter study (27 designs, effects, Pareto front).
     Study(study::Args),
     /// Time response to a road (pulse, sine, step, bump, ISO 8608), linear or controlled.
@@ -95,7 +95,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Rms(a) => rms::run(a),
         Command::Check(a) => check::run(a),
         Command::Channels(a) => channels::run(a),
-        Command::Sweep(a) => sweep::run(a),
+        Command::Sweep(a) => sweep::run(*a),
         Command::Bench(a) => bench::run(a),
         Command::Study(a) => study::run(a),
         Command::Simulate(a) => simulate::run(a),

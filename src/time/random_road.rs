@@ -29,8 +29,9 @@ const MIN_FFT_NODES: usize = 1 << 16;
 /// How the profile is made from its spectrum.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Synthesis {
-    /// Lines at n_k = k/L (L the realisation's length), amplitude √(2 G_d(n_k)/L), inverse FFT:
-    /// the profile is periodic in L and its periodogram is G_d at every line exactly.
+    /// Lines at n_k = k/L (L the realisation's length), each with the variance ∫ G_d dn of its
+    /// cell [n_k ± 1/2L] within the band, inverse FFT: the profile is periodic in L, its
+    /// periodogram is that cell variance at every line, and its variance is ∫ G_d dn exactly.
     Fft,
     /// `waves` lines at the midpoints of equal bands, summed (Cebon 1999 §4); aperiodic.
     Cosines { waves: usize },
@@ -140,17 +141,26 @@ impl RandomProfile {
         let length_m = nodes as f64 * FFT_NODE_SPACING_M;
         let dn = 1.0 / length_m;
         let (n_lo, n_hi) = ISO8608_BAND_CYCLES_PER_M;
-        let (k_lo, k_hi) = (
-            (n_lo * length_m).ceil() as usize,
-            (n_hi * length_m).floor() as usize,
-        );
         self.amp_m.clear();
         self.n_cycles_per_m.clear();
         self.phase_rad.clear();
         let mut rng = SplitMix64::new(self.seed);
+        // Each line carries the variance of its cell [n − Δn/2, n + Δn/2] within the band
+        // (the edge cells are partial), so Σ a²/2 is ∫ G_d dn over the band exactly; a line per
+        // sampled G_d(n_k)Δn would miss up to a fifth of it at the 90 m end of a 512 m road.
+        let k_lo = (n_lo * length_m - 0.5).ceil().max(1.0) as usize;
+        let k_hi = (n_hi * length_m + 0.5).floor() as usize;
         // the top bin (Nyquist) must stay real: the band ends far below it anyway
         for k in k_lo..=k_hi.min(nodes / 2 - 1) {
-            self.push_line(k as f64 * dn, dn, TAU * rng.uniform());
+            let n = k as f64 * dn;
+            let (a, b) = ((n - 0.5 * dn).max(n_lo), (n + 0.5 * dn).min(n_hi));
+            if b <= a {
+                continue;
+            }
+            let var = self.spectrum.band_variance_m2(a, b);
+            self.amp_m.push((2.0 * var).sqrt());
+            self.n_cycles_per_m.push(n);
+            self.phase_rad.push(TAU * rng.uniform());
         }
         self.nodes = nodes;
         self.spread_phases();
@@ -283,7 +293,8 @@ impl RandomProfile {
         (x, self.speed_m_s * v)
     }
 
-    /// Σ a_i²/2: the profile's variance, m² (≈ ∫ G_d dn over the band).
+    /// Σ a_i²/2: the profile's variance, m² (∫ G_d dn over the band: exactly for the FFT
+    /// synthesis, by the midpoint rule for the cosines).
     pub fn variance_m2(&self) -> f64 {
         self.amp_m.iter().map(|a| a * a / 2.0).sum()
     }

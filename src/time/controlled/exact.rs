@@ -180,10 +180,10 @@ impl ControlledVehicle {
             )?;
         }
         let base_steps = (time_s.len() - 1) * plan.out_every;
-        if plan.decide_every > 0 {
+        if let Some(samples) = base_steps.checked_div(plan.decide_every) {
             crate::budget::check_count(
                 "controller samples (duration x sample_hz)",
-                (base_steps / plan.decide_every) as f64,
+                samples as f64,
                 crate::budget::MAX_CONTROLLER_SAMPLES,
                 "--controller sample_hz",
                 1.0 / (plan.step_s * plan.decide_every as f64),
@@ -257,10 +257,8 @@ impl ControlledVehicle {
             std::mem::swap(&mut x, &mut next);
             stats.accepted_steps += 1;
         }
-        if plan.decide_every > 0 {
-            // as the integrator counts them: every sample time in (0, t_end]
-            stats.controller_samples = base_steps / plan.decide_every;
-        }
+        // as the integrator counts them: every sample time in (0, t_end]
+        stats.controller_samples = base_steps.checked_div(plan.decide_every).unwrap_or(0);
         sink.finish(stats)
     }
 }
