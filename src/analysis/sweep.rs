@@ -218,10 +218,14 @@ pub fn evaluate_design(
     design: Option<&str>,
     opts: &MetricOptions,
 ) -> Result<Vec<Column>> {
+    let mut row = Vec::new();
+    let m = opts.metrics;
+    if !(m.modes || m.peaks || m.rms || m.coupling) {
+        return time_columns(model, design, opts, row);
+    }
     let full = model.state_space(design)?;
     // One eigendecomposition serves the modes, the modal response and the modal covariance.
     let eig = Eigen::of_system(&full)?;
-    let mut row = Vec::new();
     if opts.metrics.modes {
         let found = modes_of(
             &full,
@@ -341,6 +345,16 @@ pub fn evaluate_design(
             row.push(col("dynamic_index", "1", Cell::Num(h.dynamic_index())));
         }
     }
+    time_columns(model, design, opts, row)
+}
+
+/// Appends the time metrics (when asked for) and refuses a row with a non-finite number.
+fn time_columns(
+    model: &Model,
+    design: Option<&str>,
+    opts: &MetricOptions,
+    mut row: Vec<Column>,
+) -> Result<Vec<Column>> {
     if let Some(t) = &opts.time {
         let m = time_metrics(model, design, t.controller.as_deref(), t)?;
         for (i, c) in m.channels.iter().enumerate() {

@@ -88,6 +88,8 @@ where
     let mut next = vec![0.0; n];
     let mut u = vec![(0.0, 0.0); m];
     let mut coeffs = vec![[0.0; 4]; m];
+    // a random road is read once per step, not twice (its left limits are its values)
+    let smooth: Vec<bool> = roads.iter().map(RoadSignal::is_smooth).collect();
     let mut y_block = vec![0.0; TIME_BLOCK * ny];
     let mut x_block = vec![0.0; TIME_BLOCK * n];
     let mut u_block = vec![0.0; TIME_BLOCK * m];
@@ -107,8 +109,14 @@ where
                 break;
             };
             for (j, road) in roads.iter().enumerate() {
-                coeffs[j] = hold.coefficients(dt, u[j], road.value_rate_before(t_next));
-                u[j] = road.value_rate(t_next);
+                let after = road.value_rate(t_next);
+                let before = if smooth[j] {
+                    after
+                } else {
+                    road.value_rate_before(t_next)
+                };
+                coeffs[j] = hold.coefficients(dt, u[j], before);
+                u[j] = after;
             }
             step.advance(&x, &coeffs, &mut next);
             std::mem::swap(&mut x, &mut next);

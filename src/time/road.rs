@@ -176,6 +176,15 @@ impl RoadSignal {
         }
     }
 
+    /// True when the signal and its rate are continuous everywhere (left limits are values).
+    pub fn is_smooth(&self) -> bool {
+        match self {
+            RoadSignal::Flat | RoadSignal::Random(_) => true,
+            RoadSignal::Delayed { road, .. } => road.is_smooth(),
+            _ => false,
+        }
+    }
+
     /// The left limits (x_i(t⁻), x_i'(t⁻)): what a step ending at t sees (a cubic hold needs the
     /// rate before a kink, not after it).
     pub fn value_rate_before(&self, t: f64) -> (f64, f64) {

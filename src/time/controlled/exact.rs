@@ -167,6 +167,12 @@ impl ControlledVehicle {
                 .collect::<Result<_>>()?
         };
         let channels: Vec<Channel> = pick.iter().map(|&i| all[i].clone()).collect();
+        let mut wanted = vec![false; self.plant.outputs.len()];
+        for &i in &pick {
+            if i < wanted.len() {
+                wanted[i] = true;
+            }
+        }
         if sink.holds_values() {
             crate::budget::check_memory(
                 &format!(
@@ -215,7 +221,14 @@ impl ControlledVehicle {
             let t = j as f64 * plan.step_s;
             if j % plan.out_every == 0 {
                 let k = j / plan.out_every;
-                self.outputs_at(time_s[k], &x, &held, &mut u, &mut rate, &mut row);
+                self.outputs_at(
+                    time_s[k],
+                    &x,
+                    &held,
+                    (&mut u, &mut rate),
+                    &mut row,
+                    Some(&wanted),
+                );
                 for &i in &pick {
                     if !row[i].is_finite() {
                         return Err(Error::Numerical(format!(
