@@ -229,7 +229,7 @@ pub fn zhang_section(model: &Model, cmp: &DesignComparison) -> Result<Section> {
     let findings = zhang_time_findings(&fig8, &fig11);
     let md = &mut sec.markdown;
     md.push_str("\n## Time responses (Figs. 6, 8, 11)\n\n");
-    md.push_str("Linear designs by exact discretisation (first-order hold, 1 ms); the semi-decoupled MR design by adaptive Dormand–Prince (rtol 1e-7). The rear road is flat, as in the paper.\n\n");
+    md.push_str("Linear designs by exact discretisation (cubic hold of the road, 1 ms); the semi-decoupled MR design by adaptive Dormand–Prince (rtol 1e-7). The rear road is flat, as in the paper.\n\n");
     for f in &findings {
         let _ = writeln!(md, "- {f}");
     }
@@ -428,7 +428,7 @@ pub fn render_controlled_report(
             .into_bytes(),
     ));
 
-    let mut md = String::from("# Controlled suspensions of the seed papers\n\nWritten by `ridelab report`. Linear runs by exact discretisation; controlled runs by adaptive Dormand–Prince (rtol 1e-7), controllers decided at 1 kHz.\n\n## Seed 003: passive vs semi-active half car\n\n");
+    let mut md = String::from("# Controlled suspensions of the seed papers\n\nWritten by `ridelab report`. Linear runs, and controlled runs that are linear between controller samples (on–off rules decided at 1 kHz), by exact discretisation (cubic hold of the road); the rest by adaptive Dormand–Prince (rtol 1e-7), controllers decided at 1 kHz; the rig's active-skyhook harmonic test by the integrator on purpose, as a second route.\n\n## Seed 003: passive vs semi-active half car\n\n");
     let _ = writeln!(
         md,
         "Model: {}.\n\nAssumed (the paper does not give them):\n",

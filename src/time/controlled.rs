@@ -382,14 +382,12 @@ impl ControlledVehicle {
 
     /// The response from rest on `time_s`: every plant output plus the element channels. With no
     /// tolerances, by exact stepping where the closed loop is linear between controller samples
-    /// ([`ControlledVehicle::exact_schedule`]), else by the adaptive integrator; with
+    /// and the road's kinks fall on samples ([`ControlledVehicle::exact_schedule_for`]), else by
+    /// the adaptive integrator; with
     /// tolerances, by the integrator.
     pub fn simulate(&self, time_s: &[f64], tol: Option<Tolerances>) -> Result<TimeResponse> {
-        if tol.is_none() && time_s.len() >= 2 {
-            let dt = crate::time::linear::uniform_step(time_s)?;
-            if self.exact_schedule(dt).is_ok() {
-                return self.simulate_exact(time_s);
-            }
+        if tol.is_none() && time_s.len() >= 2 && self.exact_schedule_for(time_s).is_ok() {
+            return self.simulate_exact(time_s);
         }
         self.simulate_integrated(time_s, tol)
     }

@@ -9,6 +9,7 @@ use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::model::Model;
+use crate::time::controlled::ControlledVehicle;
 use crate::time::scenario::{simulate, Suspension};
 use crate::time::RoadSignal;
 
@@ -24,6 +25,9 @@ pub struct HarmonicTest {
     pub periods: usize,
     /// Samples per period (the DFT bin is exact for harmonics below half of this).
     pub samples_per_period: usize,
+    /// Run a controller through the adaptive integrator even where it could be stepped exactly
+    /// (a second route: a linear law's test must then lie on its closed-loop |H|).
+    pub integrate: bool,
 }
 
 impl Default for HarmonicTest {
@@ -34,6 +38,7 @@ impl Default for HarmonicTest {
             settle_s: 4.0,
             periods: 4,
             samples_per_period: 200,
+            integrate: false,
         }
     }
 }
@@ -92,7 +97,13 @@ pub fn equivalent_transmissibility(
                 phase_rad: 0.0,
                 start_s: 0.0,
             };
-            let r = simulate(model, suspension, roads, &time_s)?;
+            let r = match suspension {
+                Suspension::Controller(spec) if test.integrate => {
+                    ControlledVehicle::new(model, spec, roads)?
+                        .simulate_integrated(&time_s, None)?
+                }
+                _ => simulate(model, suspension, roads, &time_s)?,
+            };
             let start = settle_periods * test.samples_per_period;
             let n = test.periods * test.samples_per_period;
             let w = 2.0 * std::f64::consts::PI * f;

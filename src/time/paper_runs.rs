@@ -404,6 +404,7 @@ pub fn patil(model: &Model, freq_hz: &[f64]) -> Result<RigStudy> {
         &HarmonicTest {
             amp_m: 0.03,
             settle_s: 2.0,
+            integrate: true,
             ..HarmonicTest::default()
         },
     )?;

@@ -109,8 +109,7 @@ pub fn simulate_into(
         if let (Suspension::Controller(spec), Some(&t_end)) = (suspension, time_s.last()) {
             prepare_roads(&mut roads, t_end)?;
             let cv = ControlledVehicle::new(model, spec, roads.clone())?;
-            let dt = crate::time::linear::uniform_step(time_s)?;
-            if cv.exact_schedule(dt).is_ok() {
+            if cv.exact_schedule_for(time_s).is_ok() {
                 return cv.simulate_exact_into(time_s, outputs, sink);
             }
         }

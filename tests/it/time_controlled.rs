@@ -458,6 +458,7 @@ fn equivalent_transmissibility_of_a_linear_run_is_the_frequency_response() {
     let f = [0.8, 1.2, 3.0, 9.3];
     let test = HarmonicTest {
         settle_s: 6.0,
+        integrate: true,
         ..HarmonicTest::default()
     };
     let sys = model.state_space(None).unwrap();

@@ -225,6 +225,24 @@ fn sampled_and_linear_controllers_stepped_exactly_agree_with_the_integrator() {
 }
 
 #[test]
+fn a_road_kink_between_samples_sends_a_controller_to_the_integrator() {
+    // a jump at 0.5004 s would be smeared over a step by any hold; the integrator stops there
+    let model = Model::zhang2016();
+    let spec = ControllerSpec::parse("skyhook").unwrap();
+    let t = time_grid(1.0, 0.001).unwrap();
+    for (start, method) in [(0.5, "exact_cubic_hold"), (0.5004, "dormand_prince")] {
+        let road = RoadSignal::Step {
+            height_m: 0.02,
+            start_s: start,
+            rise_s: 0.0,
+        };
+        let cv = ControlledVehicle::new(&model, &spec, vec![road, RoadSignal::Flat]).unwrap();
+        assert_eq!(cv.exact_schedule_for(&t).is_ok(), start == 0.5);
+        assert_eq!(cv.simulate(&t, None).unwrap().method, method);
+    }
+}
+
+#[test]
 fn output_faster_than_the_controller_steps_at_the_controller_rate() {
     // dt = 0.25 ms with a 1 kHz controller: decisions every 4 steps; the same run at dt = 1 ms
     // is the same trajectory sampled 4 times less often.

@@ -72,6 +72,31 @@ impl ControlledVehicle {
         }
     }
 
+    /// The exact route's schedule for this grid: [`ControlledVehicle::exact_schedule`], and
+    /// every kink or jump of the roads on a base step (between steps the hold would smear it;
+    /// the integrator stops there instead).
+    pub fn exact_schedule_for(
+        &self,
+        time_s: &[f64],
+    ) -> std::result::Result<Schedule, &'static str> {
+        let dt = crate::time::linear::uniform_step(time_s)
+            .map_err(|_| "the time grid is not uniform")?;
+        let plan = self.exact_schedule(dt)?;
+        let t_end = *time_s.last().unwrap_or(&0.0);
+        let off_grid = self
+            .roads
+            .iter()
+            .flat_map(|r| r.breakpoints(t_end))
+            .any(|b| {
+                let k = (b / plan.step_s).round();
+                (b - k * plan.step_s).abs() > 1e-9 * plan.step_s.max(b)
+            });
+        if off_grid {
+            return Err("a kink or jump of the road falls between samples");
+        }
+        Ok(plan)
+    }
+
     /// The closed loop's (A, B_road) when the controlled elements hold `held`:
     /// f = K x + L u_road, so A + B_act K and B_road + B_act L.
     fn closed_loop(&self, held: &[f64]) -> (Mat<f64>, Mat<f64>) {
@@ -141,8 +166,7 @@ impl ControlledVehicle {
         outputs: &[String],
         sink: &mut dyn TimeSink,
     ) -> Result<()> {
-        let dt = crate::time::linear::uniform_step(time_s)?;
-        let plan = self.exact_schedule(dt).map_err(|why| {
+        let plan = self.exact_schedule_for(time_s).map_err(|why| {
             Error::Refused(format!(
                 "no exact route for '{}': {why}; use the integrator",
                 self.label
