@@ -45,6 +45,16 @@ fn available_memory_bytes() -> Option<f64> {
 
 /// Refuses `bytes` of working memory for `what` when it exceeds the limit, naming the option
 /// (`option = value`) that sets the size.
+/// [`check_memory`] for a time response held whole: `samples` × (`outputs` + time) numbers.
+pub fn check_time_response(samples: usize, outputs: usize) -> Result<()> {
+    check_memory(
+        &format!("a time response of {samples} samples x {outputs} outputs"),
+        8.0 * (samples * (outputs + 1)) as f64,
+        "--duration-s / --dt-s / --outputs",
+        format!("{samples} samples"),
+    )
+}
+
 pub fn check_memory(
     what: &str,
     bytes: f64,

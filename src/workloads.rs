@@ -80,12 +80,9 @@ impl ResponseWorkload {
     }
 }
 
-/// `halfcar_sweep_1000`: 1 000 Table 1 variants (front and rear damping 600–1400 N s/m in 10
-/// steps × spring rates 12–22 kN/m in 100 steps), each: modes + 400-point response + RMS on a
-/// class C road at 20 m/s by Lyapunov.
-pub fn half_car_sweep(designs_per_damping: usize) -> Result<Sweep> {
-    let model = Model::zhang2016();
-    let vars = [
+/// Front damping 600–1400 N s/m in 10 steps × front spring rate 12–22 kN/m in `per` steps.
+fn damping_spring_grid(per: usize) -> [Variation; 2] {
+    [
         Variation::Grid {
             key: "half_car.front.damping_n_s_per_m".into(),
             start: 600.0,
@@ -96,9 +93,17 @@ pub fn half_car_sweep(designs_per_damping: usize) -> Result<Sweep> {
             key: "half_car.front.spring_stiffness_n_per_m".into(),
             start: 12_000.0,
             stop: 22_000.0,
-            count: designs_per_damping,
+            count: per,
         },
-    ];
+    ]
+}
+
+/// `halfcar_sweep_1000`: 1 000 Table 1 variants (front and rear damping 600–1400 N s/m in 10
+/// steps × spring rates 12–22 kN/m in 100 steps), each: modes + 400-point response + RMS on a
+/// class C road at 20 m/s by Lyapunov.
+pub fn half_car_sweep(designs_per_damping: usize) -> Result<Sweep> {
+    let model = Model::zhang2016();
+    let vars = damping_spring_grid(designs_per_damping);
     let mut points = grid_points(&vars)?;
     let mut keys: Vec<String> = vars.iter().map(|v| v.key().to_string()).collect();
     // The rear axle follows the front one.
@@ -286,20 +291,7 @@ pub fn time_sweep(controller: Option<&str>, designs: usize) -> Result<Sweep> {
     use crate::time::RoadSignal;
     let model = Model::zhang2016();
     let per = designs.div_ceil(10).max(1);
-    let vars = [
-        Variation::Grid {
-            key: "half_car.front.damping_n_s_per_m".into(),
-            start: 600.0,
-            stop: 1400.0,
-            count: 10,
-        },
-        Variation::Grid {
-            key: "half_car.front.spring_stiffness_n_per_m".into(),
-            start: 12_000.0,
-            stop: 22_000.0,
-            count: per,
-        },
-    ];
+    let vars = damping_spring_grid(per);
     let mut road = RoadSignal::parse(ISO60_ROAD)?;
     road.prepare(22.0)?;
     Ok(Sweep {

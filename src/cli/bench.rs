@@ -60,6 +60,38 @@ fn time<F: FnMut() -> Result<String>>(repeats: usize, mut f: F) -> Result<(f64, 
     Ok((samples[samples.len() / 2], note))
 }
 
+/// Times a sweep (every design must succeed), in designs per second.
+fn time_sweep_run(
+    name: &'static str,
+    sweep: &ridelab::analysis::sweep::Sweep,
+    repeats: usize,
+    what: &str,
+) -> Result<Timing> {
+    let n = sweep.points.len();
+    let (median_s, note) = time(repeats, || {
+        let out = sweep.run(0..n, &|| {});
+        let bad = out
+            .iter()
+            .filter(|o| matches!(o, ridelab::analysis::sweep::Outcome::Invalid { .. }))
+            .count();
+        if bad > 0 {
+            return Err(Error::Numerical(format!("{bad} sweep designs failed")));
+        }
+        Ok(format!(
+            "{n} designs{what} on {} threads",
+            rayon::current_num_threads()
+        ))
+    })?;
+    Ok(Timing {
+        name,
+        median_s,
+        per_s: n as f64 / median_s,
+        per: "designs",
+        runs: repeats,
+        note,
+    })
+}
+
 pub fn run(a: Args) -> Result<()> {
     if let Some(dir) = &a.export {
         return export(dir);
@@ -96,29 +128,7 @@ pub fn run(a: Args) -> Result<()> {
     if wanted("halfcar_sweep_1000") {
         eprintln!("bench: halfcar_sweep_1000 ...");
         let sweep = half_car_sweep(100)?;
-        let n = sweep.points.len();
-        let (median_s, note) = time(a.repeats, || {
-            let out = sweep.run(0..n, &|| {});
-            let bad = out
-                .iter()
-                .filter(|o| matches!(o, ridelab::analysis::sweep::Outcome::Invalid { .. }))
-                .count();
-            if bad > 0 {
-                return Err(Error::Numerical(format!("{bad} sweep designs failed")));
-            }
-            Ok(format!(
-                "{n} designs on {} threads",
-                rayon::current_num_threads()
-            ))
-        })?;
-        results.push(Timing {
-            name: "halfcar_sweep_1000",
-            median_s,
-            per_s: n as f64 / median_s,
-            per: "designs",
-            runs: a.repeats,
-            note,
-        });
+        results.push(time_sweep_run("halfcar_sweep_1000", &sweep, a.repeats, "")?);
     }
     for (name, route) in [
         ("halfcar_simulate_exact_20s", SimulateRoute::Exact),
@@ -172,34 +182,11 @@ pub fn run(a: Args) -> Result<()> {
         ("halfcar_time_sweep_1000_passive", None),
         ("halfcar_time_sweep_1000_skyhook", Some("skyhook")),
     ] {
-        if !wanted(name) {
-            continue;
+        if wanted(name) {
+            eprintln!("bench: {name} ...");
+            let sweep = time_sweep(controller, 1000)?;
+            results.push(time_sweep_run(name, &sweep, a.repeats, " x 22 s of road")?);
         }
-        eprintln!("bench: {name} ...");
-        let sweep = time_sweep(controller, 1000)?;
-        let n = sweep.points.len();
-        let (median_s, note) = time(a.repeats, || {
-            let out = sweep.run(0..n, &|| {});
-            let bad = out
-                .iter()
-                .filter(|o| matches!(o, ridelab::analysis::sweep::Outcome::Invalid { .. }))
-                .count();
-            if bad > 0 {
-                return Err(Error::Numerical(format!("{bad} sweep designs failed")));
-            }
-            Ok(format!(
-                "{n} designs x 22 s of road on {} threads",
-                rayon::current_num_threads()
-            ))
-        })?;
-        results.push(Timing {
-            name,
-            median_s,
-            per_s: n as f64 / median_s,
-            per: "designs",
-            runs: a.repeats,
-            note,
-        });
     }
     if wanted("report_zhang2016") {
         eprintln!("bench: report_zhang2016 ...");

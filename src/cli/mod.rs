@@ -239,7 +239,9 @@ pub struct SuspensionArg {
     /// A linear design of the model (default: passive / coupled); simulated exactly.
     #[arg(long, value_name = "NAME", conflicts_with = "controller")]
     design: Option<String>,
-    /// A controlled suspension (SPEC below); integrated with error control.
+    /// A controlled suspension (SPEC below): stepped exactly where the loop is linear between
+    /// controller samples (active laws, sampled on-off rules), else integrated with error
+    /// control; `solver_stats` in the JSON says which.
     #[arg(long, value_name = "SPEC", allow_hyphen_values = true)]
     controller: Option<String>,
 }

@@ -445,16 +445,7 @@ impl ControlledVehicle {
         let extra = self.extra_channels();
         let mut channels = self.plant.outputs.clone();
         channels.extend(extra.iter().cloned());
-        crate::budget::check_memory(
-            &format!(
-                "a time response of {} samples x {} outputs",
-                time_s.len(),
-                channels.len()
-            ),
-            8.0 * (time_s.len() * (channels.len() + 1)) as f64,
-            "--duration-s / --dt-s",
-            format!("{} samples", time_s.len()),
-        )?;
+        crate::budget::check_time_response(time_s.len(), channels.len())?;
         if let Some(period) = self.sample_period_s() {
             crate::budget::check_count(
                 "controller samples (duration x sample_hz)",

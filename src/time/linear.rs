@@ -22,12 +22,7 @@ pub fn simulate_linear(
     hold: Hold,
 ) -> Result<TimeResponse> {
     let ny = sys.outputs.len();
-    crate::budget::check_memory(
-        &format!("a time response of {} samples x {ny} outputs", time_s.len()),
-        8.0 * (time_s.len() * (ny + 1)) as f64,
-        "--duration-s / --dt-s",
-        format!("{} samples", time_s.len()),
-    )?;
+    crate::budget::check_time_response(time_s.len(), ny)?;
     let mut values = vec![Vec::with_capacity(time_s.len()); ny];
     simulate_linear_blocks(sys, roads, time_s, hold, |_, block| {
         for row in block.chunks_exact(ny.max(1)) {

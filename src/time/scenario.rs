@@ -132,16 +132,7 @@ pub fn simulate_into(
         full.select(&inputs, outputs)?
     };
     if sink.holds_values() {
-        crate::budget::check_memory(
-            &format!(
-                "a time response of {} samples x {} outputs",
-                time_s.len(),
-                sys.outputs.len()
-            ),
-            8.0 * (time_s.len() * (sys.outputs.len() + 1)) as f64,
-            "--duration-s / --dt-s / --outputs",
-            format!("{} samples", time_s.len()),
-        )?;
+        crate::budget::check_time_response(time_s.len(), sys.outputs.len())?;
     }
     sink.start(&sys.outputs, method_name(Hold::Cubic))?;
     simulate_linear_blocks(&sys, &roads, time_s, Hold::Cubic, |samples, values| {

@@ -198,16 +198,7 @@ impl ControlledVehicle {
             }
         }
         if sink.holds_values() {
-            crate::budget::check_memory(
-                &format!(
-                    "a time response of {} samples x {} outputs",
-                    time_s.len(),
-                    channels.len()
-                ),
-                8.0 * (time_s.len() * (channels.len() + 1)) as f64,
-                "--duration-s / --dt-s / --outputs",
-                format!("{} samples", time_s.len()),
-            )?;
+            crate::budget::check_time_response(time_s.len(), channels.len())?;
         }
         let base_steps = (time_s.len() - 1) * plan.out_every;
         if let Some(samples) = base_steps.checked_div(plan.decide_every) {
