@@ -1,7 +1,8 @@
 //! Linear time responses by exact discretisation: one matrix exponential per run, then
 //! `x_{k+1} = Φ x_k + Σ_j Γ_j a_j` with the road over each step a polynomial (held, linear, or
 //! the cubic Hermite interpolant of its value and rate, the default), so a road of that form
-//! gives the exact solution at any step size and a smooth one errs by (ωh)⁴/384. Nonlinear and switched systems are integrated in `time::controlled`.
+//! gives the exact solution at any step size and a smooth one errs by (ωh)⁴/384; a kink or jump
+//! between samples is stepped to (the step is split there). Nonlinear and switched systems are integrated in `time::controlled`.
 
 use crate::error::{Error, Result};
 use crate::lti::discretize::{discretize, DiscreteStep, Hold};
@@ -92,6 +93,27 @@ where
     for (j, r) in roads.iter().enumerate() {
         u[j] = r.value_rate(time_s[0]);
     }
+    // the roads' kinks and jumps that fall between samples (those on a sample need nothing)
+    let t_end = *time_s.last().unwrap_or(&0.0);
+    let on_sample = |b: &f64| {
+        let k = (b / dt).round();
+        (b - k * dt).abs() <= 1e-9 * dt.max(*b)
+    };
+    let mut all: Vec<f64> = roads.iter().flat_map(|r| r.breakpoints(t_end)).collect();
+    all.sort_by(f64::total_cmp);
+    let breaks: Vec<f64> = all.iter().copied().filter(|b| !on_sample(b)).collect();
+    // A kink on a sample is read at its exact time: k·dt may land a rounding error past it
+    // (and see a jump's far side as its left limit).
+    let snapped: Vec<f64> = all.into_iter().filter(on_sample).collect();
+    let mut next_snap = 0;
+    crate::budget::check_count(
+        "road kinks between samples (two matrix exponentials each)",
+        breaks.len() as f64,
+        1e6,
+        "--dt-s (or a road whose kinks fall on samples)",
+        breaks.len(),
+    )?;
+    let mut next_break = 0;
     let mut start = 0;
     while start < time_s.len() {
         let len = TIME_BLOCK.min(time_s.len() - start);
@@ -103,17 +125,50 @@ where
             let Some(&t_next) = time_s.get(start + k + 1) else {
                 break;
             };
+            let t_now = time_s[start + k];
+            // A kink or jump of a road inside the step: step to it and on from it, so the hold
+            // never straddles it (two matrix exponentials per such breakpoint).
+            let mut t_from = t_now;
+            while next_break < breaks.len() && breaks[next_break] < t_next - 1e-9 * dt {
+                let b = breaks[next_break];
+                next_break += 1;
+                if b <= t_from + 1e-9 * dt {
+                    continue;
+                }
+                let h = b - t_from;
+                let part = DiscreteStep::new(&discretize(&sys.a, &sys.b, h, hold)?);
+                for (j, road) in roads.iter().enumerate() {
+                    coeffs[j] = hold.coefficients(h, u[j], road.value_rate_before(b));
+                    u[j] = road.value_rate(b);
+                }
+                part.advance(&x, &coeffs, &mut next);
+                std::mem::swap(&mut x, &mut next);
+                t_from = b;
+            }
+            let h = t_next - t_from;
+            while next_snap < snapped.len() && snapped[next_snap] < t_next - 0.5 * dt {
+                next_snap += 1;
+            }
+            let t_read = match snapped.get(next_snap) {
+                Some(&b) if (b - t_next).abs() <= 1e-9 * dt.max(b) => b,
+                _ => t_next,
+            };
+            let tail = (t_from > t_now)
+                .then(|| discretize(&sys.a, &sys.b, h, hold).map(|d| DiscreteStep::new(&d)))
+                .transpose()?;
             for (j, road) in roads.iter().enumerate() {
-                let after = road.value_rate(t_next);
+                let after = road.value_rate(t_read);
                 let before = if smooth[j] {
                     after
                 } else {
-                    road.value_rate_before(t_next)
+                    road.value_rate_before(t_read)
                 };
-                coeffs[j] = hold.coefficients(dt, u[j], before);
+                coeffs[j] = hold.coefficients(h, u[j], before);
                 u[j] = after;
             }
-            step.advance(&x, &coeffs, &mut next);
+            tail.as_ref()
+                .unwrap_or(&step)
+                .advance(&x, &coeffs, &mut next);
             std::mem::swap(&mut x, &mut next);
         }
         for k in 0..len {

@@ -225,6 +225,39 @@ fn sampled_and_linear_controllers_stepped_exactly_agree_with_the_integrator() {
 }
 
 #[test]
+fn a_road_kink_between_samples_is_stepped_to_by_the_linear_route() {
+    // A jump at 0.5004 s and a bump from 0.3337 s, on a 1 ms grid: the step is split at each
+    // kink, so the run equals the same run on grids that step onto them (the jump on a 0.2 ms
+    // grid exactly; the bump, smooth between its kinks, on a 1/16 ms grid to its cubic-hold
+    // error (ωh)⁴/384 ≈ 1e-8 at ω = 2π·6.4 Hz). Without the split the jump would be smeared
+    // over a step: errors of percent at the next samples.
+    let model = Model::zhang2016();
+    let sys = model.state_space(None).unwrap();
+    let jump = RoadSignal::Step {
+        height_m: 0.02,
+        start_s: 0.5004,
+        rise_s: 0.0,
+    };
+    let bump =
+        RoadSignal::parse("bump:height_m=0.03,length_m=1.7,speed_m_s=11,start_s=0.3337").unwrap();
+    for (road, fine_dt, rel) in [(jump, 0.0002, 1e-11), (bump, 0.0000625, 1e-7)] {
+        let roads = [road.clone(), RoadSignal::Flat];
+        let coarse =
+            simulate_linear(&sys, &roads, &time_grid(1.5, 0.001).unwrap(), Hold::Cubic).unwrap();
+        let fine =
+            simulate_linear(&sys, &roads, &time_grid(1.5, fine_dt).unwrap(), Hold::Cubic).unwrap();
+        let every = (0.001 / fine_dt).round() as usize;
+        for (c, ch) in coarse.channels.iter().enumerate() {
+            let peak = max_abs(&fine.values[c]).max(1e-300);
+            for k in 0..coarse.time_s.len() {
+                let d = (coarse.values[c][k] - fine.values[c][every * k]).abs();
+                assert!(d <= rel * peak, "{} at {k}: {d:e} of {peak:e}", ch.name);
+            }
+        }
+    }
+}
+
+#[test]
 fn a_road_kink_between_samples_sends_a_controller_to_the_integrator() {
     // a jump at 0.5004 s would be smeared over a step by any hold; the integrator stops there
     let model = Model::zhang2016();
