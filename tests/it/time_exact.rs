@@ -229,8 +229,8 @@ fn a_road_kink_between_samples_is_stepped_to_by_the_linear_route() {
     // A jump at 0.5004 s and a bump from 0.3337 s, on a 1 ms grid: the step is split at each
     // kink, so the run equals the same run on grids that step onto them (the jump on a 0.2 ms
     // grid exactly; the bump, smooth between its kinks, on a 1/16 ms grid to its cubic-hold
-    // error (ωh)⁴/384 ≈ 1e-8 at ω = 2π·6.4 Hz). Without the split the jump would be smeared
-    // over a step: errors of percent at the next samples.
+    // error (ωh)⁴/384 ≈ 1e-8 at ω = 2π·6.4 Hz). Without the split the jump is spread over a
+    // step (measured: 2e-8 of the body displacement's peak, failing the 1e-11 here).
     let model = Model::zhang2016();
     let sys = model.state_space(None).unwrap();
     let jump = RoadSignal::Step {
