@@ -105,15 +105,19 @@ pub fn simulate_into(
         Suspension::Controller(ControllerSpec::Passive) => Some(None),
         Suspension::Controller(_) => None,
     };
+    if let Some(&t_end) = time_s.last() {
+        prepare_roads(&mut roads, t_end)?;
+    }
     let Some(design) = design else {
-        if let (Suspension::Controller(spec), Some(&t_end)) = (suspension, time_s.last()) {
-            prepare_roads(&mut roads, t_end)?;
-            let cv = ControlledVehicle::new(model, spec, roads.clone())?;
-            if cv.exact_schedule_for(time_s).is_ok() {
-                return cv.simulate_exact_into(time_s, outputs, sink);
-            }
+        let Suspension::Controller(spec) = suspension else {
+            unreachable!("a design is Some above")
+        };
+        // one closed loop, built once: exact when it can be, else the integrator
+        let cv = ControlledVehicle::new(model, spec, roads)?;
+        if cv.exact_schedule_for(time_s).is_ok() {
+            return cv.simulate_exact_into(time_s, outputs, sink);
         }
-        let full = simulate(model, suspension, roads, time_s)?;
+        let full = cv.simulate_integrated(time_s, None)?;
         let resp = if outputs.is_empty() {
             full
         } else {
@@ -121,9 +125,6 @@ pub fn simulate_into(
         };
         return resp.feed(sink);
     };
-    if let Some(&t_end) = time_s.last() {
-        prepare_roads(&mut roads, t_end)?;
-    }
     let full = model.state_space(design)?;
     let sys = if outputs.is_empty() {
         full
