@@ -97,7 +97,7 @@ impl StreamFile {
             return Err(Error::argument(
                 "output file",
                 path.display(),
-                &format!("its directory {} {why}", dir.display()),
+                format!("its directory {} {why}", dir.display()),
             ));
         }
         let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));

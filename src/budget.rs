@@ -68,7 +68,7 @@ pub fn check_memory(
     Err(Error::argument(
         option,
         value,
-        &format!(
+        format!(
             "{what} needs about {} of memory, more than the limit of {} (3/4 of the memory \
              available, or {MEMORY_LIMIT_ENV}); make {option} smaller",
             human_bytes(bytes),
@@ -91,9 +91,7 @@ pub fn check_count(
     Err(Error::argument(
         option,
         value,
-        &format!(
-            "gives {count:.3e} {what}; at most {limit:.0e} are allowed; make {option} smaller"
-        ),
+        format!("gives {count:.3e} {what}; at most {limit:.0e} are allowed; make {option} smaller"),
     ))
 }
 

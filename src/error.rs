@@ -84,11 +84,16 @@ impl Error {
         }
     }
 
-    pub fn argument(name: &str, value: impl std::fmt::Display, rule: &str) -> Self {
+    /// A bad argument: its name, the value given and the rule it broke.
+    pub fn argument(
+        name: impl AsRef<str>,
+        value: impl std::fmt::Display,
+        rule: impl AsRef<str>,
+    ) -> Self {
         Error::InvalidArgument {
-            name: name.to_string(),
+            name: name.as_ref().to_string(),
             value: value.to_string(),
-            rule: rule.to_string(),
+            rule: rule.as_ref().to_string(),
         }
     }
 }

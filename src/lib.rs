@@ -19,5 +19,7 @@ pub mod workloads;
 
 pub use channel::Channel;
 pub use error::{Error, Result};
+pub use faer;
+pub use faer::c64;
 pub use lti::{freqresp, FrequencyGrid, FrequencyResponse, StateSpace};
 pub use model::{HalfCar, HalfCarDesign, Model, QuarterCar, Vehicle};

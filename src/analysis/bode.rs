@@ -29,7 +29,7 @@ pub fn bode(sys: &StateSpace, input: &str, output: &str, freq_hz: &[f64]) -> Res
         return Err(Error::argument(
             "channel",
             format!("{output}/{input}"),
-            &format!(
+            format!(
                 "is exactly 0 at {} Hz, so it has no dB value (is the channel identically zero?)",
                 freq_hz[k]
             ),

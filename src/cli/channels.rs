@@ -31,9 +31,9 @@ pub fn run(a: Args) -> Result<()> {
         .unwrap_or_else(|| model.design_names()[0].to_string());
     let sys = model.state_space(Some(&design))?;
     let groups = [
-        ("inputs", &sys.inputs),
-        ("outputs", &sys.outputs),
-        ("states", &sys.states),
+        ("inputs", &sys.inputs()),
+        ("outputs", &sys.outputs()),
+        ("states", &sys.states()),
     ];
     match a.format {
         Format::Json => {

@@ -39,8 +39,8 @@ pub fn run(a: Args) -> Result<()> {
                     .collect::<Vec<_>>()
                     .join(", ")
             };
-            say!("  inputs: {}", list(&ss.inputs));
-            say!("  outputs: {}", list(&ss.outputs));
+            say!("  inputs: {}", list(ss.inputs()));
+            say!("  outputs: {}", list(ss.outputs()));
         }
     }
     Ok(())

@@ -121,11 +121,11 @@ pub fn run(a: Args) -> Result<()> {
         "ridelab: {} harmonic runs ({} cm on {}) ...",
         grid.len(),
         100.0 * a.amp_m,
-        linear.inputs[input].name
+        linear.inputs()[input].name
     );
     let eq = equivalent_transmissibility(&model, &suspension, &outputs, grid.freq_hz(), &test)?;
     let fr = ridelab::lti::freqresp(&linear, grid.freq_hz())?;
-    let input_name = linear.inputs[input].name.clone();
+    let input_name = linear.inputs()[input].name.clone();
     let lin: Vec<Vec<f64>> = outputs
         .iter()
         .map(|o| {

@@ -58,12 +58,12 @@ pub fn run(a: Args) -> Result<()> {
     let model = a.model.load()?;
     let full = model.state_space(a.design.as_deref())?;
     let inputs: Vec<String> = if a.inputs.is_empty() {
-        full.inputs.iter().map(|c| c.name.to_string()).collect()
+        full.inputs().iter().map(|c| c.name.to_string()).collect()
     } else {
         a.inputs.clone()
     };
     let outputs: Vec<String> = if a.outputs.is_empty() {
-        full.outputs.iter().map(|c| c.name.to_string()).collect()
+        full.outputs().iter().map(|c| c.name.to_string()).collect()
     } else {
         a.outputs.clone()
     };
@@ -73,15 +73,15 @@ pub fn run(a: Args) -> Result<()> {
         .design
         .clone()
         .unwrap_or_else(|| model.design_names()[0].to_string());
-    let (ny, nu) = (sys.outputs.len(), sys.inputs.len());
+    let (ny, nu) = (sys.outputs().len(), sys.inputs().len());
     let path: ResponsePath = a.response_path.into();
     let mut out = super::Output::open(a.out.as_ref())?;
     match a.format {
         DataFormat::Csv => {
             // Streams: memory for one block, any number of points.
             let mut head = String::from("freq_hz");
-            for o in &sys.outputs {
-                for u in &sys.inputs {
+            for o in sys.outputs() {
+                for u in sys.inputs() {
                     head.push_str(&format!(",{0}:{1}:re,{0}:{1}:im", o.name, u.name));
                 }
             }
@@ -152,7 +152,7 @@ fn write_json(
     values: &[c64],
     accuracy: &ResponseAccuracy,
 ) -> Result<()> {
-    let (ny, nu) = (sys.outputs.len(), sys.inputs.len());
+    let (ny, nu) = (sys.outputs().len(), sys.inputs().len());
     let mut text = format!(
         "{{\n  \"model\": {},\n  \"design\": {},\n  \"freq_hz\": ",
         js(model),
@@ -162,7 +162,7 @@ fn write_json(
     text.push_str(",\n  \"responses\": [");
     for i in 0..ny {
         for j in 0..nu {
-            let (o, u) = (&sys.outputs[i], &sys.inputs[j]);
+            let (o, u) = (&sys.outputs()[i], &sys.inputs()[j]);
             text.push_str(if i + j == 0 { "\n" } else { ",\n" });
             let _ = write!(
                 text,

@@ -132,7 +132,7 @@ pub fn run(a: Args) -> Result<()> {
         Format::Json => {
             let doc = json!({
                 "model": model.name, "design": design, "road": road, "speed_m_s": a.speed_m_s,
-                "tracks": if sys.inputs.len() > 1 { serde_json::to_value(tracks).unwrap_or_default() } else { json!("single") },
+                "tracks": if sys.inputs().len() > 1 { serde_json::to_value(tracks).unwrap_or_default() } else { json!("single") },
                 "method": r.method, "outputs": r.outputs, "comfort": r.comfort,
                 "accuracy": accuracy(&r),
             });

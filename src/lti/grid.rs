@@ -28,14 +28,14 @@ impl FrequencyGrid {
             return Err(Error::argument(
                 "fmax_hz",
                 fmax_hz,
-                &format!("must be greater than fmin_hz = {fmin_hz}"),
+                format!("must be greater than fmin_hz = {fmin_hz}"),
             ));
         }
         if !(2..=MAX_POINTS).contains(&points) {
             return Err(Error::argument(
                 "points",
                 points,
-                &format!("must be between 2 and {MAX_POINTS}"),
+                format!("must be between 2 and {MAX_POINTS}"),
             ));
         }
         let last = (points - 1) as f64;
@@ -85,7 +85,7 @@ impl FrequencyGrid {
             return Err(Error::argument(
                 "freq_hz",
                 format!("{} values", freq_hz.len()),
-                &format!("at most {MAX_POINTS} frequencies"),
+                format!("at most {MAX_POINTS} frequencies"),
             ));
         }
         for (k, &f) in freq_hz.iter().enumerate() {

@@ -2,6 +2,7 @@
 //! frequency responses. Physical models come from `model`; interpretation lives in `analysis`.
 
 pub mod condition;
+pub mod damp;
 pub mod discretize;
 pub mod eigen;
 pub mod expm;
@@ -21,6 +22,7 @@ pub mod zeros;
 use faer::c64;
 use serde::Serialize;
 
+pub use damp::{damp, DampReport, Damping};
 pub use fast_freqresp::{
     freqresp_blocks, freqresp_fast, freqresp_with, ResponsePath, ResponsePlan, Threads,
 };

@@ -15,19 +15,191 @@ use crate::model::mechanical::{all_finite, MechanicalSystem};
 /// the road *rate* with tyre damping (wheel acceleration, dynamic tyre load): their response to
 /// road displacement is improper, `H(s) = C (sI − A)⁻¹ B + D + E s`, and saying so beats
 /// differentiating the input.
+///
+/// Built from a model ([`crate::Model::state_space`]) or from matrices ([`StateSpace::new`]);
+/// either way the shapes agree, every entry is finite and every channel has a name, so the
+/// fields are read through accessors only.
+///
+/// ```
+/// use ridelab::{faer::mat, StateSpace};
+/// // a mass on a spring and damper, forced: x = [position; velocity]
+/// let sys = StateSpace::new(
+///     mat![[0.0, 1.0], [-100.0, -2.0]],
+///     mat![[0.0], [1.0]],
+///     mat![[1.0, 0.0]],
+///     mat![[0.0]],
+/// )?
+/// .with_inputs(["force"])?
+/// .with_outputs(["position"])?;
+/// assert_eq!(sys.input_index("force")?, 0);
+/// assert!(StateSpace::new(mat![[0.0]], mat![[1.0], [2.0]], mat![[1.0]], mat![[0.0]]).is_err());
+/// # Ok::<(), ridelab::Error>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct StateSpace {
-    pub a: Mat<f64>,
-    pub b: Mat<f64>,
-    pub c: Mat<f64>,
-    pub d: Mat<f64>,
-    pub e: Mat<f64>,
-    pub states: Vec<Channel>,
-    pub inputs: Vec<Channel>,
-    pub outputs: Vec<Channel>,
+    pub(crate) a: Mat<f64>,
+    pub(crate) b: Mat<f64>,
+    pub(crate) c: Mat<f64>,
+    pub(crate) d: Mat<f64>,
+    pub(crate) e: Mat<f64>,
+    pub(crate) states: Vec<Channel>,
+    pub(crate) inputs: Vec<Channel>,
+    pub(crate) outputs: Vec<Channel>,
 }
 
 impl StateSpace {
+    /// `x' = A x + B u`, `y = C x + D u` with default channel names `u0..`, `y0..`, `x0..`
+    /// (unit `-`). Refuses, naming the matrix and both shapes, any A that is not square or has no
+    /// state, any B, C or D whose shape does not fit A and each other, and any non-finite entry.
+    pub fn new(a: Mat<f64>, b: Mat<f64>, c: Mat<f64>, d: Mat<f64>) -> Result<Self> {
+        let shape = |m: &Mat<f64>| format!("{}x{}", m.nrows(), m.ncols());
+        let n = a.nrows();
+        if a.ncols() != n || n == 0 {
+            return Err(Error::argument(
+                "A",
+                shape(&a),
+                "must be square with at least one state (n x n, n >= 1)",
+            ));
+        }
+        let (m, p) = (b.ncols(), c.nrows());
+        let rules = [
+            (
+                "B",
+                &b,
+                b.nrows() == n && m >= 1,
+                format!("must be {n} x m with m >= 1 inputs (A is {n}x{n})"),
+            ),
+            (
+                "C",
+                &c,
+                c.ncols() == n && p >= 1,
+                format!("must be p x {n} with p >= 1 outputs (A is {n}x{n})"),
+            ),
+            (
+                "D",
+                &d,
+                d.nrows() == p && d.ncols() == m,
+                format!("must be {p}x{m} (outputs of C x inputs of B)"),
+            ),
+        ];
+        for (name, mat, ok, rule) in rules {
+            if !ok {
+                return Err(Error::argument(name, shape(mat), rule));
+            }
+        }
+        let sys = StateSpace {
+            e: Mat::zeros(p, m),
+            states: default_names("x", n),
+            inputs: default_names("u", m),
+            outputs: default_names("y", p),
+            a,
+            b,
+            c,
+            d,
+        };
+        sys.check_finite_entries()?;
+        Ok(sys)
+    }
+
+    /// The same system with the input-rate feedthrough `E` (`y = C x + D u + E u'`), shaped
+    /// as D.
+    pub fn with_e(mut self, e: Mat<f64>) -> Result<Self> {
+        if e.nrows() != self.d.nrows() || e.ncols() != self.d.ncols() {
+            return Err(Error::argument(
+                "E",
+                format!("{}x{}", e.nrows(), e.ncols()),
+                format!(
+                    "must be shaped as D ({}x{})",
+                    self.d.nrows(),
+                    self.d.ncols()
+                ),
+            ));
+        }
+        self.e = e;
+        self.check_finite_entries()?;
+        Ok(self)
+    }
+
+    /// Names the inputs (one per column of B, unique, not empty); unit `-`.
+    pub fn with_inputs<S: AsRef<str>>(self, names: impl IntoIterator<Item = S>) -> Result<Self> {
+        let channels = channels_named("inputs", names)?;
+        self.with_input_channels(channels)
+    }
+
+    /// Names the outputs (one per row of C, unique, not empty); unit `-`.
+    pub fn with_outputs<S: AsRef<str>>(self, names: impl IntoIterator<Item = S>) -> Result<Self> {
+        let channels = channels_named("outputs", names)?;
+        self.with_output_channels(channels)
+    }
+
+    /// Names the states (one per row of A, unique, not empty); unit `-`.
+    pub fn with_states<S: AsRef<str>>(self, names: impl IntoIterator<Item = S>) -> Result<Self> {
+        let channels = channels_named("states", names)?;
+        self.with_state_channels(channels)
+    }
+
+    /// Inputs with units and descriptions.
+    pub fn with_input_channels(mut self, channels: Vec<Channel>) -> Result<Self> {
+        check_channels("inputs", &channels, self.b.ncols(), "columns of B")?;
+        self.inputs = channels;
+        Ok(self)
+    }
+
+    /// Outputs with units and descriptions.
+    pub fn with_output_channels(mut self, channels: Vec<Channel>) -> Result<Self> {
+        check_channels("outputs", &channels, self.c.nrows(), "rows of C")?;
+        self.outputs = channels;
+        Ok(self)
+    }
+
+    /// States with units and descriptions.
+    pub fn with_state_channels(mut self, channels: Vec<Channel>) -> Result<Self> {
+        check_channels("states", &channels, self.a.nrows(), "states of A")?;
+        self.states = channels;
+        Ok(self)
+    }
+
+    /// The state matrix A (n x n).
+    pub fn a(&self) -> &Mat<f64> {
+        &self.a
+    }
+
+    /// The input matrix B (n x m).
+    pub fn b(&self) -> &Mat<f64> {
+        &self.b
+    }
+
+    /// The output matrix C (p x n).
+    pub fn c(&self) -> &Mat<f64> {
+        &self.c
+    }
+
+    /// The feedthrough D (p x m).
+    pub fn d(&self) -> &Mat<f64> {
+        &self.d
+    }
+
+    /// The input-rate feedthrough E (p x m; zero for a proper system).
+    pub fn e(&self) -> &Mat<f64> {
+        &self.e
+    }
+
+    /// The states, in the order of A's rows.
+    pub fn states(&self) -> &[Channel] {
+        &self.states
+    }
+
+    /// The inputs, in the order of B's columns.
+    pub fn inputs(&self) -> &[Channel] {
+        &self.inputs
+    }
+
+    /// The outputs, in the order of C's rows.
+    pub fn outputs(&self) -> &[Channel] {
+        &self.outputs
+    }
+
+    /// How many states (A is n x n).
     pub fn n_states(&self) -> usize {
         self.a.nrows()
     }
@@ -191,6 +363,30 @@ impl StateSpace {
         (0..self.e.ncols()).all(|j| (0..self.e.nrows()).all(|i| self.e[(i, j)] == 0.0))
     }
 
+    /// As `check_finite`, as a bad argument (the user's matrices) rather than a numerical failure.
+    fn check_finite_entries(&self) -> Result<()> {
+        for (name, m) in [
+            ("A", &self.a),
+            ("B", &self.b),
+            ("C", &self.c),
+            ("D", &self.d),
+            ("E", &self.e),
+        ] {
+            for j in 0..m.ncols() {
+                for i in 0..m.nrows() {
+                    if !m[(i, j)].is_finite() {
+                        return Err(Error::argument(
+                            format!("{name}[{i}, {j}]"),
+                            m[(i, j)],
+                            "every entry must be finite",
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
     pub(crate) fn check_finite(&self) -> Result<()> {
         for (name, m) in [
             ("A", &self.a),
@@ -207,6 +403,53 @@ impl StateSpace {
         }
         Ok(())
     }
+}
+
+fn default_names(prefix: &str, count: usize) -> Vec<Channel> {
+    (0..count)
+        .map(|i| Channel::new(format!("{prefix}{i}"), "-", ""))
+        .collect()
+}
+
+fn channels_named<S: AsRef<str>>(
+    what: &str,
+    names: impl IntoIterator<Item = S>,
+) -> Result<Vec<Channel>> {
+    let channels: Vec<Channel> = names
+        .into_iter()
+        .map(|s| Channel::new(s.as_ref().to_string(), "-", ""))
+        .collect();
+    if channels.is_empty() {
+        return Err(Error::argument(what, "[]", "give one name per channel"));
+    }
+    Ok(channels)
+}
+
+fn check_channels(what: &str, channels: &[Channel], count: usize, of: &str) -> Result<()> {
+    if channels.len() != count {
+        return Err(Error::argument(
+            what,
+            format!("{} names ({})", channels.len(), names(channels)),
+            format!("needs exactly one name per channel: {count} ({of})"),
+        ));
+    }
+    for (i, ch) in channels.iter().enumerate() {
+        if ch.name.trim().is_empty() {
+            return Err(Error::argument(
+                format!("{what}[{i}]"),
+                format!("{:?}", ch.name),
+                "a name must not be empty",
+            ));
+        }
+        if channels[..i].iter().any(|o| o.name == ch.name) {
+            return Err(Error::argument(
+                format!("{what}[{i}]"),
+                &ch.name,
+                "names must be unique (a channel is selected by name)",
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// `M⁻¹ Y` by LU, refusing a singular or badly conditioned mass matrix instead of returning inf.

@@ -145,7 +145,7 @@ impl ControllerSpec {
                 return Err(Error::argument(
                     "--controller c_min",
                     c_min,
-                    &format!("must not exceed c_max = {c_max}"),
+                    format!("must not exceed c_max = {c_max}"),
                 ));
             }
             let sample_hz =
@@ -217,7 +217,7 @@ impl ControllerSpec {
                 return Err(Error::argument(
                     "--controller",
                     spec,
-                    &format!("unknown controller '{other}' (available: {CONTROLLER_KINDS})"),
+                    format!("unknown controller '{other}' (available: {CONTROLLER_KINDS})"),
                 ))
             }
         };

@@ -187,7 +187,7 @@ impl ControlledVehicle {
                     return Err(Error::argument(
                         "--controller k",
                         gains.len(),
-                        &format!(
+                        format!(
                             "needs {want} gains ({n_act} actuators x {} states: {})",
                             plant.n_states(),
                             crate::channel::names(&plant.states)

@@ -329,7 +329,7 @@ impl RandomProfile {
             return Err(Error::argument(
                 "--coherence",
                 "isotropic",
-                &format!(
+                format!(
                     "is Robson's isotropic surface for waviness 2 (this road has w = {})",
                     self.spectrum.waviness
                 ),

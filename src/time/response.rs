@@ -196,7 +196,7 @@ pub fn time_grid(duration_s: f64, dt_s: f64) -> Result<Vec<f64>> {
         return Err(Error::argument(
             "--dt-s",
             dt_s,
-            &format!("must not exceed --duration-s ({duration_s} s)"),
+            format!("must not exceed --duration-s ({duration_s} s)"),
         ));
     }
     let n = (duration_s / dt_s - 1e-9).ceil() as usize;
@@ -205,7 +205,7 @@ pub fn time_grid(duration_s: f64, dt_s: f64) -> Result<Vec<f64>> {
         return Err(Error::argument(
             "--dt-s",
             dt_s,
-            &format!("gives {n} samples over {duration_s} s; at most {MAX_SAMPLES} are allowed"),
+            format!("gives {n} samples over {duration_s} s; at most {MAX_SAMPLES} are allowed"),
         ));
     }
     Ok((0..=n).map(|k| k as f64 * dt_s).collect())

@@ -304,7 +304,7 @@ impl RoadSignal {
                 let size = keys.take_f64(size_key, None, Rule::Positive)?;
                 if size > MAX_ROAD_DISPLACEMENT_M {
                     return Err(Error::argument(
-                        &format!("--road {size_key}"),
+                        format!("--road {size_key}"),
                         size,
                         "must be a road displacement of at most 1000 m",
                     ));
@@ -359,7 +359,7 @@ impl RoadSignal {
                 return Err(Error::argument(
                     "--road",
                     spec,
-                    &format!("unknown road kind '{other}' (available: {ROAD_KINDS})"),
+                    format!("unknown road kind '{other}' (available: {ROAD_KINDS})"),
                 ))
             }
         };
@@ -445,7 +445,7 @@ pub(crate) fn parse_keyed(spec: &str, option: &'static str) -> Result<(String, K
     for part in rest.split(',').map(str::trim).filter(|p| !p.is_empty()) {
         let (k, v) = part
             .split_once('=')
-            .ok_or_else(|| Error::argument(option, spec, &format!("'{part}' is not key=value")))?;
+            .ok_or_else(|| Error::argument(option, spec, format!("'{part}' is not key=value")))?;
         if values
             .insert(k.trim().to_string(), v.trim().to_string())
             .is_some()
@@ -453,7 +453,7 @@ pub(crate) fn parse_keyed(spec: &str, option: &'static str) -> Result<(String, K
             return Err(Error::argument(
                 option,
                 spec,
-                &format!("key '{}' given twice", k.trim()),
+                format!("key '{}' given twice", k.trim()),
             ));
         }
     }
@@ -481,7 +481,7 @@ impl KeyedSpec {
         self.accepted.push(key.to_string());
         let Some(text) = self.values.remove(key) else {
             return default.ok_or_else(|| {
-                Error::argument(self.option, &self.spec, &format!("needs {key}=..."))
+                Error::argument(self.option, &self.spec, format!("needs {key}=..."))
             });
         };
         let name = format!("{} {key}", self.option);
@@ -536,13 +536,13 @@ impl KeyedSpec {
                 .map(|_| c.to_ascii_uppercase())
                 .map_err(|_| {
                     Error::argument(
-                        &format!("{} class", self.option),
+                        format!("{} class", self.option),
                         &text,
                         "must be one of A-H",
                     )
                 }),
             _ => Err(Error::argument(
-                &format!("{} class", self.option),
+                format!("{} class", self.option),
                 &text,
                 "must be one of A-H",
             )),
@@ -555,7 +555,7 @@ impl KeyedSpec {
             return Err(Error::argument(
                 self.option,
                 &self.spec,
-                &format!(
+                format!(
                     "unknown key '{k}' for '{kind}' (accepted: {})",
                     if self.accepted.is_empty() {
                         "none".to_string()

@@ -65,7 +65,7 @@ fn every_path_matches_the_direct_solve_on_adversarial_models() {
         for d in HalfCarDesign::ALL {
             let sys = model_of(&h).state_space(Some(d.name())).unwrap();
             // every output the model has: the direct route panics on one it does not know
-            let outputs: Vec<String> = sys.outputs.iter().map(|c| c.name.to_string()).collect();
+            let outputs: Vec<String> = sys.outputs().iter().map(|c| c.name.to_string()).collect();
             let want: Vec<Vec<[C; 2]>> = f
                 .iter()
                 .map(|&fk| {
@@ -136,7 +136,7 @@ fn every_path_matches_the_direct_solve_on_adversarial_models() {
 fn the_naturally_decoupled_car_is_decoupled_on_the_modal_path() {
     let h = di1(1.37, 1.37);
     let sys = model_of(&h).state_space(Some("coupled")).unwrap();
-    let eig = Eigen::new(&sys.a).unwrap();
+    let eig = Eigen::new(sys.a()).unwrap();
     assert!(eig.residual < 1e-14, "repaired residual {:e}", eig.residual);
     assert!(eig.is_well_conditioned());
     let f: Vec<f64> = (0..40).map(|k| 0.5 + 0.5 * k as f64).collect();
@@ -163,7 +163,7 @@ fn the_naturally_decoupled_car_is_decoupled_on_the_modal_path() {
 #[test]
 fn a_wrong_but_well_conditioned_decomposition_is_refused() {
     let sys = zhang().state_space(HalfCarDesign::Coupled).unwrap();
-    let mut eig = Eigen::new(&sys.a).unwrap();
+    let mut eig = Eigen::new(sys.a()).unwrap();
     let good = ModalForm::from_eigen(&sys, &eig).unwrap();
     assert!(good.probe_error < 1e-11, "sound: {:e}", good.probe_error);
     for l in eig.lambda.iter_mut() {
@@ -203,7 +203,7 @@ fn lyapunov_rms_is_right_on_stiff_springs() {
         let m = model_of(&h);
         let sys = m.state_space(Some("coupled")).unwrap();
         let exc = excitation(Tracks::Independent);
-        let eig = Eigen::new(&sys.a).unwrap();
+        let eig = Eigen::new(sys.a()).unwrap();
         let cascade = rms_lyapunov(&sys, &exc, &[]).unwrap();
         let modal = rms_exact(&sys, &exc, &[], Some(&eig)).unwrap();
         let spectral = rms_spectral(&sys, &exc, &[], 1e-10).unwrap();

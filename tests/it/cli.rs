@@ -643,7 +643,7 @@ fn rms_json_contract_and_errors() {
     let h = zhang()
         .state_space(ridelab::HalfCarDesign::Coupled)
         .unwrap();
-    assert_eq!(outs.len(), h.outputs.len(), "one entry per named output");
+    assert_eq!(outs.len(), h.outputs().len(), "one entry per named output");
     for o in outs {
         assert!(o["output"].is_string() && o["unit"].is_string());
         assert!(
@@ -1200,8 +1200,8 @@ fn errors_point_to_the_subcommands_help() {
     let want = |cs: &[ridelab::Channel]| -> Vec<String> {
         cs.iter().map(|c| c.name.to_string()).collect()
     };
-    assert_eq!(names("inputs"), want(&sys.inputs));
-    assert_eq!(names("outputs"), want(&sys.outputs));
-    assert_eq!(names("states"), want(&sys.states));
+    assert_eq!(names("inputs"), want(sys.inputs()));
+    assert_eq!(names("outputs"), want(sys.outputs()));
+    assert_eq!(names("states"), want(sys.states()));
     assert_eq!(v["outputs"][14]["unit"], "m/s^2");
 }

@@ -21,7 +21,7 @@ fn data_matrices() -> Vec<(String, Mat<f64>)> {
         if path.extension().is_some_and(|e| e == "json") {
             let model = Model::from_file(&path).unwrap();
             for design in model.design_names() {
-                let a = model.state_space(Some(design)).unwrap().a;
+                let a = model.state_space(Some(design)).unwrap().a().clone();
                 out.push((format!("{} {design}", path.display()), a));
             }
         }
@@ -87,7 +87,7 @@ fn schur_route_equals_faer_on_every_data_file_and_design() {
 fn schur_route_equals_faer_on_seeded_random_systems() {
     for n in [1, 2, 3, 5, 8, 13, SMALL_N] {
         for seed in 0..4 {
-            let a = random_stable(n, 1, 1, 100 + seed).a;
+            let a = random_stable(n, 1, 1, 100 + seed).a().clone();
             // A random similarity so T is not already block diagonal.
             let t = Mat::<f64>::from_fn(n, n, |i, j| {
                 f64::from(u8::from(i == j))

@@ -134,7 +134,7 @@ fn fast_paths_equal_the_reference_at_800_states() {
 /// A 6-state system with a 2×2 block that tends to a Jordan block as `delta` → 0, hidden by a
 /// fixed similarity so no path sees the structure.
 fn nearly_defective(delta: f64) -> StateSpace {
-    let mut base = random_stable(6, 2, 3, 11);
+    let base = random_stable(6, 2, 3, 11);
     let mut block = Mat::<f64>::zeros(6, 6);
     block[(0, 0)] = -1.0;
     block[(0, 1)] = 1.0;
@@ -148,8 +148,13 @@ fn nearly_defective(delta: f64) -> StateSpace {
     let t = Mat::<f64>::from_fn(6, 6, |i, j| {
         f64::from(u8::from(i == j)) + 0.3 * (((i * 7 + j * 3) % 5) as f64 - 2.0) / 2.0
     });
-    base.a = t.partial_piv_lu().solve(&(&block * &t));
-    base
+    StateSpace::new(
+        t.partial_piv_lu().solve(&(&block * &t)),
+        base.b().clone(),
+        base.c().clone(),
+        base.d().clone(),
+    )
+    .unwrap()
 }
 
 #[test]
@@ -195,7 +200,6 @@ fn nearly_defective_systems_hand_over_to_hessenberg_and_stay_accurate() {
 /// One lightly damped mode at `f0` Hz with decay rate `sigma` plus a well-damped one.
 fn resonator(f0: f64, sigma: f64) -> StateSpace {
     let w0 = 2.0 * std::f64::consts::PI * f0;
-    let mut sys = random_stable(4, 1, 2, 21);
     let mut a = Mat::<f64>::zeros(4, 4);
     a[(0, 0)] = -sigma;
     a[(0, 1)] = w0;
@@ -205,10 +209,13 @@ fn resonator(f0: f64, sigma: f64) -> StateSpace {
     a[(2, 3)] = 5.0;
     a[(3, 2)] = -5.0;
     a[(3, 3)] = -2.0;
-    sys.a = a;
-    sys.b = Mat::from_fn(4, 1, |i, _| f64::from(u8::from(i % 2 == 0)));
-    sys.c = Mat::from_fn(2, 4, |i, j| f64::from(u8::from((i + j) % 2 == 0)));
-    sys
+    StateSpace::new(
+        a,
+        Mat::from_fn(4, 1, |i, _| f64::from(u8::from(i % 2 == 0))),
+        Mat::from_fn(2, 4, |i, j| f64::from(u8::from((i + j) % 2 == 0))),
+        Mat::zeros(2, 1),
+    )
+    .unwrap()
 }
 
 #[test]
@@ -251,7 +258,7 @@ fn a_pole_next_to_the_grid_is_resolved_and_a_pole_on_it_is_refused() {
 fn conjugate_symmetry_and_dc_gain_hold_on_the_fast_paths() {
     // Identities that need no reference: H(−jω) = conj H(jω) and H(0) = D − C A⁻¹ B.
     let sys = random_stable(9, 2, 3, 31);
-    let minus_a_inv_b = sys.a.partial_piv_lu().solve(&sys.b);
+    let minus_a_inv_b = sys.a().partial_piv_lu().solve(&sys.b());
     for path in [ResponsePath::Modal, ResponsePath::Hessenberg] {
         let fr = freqresp_with(&sys, &[-3.3, 0.0, 3.3], path).unwrap();
         for i in 0..3 {
@@ -259,7 +266,7 @@ fn conjugate_symmetry_and_dc_gain_hold_on_the_fast_paths() {
                 let (neg, pos) = (fr.at(0, i, j), fr.at(2, i, j));
                 assert!((neg - pos.conj()).norm() <= 1e-12 * (1.0 + pos.norm()));
                 let dc: f64 = -(0..9)
-                    .map(|k| sys.c[(i, k)] * minus_a_inv_b[(k, j)])
+                    .map(|k| sys.c()[(i, k)] * minus_a_inv_b[(k, j)])
                     .sum::<f64>();
                 let got = fr.at(1, i, j);
                 assert!((got - c64::new(dc, 0.0)).norm() <= 1e-12 * (1.0 + dc.abs()));

@@ -81,11 +81,11 @@ fn faer_lu_matches_nalgebra_lu_on_the_same_matrices() {
     // Same (A, B, C, D, E); an independent LU and matrix product. 1e-11 relative.
     for (name, sys) in systems() {
         let (a, b, c, d, e) = (
-            to_na(&sys.a),
-            to_na(&sys.b),
-            to_na(&sys.c),
-            to_na(&sys.d),
-            to_na(&sys.e),
+            to_na(sys.a()),
+            to_na(sys.b()),
+            to_na(sys.c()),
+            to_na(sys.d()),
+            to_na(sys.e()),
         );
         let n = a.nrows();
         let f = [0.0, 0.77, 1.4, 9.27, 15.5];
@@ -103,14 +103,14 @@ fn faer_lu_matches_nalgebra_lu_on_the_same_matrices() {
                 c.map(|x| C::new(x, 0.0)) * x + d.map(|x| C::new(x, 0.0)) + e.map(|x| s * x)
             })
             .collect();
-        for i in 0..sys.outputs.len() {
+        for i in 0..sys.outputs().len() {
             // absolute floor: 1e-12 of the output's largest value (tyre loads are ~1e5 N/m)
             let scale = want
                 .iter()
                 .flat_map(|h| h.row(i).iter().map(|z| z.norm()).collect::<Vec<_>>())
                 .fold(0.0, f64::max);
             for (k, h) in want.iter().enumerate() {
-                for j in 0..sys.inputs.len() {
+                for j in 0..sys.inputs().len() {
                     let got = fr.at(k, i, j);
                     assert!(
                         (got - h[(i, j)]).norm() <= 1e-11 * h[(i, j)].norm() + 1e-12 * scale,
@@ -127,7 +127,7 @@ fn faer_lu_matches_nalgebra_lu_on_the_same_matrices() {
 fn faer_poles_match_nalgebra_schur() {
     for (name, sys) in systems() {
         let mut ours = sys.poles().unwrap();
-        let schur = to_na(&sys.a)
+        let schur = to_na(sys.a())
             .try_schur(1e-14, 10_000)
             .expect("nalgebra Schur converges");
         let mut theirs: Vec<C> = schur.complex_eigenvalues().iter().copied().collect();

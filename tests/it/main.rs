@@ -25,6 +25,7 @@ mod reports_current;
 mod road_profile;
 mod second_order_route;
 mod simulate_cli;
+mod state_space_api;
 mod study;
 mod svg_structure;
 mod sweep;

@@ -82,7 +82,7 @@ fn half_car_responses_are_finite_symmetric_and_have_the_right_dc_gains() {
                 let pos = freqresp(&sys, &FREQS).expect("no pole on the axis for a damped car");
                 let neg = freqresp(&sys, &FREQS.map(|f| -f)).unwrap();
                 for k in 0..FREQS.len() {
-                    for i in 0..sys.outputs.len() {
+                    for i in 0..sys.outputs().len() {
                         for j in 0..2 {
                             let (p, n) = (pos.at(k, i, j), neg.at(k, i, j));
                             prop_assert!(p.re.is_finite() && p.im.is_finite());

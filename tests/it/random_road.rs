@@ -191,7 +191,7 @@ fn modal_covariance_equals_the_cascade_lyapunov_solve() {
         let model = Model::from_file(&path).unwrap();
         for design in model.design_names() {
             let sys = model.state_space(Some(design)).unwrap();
-            let eig = ridelab::lti::eigen::Eigen::new(&sys.a).unwrap();
+            let eig = ridelab::lti::eigen::Eigen::new(sys.a()).unwrap();
             let exc = excitation('C', 17.0, Tracks::Independent, None);
             let loads = model.static_tyre_loads_n();
             let cascade = rms_lyapunov(&sys, &exc, &loads).unwrap();
@@ -353,7 +353,7 @@ fn iso_2631_weightings_match_the_table() {
                 "{w:?} state space at {fk} Hz"
             );
         }
-        assert!(ss.d[(0, 0)] == 0.0, "{w:?} is strictly proper");
+        assert!(ss.d()[(0, 0)] == 0.0, "{w:?} is strictly proper");
         assert!(ss.poles().unwrap().iter().all(|p| p.re < 0.0));
     }
     assert_eq!(comfort_label(0.2), "not uncomfortable");

@@ -45,13 +45,13 @@ fn block_stepping_equals_a_plain_loop_across_block_edges() {
     let t = time_grid(2.6, 0.001).unwrap();
     for hold in [Hold::First, Hold::Zero, Hold::Cubic] {
         let got = simulate_linear(&sys, &roads, &t, hold).unwrap();
-        let d = discretize(&sys.a, &sys.b, 0.001, hold).unwrap();
+        let d = discretize(sys.a(), sys.b(), 0.001, hold).unwrap();
         let (n, m) = (sys.n_states(), 2);
         let (phi, g) = (
             row_major(&d.phi),
             [&d.gamma0, &d.gamma1, &d.gamma2, &d.gamma3].map(row_major),
         );
-        let (c, dd, e) = (row_major(&sys.c), row_major(&sys.d), row_major(&sys.e));
+        let (c, dd, e) = (row_major(sys.c()), row_major(sys.d()), row_major(sys.e()));
         let mut x = vec![0.0; n];
         for (k, &tk) in t.iter().enumerate() {
             let u: Vec<(f64, f64)> = roads.iter().map(|r| r.value_rate(tk)).collect();
@@ -89,17 +89,17 @@ fn block_stepping_equals_a_plain_loop_across_block_edges() {
 fn cubic_hold_is_exact_to_h4_on_a_sine_and_foh_to_h2() {
     // x' = −a x + b u, u = sin ωt from rest: x(t) = b/(a²+ω²)·(a sin ωt − ω cos ωt + ω e^{−at}).
     let (a, b, w) = (3.0, 2.0, TAU * 4.0);
-    let ch = |n: &'static str| vec![ridelab::channel::Channel::new(n, "1", "")];
-    let sys = ridelab::lti::StateSpace {
-        a: faer::mat![[-a]],
-        b: faer::mat![[b]],
-        c: faer::mat![[1.0]],
-        d: faer::mat![[0.0]],
-        e: faer::mat![[0.0]],
-        states: ch("x"),
-        inputs: ch("u"),
-        outputs: ch("y"),
-    };
+    let sys = ridelab::lti::StateSpace::new(
+        faer::mat![[-a]],
+        faer::mat![[b]],
+        faer::mat![[1.0]],
+        faer::mat![[0.0]],
+    )
+    .unwrap()
+    .with_inputs(["u"])
+    .unwrap()
+    .with_outputs(["y"])
+    .unwrap();
     let road = RoadSignal::Sine {
         amp_m: 1.0,
         freq_hz: 4.0,

@@ -25,7 +25,7 @@ fn expm_equals_the_eigendecomposition_route() {
     // e^{At} = V e^{Λt} V⁻¹ (faer's complex eigensolver) against nalgebra's Padé 13. Both are
     // backward stable; κ(V) of these systems is < 1e3, so 1e-11 relative is 100× margin.
     for (n, seed) in [(2, 1), (8, 2), (20, 3)] {
-        let a = random_stable(n, 1, 1, seed).a;
+        let a = random_stable(n, 1, 1, seed).a().clone();
         let t = 0.37;
         let at = Mat::from_fn(n, n, |i, j| a[(i, j)] * t);
         let got = expm(&at).unwrap();
@@ -136,7 +136,7 @@ fn steady_state_harmonic_equals_the_frequency_response() {
         let sys = model.state_space(None).unwrap();
         for f_hz in [1.25, 2.5, 10.0] {
             let amp = 0.025;
-            let mut roads = vec![RoadSignal::Flat; sys.inputs.len()];
+            let mut roads = vec![RoadSignal::Flat; sys.inputs().len()];
             roads[0] = RoadSignal::Sine {
                 amp_m: amp,
                 freq_hz: f_hz,
@@ -149,13 +149,13 @@ fn steady_state_harmonic_equals_the_frequency_response() {
             let w = 2.0 * std::f64::consts::PI * f_hz;
             let tol = (w * dt).powi(2) / 6.0 + 1e-9;
             let per_period = (1.0 / (f_hz * dt)).round() as usize;
-            for (i, ch) in sys.outputs.iter().enumerate() {
+            for (i, ch) in sys.outputs().iter().enumerate() {
                 // sin(ωt) = Re(−j e^{jωt}): the response phasor is −j·H·X.
                 let want = h.at(0, i, 0) * c64::new(0.0, -amp);
                 let got = fundamental(&r.time_s, &r.values[i], f_hz, per_period);
                 // Outputs with a road feedthrough (wheel acceleration, tyre load) are small
                 // differences of D·u and C·x; the hold error scales with the terms, not the net.
-                let scale = want.norm() + sys.d[(i, 0)].abs() * amp;
+                let scale = want.norm() + sys.d()[(i, 0)].abs() * amp;
                 assert!(
                     (got - want).norm() <= tol * scale + 1e-15,
                     "{path} {} at {f_hz} Hz: {got} vs {want}",
@@ -173,7 +173,7 @@ fn step_response_settles_at_the_dc_gain() {
         let model = Model::from_file(&common::repo_path(path)).unwrap();
         let sys = model.state_space(None).unwrap();
         let height = 0.05;
-        let mut roads = vec![RoadSignal::Flat; sys.inputs.len()];
+        let mut roads = vec![RoadSignal::Flat; sys.inputs().len()];
         roads[0] = RoadSignal::Step {
             height_m: height,
             start_s: 0.0,
@@ -182,7 +182,7 @@ fn step_response_settles_at_the_dc_gain() {
         let r =
             simulate_linear(&sys, &roads, &time_grid(30.0, 0.005).unwrap(), Hold::First).unwrap();
         let dc = evaluate_at(&sys, c64::new(0.0, 0.0)).unwrap();
-        for (i, ch) in sys.outputs.iter().enumerate() {
+        for (i, ch) in sys.outputs().iter().enumerate() {
             let last = *r.values[i].last().unwrap();
             let want = dc[(i, 0)].re * height;
             let peak = max_abs(&r.values[i]);
@@ -194,7 +194,7 @@ fn step_response_settles_at_the_dc_gain() {
         }
         // The body ends at the step height (springs carry no static load change).
         let body = r.series("body_disp").unwrap();
-        let want_body = if sys.inputs.len() == 1 {
+        let want_body = if sys.inputs().len() == 1 {
             height
         } else {
             dc[(0, 0)].re * height

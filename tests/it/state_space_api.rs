@@ -1,0 +1,257 @@
+//! Building a system from one's own matrices: every shape, name and value mistake that once
+//! answered silently (or panicked) is an error naming the matrix; a well-formed system answers
+//! the closed form.
+
+use ridelab::faer::{mat, Mat};
+use ridelab::{c64, freqresp, Error, StateSpace};
+
+fn spring_mass() -> (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>) {
+    // m x'' + c x' + k x = F with m = 2 kg, c = 3 N s/m, k = 800 N/m
+    (
+        mat![[0.0, 1.0], [-400.0, -1.5]],
+        mat![[0.0], [0.5]],
+        mat![[1.0, 0.0]],
+        mat![[0.0]],
+    )
+}
+
+fn refused(result: Result<StateSpace, Error>, names: &str) -> String {
+    match result {
+        Ok(_) => panic!("answered; expected an error naming {names}"),
+        Err(e) => {
+            let msg = e.to_string();
+            assert!(msg.starts_with(names), "{msg:?} should name {names}");
+            msg
+        }
+    }
+}
+
+#[test]
+fn a_built_system_answers_the_closed_form() {
+    let (a, b, c, d) = spring_mass();
+    let sys = StateSpace::new(a, b, c, d)
+        .unwrap()
+        .with_inputs(["force"])
+        .unwrap()
+        .with_outputs(["position"])
+        .unwrap()
+        .with_states(["x", "v"])
+        .unwrap();
+    let f = [0.0, 1.0, 3.183, 10.0];
+    let h = freqresp(&sys, &f).unwrap();
+    for (k, &fk) in f.iter().enumerate() {
+        let w = 2.0 * std::f64::consts::PI * fk;
+        let exact = c64::new(1.0, 0.0) / c64::new(800.0 - 2.0 * w * w, 3.0 * w);
+        let got = h.at(k, 0, 0);
+        // one LU solve on a 2-state system: 1e-13 relative is 100x its rounding
+        assert!(
+            (got - exact).norm() <= 1e-13 * exact.norm(),
+            "f = {fk}: {got} vs {exact}"
+        );
+    }
+    assert_eq!(h.channel("position", "force").unwrap()[0], h.at(0, 0, 0));
+    assert_eq!(sys.states()[1].name, "v");
+}
+
+#[test]
+fn default_names_are_u_y_x() {
+    let sys = StateSpace::new(
+        Mat::from_fn(3, 3, |i, j| if i == j { -1.0 } else { 0.0 }),
+        Mat::zeros(3, 2),
+        Mat::zeros(1, 3),
+        Mat::zeros(1, 2),
+    )
+    .unwrap();
+    let names = |ch: &[ridelab::Channel]| ch.iter().map(|c| c.name.to_string()).collect::<Vec<_>>();
+    assert_eq!(names(sys.inputs()), ["u0", "u1"]);
+    assert_eq!(names(sys.outputs()), ["y0"]);
+    assert_eq!(names(sys.states()), ["x0", "x1", "x2"]);
+}
+
+#[test]
+fn shape_mistakes_are_refused_naming_the_matrix() {
+    let (a, b, c, d) = spring_mass();
+    // B with 3 rows for a 2x2 A (once answered, the extra row ignored)
+    refused(
+        StateSpace::new(a.clone(), Mat::zeros(3, 1), c.clone(), d.clone()),
+        "B = 3x1",
+    );
+    // B with too few rows (once panicked)
+    refused(
+        StateSpace::new(a.clone(), Mat::zeros(1, 1), c.clone(), d.clone()),
+        "B = 1x1",
+    );
+    // a 2x2 D on a 1x1 system (once answered)
+    refused(
+        StateSpace::new(a.clone(), b.clone(), c.clone(), Mat::zeros(2, 2)),
+        "D = 2x2",
+    );
+    // a 0x0 D (once panicked)
+    refused(
+        StateSpace::new(a.clone(), b.clone(), c.clone(), Mat::zeros(0, 0)),
+        "D = 0x0",
+    );
+    refused(
+        StateSpace::new(Mat::zeros(2, 3), b.clone(), c.clone(), d.clone()),
+        "A = 2x3",
+    );
+    refused(
+        StateSpace::new(
+            Mat::zeros(0, 0),
+            Mat::zeros(0, 1),
+            Mat::zeros(1, 0),
+            d.clone(),
+        ),
+        "A = 0x0",
+    );
+    refused(
+        StateSpace::new(a.clone(), b.clone(), Mat::zeros(1, 3), d.clone()),
+        "C = 1x3",
+    );
+    refused(
+        StateSpace::new(a.clone(), Mat::zeros(2, 0), c.clone(), Mat::zeros(1, 0)),
+        "B = 2x0",
+    );
+    let sys = StateSpace::new(a, b, c, d).unwrap();
+    assert!(sys.clone().with_e(Mat::zeros(1, 1)).is_ok());
+    match sys.with_e(Mat::zeros(2, 1)) {
+        Err(e) => assert!(e.to_string().starts_with("E = 2x1"), "{e}"),
+        Ok(_) => panic!("E of the wrong shape answered"),
+    }
+}
+
+#[test]
+fn name_mistakes_are_refused() {
+    let (a, b, c, d) = spring_mass();
+    let sys = StateSpace::new(a, b, c, d).unwrap();
+    // an inputs list shorter than B's columns once dropped inputs silently
+    let two_inputs = StateSpace::new(
+        mat![[-1.0]],
+        mat![[1.0, 2.0]],
+        mat![[1.0]],
+        mat![[0.0, 0.0]],
+    )
+    .unwrap();
+    refused(two_inputs.with_inputs(["road"]), "inputs = 1 names");
+    // an empty states list once answered
+    refused(sys.clone().with_states(Vec::<&str>::new()), "states = []");
+    refused(sys.clone().with_states(["x"]), "states = 1 names");
+    refused(sys.clone().with_states(["x", "x"]), "states[1] = x");
+    refused(sys.clone().with_outputs([" "]), "outputs[0]");
+    assert!(sys.with_outputs(["y"]).is_ok());
+}
+
+#[test]
+fn non_finite_entries_are_refused_naming_the_entry() {
+    let (mut a, b, c, d) = spring_mass();
+    a[(1, 0)] = f64::NAN;
+    refused(
+        StateSpace::new(a, b.clone(), c.clone(), d.clone()),
+        "A[1, 0] = NaN",
+    );
+    let (a, _, _, _) = spring_mass();
+    let mut d2 = d.clone();
+    d2[(0, 0)] = f64::INFINITY;
+    refused(StateSpace::new(a, b, c, d2), "D[0, 0] = inf");
+}
+
+/// A 5-mass chain with Rayleigh damping C = αM + βK: ω_i² are the eigenvalues of M⁻¹K
+/// (nalgebra, symmetric form M^-1/2 K M^-1/2) and ζ_i = α/(2ω_i) + βω_i/2 exactly.
+#[test]
+fn damp_matches_rayleigh_damping_closed_form() {
+    let n = 5;
+    let masses = [3.0, 1.0, 40.0, 0.5, 7.0];
+    let springs = [2e3, 5e4, 1e3, 8e5, 3e2, 6e3]; // ground-m0, m0-m1, ..., m4-ground
+    let mut k = Mat::<f64>::zeros(n, n);
+    for (s, &ks) in springs.iter().enumerate() {
+        let (i, j) = (s.checked_sub(1), (s < n).then_some(s));
+        for (p, q) in [(i, i), (j, j)] {
+            if let (Some(p), Some(q)) = (p, q) {
+                k[(p, q)] += ks;
+            }
+        }
+        if let (Some(i), Some(j)) = (i, j) {
+            k[(i, j)] -= ks;
+            k[(j, i)] -= ks;
+        }
+    }
+    let (alpha, beta) = (0.8, 2e-4);
+    let a = Mat::from_fn(2 * n, 2 * n, |r, c| match (r < n, c < n) {
+        (true, true) => 0.0,
+        (true, false) => f64::from(u8::from(c - n == r)),
+        (false, true) => -k[(r - n, c)] / masses[r - n],
+        (false, false) => {
+            let (i, j) = (r - n, c - n);
+            -(alpha * f64::from(u8::from(i == j)) * masses[i] + beta * k[(i, j)]) / masses[i]
+        }
+    });
+    let sys = StateSpace::new(
+        a,
+        Mat::from_fn(2 * n, 1, |r, _| f64::from(u8::from(r == n))),
+        Mat::from_fn(1, 2 * n, |_, c| f64::from(u8::from(c == 0))),
+        Mat::zeros(1, 1),
+    )
+    .unwrap();
+    let sym = nalgebra::DMatrix::from_fn(n, n, |i, j| k[(i, j)] / (masses[i] * masses[j]).sqrt());
+    let mut w2: Vec<f64> = sym.symmetric_eigen().eigenvalues.iter().copied().collect();
+    w2.sort_by(f64::total_cmp);
+    let poles = ridelab::lti::damp(&sys).unwrap();
+    let mut underdamped: Vec<_> = poles.iter().filter(|p| p.pole.im > 0.0).collect();
+    underdamped.sort_by(|x, y| x.natural_freq_rad_s.total_cmp(&y.natural_freq_rad_s));
+    assert_eq!(underdamped.len(), n, "{poles:?}");
+    for (p, w2) in underdamped.iter().zip(&w2) {
+        let w = w2.sqrt();
+        let zeta = alpha / (2.0 * w) + beta * w / 2.0;
+        // eigenvalues of a 10-state A whose entries span 6 decades: 1e-9 relative is far above
+        // ε·κ and far below any physical difference
+        assert!(
+            (p.natural_freq_rad_s - w).abs() <= 1e-9 * w,
+            "{} vs {w}",
+            p.natural_freq_rad_s
+        );
+        assert!(
+            (p.damping_ratio.unwrap() - zeta).abs() <= 1e-9,
+            "{:?} vs {zeta}",
+            p.damping_ratio
+        );
+        let tau = 1.0 / (zeta * w);
+        assert!((p.time_constant_s.unwrap() - tau).abs() <= 1e-9 * tau);
+        assert!((p.natural_freq_hz - w / std::f64::consts::TAU).abs() <= 1e-9 * w);
+    }
+}
+
+#[test]
+fn damp_marks_undamped_free_and_growing_poles() {
+    // an undamped oscillator (ω = 3), a free integrator and a growing real pole (+2)
+    let a = mat![
+        [0.0, 1.0, 0.0, 0.0],
+        [-9.0, 0.0, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 2.0]
+    ];
+    let sys = StateSpace::new(
+        a,
+        Mat::from_fn(4, 1, |_, _| 1.0),
+        Mat::from_fn(1, 4, |_, _| 1.0),
+        Mat::zeros(1, 1),
+    )
+    .unwrap();
+    let poles = ridelab::lti::damp(&sys).unwrap();
+    assert_eq!(poles.len(), 4);
+    let free = poles[0];
+    assert_eq!(free.natural_freq_hz, 0.0);
+    assert_eq!(free.damping_ratio, None);
+    assert_eq!(free.time_constant_s, None);
+    let growing = poles[1];
+    assert!((growing.pole.re - 2.0).abs() < 1e-14);
+    assert_eq!(growing.damping_ratio, Some(-1.0));
+    assert!((growing.time_constant_s.unwrap() + 0.5).abs() < 1e-14);
+    for p in &poles[2..] {
+        assert!((p.natural_freq_rad_s - 3.0).abs() < 1e-14);
+        assert_eq!(p.damping_ratio, Some(0.0), "{p:?}");
+        assert_eq!(p.time_constant_s, None);
+    }
+    assert!(poles[2].pole.im > 0.0, "upper half of a pair first");
+    let table = ridelab::lti::DampReport(&poles).to_string();
+    assert_eq!(table.lines().count(), 5, "{table}");
+}
