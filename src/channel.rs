@@ -31,6 +31,32 @@ impl Channel {
     }
 }
 
+/// An output selected by name. Every function that takes a channel pair takes the output first,
+/// then the input (`H[output][input]`, as python-control indexes), and the two types keep a
+/// swapped pair from compiling:
+///
+/// ```
+/// use ridelab::{Input, Model, Output};
+/// let sys = Model::zhang2016().state_space(Some("coupled"))?;
+/// let peak = ridelab::analysis::refined_peak(&sys, Output("rear_body_disp"), Input("road_front"), &[0.5, 1.0, 2.0])?;
+/// assert!(peak.value > 0.0 && (0.5..=2.0).contains(&peak.freq_hz));
+/// # Ok::<(), ridelab::Error>(())
+/// ```
+///
+/// A swapped pair is a type error:
+///
+/// ```compile_fail
+/// use ridelab::{Input, Model, Output};
+/// let sys = Model::zhang2016().state_space(Some("coupled")).unwrap();
+/// let _ = ridelab::analysis::magnitude(&sys, Input("road_front"), Output("rear_body_disp"), &[1.0]);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Output<'a>(pub &'a str);
+
+/// An input selected by name; see [`Output`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Input<'a>(pub &'a str);
+
 /// The unit of a response `output / input`, e.g. `m/s^2 per m`; `1` when the units agree.
 pub fn ratio_unit(output: &Channel, input: &Channel) -> String {
     if output.unit == input.unit {

@@ -17,9 +17,14 @@ pub mod report;
 pub mod time;
 pub mod workloads;
 
-pub use channel::Channel;
+pub use channel::{Channel, Input, Output};
 pub use error::{Error, Result};
 pub use faer;
 pub use faer::c64;
 pub use lti::{freqresp, FrequencyGrid, FrequencyResponse, StateSpace};
 pub use model::{HalfCar, HalfCarDesign, Model, QuarterCar, Vehicle};
+
+/// The README's Rust examples, run by `cargo test` as doc-tests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;

@@ -1,6 +1,7 @@
 //! Bode data of one channel: magnitude (absolute and dB) and unwrapped phase in degrees over a
 //! Hz grid, from the state-space frequency response. Drawing it is `plot::bode`'s job.
 
+use crate::channel::{Input, Output};
 use serde::Serialize;
 
 use crate::channel::ratio_unit;
@@ -21,7 +22,12 @@ pub struct BodeData {
 
 /// Bode data of `output / input`. A magnitude that is exactly zero has no dB value: refused
 /// with the frequency named rather than written as −inf.
-pub fn bode(sys: &StateSpace, input: &str, output: &str, freq_hz: &[f64]) -> Result<BodeData> {
+pub fn bode(
+    sys: &StateSpace,
+    Output(output): Output,
+    Input(input): Input,
+    freq_hz: &[f64],
+) -> Result<BodeData> {
     let one = sys.select(&[input], &[output])?;
     let fr = freqresp(&one, freq_hz)?;
     let h: Vec<_> = (0..freq_hz.len()).map(|k| fr.at(k, 0, 0)).collect();

@@ -2,6 +2,7 @@
 //! design (front tyre excited, rear road still), the coupling coefficient and dynamic index, and
 //! how much of the front excitation reaches the rear. Plots and reports consume these results.
 
+use crate::channel::{Input, Output};
 use serde::Serialize;
 
 use crate::analysis::transmissibility::{harmonic_rms, magnitude, refined_peak, Peak};
@@ -166,8 +167,8 @@ pub fn compare_designs(
         let sys = h.state_space(design)?;
         let mut indexes = Vec::new();
         for spec in ZHANG_INDEXES {
-            let mag = magnitude(&sys, spec.output, EXCITED_INPUT, f)?;
-            let mut peak = refined_peak(&sys, spec.output, EXCITED_INPUT, f)?;
+            let mag = magnitude(&sys, Output(spec.output), Input(EXCITED_INPUT), f)?;
+            let mut peak = refined_peak(&sys, Output(spec.output), Input(EXCITED_INPUT), f)?;
             let values = if spec.harmonic_rms {
                 peak.value = harmonic_rms(&[peak.value], amplitude_m)[0];
                 harmonic_rms(&mag, amplitude_m)

@@ -2,13 +2,19 @@
 //! located to a tolerance rather than to the grid spacing. The raw complex responses come from
 //! `lti::freqresp`.
 
+use crate::channel::{Input, Output};
 use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::lti::{freqresp, StateSpace};
 
 /// |H(j2πf)| of one channel at the given frequencies.
-pub fn magnitude(sys: &StateSpace, output: &str, input: &str, freq_hz: &[f64]) -> Result<Vec<f64>> {
+pub fn magnitude(
+    sys: &StateSpace,
+    Output(output): Output,
+    Input(input): Input,
+    freq_hz: &[f64],
+) -> Result<Vec<f64>> {
     let one = sys.select(&[input], &[output])?;
     let fr = freqresp(&one, freq_hz)?;
     Ok((0..freq_hz.len()).map(|k| fr.at(k, 0, 0).norm()).collect())
@@ -53,7 +59,12 @@ pub const PEAK_FREQ_TOL_HZ: f64 = 1e-7;
 /// golden-section search in the two grid cells around it until the bracket is below
 /// [`PEAK_FREQ_TOL_HZ`]. A peak on the band edge stays there. A curve that is zero everywhere
 /// (a channel the design cuts off) has peak 0 at the first frequency.
-pub fn refined_peak(sys: &StateSpace, output: &str, input: &str, freq_hz: &[f64]) -> Result<Peak> {
+pub fn refined_peak(
+    sys: &StateSpace,
+    Output(output): Output,
+    Input(input): Input,
+    freq_hz: &[f64],
+) -> Result<Peak> {
     if freq_hz.len() < 2 || freq_hz.windows(2).any(|w| w[1] <= w[0]) {
         return Err(Error::argument(
             "freq_hz",

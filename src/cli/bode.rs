@@ -1,5 +1,6 @@
 //! `ridelab bode`: magnitude and phase of one channel as an SVG (and optionally the data).
 
+use ridelab::{Input, Output};
 use std::path::PathBuf;
 
 use clap::ValueEnum;
@@ -67,7 +68,10 @@ pub fn run(a: Args) -> Result<()> {
     let mut data = Vec::new();
     for d in &designs {
         let sys = model.state_space(Some(d))?;
-        data.push((d.clone(), bode(&sys, &a.input, &a.output, grid.freq_hz())?));
+        data.push((
+            d.clone(),
+            bode(&sys, Output(&a.output), Input(&a.input), grid.freq_hz())?,
+        ));
     }
     let log_axis = matches!(a.axis, Axis::Log);
     if log_axis && grid.freq_hz().iter().any(|&f| f <= 0.0) {

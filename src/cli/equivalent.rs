@@ -1,6 +1,7 @@
 //! `ridelab equivalent`: the harmonic-test (equivalent) transmissibility of a controlled or
 //! linear suspension, beside the linear model's |H|, as JSON or CSV and optionally an SVG.
 
+use ridelab::{Input, Output};
 use std::path::PathBuf;
 
 use serde_json::json;
@@ -130,7 +131,7 @@ pub fn run(a: Args) -> Result<()> {
         .iter()
         .map(|o| {
             Ok(fr
-                .channel(o, &input_name)?
+                .channel(Output(o), Input(&input_name))?
                 .iter()
                 .map(|z| z.norm())
                 .collect())

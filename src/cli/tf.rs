@@ -1,5 +1,6 @@
 //! `ridelab tf`: zero-pole-gain form and polynomials of one channel (for display).
 
+use ridelab::{Input, Output};
 use std::fmt::Write;
 
 use clap::ValueEnum;
@@ -39,7 +40,7 @@ enum Format {
 pub fn run(a: Args) -> Result<()> {
     let model = a.model.load()?;
     let sys = model.state_space(a.design.as_deref())?;
-    let tf = TransferFunction::of_channel(&sys, &a.input, &a.output)?;
+    let tf = TransferFunction::of_channel(&sys, Output(&a.output), Input(&a.input))?;
     match a.format {
         Format::Json => {
             let v = serde_json::to_value(&tf).map_err(|e| Error::Numerical(e.to_string()))?;

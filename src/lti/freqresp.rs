@@ -2,6 +2,7 @@
 //! frequency — never through polynomials. Grids live in `lti::grid`; what the responses mean
 //! physically (transmissibility, RMS) lives in `analysis`.
 
+use crate::channel::{Input, Output};
 use faer::prelude::*;
 use faer::{c64, Mat};
 use serde::Serialize;
@@ -88,7 +89,7 @@ impl FrequencyResponse {
     }
 
     /// One channel over the grid, by name.
-    pub fn channel(&self, output: &str, input: &str) -> Result<Vec<c64>> {
+    pub fn channel(&self, Output(output): Output, Input(input): Input) -> Result<Vec<c64>> {
         let i = index_of(&self.outputs, output, "output")?;
         let j = index_of(&self.inputs, input, "input")?;
         Ok((0..self.freq_hz.len()).map(|k| self.at(k, i, j)).collect())

@@ -2,6 +2,7 @@
 //! and the poles, and numerator/denominator polynomials in s for low orders. Numbers are never
 //! computed from these; `lti::freqresp` works on (A, B, C, D, E).
 
+use crate::channel::{Input, Output};
 use faer::c64;
 use serde::Serialize;
 
@@ -40,7 +41,11 @@ pub struct TransferFunction {
 
 impl TransferFunction {
     /// The channel `output / input` of `sys`.
-    pub fn of_channel(sys: &StateSpace, input: &str, output: &str) -> Result<TransferFunction> {
+    pub fn of_channel(
+        sys: &StateSpace,
+        Output(output): Output,
+        Input(input): Input,
+    ) -> Result<TransferFunction> {
         let one = sys.select(&[input], &[output])?;
         let unit = ratio_unit(&one.outputs[0], &one.inputs[0]);
         let mut poles = one.poles()?;

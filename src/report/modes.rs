@@ -1,6 +1,7 @@
 //! The modes section of a report: the damping table per design, the side-by-side comparison of
 //! designs, mode-shape diagrams and the pole-zero map, as Markdown, HTML and SVG.
 
+use crate::channel::{Input, Output};
 use std::fmt::Write;
 
 use crate::analysis::modes::{describe_pitch_centre, DesignModes};
@@ -86,7 +87,7 @@ pub fn modes_svgs(
     let mut sets = Vec::new();
     for d in all {
         let sys = model.state_space(Some(&d.design))?;
-        let tf = TransferFunction::of_channel(&sys, zero_channel.0, zero_channel.1)?;
+        let tf = TransferFunction::of_channel(&sys, Output(zero_channel.1), Input(zero_channel.0))?;
         sets.push(PoleZeroSet {
             label: d.design.clone(),
             poles: d

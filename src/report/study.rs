@@ -4,6 +4,7 @@
 //! RMS, and the comfort / road-holding / travel trade-off with the Pareto front marked. The sweep
 //! itself lives in `analysis::sweep`; this module only renders it.
 
+use crate::channel::{Input, Output};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -172,8 +173,13 @@ pub fn render_ali2023_study(model: &Model) -> Result<Vec<RenderedFile>> {
                 .collect();
             let sys = template.variant(&assignments)?.state_space(None)?;
             let name = format!("{label} = {level}");
-            let b = magnitude(&sys, "body_accel", "road", grid.freq_hz())?;
-            let t = magnitude(&sys, "tyre_deflection", "road", grid.freq_hz())?;
+            let b = magnitude(&sys, Output("body_accel"), Input("road"), grid.freq_hz())?;
+            let t = magnitude(
+                &sys,
+                Output("tyre_deflection"),
+                Input("road"),
+                grid.freq_hz(),
+            )?;
             let zip = |v: Vec<f64>| grid.freq_hz().iter().copied().zip(v).collect::<Vec<_>>();
             body.push(Series {
                 label: name.clone(),

@@ -3,6 +3,7 @@
 //! suspensions (in `reports/controlled_suspensions`): SVG panels, extremes tables, JSON data and
 //! findings written from the numbers. The runs themselves come from `time::paper_runs`.
 
+use crate::channel::{Input, Output};
 use std::fmt::Write;
 
 use serde_json::{json, Value};
@@ -349,7 +350,7 @@ pub fn render_controlled_report(
         ("rear_body_disp", "body above the rear axle"),
         ("front_travel", "front travel"),
     ] {
-        let lin = thuan_lin.channel(output, "road_front")?;
+        let lin = thuan_lin.channel(Output(output), Input("road_front"))?;
         let c = thuan_eq
             .curves
             .iter()

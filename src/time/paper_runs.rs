@@ -3,6 +3,7 @@
 //! and step; seed 002's rig passive vs active. Each returns plain data (runs, extremes, the values
 //! it had to assume); `report::time_domain` draws and tabulates them.
 
+use crate::channel::{Input, Output};
 use serde::Serialize;
 
 use crate::channel::Channel;
@@ -387,7 +388,7 @@ pub fn patil(model: &Model, freq_hz: &[f64]) -> Result<RigStudy> {
     let body = |sys: &crate::lti::StateSpace| -> Result<Vec<f64>> {
         let fr = crate::lti::freqresp(sys, freq_hz)?;
         Ok(fr
-            .channel("body_disp", "road")?
+            .channel(Output("body_disp"), Input("road"))?
             .iter()
             .map(|z| z.norm())
             .collect())

@@ -8,6 +8,7 @@
 //! Lyapunov solve, and a brute-force log-grid quadrature of the output PSD.
 
 use crate::common;
+use ridelab::{Input, Output};
 
 use common::*;
 use num_complex::Complex64 as C;
@@ -141,8 +142,12 @@ fn the_naturally_decoupled_car_is_decoupled_on_the_modal_path() {
     assert!(eig.is_well_conditioned());
     let f: Vec<f64> = (0..40).map(|k| 0.5 + 0.5 * k as f64).collect();
     let fr = freqresp_with(&sys, &f, ResponsePath::Modal).unwrap();
-    let rear = fr.channel("rear_body_disp", "road_front").unwrap();
-    let front = fr.channel("front_body_disp", "road_front").unwrap();
+    let rear = fr
+        .channel(Output("rear_body_disp"), Input("road_front"))
+        .unwrap();
+    let front = fr
+        .channel(Output("front_body_disp"), Input("road_front"))
+        .unwrap();
     let peak = front.iter().map(|z| z.norm()).fold(0.0, f64::max);
     let leak = rear.iter().map(|z| z.norm()).fold(0.0, f64::max);
     assert!(leak <= 1e-10 * peak, "rear leakage {leak:e} of {peak:e}");
@@ -572,7 +577,7 @@ fn transfer_functions_of_stiff_models_reproduce_the_response() {
         h.front.spring_stiffness_n_per_m = k;
         let sys = model_of(&h).state_space(Some("coupled")).unwrap();
         for out in ["body_accel", "front_travel", "pitch"] {
-            let tf = match TransferFunction::of_channel(&sys, "road_front", out) {
+            let tf = match TransferFunction::of_channel(&sys, Output(out), Input("road_front")) {
                 Ok(tf) => tf,
                 Err(e) if k > 1e11 => {
                     assert!(e.to_string().contains("not real"), "{e}");
@@ -584,7 +589,7 @@ fn transfer_functions_of_stiff_models_reproduce_the_response() {
             let tol = if k > 1e11 { 1e-5 } else { 1e-6 };
             let f = [0.3, 1.2, 5.0, 9.2, 30.0];
             let fr = freqresp_with(&sys, &f, ResponsePath::Lu).unwrap();
-            let want = fr.channel(out, "road_front").unwrap();
+            let want = fr.channel(Output(out), Input("road_front")).unwrap();
             for (fk, w) in f.iter().zip(&want) {
                 let s = C::new(0.0, std::f64::consts::TAU * fk);
                 let got = tf.eval_zpk(s);
@@ -594,7 +599,8 @@ fn transfer_functions_of_stiff_models_reproduce_the_response() {
                 );
             }
         }
-        let tf = TransferFunction::of_channel(&sys, "road_front", "body_accel").unwrap();
+        let tf =
+            TransferFunction::of_channel(&sys, Output("body_accel"), Input("road_front")).unwrap();
         let own = -k / h.front.damping_n_s_per_m;
         assert!(
             tf.zeros

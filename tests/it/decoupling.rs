@@ -2,6 +2,7 @@
 //! standalone quarter cars, and what the dual-damper design actually does.
 
 use crate::common;
+use ridelab::{Input, Output};
 
 use common::*;
 use ridelab::analysis::compare_designs;
@@ -35,7 +36,7 @@ fn ideal_decoupled_rear_is_exactly_zero_for_the_front_road() {
         "rear_tyre_deflection",
         "rear_tyre_load",
     ] {
-        let h = fr.channel(rear, "road_front").unwrap();
+        let h = fr.channel(Output(rear), Input("road_front")).unwrap();
         assert!(
             h.iter().all(|z| z.re == 0.0 && z.im == 0.0),
             "{rear} / road_front must be exactly 0"
@@ -43,7 +44,7 @@ fn ideal_decoupled_rear_is_exactly_zero_for_the_front_road() {
     }
     // and the front does move
     assert!(fr
-        .channel("front_body_disp", "road_front")
+        .channel(Output("front_body_disp"), Input("road_front"))
         .unwrap()
         .iter()
         .all(|z| z.norm() > 0.0));
@@ -69,8 +70,10 @@ fn each_half_of_ideal_decoupled_is_the_standalone_quarter_car() {
             ("wheel_accel", "wheel_accel"),
             ("tyre_deflection", "tyre_deflection"),
         ] {
-            let half = fr.channel(&format!("{prefix}_{half_name}"), input).unwrap();
-            let quarter = qfr.channel(q_name, "road").unwrap();
+            let half = fr
+                .channel(Output(&format!("{prefix}_{half_name}")), Input(input))
+                .unwrap();
+            let quarter = qfr.channel(Output(q_name), Input("road")).unwrap();
             for (k, (a, b)) in half.iter().zip(&quarter).enumerate() {
                 assert!(
                     (a - b).norm() <= 1e-10 * b.norm() + 1e-14,
@@ -142,8 +145,12 @@ fn zero_coupling_coefficient_decouples_the_coupled_car() {
     assert!(h.coupling_coefficient_kg_m().abs() < 1e-12);
     let f: Vec<f64> = (0..=100).map(|k| k as f64 * 0.2).collect();
     let fr = freqresp(&h.state_space(HalfCarDesign::Coupled).unwrap(), &f).unwrap();
-    let rear = fr.channel("rear_body_disp", "road_front").unwrap();
-    let front = fr.channel("front_body_disp", "road_front").unwrap();
+    let rear = fr
+        .channel(Output("rear_body_disp"), Input("road_front"))
+        .unwrap();
+    let front = fr
+        .channel(Output("front_body_disp"), Input("road_front"))
+        .unwrap();
     let peak_front = front.iter().map(|z| z.norm()).fold(0.0, f64::max);
     assert!(
         rear.iter().all(|z| z.norm() < 1e-9 * peak_front),
@@ -159,7 +166,7 @@ fn dual_damper_drives_the_rear_wheel_at_wheel_hop() {
     let f: Vec<f64> = (250..=1000).map(|k| k as f64 * 0.02).collect();
     let peak = |d: HalfCarDesign| {
         let sys = h.state_space(d).unwrap();
-        ridelab::analysis::magnitude(&sys, "rear_travel", "road_front", &f)
+        ridelab::analysis::magnitude(&sys, Output("rear_travel"), Input("road_front"), &f)
             .unwrap()
             .into_iter()
             .fold(0.0, f64::max)

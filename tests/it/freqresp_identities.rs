@@ -2,6 +2,7 @@
 //! matrices, faer's poles against nalgebra's Schur, and refusals (pole on the grid, bad grids).
 
 use crate::common;
+use ridelab::{Input, Output};
 
 use common::*;
 use nalgebra::DMatrix;
@@ -60,8 +61,8 @@ fn acceleration_is_minus_omega_squared_displacement() {
         let fr = freqresp(&sys, &f).unwrap();
         for (acc, disp) in pairs {
             for input in ["road_front", "road_rear"] {
-                let ha = fr.channel(acc, input).unwrap();
-                let hd = fr.channel(disp, input).unwrap();
+                let ha = fr.channel(Output(acc), Input(input)).unwrap();
+                let hd = fr.channel(Output(disp), Input(input)).unwrap();
                 for k in 0..f.len() {
                     let w = 2.0 * std::f64::consts::PI * f[k];
                     let want = hd[k] * (-w * w);

@@ -4,6 +4,7 @@
 //! model's conditioning (stated per case).
 
 use crate::common;
+use ridelab::{Input, Output};
 
 use common::*;
 use num_complex::Complex64 as C;
@@ -41,7 +42,7 @@ fn check(h: &HalfCar, tol: f64) -> f64 {
                 "body_accel",
             ] {
                 let want = half_car_output(&p, h, o, fk);
-                let got = fr.channel(o, "road_front").unwrap()[k];
+                let got = fr.channel(Output(o), Input("road_front")).unwrap()[k];
                 assert!(got.re.is_finite() && got.im.is_finite());
                 if want.norm() > 1e-12 {
                     let e = (got - want).norm() / want.norm();

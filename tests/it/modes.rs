@@ -3,6 +3,7 @@
 //! the display forms against the state-space response.
 
 use crate::common;
+use ridelab::{Input, Output};
 
 use common::*;
 use nalgebra::DMatrix;
@@ -299,7 +300,7 @@ fn known_zeros_of_the_quarter_car() {
     let (model, q) = quarter("data/ali2023_quarter_car.json");
     let sys = model.state_space(None).unwrap();
     let z = |out: &str| {
-        let mut v: Vec<C> = TransferFunction::of_channel(&sys, "road", out)
+        let mut v: Vec<C> = TransferFunction::of_channel(&sys, Output(out), Input("road"))
             .unwrap()
             .zeros
             .iter()
@@ -347,7 +348,7 @@ fn the_response_vanishes_at_every_reported_zero() {
         ] {
             let one = sys.select(&[i], &[o]).unwrap();
             let zs = transmission_zeros(&one).unwrap();
-            let tf = TransferFunction::of_channel(&sys, i, o).unwrap();
+            let tf = TransferFunction::of_channel(&sys, Output(o), Input(i)).unwrap();
             assert_eq!(zs.identically_zero, tf.identically_zero);
             // every pencil zero is either a zero of H or a cancelled pole (a mode H cannot see)
             assert_eq!(
@@ -407,7 +408,7 @@ fn transfer_function_display_forms_reproduce_the_state_space_response() {
     for (path, design, i, o) in cases {
         let model = Model::from_file(&repo_path(path)).unwrap();
         let sys = model.state_space(Some(design)).unwrap();
-        let tf = TransferFunction::of_channel(&sys, i, o).unwrap();
+        let tf = TransferFunction::of_channel(&sys, Output(o), Input(i)).unwrap();
         let fr = freqresp(&sys.select(&[i], &[o]).unwrap(), &f).unwrap();
         for (k, &fk) in f.iter().enumerate() {
             let s = C::new(0.0, std::f64::consts::TAU * fk);
@@ -430,7 +431,7 @@ fn transfer_function_display_forms_reproduce_the_state_space_response() {
         .state_space(Some("ideal_decoupled"))
         .unwrap();
     assert!(
-        TransferFunction::of_channel(&sys, "road_front", "rear_travel")
+        TransferFunction::of_channel(&sys, Output("rear_travel"), Input("road_front"))
             .unwrap()
             .identically_zero
     );
@@ -440,7 +441,8 @@ fn transfer_function_display_forms_reproduce_the_state_space_response() {
 fn bode_data_is_the_frequency_response_in_db_and_unwrapped_degrees() {
     let sys = Model::zhang2016().state_space(Some("coupled")).unwrap();
     let f: Vec<f64> = (0..200).map(|k| 0.1 * 1.03f64.powi(k)).collect();
-    let b = ridelab::analysis::bode::bode(&sys, "road_front", "pitch_accel", &f).unwrap();
+    let b = ridelab::analysis::bode::bode(&sys, Output("pitch_accel"), Input("road_front"), &f)
+        .unwrap();
     let fr = freqresp(&sys.select(&["road_front"], &["pitch_accel"]).unwrap(), &f).unwrap();
     for k in 0..f.len() {
         let h = fr.at(k, 0, 0);
@@ -463,9 +465,14 @@ fn bode_data_is_the_frequency_response_in_db_and_unwrapped_degrees() {
     let zero_channel = Model::zhang2016()
         .state_space(Some("ideal_decoupled"))
         .unwrap();
-    let err = ridelab::analysis::bode::bode(&zero_channel, "road_front", "rear_travel", &f)
-        .unwrap_err()
-        .to_string();
+    let err = ridelab::analysis::bode::bode(
+        &zero_channel,
+        Output("rear_travel"),
+        Input("road_front"),
+        &f,
+    )
+    .unwrap_err()
+    .to_string();
     assert!(err.contains("exactly 0") && err.contains("0.1 Hz"), "{err}");
 }
 

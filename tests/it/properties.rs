@@ -10,6 +10,7 @@ use ridelab::analysis::modes::modes;
 use ridelab::lti::freqresp;
 use ridelab::model::Corner;
 use ridelab::{HalfCar, HalfCarDesign, Model, QuarterCar, Vehicle};
+use ridelab::{Input, Output};
 
 fn runner(seed: u8) -> TestRunner {
     TestRunner::new_with_rng(
@@ -96,7 +97,8 @@ fn half_car_responses_are_finite_symmetric_and_have_the_right_dc_gains() {
                 // DC: both roads up by 1 lifts the whole car by 1, with no deflection, pitch or load
                 let dc = freqresp(&sys, &[0.0]).unwrap();
                 let both = |o: &str| {
-                    dc.channel(o, "road_front").unwrap()[0] + dc.channel(o, "road_rear").unwrap()[0]
+                    dc.channel(Output(o), Input("road_front")).unwrap()[0]
+                        + dc.channel(Output(o), Input("road_rear")).unwrap()[0]
                 };
                 prop_assert!(
                     (both("body_disp") - 1.0).norm() < 1e-9,
@@ -141,14 +143,23 @@ fn front_road_dc_gain_of_the_coupled_car_is_the_lever_rule() {
             let dc = freqresp(&sys, &[0.0]).unwrap();
             let l = h.wheelbase_m();
             prop_assert!(
-                (dc.channel("body_disp", "road_front").unwrap()[0] - h.cg_to_rear_axle_m / l)
+                (dc.channel(Output("body_disp"), Input("road_front"))
+                    .unwrap()[0]
+                    - h.cg_to_rear_axle_m / l)
                     .norm()
                     < 1e-9
             );
             prop_assert!(
-                (dc.channel("front_body_disp", "road_front").unwrap()[0] - 1.0).norm() < 1e-9
+                (dc.channel(Output("front_body_disp"), Input("road_front"))
+                    .unwrap()[0]
+                    - 1.0)
+                    .norm()
+                    < 1e-9
             );
-            prop_assert!((dc.channel("pitch", "road_front").unwrap()[0] + 1.0 / l).norm() < 1e-9);
+            prop_assert!(
+                (dc.channel(Output("pitch"), Input("road_front")).unwrap()[0] + 1.0 / l).norm()
+                    < 1e-9
+            );
             Ok(())
         })
         .unwrap();

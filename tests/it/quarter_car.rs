@@ -4,6 +4,7 @@
 //! near zeros): the closed form and the 4-state LU are both accurate to ~1e-14 here.
 
 use crate::common;
+use ridelab::{Input, Output};
 
 use common::*;
 use ridelab::lti::freqresp;
@@ -95,7 +96,7 @@ fn dc_gains_are_exact() {
         let q = quarter(p);
         let sys = ridelab::StateSpace::from_mechanical(&q.mechanical()).unwrap();
         let fr = freqresp(&sys, &[0.0]).unwrap();
-        let get = |n: &str| fr.channel(n, "road").unwrap()[0];
+        let get = |n: &str| fr.channel(Output(n), Input("road")).unwrap()[0];
         assert!(
             (get("body_disp") - 1.0).norm() < 1e-12,
             "body follows the road statically"

@@ -4,6 +4,7 @@
 
 use ridelab::faer::{mat, Mat};
 use ridelab::{c64, freqresp, Error, StateSpace};
+use ridelab::{Input, Output};
 
 fn spring_mass() -> (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>) {
     // m x'' + c x' + k x = F with m = 2 kg, c = 3 N s/m, k = 800 N/m
@@ -49,7 +50,10 @@ fn a_built_system_answers_the_closed_form() {
             "f = {fk}: {got} vs {exact}"
         );
     }
-    assert_eq!(h.channel("position", "force").unwrap()[0], h.at(0, 0, 0));
+    assert_eq!(
+        h.channel(Output("position"), Input("force")).unwrap()[0],
+        h.at(0, 0, 0)
+    );
     assert_eq!(sys.states()[1].name, "v");
 }
 

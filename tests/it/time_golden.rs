@@ -8,6 +8,7 @@
 //! moving an MR or on–off decision by one sample, and catches any change of model or law.
 
 use crate::common;
+use ridelab::{Input, Output};
 
 use common::*;
 use ridelab::time::paper_runs;
@@ -62,7 +63,9 @@ fn fig6_forces_are_the_papers_definitions() {
     let sys = z.state_space(None).unwrap();
     let fr = ridelab::lti::freqresp(&sys, &[1.5]).unwrap();
     let want = h.coupling_coefficient_kg_m()
-        * fr.channel("pitch_accel", "road_front").unwrap()[0].norm()
+        * fr.channel(Output("pitch_accel"), Input("road_front"))
+            .unwrap()[0]
+            .norm()
         * 0.025;
     let e = set.extreme("coupled", "f_c").unwrap();
     assert!((e.max - want).abs() < 0.02 * want, "{} vs {want}", e.max);
