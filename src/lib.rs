@@ -22,6 +22,7 @@ pub use error::{Error, Result};
 pub use faer;
 pub use faer::c64;
 pub use lti::{freqresp, FrequencyGrid, FrequencyResponse, StateSpace};
+pub use model::half_car::Corner;
 pub use model::{HalfCar, HalfCarDesign, Model, QuarterCar, Vehicle};
 
 /// The README's Rust examples, run by `cargo test` as doc-tests.

@@ -13,7 +13,11 @@ use crate::lti::fast_freqresp::ResponsePath;
 use crate::lti::state_space::StateSpace;
 
 /// Complex responses on a grid, `H[k](output, input)` in SI units per unit input.
-#[derive(Debug, Clone, Serialize)]
+///
+/// Serialises as `{freq_hz, inputs, outputs, accuracy, responses: [{output, input, unit, re,
+/// im}]}`, one entry per channel (outputs outer, inputs inner): the layout of
+/// `ridelab freqresp --format json`.
+#[derive(Debug, Clone)]
 pub struct FrequencyResponse {
     pub freq_hz: Vec<f64>,
     pub inputs: Vec<Channel>,
@@ -21,8 +25,44 @@ pub struct FrequencyResponse {
     /// How it was computed and the evidence that it is accurate.
     pub accuracy: ResponseAccuracy,
     /// Row-major `[frequency][output][input]`.
-    #[serde(skip)]
     values: Vec<c64>,
+}
+
+impl Serialize for FrequencyResponse {
+    fn serialize<S: serde::Serializer>(
+        &self,
+        serializer: S,
+    ) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        #[derive(Serialize)]
+        struct Response<'a> {
+            output: &'a str,
+            input: &'a str,
+            unit: String,
+            re: Vec<f64>,
+            im: Vec<f64>,
+        }
+        let nk = self.freq_hz.len();
+        let mut responses = Vec::with_capacity(self.outputs.len() * self.inputs.len());
+        for (i, o) in self.outputs.iter().enumerate() {
+            for (j, u) in self.inputs.iter().enumerate() {
+                responses.push(Response {
+                    output: &o.name,
+                    input: &u.name,
+                    unit: crate::channel::ratio_unit(o, u),
+                    re: (0..nk).map(|k| self.at(k, i, j).re).collect(),
+                    im: (0..nk).map(|k| self.at(k, i, j).im).collect(),
+                });
+            }
+        }
+        let mut st = serializer.serialize_struct("FrequencyResponse", 5)?;
+        st.serialize_field("freq_hz", &self.freq_hz)?;
+        st.serialize_field("inputs", &self.inputs)?;
+        st.serialize_field("outputs", &self.outputs)?;
+        st.serialize_field("accuracy", &self.accuracy)?;
+        st.serialize_field("responses", &responses)?;
+        st.end()
+    }
 }
 
 /// Which path computed a response, and its accuracy evidence.

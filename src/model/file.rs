@@ -204,22 +204,8 @@ impl Model {
                     })
                 }
             };
+        check_vehicle(&vehicle, file)?;
         let fields = numeric_fields(&vehicle);
-        for (path, value, rule) in &fields {
-            check(file, path, *value, rule)?;
-        }
-        if let Vehicle::HalfCar(h) = &vehicle {
-            if let Some(g) = h.dual_damper_gain_kg_m {
-                if !g.is_finite() || g.abs() > 1e9 {
-                    return Err(invalid(
-                        file,
-                        "half_car.dual_damper_gain_kg_m",
-                        g,
-                        "must be a finite gain with |g| <= 1e9 kg m",
-                    ));
-                }
-            }
-        }
         let gain_key =
             matches!(vehicle, Vehicle::HalfCar(_)).then_some("half_car.dual_damper_gain_kg_m");
         for key in raw.assumptions.keys() {
@@ -270,6 +256,30 @@ impl Model {
         serde_json::to_value(raw).expect("a model always serialises")
     }
 }
+
+/// Every numeric field of `vehicle` against its rule, errors naming `file` (or where the model
+/// came from) and the field: the one check for model files and models built in code.
+pub(crate) fn check_vehicle(vehicle: &Vehicle, file: &str) -> Result<()> {
+    for (path, value, rule) in &numeric_fields(vehicle) {
+        check(file, path, *value, rule)?;
+    }
+    if let Vehicle::HalfCar(h) = vehicle {
+        if let Some(g) = h.dual_damper_gain_kg_m {
+            if !g.is_finite() || g.abs() > 1e9 {
+                return Err(invalid(
+                    file,
+                    "half_car.dual_damper_gain_kg_m",
+                    g,
+                    "must be a finite gain with |g| <= 1e9 kg m",
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The `file` of an error about a model that was built in code rather than read.
+pub(crate) const BUILT_IN_CODE: &str = "model built in code";
 
 /// serde accepts a JSON array for a struct (fields by position); the format does not, so
 /// every place that holds a group of named fields must be an object.

@@ -167,8 +167,18 @@ impl HalfCar {
             .with_force_input(actuator_channel("rear_"), &[1.0, b, 0.0, -1.0])
     }
 
-    /// The state space of a design with inputs `road_front`, `road_rear`.
+    /// Every field against the model file's rule (a car built in code is held to the same).
+    pub fn validate(&self) -> Result<()> {
+        crate::model::file::check_vehicle(
+            &crate::model::Vehicle::HalfCar(self.clone()),
+            crate::model::file::BUILT_IN_CODE,
+        )
+    }
+
+    /// The state space of a design with inputs `road_front`, `road_rear`; refused when a field
+    /// breaks its rule ([`HalfCar::validate`]).
     pub fn state_space(&self, design: HalfCarDesign) -> Result<StateSpace> {
+        self.validate()?;
         let open = StateSpace::from_mechanical(&self.mechanical(design))?;
         match design {
             HalfCarDesign::DualDamper => {

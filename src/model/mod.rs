@@ -176,7 +176,7 @@ impl Model {
     fn unchecked_state_space(&self, design: Option<&str>) -> Result<StateSpace> {
         match &self.vehicle {
             Vehicle::QuarterCar(q) => match design {
-                None | Some("passive") => StateSpace::from_mechanical(&q.mechanical()),
+                None | Some("passive") => q.state_space(),
                 Some(other) => Err(Error::UnknownDesign {
                     name: other.to_string(),
                     vehicle: "quarter car",

@@ -5,6 +5,8 @@ use faer::Mat;
 use serde::{Deserialize, Serialize};
 
 use crate::channel::Channel;
+use crate::error::Result;
+use crate::lti::StateSpace;
 use crate::model::mechanical::{actuator_channel, MechanicalSystem, OutputDef};
 
 /// Physical parameters of a quarter car, SI units.
@@ -31,6 +33,20 @@ impl QuarterCar {
     }
 
     /// `M q'' + C q' + K q = K_i u + C_i u'` with q = (x_s, x_u), u = (x_i).
+    /// Every field against the model file's rule (a car built in code is held to the same).
+    pub fn validate(&self) -> Result<()> {
+        crate::model::file::check_vehicle(
+            &crate::model::Vehicle::QuarterCar(self.clone()),
+            crate::model::file::BUILT_IN_CODE,
+        )
+    }
+
+    /// The state space `road` → outputs; refused when a field breaks its rule.
+    pub fn state_space(&self) -> Result<StateSpace> {
+        self.validate()?;
+        StateSpace::from_mechanical(&self.mechanical())
+    }
+
     pub fn mechanical(&self) -> MechanicalSystem {
         let (ms, mu) = (self.sprung_mass_kg, self.unsprung_mass_kg);
         let (ks, cs) = (self.spring_stiffness_n_per_m, self.damping_n_s_per_m);

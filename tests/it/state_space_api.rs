@@ -3,7 +3,7 @@
 //! the closed form.
 
 use ridelab::faer::{mat, Mat};
-use ridelab::{c64, freqresp, Error, StateSpace};
+use ridelab::{c64, freqresp, Error, HalfCarDesign, Model, QuarterCar, StateSpace, Vehicle};
 use ridelab::{Input, Output};
 
 fn spring_mass() -> (Mat<f64>, Mat<f64>, Mat<f64>, Mat<f64>) {
@@ -258,4 +258,73 @@ fn damp_marks_undamped_free_and_growing_poles() {
     assert!(poles[2].pole.im > 0.0, "upper half of a pair first");
     let table = ridelab::lti::DampReport(&poles).to_string();
     assert_eq!(table.lines().count(), 5, "{table}");
+}
+
+/// A car built in code is held to the model file's rules (once a negative mass answered).
+#[test]
+fn models_built_in_code_are_validated() {
+    let Vehicle::HalfCar(car) = Model::zhang2016().vehicle else {
+        unreachable!("Zhang's car is a half car")
+    };
+    let mut bad = car.clone();
+    bad.rear.unsprung_mass_kg = -40.0;
+    let msg = bad
+        .state_space(HalfCarDesign::Coupled)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("half_car.rear.unsprung_mass_kg = -40") && msg.contains("must be > 0"),
+        "{msg}"
+    );
+    let mut bad = car.clone();
+    bad.dual_damper_gain_kg_m = Some(f64::NAN);
+    assert!(bad
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .contains("dual_damper_gain_kg_m"));
+    let quarter = QuarterCar {
+        sprung_mass_kg: -300.0,
+        unsprung_mass_kg: 40.0,
+        spring_stiffness_n_per_m: 20_000.0,
+        damping_n_s_per_m: 1_500.0,
+        tyre_stiffness_n_per_m: 200_000.0,
+        tyre_damping_n_s_per_m: 0.0,
+    };
+    let msg = quarter.state_space().unwrap_err().to_string();
+    assert!(msg.contains("quarter_car.sprung_mass_kg = -300"), "{msg}");
+    let model = Model {
+        vehicle: Vehicle::QuarterCar(quarter.clone()),
+        ..Model::zhang2016()
+    };
+    assert!(model.state_space(None).is_err());
+    let good = QuarterCar {
+        sprung_mass_kg: 300.0,
+        ..quarter
+    };
+    assert!(good.state_space().is_ok());
+    assert!(car.state_space(HalfCarDesign::DualDamper).is_ok());
+}
+
+#[test]
+fn a_frequency_response_serialises_with_its_values() {
+    let sys = Model::zhang2016().state_space(Some("coupled")).unwrap();
+    let f = [0.5, 1.0, 8.0];
+    let h = freqresp(&sys, &f).unwrap();
+    let v = serde_json::to_value(&h).unwrap();
+    let responses = v["responses"].as_array().unwrap();
+    assert_eq!(responses.len(), sys.outputs().len() * sys.inputs().len());
+    let want = h
+        .channel(Output("pitch_accel"), Input("road_rear"))
+        .unwrap();
+    let got = responses
+        .iter()
+        .find(|r| r["output"] == "pitch_accel" && r["input"] == "road_rear")
+        .unwrap();
+    for (k, z) in want.iter().enumerate() {
+        assert_eq!(got["re"][k].as_f64().unwrap(), z.re);
+        assert_eq!(got["im"][k].as_f64().unwrap(), z.im);
+    }
+    assert_eq!(got["unit"], "rad/s^2 per m");
+    assert_eq!(v["freq_hz"][2], 8.0);
 }
