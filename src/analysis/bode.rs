@@ -1,10 +1,9 @@
 //! Bode data of one channel: magnitude (absolute and dB) and unwrapped phase in degrees over a
 //! Hz grid, from the state-space frequency response. Drawing it is `plot::bode`'s job.
 
-use crate::channel::{Input, Output};
 use serde::Serialize;
 
-use crate::channel::ratio_unit;
+use crate::channel::{ratio_unit, Input, Output};
 use crate::error::{Error, Result};
 use crate::lti::{freqresp, StateSpace};
 
@@ -16,17 +15,37 @@ pub struct BodeData {
     pub freq_hz: Vec<f64>,
     pub magnitude: Vec<f64>,
     pub magnitude_db: Vec<f64>,
-    /// Unwrapped along the grid (no jumps above 180°), starting from the principal value.
+    /// Unwrapped along the grid (no jumps above 180°), on the branch [`PhaseBranch`] chose.
     pub phase_deg: Vec<f64>,
 }
 
-/// Bode data of `output / input`. A magnitude that is exactly zero has no dB value: refused
-/// with the frequency named rather than written as −inf.
-pub fn bode(
+/// Which multiple of 360° the unwrapped phase starts on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PhaseBranch {
+    /// Near the low-frequency asymptote −90°·(poles − zeros at s = 0), turned half a turn
+    /// towards 0° for a negative gain: 1/s² starts at −180°, s² at +180°, −s² at 0°, as MATLAB
+    /// draws them.
+    Auto,
+    /// The first point's principal value, in (−180°, 180°].
+    Principal,
+    /// The branch whose first point is nearest this angle, degrees (a tie keeps the principal).
+    Near(f64),
+}
+
+/// Bode data of `output / input` with the phase on [`PhaseBranch::Auto`]'s branch. A magnitude
+/// that is exactly zero has no dB value: refused with the frequency named rather than written
+/// as −inf.
+pub fn bode(sys: &StateSpace, output: Output, input: Input, freq_hz: &[f64]) -> Result<BodeData> {
+    bode_with(sys, output, input, freq_hz, PhaseBranch::Auto)
+}
+
+/// [`bode`] with the phase branch chosen.
+pub fn bode_with(
     sys: &StateSpace,
     Output(output): Output,
     Input(input): Input,
     freq_hz: &[f64],
+    branch: PhaseBranch,
 ) -> Result<BodeData> {
     let one = sys.select(&[input], &[output])?;
     let fr = freqresp(&one, freq_hz)?;
@@ -42,6 +61,21 @@ pub fn bode(
         ));
     }
     let magnitude: Vec<f64> = h.iter().map(|z| z.norm()).collect();
+    let mut phase_deg = unwrap_deg(&h.iter().map(|z| z.arg().to_degrees()).collect::<Vec<_>>());
+    let target = match branch {
+        PhaseBranch::Principal => None,
+        PhaseBranch::Near(deg) => Some(deg),
+        PhaseBranch::Auto => Some(asymptotic_phase_deg(&one)?),
+    };
+    if let (Some(target), Some(&first)) = (target, phase_deg.first()) {
+        let turns = ((first - target) / 360.0).round();
+        // a tie (exactly 180° away) keeps the principal value
+        if (first - target).abs() > 180.0 {
+            for p in &mut phase_deg {
+                *p -= 360.0 * turns;
+            }
+        }
+    }
     Ok(BodeData {
         input: input.into(),
         output: output.into(),
@@ -49,7 +83,36 @@ pub fn bode(
         freq_hz: freq_hz.to_vec(),
         magnitude_db: magnitude.iter().map(|m| 20.0 * m.log10()).collect(),
         magnitude,
-        phase_deg: unwrap_deg(&h.iter().map(|z| z.arg().to_degrees()).collect::<Vec<_>>()),
+        phase_deg,
+    })
+}
+
+/// −90°·(poles − zeros at s = 0) of a one-channel system, turned half a turn towards 0° when
+/// H(s)·s^k tends to a negative real number as s → 0 (k poles minus zeros at the origin). "At the origin" is within
+/// the eigenvalue resolution of A.
+fn asymptotic_phase_deg(one: &StateSpace) -> Result<f64> {
+    let resolution = one.eigenvalue_resolution().max(f64::MIN_POSITIVE);
+    let at_origin = |v: &[faer::c64]| v.iter().filter(|z| z.norm() <= resolution).count() as i64;
+    let poles = one.poles()?;
+    let zeros = crate::lti::transmission_zeros(one)?;
+    let k = at_origin(&poles) - at_origin(&zeros.finite);
+    // the sign of the low-frequency gain: H(s)·s^k at a small real s (the nearest non-origin
+    // pole or zero sets the scale)
+    let scale = poles
+        .iter()
+        .chain(&zeros.finite)
+        .map(|z| z.norm())
+        .filter(|&r| r > resolution)
+        .fold(f64::INFINITY, f64::min);
+    let s = if scale.is_finite() { 1e-3 * scale } else { 1.0 };
+    let h = crate::lti::evaluate_at(one, faer::c64::new(s, 0.0))?[(0, 0)] * s.powi(k as i32);
+    let base = -90.0 * k as f64;
+    // a negative gain turns the asymptote half a turn towards 0° (−1/s² at 0°, −1/s at +90°,
+    // −s at −90°, −1 at +180°)
+    Ok(match (h.re < 0.0, base > 0.0) {
+        (false, _) => base,
+        (true, true) => base - 180.0,
+        (true, false) => base + 180.0,
     })
 }
 

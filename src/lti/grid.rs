@@ -1,5 +1,7 @@
-//! Frequency grids in Hz: linear (0 Hz allowed), logarithmic, or an explicit list. Validation
-//! lives here so that every caller (CLI, library, report) refuses the same bad grids.
+//! Frequency grids, given in Hz or in rad/s: linear (0 allowed), logarithmic, or an explicit
+//! list. Every response is evaluated in Hz (`freq_hz`); a grid given in rad/s keeps its values
+//! exactly for the caller (`freq_rad_s`). Validation lives here so that every caller (CLI,
+//! library, report) refuses the same bad grids.
 
 use crate::error::{Error, Result};
 
@@ -13,10 +15,30 @@ pub enum Spacing {
 /// The most points one grid may hold (a guard against a typo asking for 10^12 points).
 pub const MAX_POINTS: usize = 10_000_000;
 
-/// A validated list of frequencies in Hz (finite, ≥ 0).
+/// The unit a grid was given in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FrequencyUnit {
+    /// Cycles per second (ridelab's user-facing unit).
+    Hz,
+    /// Radians per second (python-control's and MATLAB's `omega`).
+    RadPerS,
+}
+
+/// A validated list of frequencies (finite, ≥ 0), given in Hz or rad/s.
+///
+/// ```
+/// use ridelab::lti::{FrequencyGrid, FrequencyUnit};
+/// let w = FrequencyGrid::list_rad_s(vec![1.0, 10.0])?;
+/// assert_eq!(w.unit(), FrequencyUnit::RadPerS);
+/// assert_eq!(w.freq_rad_s(), vec![1.0, 10.0]); // exactly as given
+/// assert!((w.freq_hz()[1] - 10.0 / std::f64::consts::TAU).abs() < 1e-15);
+/// # Ok::<(), ridelab::Error>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct FrequencyGrid {
     freq_hz: Vec<f64>,
+    /// The values as given, when they were given in rad/s.
+    rad_s: Option<Vec<f64>>,
 }
 
 impl FrequencyGrid {
@@ -57,7 +79,10 @@ impl FrequencyGrid {
                     .collect()
             }
         };
-        let mut grid = FrequencyGrid { freq_hz };
+        let mut grid = FrequencyGrid {
+            freq_hz,
+            rad_s: None,
+        };
         // Pin the end points exactly: users compare against fmax_hz.
         grid.freq_hz[0] = fmin_hz;
         grid.freq_hz[points - 1] = fmax_hz;
@@ -91,11 +116,74 @@ impl FrequencyGrid {
         for (k, &f) in freq_hz.iter().enumerate() {
             check_value(&format!("freq_hz[{k}]"), f)?;
         }
-        Ok(FrequencyGrid { freq_hz })
+        Ok(FrequencyGrid {
+            freq_hz,
+            rad_s: None,
+        })
     }
 
+    /// `points` frequencies from `wmin_rad_s` to `wmax_rad_s` inclusive, in rad/s.
+    pub fn spaced_rad_s(
+        wmin_rad_s: f64,
+        wmax_rad_s: f64,
+        points: usize,
+        spacing: Spacing,
+    ) -> Result<Self> {
+        let hz = |w: f64| w / std::f64::consts::TAU;
+        let grid = Self::spaced(hz(wmin_rad_s), hz(wmax_rad_s), points, spacing)
+            .map_err(|e| in_rad_s(e, "wmin_rad_s / wmax_rad_s"))?;
+        let mut w: Vec<f64> = grid
+            .freq_hz
+            .iter()
+            .map(|f| f * std::f64::consts::TAU)
+            .collect();
+        w[0] = wmin_rad_s;
+        w[points - 1] = wmax_rad_s;
+        Ok(FrequencyGrid {
+            freq_hz: grid.freq_hz,
+            rad_s: Some(w),
+        })
+    }
+
+    /// An explicit list in rad/s, kept in the order given.
+    pub fn list_rad_s(w_rad_s: Vec<f64>) -> Result<Self> {
+        let hz: Vec<f64> = w_rad_s.iter().map(|w| w / std::f64::consts::TAU).collect();
+        let grid = Self::list(hz).map_err(|e| in_rad_s(e, "w_rad_s"))?;
+        Ok(FrequencyGrid {
+            freq_hz: grid.freq_hz,
+            rad_s: Some(w_rad_s),
+        })
+    }
+
+    /// The unit the grid was given in.
+    pub fn unit(&self) -> FrequencyUnit {
+        if self.rad_s.is_some() {
+            FrequencyUnit::RadPerS
+        } else {
+            FrequencyUnit::Hz
+        }
+    }
+
+    /// The frequencies in Hz (what responses are evaluated at).
     pub fn freq_hz(&self) -> &[f64] {
         &self.freq_hz
+    }
+
+    /// The frequencies in rad/s: exactly as given for a grid given in rad/s, else 2π f.
+    pub fn freq_rad_s(&self) -> Vec<f64> {
+        match &self.rad_s {
+            Some(w) => w.clone(),
+            None => self
+                .freq_hz
+                .iter()
+                .map(|f| f * std::f64::consts::TAU)
+                .collect(),
+        }
+    }
+
+    /// The frequencies in the unit they were given in.
+    pub fn values(&self) -> &[f64] {
+        self.rad_s.as_deref().unwrap_or(&self.freq_hz)
     }
 
     pub fn len(&self) -> usize {
@@ -104,6 +192,18 @@ impl FrequencyGrid {
 
     pub fn is_empty(&self) -> bool {
         self.freq_hz.is_empty()
+    }
+}
+
+/// An error about the Hz form of a rad/s grid, restated for the values the caller gave.
+fn in_rad_s(e: Error, names: &str) -> Error {
+    match e {
+        Error::InvalidArgument { name, value, rule } => Error::InvalidArgument {
+            name: format!("{names} (as {name})"),
+            value,
+            rule: format!("{rule} (the grid was given in rad/s: f = w / 2π)"),
+        },
+        other => other,
     }
 }
 

@@ -28,7 +28,7 @@ pub use fast_freqresp::{
 };
 pub use feedback::close_static_loop;
 pub use freqresp::{evaluate_at, freqresp, FrequencyResponse, ResponseAccuracy};
-pub use grid::{FrequencyGrid, Spacing};
+pub use grid::{FrequencyGrid, FrequencyUnit, Spacing};
 pub use state_space::StateSpace;
 pub use transfer_function::TransferFunction;
 pub use zeros::{transmission_zeros, Zeros};

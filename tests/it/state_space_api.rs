@@ -328,3 +328,84 @@ fn a_frequency_response_serialises_with_its_values() {
     assert_eq!(got["unit"], "rad/s^2 per m");
     assert_eq!(v["freq_hz"][2], 8.0);
 }
+
+fn siso(a: Mat<f64>, b: Mat<f64>, c: Mat<f64>) -> StateSpace {
+    StateSpace::new(a, b, c, Mat::zeros(1, 1))
+        .unwrap()
+        .with_inputs(["u"])
+        .unwrap()
+        .with_outputs(["y"])
+        .unwrap()
+}
+
+#[test]
+fn bode_phase_starts_on_the_asymptotic_branch() {
+    use ridelab::analysis::bode::{bode, bode_with, PhaseBranch};
+    let f = [0.01, 0.1, 1.0];
+    let io = (Output("y"), Input("u"));
+    // 1/s²: −180° throughout, as MATLAB and python-control draw it (the principal value is +180°)
+    let double = siso(
+        mat![[0.0, 1.0], [0.0, 0.0]],
+        mat![[0.0], [1.0]],
+        mat![[1.0, 0.0]],
+    );
+    let b = bode(&double, io.0, io.1, &f).unwrap();
+    assert!(
+        b.phase_deg.iter().all(|p| (p + 180.0).abs() < 1e-9),
+        "{:?}",
+        b.phase_deg
+    );
+    let principal = bode_with(&double, io.0, io.1, &f, PhaseBranch::Principal).unwrap();
+    assert!((principal.phase_deg[0] - 180.0).abs() < 1e-9);
+    // −1/s: +90°
+    let negative = siso(mat![[0.0]], mat![[1.0]], mat![[-1.0]]);
+    let b = bode(&negative, io.0, io.1, &f).unwrap();
+    assert!((b.phase_deg[0] - 90.0).abs() < 1e-9, "{:?}", b.phase_deg);
+    // a lag 1/(s + 1) stays near 0°, and Near(−360) moves it a turn down
+    let lag = siso(mat![[-1.0]], mat![[1.0]], mat![[1.0]]);
+    let b = bode(&lag, io.0, io.1, &f).unwrap();
+    let want = -(2.0 * std::f64::consts::PI * 0.01_f64).atan().to_degrees();
+    assert!((b.phase_deg[0] - want).abs() < 1e-9);
+    let b = bode_with(&lag, io.0, io.1, &f, PhaseBranch::Near(-360.0)).unwrap();
+    assert!((b.phase_deg[0] - want + 360.0).abs() < 1e-9);
+}
+
+#[test]
+fn grids_in_rad_s_keep_their_values_and_evaluate_in_hz() {
+    use ridelab::lti::{FrequencyGrid, FrequencyUnit, Spacing};
+    let (a, b, c, d) = spring_mass();
+    let sys = StateSpace::new(a, b, c, d).unwrap();
+    let w = FrequencyGrid::spaced_rad_s(1.0, 100.0, 7, Spacing::Log).unwrap();
+    assert_eq!(w.unit(), FrequencyUnit::RadPerS);
+    let values = w.freq_rad_s();
+    assert_eq!((values[0], values[6]), (1.0, 100.0));
+    assert_eq!(w.values(), values.as_slice());
+    let h = freqresp(&sys, w.freq_hz()).unwrap();
+    for (k, &wk) in values.iter().enumerate() {
+        let exact = c64::new(1.0, 0.0) / c64::new(800.0 - 2.0 * wk * wk, 3.0 * wk);
+        assert!((h.at(k, 0, 0) - exact).norm() <= 1e-13 * exact.norm());
+    }
+    let hz = FrequencyGrid::linear(0.0, 2.0, 3).unwrap();
+    assert_eq!(hz.unit(), FrequencyUnit::Hz);
+    assert!((hz.freq_rad_s()[1] - std::f64::consts::TAU).abs() < 1e-15);
+    let err = FrequencyGrid::list_rad_s(vec![1.0, -3.0])
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("w_rad_s") && err.contains("rad/s"), "{err}");
+}
+
+#[test]
+fn a_negative_double_integrator_starts_at_zero_degrees() {
+    use ridelab::analysis::bode::bode;
+    let neg = siso(
+        mat![[0.0, 1.0], [0.0, 0.0]],
+        mat![[0.0], [1.0]],
+        mat![[-1.0, 0.0]],
+    );
+    let b = bode(&neg, Output("y"), Input("u"), &[0.1, 1.0]).unwrap();
+    assert!(
+        b.phase_deg.iter().all(|p| p.abs() < 1e-9),
+        "{:?}",
+        b.phase_deg
+    );
+}
