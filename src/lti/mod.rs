@@ -15,6 +15,7 @@ pub mod lyapunov;
 pub mod modal;
 pub mod random_system;
 pub mod scaling;
+pub mod sigma;
 pub mod state_space;
 pub mod transfer_function;
 pub mod zeros;
@@ -29,6 +30,7 @@ pub use fast_freqresp::{
 pub use feedback::close_static_loop;
 pub use freqresp::{evaluate_at, freqresp, FrequencyResponse, ResponseAccuracy};
 pub use grid::{FrequencyGrid, FrequencyUnit, Spacing};
+pub use sigma::{sigma, SingularValues};
 pub use state_space::StateSpace;
 pub use transfer_function::TransferFunction;
 pub use zeros::{transmission_zeros, Zeros};

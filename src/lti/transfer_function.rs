@@ -40,6 +40,21 @@ pub struct TransferFunction {
 }
 
 impl TransferFunction {
+    /// The transfer-function matrix, `[output][input]`: every channel of `sys` with its own
+    /// verdict — a channel whose zeros cannot be resolved well enough is refused with the
+    /// reason, the others stand (for display: responses are never evaluated through these).
+    pub fn matrix(sys: &StateSpace) -> Vec<Vec<Result<TransferFunction>>> {
+        sys.outputs
+            .iter()
+            .map(|o| {
+                sys.inputs
+                    .iter()
+                    .map(|u| TransferFunction::of_channel(sys, Output(&o.name), Input(&u.name)))
+                    .collect()
+            })
+            .collect()
+    }
+
     /// The channel `output / input` of `sys`.
     pub fn of_channel(
         sys: &StateSpace,

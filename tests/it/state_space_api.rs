@@ -409,3 +409,78 @@ fn a_negative_double_integrator_starts_at_zero_degrees() {
         b.phase_deg
     );
 }
+
+/// σ(H) against nalgebra's complex SVD of the same H (a second SVD), and σ₁ ≥ every |H_ij|.
+#[test]
+fn singular_values_match_a_second_svd() {
+    let sys = Model::zhang2016().state_space(Some("dual_damper")).unwrap();
+    let f = [0.0, 0.7, 1.3, 9.5, 20.0];
+    let s = ridelab::lti::sigma(&sys, &f).unwrap();
+    let h = freqresp(&sys, &f).unwrap();
+    let (ny, nu) = (sys.outputs().len(), sys.inputs().len());
+    for k in 0..f.len() {
+        let m = nalgebra::DMatrix::from_fn(ny, nu, |i, j| {
+            let z = h.at(k, i, j);
+            nalgebra::Complex::new(z.re, z.im)
+        });
+        let mut want: Vec<f64> = m.singular_values().iter().copied().collect();
+        want.sort_by(|a, b| b.total_cmp(a));
+        assert_eq!(s.values[k].len(), nu.min(ny));
+        for (got, want) in s.values[k].iter().zip(&want) {
+            // two backward-stable SVDs of the same matrix agree to ε·σ₁ times a small factor
+            assert!(
+                (got - want).abs() <= 1e-12 * want.max(s.values[k][0]),
+                "{got} vs {want}"
+            );
+        }
+        let largest_entry = (0..ny)
+            .flat_map(|i| (0..nu).map(move |j| (i, j)))
+            .map(|(i, j)| h.at(k, i, j).norm())
+            .fold(0.0, f64::max);
+        assert!(s.values[k][0] >= largest_entry * (1.0 - 1e-12));
+    }
+}
+
+/// Every entry of the transfer-function matrix evaluated (as zeros, poles and gain) at j2πf is
+/// the frequency response there.
+#[test]
+fn the_transfer_function_matrix_is_every_channel() {
+    let sys = Model::zhang2016().state_space(Some("coupled")).unwrap();
+    let tfs = ridelab::lti::TransferFunction::matrix(&sys);
+    let mut refused = Vec::new();
+    assert_eq!(tfs.len(), sys.outputs().len());
+    let f = [0.3, 1.1, 7.0];
+    let h = freqresp(&sys, &f).unwrap();
+    for (i, row) in tfs.iter().enumerate() {
+        assert_eq!(row.len(), sys.inputs().len());
+        for (j, tf) in row.iter().enumerate() {
+            let tf = match tf {
+                Ok(tf) => tf,
+                Err(e) => {
+                    let name = format!("{}/{}", sys.outputs()[i].name, sys.inputs()[j].name);
+                    assert!(e.to_string().contains(&name), "{e}");
+                    refused.push(name);
+                    continue;
+                }
+            };
+            assert_eq!(tf.output, sys.outputs()[i].name);
+            assert_eq!(tf.input, sys.inputs()[j].name);
+            for (k, &fk) in f.iter().enumerate() {
+                let want = h.at(k, i, j);
+                let got = tf.eval_zpk(c64::new(0.0, std::f64::consts::TAU * fk));
+                // zeros and poles from eigen-solves: 1e-8 relative is what their conditioning
+                // allows on this car, far from any sign or index error
+                assert!(
+                    (got - want).norm() <= 1e-8 * want.norm().max(1e-300),
+                    "{}/{} at {fk} Hz: {got} vs {want}",
+                    tf.output,
+                    tf.input
+                );
+            }
+        }
+    }
+    // one cross channel of the coupled car (rear road to front wheel acceleration) has zeros
+    // too ill-conditioned for a real gain (imaginary part 5e-6 of it) and is refused; every
+    // other channel stands
+    assert_eq!(refused, ["front_wheel_accel/road_rear"]);
+}
