@@ -16,11 +16,13 @@ use crate::error::{Error, Result};
 use crate::lti::freqresp::evaluate_at;
 use crate::lti::state_space::StateSpace;
 
-/// The zeros of a square system, or the statement that it is identically zero.
+/// The zeros of a system, or the statement that it is identically zero.
 #[derive(Debug, Clone)]
 pub struct Zeros {
+    /// Where the system pencil loses rank (rad/s).
     pub finite: Vec<c64>,
-    /// Pencil eigenvalues that are not finite zeros (at infinity).
+    /// Pencil eigenvalues that are not finite zeros (at infinity); for a non-square system, of
+    /// its square projections (n + min(outputs, inputs) less the finite zeros).
     pub at_infinity: usize,
     /// H(s) ≡ 0: every s is a zero, none is listed.
     pub identically_zero: bool,
@@ -29,18 +31,28 @@ pub struct Zeros {
 /// |β| ≤ this · |α| counts as an eigenvalue at infinity.
 const INFINITE_EIGENVALUE_RATIO: f64 = 1e-12;
 
+/// The transmission zeros: the s where the system pencil P(s) = [[A − sI, B], [C, D + E s]]
+/// drops below its normal rank (as slycot's `ab08nd` and MATLAB's `tzero`). A non-square system
+/// is compressed to square twice, by two fixed pseudo-random projections of its outputs (tall)
+/// or inputs (wide); a zero is a value both projections share (to 1e-6 relative) at which P
+/// itself loses rank (σ_min(P) ≤ 1e-7 σ_max(P)) — the projections add zeros of their own, but
+/// not the same ones. A system whose pencil is rank deficient for every s (dependent outputs
+/// or inputs) is refused: its zeros need the staircase reduction.
 pub fn transmission_zeros(sys: &StateSpace) -> Result<Zeros> {
     // Zeros are invariant under similarity; a stiff model's pencil is solved in the well-scaled
     // coordinates (a 1e12 N/m spring put six of body_accel's seven zeros at 0 otherwise).
     let scaled = crate::lti::scaling::coordinates_for_stiff(sys).map(|s| s.apply(sys));
     let sys = scaled.as_ref().unwrap_or(sys);
     let (n, m, p) = (sys.n_states(), sys.inputs.len(), sys.outputs.len());
-    if m != p || m == 0 {
+    if m == 0 || p == 0 {
         return Err(Error::argument(
             "channels",
             format!("{p} outputs x {m} inputs"),
-            "transmission zeros need as many outputs as inputs (choose one of each for a channel)",
+            "transmission zeros need at least one input and one output",
         ));
+    }
+    if m != p {
+        return non_square_zeros(sys);
     }
     if is_identically_zero(sys)? {
         return Ok(Zeros {
@@ -106,6 +118,88 @@ pub fn transmission_zeros(sys: &StateSpace) -> Result<Zeros> {
         at_infinity,
         identically_zero: false,
     })
+}
+
+/// Two square projections agree on a zero to this, relative to max(1, |z|).
+const PROJECTION_MATCH: f64 = 1e-6;
+/// P(z) counts as rank deficient when σ_min ≤ this · σ_max.
+const RANK_DROP: f64 = 1e-7;
+
+fn non_square_zeros(sys: &StateSpace) -> Result<Zeros> {
+    let (n, m, p) = (sys.n_states(), sys.inputs.len(), sys.outputs.len());
+    let q = m.min(p);
+    // normal rank at a generic point: full (n + q) or the system is refused
+    let generic = c64::new(0.37, 1.3) * (1.0 + sys.a.norm_max());
+    let s = pencil(sys, generic).singular_values().map_err(svd_failed)?;
+    if s[n + q - 1] <= RANK_DROP * s[0] {
+        return Err(Error::Refused(format!(
+            "the {p}x{m} system's pencil is rank deficient at every s (its outputs or inputs are              linearly dependent): select independent channels for its zeros"
+        )));
+    }
+    let project = |seed: u64| -> Result<StateSpace> {
+        let mut rng = crate::lti::random_system::SplitMix64::new(seed);
+        let mut sq = sys.clone();
+        if p > m {
+            let w = Mat::<f64>::from_fn(m, p, |_, _| 2.0 * rng.uniform() - 1.0);
+            sq.c = &w * &sys.c;
+            sq.d = &w * &sys.d;
+            sq.e = &w * &sys.e;
+            sq.outputs = sys.inputs.clone();
+        } else {
+            let v = Mat::<f64>::from_fn(m, p, |_, _| 2.0 * rng.uniform() - 1.0);
+            sq.b = &sys.b * &v;
+            sq.d = &sys.d * &v;
+            sq.e = &sys.e * &v;
+            sq.inputs = sys.outputs.clone();
+        }
+        Ok(sq)
+    };
+    let z1 = transmission_zeros(&project(0x5eed_0001)?)?;
+    let z2 = transmission_zeros(&project(0x5eed_0002)?)?;
+    if z1.identically_zero && z2.identically_zero && is_identically_zero(sys)? {
+        return Ok(Zeros {
+            finite: Vec::new(),
+            at_infinity: 0,
+            identically_zero: true,
+        });
+    }
+    let mut finite = Vec::new();
+    for z in &z1.finite {
+        let shared = z2
+            .finite
+            .iter()
+            .any(|y| (z - y).norm() <= PROJECTION_MATCH * z.norm().max(1.0));
+        if !shared {
+            continue;
+        }
+        let s = pencil(sys, *z).singular_values().map_err(svd_failed)?;
+        if s[n + q - 1] <= RANK_DROP * s[0] {
+            finite.push(*z);
+        }
+    }
+    Ok(Zeros {
+        at_infinity: (n + q).saturating_sub(finite.len()),
+        finite,
+        identically_zero: false,
+    })
+}
+
+/// P(s) = [[A − sI, B], [C, D + E s]], (n + p) x (n + m).
+fn pencil(sys: &StateSpace, s: c64) -> Mat<c64> {
+    let n = sys.n_states();
+    let (m, p) = (sys.inputs.len(), sys.outputs.len());
+    Mat::from_fn(n + p, n + m, |i, j| match (i < n, j < n) {
+        (true, true) => c64::new(sys.a[(i, j)], 0.0) - if i == j { s } else { c64::new(0.0, 0.0) },
+        (true, false) => c64::new(sys.b[(i, j - n)], 0.0),
+        (false, true) => c64::new(sys.c[(i - n, j)], 0.0),
+        (false, false) => c64::new(sys.d[(i - n, j - n)], 0.0) + s * sys.e[(i - n, j - n)],
+    })
+}
+
+fn svd_failed(e: impl std::fmt::Debug) -> Error {
+    Error::Numerical(format!(
+        "the SVD of the system pencil did not converge: {e:?}"
+    ))
 }
 
 /// Relative size below which a zero is the origin (× (1 + ‖A‖_max)) or a zero's real or

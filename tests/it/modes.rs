@@ -543,13 +543,23 @@ fn square_mimo_transmission_zeros_make_h_singular() {
             );
         }
     }
-    // a non-square selection is refused with the rule
+    // a non-square selection (two accelerations from one road): both vanish at every zero,
+    // and the accelerations' double zero at the origin is among them
     let sys = model.state_space(None).unwrap();
-    let err = transmission_zeros(
-        &sys.select(&["road_front"], &["body_accel", "pitch_accel"])
-            .unwrap(),
-    )
-    .unwrap_err()
-    .to_string();
-    assert!(err.contains("as many outputs as inputs"), "{err}");
+    let tall = sys
+        .select(&["road_front"], &["body_accel", "pitch_accel"])
+        .unwrap();
+    let zs = transmission_zeros(&tall).unwrap();
+    assert!(
+        zs.finite.iter().filter(|z| z.norm() == 0.0).count() >= 1,
+        "{:?}",
+        zs.finite
+    );
+    let largest = |h: faer::Mat<C>| h[(0, 0)].norm().max(h[(1, 0)].norm());
+    for z in &zs.finite {
+        let near =
+            largest(evaluate_at(&tall, z + C::new(0.5, 0.5) * (1.0 + 0.1 * z.norm())).unwrap());
+        let at = largest(evaluate_at(&tall, *z).unwrap());
+        assert!(at <= 1e-6 * near, "|H({z})| = {at:e} vs {near:e} nearby");
+    }
 }

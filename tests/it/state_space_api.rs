@@ -484,3 +484,49 @@ fn the_transfer_function_matrix_is_every_channel() {
     // other channel stands
     assert_eq!(refused, ["front_wheel_accel/road_rear"]);
 }
+
+/// Two outputs of 1/(s+1), 1/(s+3), 1/(s+5) modes whose numerators 4(s+2)(s+3) and
+/// −2(s+1)(s+2) share only s = −2: the tall system's one transmission zero; its dual (wide)
+/// has the same; unrelated outputs have none; a pencil rank deficient everywhere is refused.
+#[test]
+fn non_square_systems_have_the_shared_zeros() {
+    use ridelab::lti::transmission_zeros;
+    let a = mat![[-1.0, 0.0, 0.0], [0.0, -3.0, 0.0], [0.0, 0.0, -5.0]];
+    let b = mat![[1.0], [1.0], [1.0]];
+    let c = mat![[1.0, 0.0, 3.0], [0.0, 1.0, -3.0]];
+    let tall = StateSpace::new(a.clone(), b.clone(), c.clone(), Mat::zeros(2, 1)).unwrap();
+    let z = transmission_zeros(&tall).unwrap();
+    assert!(!z.identically_zero);
+    assert_eq!(z.finite.len(), 1, "{:?}", z.finite);
+    // a well-conditioned zero of a 3-state pencil: 1e-9 is far above ε·κ
+    assert!(
+        (z.finite[0] - c64::new(-2.0, 0.0)).norm() < 1e-9,
+        "{:?}",
+        z.finite
+    );
+    let wide = StateSpace::new(
+        a.transpose().to_owned(),
+        c.transpose().to_owned(),
+        b.transpose().to_owned(),
+        Mat::zeros(1, 2),
+    )
+    .unwrap();
+    let zw = transmission_zeros(&wide).unwrap();
+    assert_eq!(zw.finite.len(), 1);
+    assert!((zw.finite[0] - c64::new(-2.0, 0.0)).norm() < 1e-9);
+    // numerators 4(s+2)(s+3) and (s+1)(s+5): no common root, every mode observable: no zeros
+    let c_free = mat![[1.0, 0.0, 3.0], [0.0, 1.0, 0.0]];
+    let free = StateSpace::new(a.clone(), b.clone(), c_free, Mat::zeros(2, 1)).unwrap();
+    assert!(transmission_zeros(&free).unwrap().finite.is_empty());
+    // the same output twice changes nothing (the pencil's column rank is what drops)
+    let c_dup = mat![[1.0, 0.0, 3.0], [2.0, 0.0, 6.0], [0.0, 1.0, -3.0]];
+    let dup = StateSpace::new(a.clone(), b.clone(), c_dup.clone(), Mat::zeros(3, 1)).unwrap();
+    let zd = transmission_zeros(&dup).unwrap();
+    assert_eq!(zd.finite.len(), 1);
+    assert!((zd.finite[0] - c64::new(-2.0, 0.0)).norm() < 1e-9);
+    // the same input twice: the pencil is rank deficient for every s
+    let b_dup = mat![[1.0, 1.0], [1.0, 1.0], [1.0, 1.0]];
+    let dup = StateSpace::new(a, b_dup, c_dup, Mat::zeros(3, 2)).unwrap();
+    let err = transmission_zeros(&dup).unwrap_err().to_string();
+    assert!(err.contains("rank deficient"), "{err}");
+}
