@@ -1,0 +1,318 @@
+//! The `ridelab` Python package's native module (`ridelab._ridelab`): thin bindings over the
+//! ridelab library — models, state space, frequency responses, poles and random-road RMS. The
+//! numbers are the library's; this file converts arrays and errors, and releases the GIL while
+//! Rust computes. The Python-side conveniences (`to_control`, type stubs) live in `ridelab/`.
+
+use numpy::ndarray::{Array2, Array3};
+use numpy::{AllowTypeChange, IntoPyArray, PyArray2, PyArray3, PyArrayLike1, PyArrayLike2};
+use pyo3::create_exception;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use ridelab::analysis::random_response::{RoadExcitation, Tracks};
+use ridelab::analysis::ride::{rms as ride_rms, Method};
+use ridelab::analysis::road::RoadSpectrum;
+use ridelab::faer::Mat;
+use ridelab::lti::damp;
+
+create_exception!(
+    _ridelab,
+    Error,
+    PyValueError,
+    "A ridelab refusal: bad input (the field, the value and the rule) or a result that cannot be \
+     trusted (the reason and what to change). The message is the CLI's."
+);
+
+fn err(e: ridelab::Error) -> PyErr {
+    Error::new_err(e.to_string())
+}
+
+fn to_mat(a: &PyArrayLike2<'_, f64, AllowTypeChange>) -> Mat<f64> {
+    let v = a.as_array();
+    Mat::from_fn(v.nrows(), v.ncols(), |i, j| v[[i, j]])
+}
+
+fn to_numpy<'py>(py: Python<'py>, m: &Mat<f64>) -> Bound<'py, PyArray2<f64>> {
+    Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]).into_pyarray(py)
+}
+
+fn names(channels: &[ridelab::Channel]) -> Vec<String> {
+    channels.iter().map(|c| c.name.to_string()).collect()
+}
+
+/// A vehicle model: a model file, a JSON text or a built-in.
+#[pyclass(module = "ridelab", frozen)]
+struct Model {
+    inner: ridelab::Model,
+}
+
+#[pymethods]
+impl Model {
+    /// Reads and validates a model file.
+    #[staticmethod]
+    fn from_file(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
+        let inner = py
+            .detach(|| ridelab::Model::from_file(&path))
+            .map_err(err)?;
+        Ok(Model { inner })
+    }
+
+    /// Parses and validates a model from JSON text.
+    #[staticmethod]
+    fn from_json(text: &str) -> PyResult<Self> {
+        let inner = ridelab::Model::from_json_str(text, "<json text>").map_err(err)?;
+        Ok(Model { inner })
+    }
+
+    /// A built-in model: "zhang2016", "thuan" or "patil2012".
+    #[staticmethod]
+    fn builtin(name: &str) -> PyResult<Self> {
+        let inner = match name {
+            "zhang2016" => ridelab::Model::zhang2016(),
+            "thuan" => ridelab::Model::thuan(),
+            "patil2012" => ridelab::Model::patil2012(),
+            other => {
+                return Err(Error::new_err(format!(
+                    "builtin = {other}: unknown built-in model (zhang2016, thuan, patil2012)"
+                )))
+            }
+        };
+        Ok(Model { inner })
+    }
+
+    /// The model's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.inner.name.clone()
+    }
+
+    /// The design names (the first is the default).
+    #[getter]
+    fn designs(&self) -> Vec<&'static str> {
+        self.inner.design_names()
+    }
+
+    /// The state space of a design (None: the default design).
+    #[pyo3(signature = (design=None))]
+    fn state_space(&self, design: Option<&str>) -> PyResult<StateSpace> {
+        let inner = self.inner.state_space(design).map_err(err)?;
+        Ok(StateSpace { inner })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "ridelab.Model({:?}, designs={:?})",
+            self.inner.name,
+            self.inner.design_names()
+        )
+    }
+}
+
+/// x' = A x + B u, y = C x + D u (+ E u') with named channels.
+#[pyclass(module = "ridelab", frozen)]
+struct StateSpace {
+    inner: ridelab::StateSpace,
+}
+
+#[pymethods]
+impl StateSpace {
+    /// Any system from its matrices; names default to u0.., y0.., x0...
+    #[new]
+    #[pyo3(signature = (a, b, c, d, inputs=None, outputs=None, states=None))]
+    fn new(
+        a: PyArrayLike2<'_, f64, AllowTypeChange>,
+        b: PyArrayLike2<'_, f64, AllowTypeChange>,
+        c: PyArrayLike2<'_, f64, AllowTypeChange>,
+        d: PyArrayLike2<'_, f64, AllowTypeChange>,
+        inputs: Option<Vec<String>>,
+        outputs: Option<Vec<String>>,
+        states: Option<Vec<String>>,
+    ) -> PyResult<Self> {
+        let mut sys = ridelab::StateSpace::new(to_mat(&a), to_mat(&b), to_mat(&c), to_mat(&d))
+            .map_err(err)?;
+        if let Some(n) = inputs {
+            sys = sys.with_inputs(n).map_err(err)?;
+        }
+        if let Some(n) = outputs {
+            sys = sys.with_outputs(n).map_err(err)?;
+        }
+        if let Some(n) = states {
+            sys = sys.with_states(n).map_err(err)?;
+        }
+        Ok(StateSpace { inner: sys })
+    }
+
+    #[getter(A)]
+    fn a<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        to_numpy(py, self.inner.a())
+    }
+
+    #[getter(B)]
+    fn b<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        to_numpy(py, self.inner.b())
+    }
+
+    #[getter(C)]
+    fn c<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        to_numpy(py, self.inner.c())
+    }
+
+    #[getter(D)]
+    fn d<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        to_numpy(py, self.inner.d())
+    }
+
+    /// The input-rate feedthrough (zero unless an output depends on a road rate).
+    #[getter(E)]
+    fn e<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        to_numpy(py, self.inner.e())
+    }
+
+    #[getter]
+    fn inputs(&self) -> Vec<String> {
+        names(self.inner.inputs())
+    }
+
+    #[getter]
+    fn outputs(&self) -> Vec<String> {
+        names(self.inner.outputs())
+    }
+
+    #[getter]
+    fn states(&self) -> Vec<String> {
+        names(self.inner.states())
+    }
+
+    /// {channel name: SI unit} for inputs, outputs and states.
+    #[getter]
+    fn units<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let s = &self.inner;
+        for ch in s.inputs().iter().chain(s.outputs()).chain(s.states()) {
+            d.set_item(ch.name.as_ref(), ch.unit.as_ref())?;
+        }
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "ridelab.StateSpace({} states, inputs={:?}, outputs={:?})",
+            self.inner.n_states(),
+            names(self.inner.inputs()),
+            names(self.inner.outputs())
+        )
+    }
+}
+
+/// H(j2πf) for every frequency (Hz): complex array of shape (len(freq_hz), outputs, inputs).
+#[pyfunction]
+fn freqresp<'py>(
+    py: Python<'py>,
+    sys: &StateSpace,
+    freq_hz: PyArrayLike1<'py, f64, AllowTypeChange>,
+) -> PyResult<Bound<'py, PyArray3<numpy::Complex64>>> {
+    let f: Vec<f64> = freq_hz.as_array().iter().copied().collect();
+    let inner = &sys.inner;
+    let h = py.detach(|| ridelab::freqresp(inner, &f)).map_err(err)?;
+    let (ny, nu) = (inner.outputs().len(), inner.inputs().len());
+    // the library's layout is row-major [frequency][output][input]: the array's, no reordering
+    let values: Vec<numpy::Complex64> = h
+        .values()
+        .iter()
+        .map(|z| numpy::Complex64::new(z.re, z.im))
+        .collect();
+    let arr = Array3::from_shape_vec((f.len(), ny, nu), values)
+        .map_err(|e| Error::new_err(format!("internal: response shape: {e}")))?;
+    Ok(arr.into_pyarray(py))
+}
+
+/// Every pole: natural_freq_hz, natural_freq_rad_s, damping_ratio (None at the origin),
+/// time_constant_s (None when undamped), pole (complex), kind.
+#[pyfunction]
+fn modes<'py>(py: Python<'py>, sys: &StateSpace) -> PyResult<Bound<'py, PyList>> {
+    let poles = damp(&sys.inner).map_err(err)?;
+    let out = PyList::empty(py);
+    for p in poles {
+        let d = PyDict::new(py);
+        d.set_item("natural_freq_hz", p.natural_freq_hz)?;
+        d.set_item("natural_freq_rad_s", p.natural_freq_rad_s)?;
+        d.set_item("damping_ratio", p.damping_ratio)?;
+        d.set_item("time_constant_s", p.time_constant_s)?;
+        d.set_item(
+            "pole",
+            pyo3::types::PyComplex::from_doubles(py, p.pole.re, p.pole.im),
+        )?;
+        let kind = match (p.pole.im != 0.0, p.natural_freq_rad_s == 0.0) {
+            (_, true) => "free",
+            (true, _) => "oscillatory",
+            (false, _) => "real",
+        };
+        d.set_item("kind", kind)?;
+        out.append(d)?;
+    }
+    Ok(out)
+}
+
+/// RMS of every output over an ISO 8608 road at a speed: {output: float or None}. None is an
+/// output the chosen route could not vouch for (never a wrong number); `tolerance` is the
+/// spectral integration's relative tolerance (the CLI's default).
+#[pyfunction]
+#[pyo3(signature = (model, design=None, road="C", speed_m_s=20.0, independent_tracks=false, tolerance=1e-8))]
+fn rms<'py>(
+    py: Python<'py>,
+    model: &Model,
+    design: Option<&str>,
+    road: &str,
+    speed_m_s: f64,
+    independent_tracks: bool,
+    tolerance: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut chars = road.chars();
+    let class = match (chars.next(), chars.next()) {
+        (Some(c), None) => c,
+        _ => {
+            return Err(Error::new_err(format!(
+                "road = {road}: must be one ISO 8608 class letter A..H"
+            )))
+        }
+    };
+    if !(speed_m_s.is_finite() && speed_m_s > 0.0) {
+        return Err(Error::new_err(format!(
+            "speed_m_s = {speed_m_s}: must be a finite speed > 0 m/s"
+        )));
+    }
+    let m = &model.inner;
+    let result = py
+        .detach(|| {
+            let sys = m.state_space(design)?;
+            let exc = RoadExcitation {
+                road: RoadSpectrum::class(class)?,
+                speed_m_s,
+                tracks: if independent_tracks {
+                    Tracks::Independent
+                } else {
+                    Tracks::OneTrack
+                },
+                wheelbase_m: m.axle_distances_m().map(|(a, b)| a + b),
+            };
+            ride_rms(m, &sys, &exc, Method::Auto, tolerance)
+        })
+        .map_err(err)?;
+    let d = PyDict::new(py);
+    for o in &result.outputs {
+        d.set_item(&o.output, o.rms)?;
+    }
+    Ok(d)
+}
+
+#[pymodule]
+fn _ridelab(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Model>()?;
+    m.add_class::<StateSpace>()?;
+    m.add_function(wrap_pyfunction!(freqresp, m)?)?;
+    m.add_function(wrap_pyfunction!(modes, m)?)?;
+    m.add_function(wrap_pyfunction!(rms, m)?)?;
+    m.add("Error", m.py().get_type::<Error>())?;
+    Ok(())
+}

@@ -1,0 +1,132 @@
+"""The Python package against the Rust CLI's JSON for the same model, and against an
+independent numpy computation (the direct second-order solve); errors, names and shapes."""
+
+import json
+import pathlib
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+import ridelab
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+TABLE1 = REPO / "data" / "zhang2016_table1.json"
+
+
+def cli():
+    """The ridelab binary of this checkout (built by `cargo build --release`), else on PATH."""
+    built = REPO / "target" / "release" / "ridelab"
+    if built.exists():
+        return str(built)
+    found = shutil.which("ridelab")
+    if found is None:
+        pytest.skip("no ridelab binary: cargo build --release")
+    return found
+
+
+def test_model_names_and_designs():
+    m = ridelab.Model.from_file(str(TABLE1))
+    assert m.designs == ["coupled", "dual_damper", "ideal_decoupled"]
+    assert ridelab.Model.from_json(TABLE1.read_text()).designs == m.designs
+    assert ridelab.Model.builtin("zhang2016").designs == m.designs
+    sys = m.state_space("coupled")
+    n = sys.A.shape[0]
+    assert sys.A.shape == (n, n) and sys.B.shape == (n, len(sys.inputs))
+    assert sys.C.shape == (len(sys.outputs), n) and sys.D.shape == (len(sys.outputs), len(sys.inputs))
+    assert sys.inputs == ["road_front", "road_rear"]
+    assert len(sys.states) == n and sys.units["body_accel"] == "m/s^2"
+
+
+def test_freqresp_equals_the_cli_json():
+    f = np.array([0.0, 0.5, 1.3, 8.0, 20.0])
+    sys = ridelab.Model.from_file(str(TABLE1)).state_space("dual_damper")
+    H = ridelab.freqresp(sys, f)
+    assert H.shape == (len(f), len(sys.outputs), len(sys.inputs)) and H.dtype == np.complex128
+    out = subprocess.run(
+        [cli(), "freqresp", "--model", str(TABLE1), "--design", "dual_damper",
+         "--freq-hz", ",".join(str(x) for x in f), "--format", "json"],
+        check=True, capture_output=True, text=True,
+    ).stdout
+    doc = json.loads(out)
+    for r in doc["responses"]:
+        i, j = sys.outputs.index(r["output"]), sys.inputs.index(r["input"])
+        want = np.array(r["re"]) + 1j * np.array(r["im"])
+        # the CLI streams through the fast path (modal/Hessenberg), freqresp solves one LU per
+        # frequency: two routes, agreeing to 1e-10 of the channel's largest value
+        scale = max(np.max(np.abs(want)), 1e-300)
+        assert np.max(np.abs(H[:, i, j] - want)) <= 1e-10 * scale, r["output"]
+
+
+def test_freqresp_equals_the_direct_second_order_solve():
+    """A quarter car written out by hand: (−ω²M + jωC + K) q = (K_i + jωC_i) u, in numpy."""
+    ms, mu, ks, cs, kt = 300.0, 40.0, 20000.0, 1500.0, 200000.0
+    text = json.dumps({"name": "q", "quarter_car": {
+        "sprung_mass_kg": ms, "unsprung_mass_kg": mu, "spring_stiffness_n_per_m": ks,
+        "damping_n_s_per_m": cs, "tyre_stiffness_n_per_m": kt}})
+    sys = ridelab.Model.from_json(text).state_space()
+    f = np.linspace(0.1, 20.0, 60)
+    H = ridelab.freqresp(sys, f)
+    M = np.diag([ms, mu])
+    C = np.array([[cs, -cs], [-cs, cs]])
+    K = np.array([[ks, -ks], [-ks, ks + kt]])
+    Ki = np.array([0.0, kt])
+    body = sys.outputs.index("body_disp")
+    for k, fk in enumerate(f):
+        w = 2 * np.pi * fk
+        q = np.linalg.solve(-w * w * M + 1j * w * C + K, Ki)
+        # two LU solves of a 2x2 system: 1e-12 relative is 1000x their rounding
+        assert abs(H[k, body, 0] - q[0]) <= 1e-12 * abs(q[0])
+
+
+def test_any_system_and_its_modes():
+    A = np.array([[0.0, 1.0], [-100.0, -2.0]])
+    sys = ridelab.StateSpace(A, [[0.0], [1.0]], [[1, 0]], [[0.0]], inputs=["force"], outputs=["x"])
+    assert sys.inputs == ["force"] and sys.outputs == ["x"] and sys.states == ["x0", "x1"]
+    modes = ridelab.modes(sys)
+    assert len(modes) == 2
+    top = modes[0]
+    assert abs(top["natural_freq_rad_s"] - 10.0) < 1e-12
+    assert abs(top["damping_ratio"] - 0.1) < 1e-12
+    assert top["kind"] == "oscillatory" and isinstance(top["pole"], complex)
+    H = ridelab.freqresp(sys, [0.0])
+    assert abs(H[0, 0, 0] - 0.01) < 1e-15
+
+
+def test_bad_input_raises_ridelab_error_with_the_cli_message():
+    with pytest.raises(ridelab.Error, match="B = 3x1"):
+        ridelab.StateSpace(np.eye(2), np.zeros((3, 1)), np.zeros((1, 2)), np.zeros((1, 1)))
+    with pytest.raises(ValueError, match="inputs = 1 names"):
+        ridelab.StateSpace(-np.eye(1), [[1.0, 2.0]], [[1.0]], [[0.0, 0.0]], inputs=["road"])
+    bad = json.loads(TABLE1.read_text())
+    bad["half_car"]["body_mass_kg"] = -1.0
+    with pytest.raises(ridelab.Error, match="half_car.body_mass_kg = -1: must be > 0"):
+        ridelab.Model.from_json(json.dumps(bad))
+    with pytest.raises(ridelab.Error, match="unknown design"):
+        ridelab.Model.builtin("zhang2016").state_space("nope")
+    with pytest.raises(ridelab.Error, match="speed_m_s"):
+        ridelab.rms(ridelab.Model.builtin("zhang2016"), speed_m_s=-1.0)
+
+
+def test_rms_equals_the_cli_json():
+    m = ridelab.Model.from_file(str(TABLE1))
+    got = ridelab.rms(m, design="coupled", road="C", speed_m_s=20.0)
+    out = subprocess.run(
+        [cli(), "rms", "--model", str(TABLE1), "--design", "coupled", "--road", "C",
+         "--speed-m-s", "20", "--format", "json"],
+        check=True, capture_output=True, text=True,
+    ).stdout
+    doc = json.loads(out)
+    rows = doc["outputs"] if "outputs" in doc else doc["result"]["outputs"]
+    assert {r["output"] for r in rows} == set(got)
+    for r in rows:
+        assert got[r["output"]] == r["rms"]
+
+
+def test_to_control_round_trips_when_python_control_is_there():
+    control = pytest.importorskip("control")
+    sys = ridelab.StateSpace(-np.eye(2), np.ones((2, 1)), np.ones((1, 2)), np.zeros((1, 1)))
+    c = sys.to_control()
+    np.testing.assert_array_equal(np.asarray(c.A), sys.A)
+    assert isinstance(c, control.StateSpace)
