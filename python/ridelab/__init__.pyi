@@ -68,4 +68,15 @@ def rms(
     independent_tracks: bool = False,
     tolerance: float = 1e-8,
 ) -> dict[str, Optional[float]]: ...
+def sweep(
+    model: Model,
+    vary: dict[str, npt.ArrayLike],
+    metrics: Optional[Sequence[str]] = None,
+    design: Optional[str] = None,
+    road: str = "C",
+    speed_m_s: float = 20.0,
+    fmin_hz: float = 0.1,
+    fmax_hz: float = 20.0,
+    points: int = 400,
+) -> dict[str, npt.NDArray[np.float64] | list[str]]: ...
 def to_control(sys: StateSpace): ...

@@ -268,15 +268,7 @@ fn rms<'py>(
     independent_tracks: bool,
     tolerance: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let mut chars = road.chars();
-    let class = match (chars.next(), chars.next()) {
-        (Some(c), None) => c,
-        _ => {
-            return Err(Error::new_err(format!(
-                "road = {road}: must be one ISO 8608 class letter A..H"
-            )))
-        }
-    };
+    let class = one_class(road)?;
     if !(speed_m_s.is_finite() && speed_m_s > 0.0) {
         return Err(Error::new_err(format!(
             "speed_m_s = {speed_m_s}: must be a finite speed > 0 m/s"
@@ -306,6 +298,139 @@ fn rms<'py>(
     Ok(d)
 }
 
+/// Every combination of the `vary` values (a full grid, first key slowest), each design
+/// evaluated for the metric groups named ("modes", "peaks", "rms", "coupling"): a dict of
+/// columns, floats as numpy arrays, labels as lists; the varied keys come first.
+#[pyfunction]
+#[pyo3(signature = (model, vary, metrics=None, design=None, road="C", speed_m_s=20.0, fmin_hz=0.1, fmax_hz=20.0, points=400))]
+#[allow(clippy::too_many_arguments)]
+fn sweep<'py>(
+    py: Python<'py>,
+    model: &Model,
+    vary: &Bound<'py, PyDict>,
+    metrics: Option<Vec<String>>,
+    design: Option<&str>,
+    road: &str,
+    speed_m_s: f64,
+    fmin_hz: f64,
+    fmax_hz: f64,
+    points: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    use ridelab::analysis::sweep::{evaluate_design, Cell, MetricOptions, MetricSet};
+    use ridelab::model::variation::ModelTemplate;
+    let mut set = MetricSet {
+        modes: false,
+        peaks: false,
+        rms: false,
+        coupling: false,
+    };
+    for m in metrics.unwrap_or_else(|| vec!["peaks".into(), "rms".into()]) {
+        match m.as_str() {
+            "modes" => set.modes = true,
+            "peaks" => set.peaks = true,
+            "rms" => set.rms = true,
+            "coupling" => set.coupling = true,
+            other => {
+                return Err(Error::new_err(format!(
+                    "metrics = {other}: unknown metric group (modes, peaks, rms, coupling)"
+                )))
+            }
+        }
+    }
+    let class = one_class(road)?;
+    // the dict's order is the grid's (first key slowest)
+    let vary: Vec<(String, Vec<f64>)> = vary
+        .iter()
+        .map(|(k, v)| Ok((k.extract::<String>()?, v.extract::<Vec<f64>>()?)))
+        .collect::<PyResult<_>>()?;
+    let template = ModelTemplate::new(&model.inner, &model.inner.name);
+    for (key, values) in &vary {
+        template.check_key(key).map_err(err)?;
+        if values.is_empty() {
+            return Err(Error::new_err(format!(
+                "vary[{key}] = []: give at least one value"
+            )));
+        }
+    }
+    let total: usize = vary.iter().map(|(_, v)| v.len()).product();
+    let opts = MetricOptions {
+        metrics: set,
+        freq_hz: ridelab::FrequencyGrid::linear(fmin_hz, fmax_hz, points)
+            .map_err(err)?
+            .freq_hz()
+            .to_vec(),
+        road: RoadSpectrum::class(class).map_err(err)?,
+        speed_m_s,
+        time: None,
+    };
+    ridelab::analysis::road::check_rms_speed(speed_m_s).map_err(err)?;
+    let rows = py
+        .detach(|| {
+            use rayon::prelude::*;
+            (0..total)
+                .into_par_iter()
+                .map(|mut index| {
+                    let mut values = vec![0.0; vary.len()];
+                    for (k, (_, v)) in vary.iter().enumerate().rev() {
+                        values[k] = v[index % v.len()];
+                        index /= v.len();
+                    }
+                    let assignments: Vec<(&str, f64)> = vary
+                        .iter()
+                        .map(|(k, _)| k.as_str())
+                        .zip(values.iter().copied())
+                        .collect();
+                    let variant = template.variant(&assignments)?;
+                    Ok((values, evaluate_design(&variant, design, &opts)?))
+                })
+                .collect::<ridelab::Result<Vec<_>>>()
+        })
+        .map_err(err)?;
+    let out = PyDict::new(py);
+    for (k, (key, _)) in vary.iter().enumerate() {
+        let column: Vec<f64> = rows.iter().map(|r| r.0[k]).collect();
+        out.set_item(key, column.into_pyarray(py))?;
+    }
+    if let Some((_, first)) = rows.first() {
+        for (c, col) in first.iter().enumerate() {
+            match col.value {
+                Cell::Num(_) | Cell::Int(_) => {
+                    let column: Vec<f64> = rows
+                        .iter()
+                        .map(|r| match &r.1[c].value {
+                            Cell::Num(x) => *x,
+                            Cell::Int(i) => *i as f64,
+                            Cell::Text(_) => f64::NAN,
+                        })
+                        .collect();
+                    out.set_item(&col.name, column.into_pyarray(py))?;
+                }
+                Cell::Text(_) => {
+                    let column: Vec<String> = rows
+                        .iter()
+                        .map(|r| match &r.1[c].value {
+                            Cell::Text(t) => t.clone(),
+                            other => format!("{other:?}"),
+                        })
+                        .collect();
+                    out.set_item(&col.name, column)?;
+                }
+            }
+        }
+    }
+    Ok(out)
+}
+
+fn one_class(road: &str) -> PyResult<char> {
+    let mut chars = road.chars();
+    match (chars.next(), chars.next()) {
+        (Some(c), None) => Ok(c),
+        _ => Err(Error::new_err(format!(
+            "road = {road}: must be one ISO 8608 class letter A..H"
+        ))),
+    }
+}
+
 #[pymodule]
 fn _ridelab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Model>()?;
@@ -313,6 +438,7 @@ fn _ridelab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(freqresp, m)?)?;
     m.add_function(wrap_pyfunction!(modes, m)?)?;
     m.add_function(wrap_pyfunction!(rms, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add("Error", m.py().get_type::<Error>())?;
     Ok(())
 }

@@ -130,3 +130,30 @@ def test_to_control_round_trips_when_python_control_is_there():
     c = sys.to_control()
     np.testing.assert_array_equal(np.asarray(c.A), sys.A)
     assert isinstance(c, control.StateSpace)
+
+
+def test_sweep_equals_the_cli_sweep():
+    m = ridelab.Model.from_file(str(TABLE1))
+    damping = np.linspace(800.0, 1600.0, 3)
+    spring = [30000.0, 40000.0]
+    got = ridelab.sweep(
+        m,
+        vary={"half_car.front.damping_n_s_per_m": damping, "half_car.front.spring_stiffness_n_per_m": spring},
+        metrics=["peaks", "rms"],
+    )
+    out = pathlib.Path(subprocess.run(["mktemp", "-d"], capture_output=True, text=True).stdout.strip()) / "s.jsonl"
+    subprocess.run(
+        [cli(), "sweep", "--model", str(TABLE1), "--metrics", "peaks,rms",
+         "--vary", "half_car.front.damping_n_s_per_m=800:1600:3",
+         "--vary", "half_car.front.spring_stiffness_n_per_m=30000:40000:2", "--out", str(out)],
+        check=True, capture_output=True,
+    )
+    rows = [json.loads(line) for line in out.read_text().splitlines()]
+    assert len(rows) == 6 == len(got["half_car.front.damping_n_s_per_m"])
+    numeric = [k for k in rows[0] if k != "design_index" and isinstance(rows[0][k], float)]
+    assert "peak_pitch_accel_per_road_front" in numeric and "comfort_wk_rms_m_s2" in numeric
+    for r in rows:
+        k = r["design_index"]
+        for name in numeric:
+            # the same library, the same grid: the same numbers
+            assert got[name][k] == r[name], (k, name)
