@@ -124,12 +124,24 @@ def test_rms_equals_the_cli_json():
         assert got[r["output"]] == r["rms"]
 
 
-def test_to_control_round_trips_when_python_control_is_there():
+def test_to_control_agrees_with_python_control():
     control = pytest.importorskip("control")
-    sys = ridelab.StateSpace(-np.eye(2), np.ones((2, 1)), np.ones((1, 2)), np.zeros((1, 1)))
+    damped_tyre = json.dumps({"name": "q", "quarter_car": {
+        "sprung_mass_kg": 300.0, "unsprung_mass_kg": 40.0, "spring_stiffness_n_per_m": 20000.0,
+        "damping_n_s_per_m": 1500.0, "tyre_stiffness_n_per_m": 200000.0,
+        "tyre_damping_n_s_per_m": 200.0}})
+    with pytest.raises(ridelab.Error, match="E is not zero"):
+        ridelab.Model.from_json(damped_tyre).state_space().to_control()
+    sys = ridelab.Model.from_file(str(TABLE1)).state_space("coupled")
     c = sys.to_control()
-    np.testing.assert_array_equal(np.asarray(c.A), sys.A)
     assert isinstance(c, control.StateSpace)
+    np.testing.assert_array_equal(np.asarray(c.A), sys.A)
+    f = np.array([0.3, 1.2, 9.0])
+    H = ridelab.freqresp(sys, f)
+    for k, fk in enumerate(f):
+        want = np.asarray(c(2j * np.pi * fk)).reshape(len(sys.outputs), len(sys.inputs))
+        # python-control solves its own (jωI − A) x = B: two LU routes, 1e-10 of the largest |H|
+        assert np.max(np.abs(H[k] - want)) <= 1e-10 * np.max(np.abs(want))
 
 
 def test_sweep_equals_the_cli_sweep():
