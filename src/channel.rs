@@ -1,5 +1,6 @@
 //! Named signals: the inputs, outputs and states that every layer (model, lti, analysis, report)
 //! refers to by name rather than by index.
+#![deny(missing_docs)]
 
 use std::borrow::Cow;
 
@@ -12,12 +13,16 @@ pub type Label = Cow<'static, str>;
 /// A named signal with its SI unit, e.g. `body_accel` in `m/s^2`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Channel {
+    /// The name a channel is selected by (`body_accel`).
     pub name: Label,
+    /// SI unit (`m/s^2`; `-` for a dimensionless or unnamed channel).
     pub unit: Label,
+    /// One line saying what it is.
     pub description: Label,
 }
 
 impl Channel {
+    /// A channel from its name, unit and description.
     pub fn new(
         name: impl Into<Label>,
         unit: impl Into<Label>,

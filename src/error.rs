@@ -1,5 +1,6 @@
 //! The library's one error type. Every variant says what was wrong in words a user can act on;
 //! the CLI maps [`Error::is_user_error`] to exit code 2.
+#![deny(missing_docs)]
 
 use std::path::PathBuf;
 
@@ -9,33 +10,51 @@ pub enum Error {
     /// A model-file value broke a rule: names the file, the field path, the value and the rule.
     #[error("{file}: {field} = {value}: {rule}")]
     InvalidField {
+        /// The file (or where the model came from).
         file: String,
+        /// The dotted field path.
         field: String,
+        /// The value given.
         value: String,
+        /// The rule it broke.
         rule: String,
     },
     /// The model file is not valid JSON or does not have the documented shape.
     #[error("{file}: {message}")]
-    Parse { file: String, message: String },
+    Parse {
+        /// The file.
+        file: String,
+        /// What is wrong, with the field path.
+        message: String,
+    },
     /// A command-line or API argument broke a rule.
     #[error("{name} = {value}: {rule}")]
     InvalidArgument {
+        /// The argument's name (option, field or matrix).
         name: String,
+        /// The value given.
         value: String,
+        /// The rule it broke.
         rule: String,
     },
     /// A channel name that the model does not have.
     #[error("unknown {kind} '{name}' (available: {available})")]
     UnknownChannel {
+        /// "input" or "output".
         kind: &'static str,
+        /// The name asked for.
         name: String,
+        /// The names there are.
         available: String,
     },
     /// A design name the model does not offer.
     #[error("unknown design '{name}' for a {vehicle} (available: {available})")]
     UnknownDesign {
+        /// The name asked for.
         name: String,
+        /// The kind of vehicle.
         vehicle: &'static str,
+        /// The designs there are.
         available: String,
     },
     /// A frequency of the grid lies on a pole: the response is infinite there.
@@ -44,8 +63,11 @@ pub enum Error {
          the response is infinite there; move the grid point"
     )]
     PoleOnGrid {
+        /// The grid frequency, Hz.
         freq_hz: f64,
+        /// The pole's real part, rad/s.
         pole_re: f64,
+        /// The pole's imaginary part, rad/s.
         pole_im: f64,
     },
     /// A legal model that double precision cannot solve to the promised accuracy (the user can
@@ -62,13 +84,20 @@ pub enum Error {
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {
+        /// The file or directory.
         path: PathBuf,
+        /// What the system said.
         #[source]
         source: std::io::Error,
     },
     /// A plot could not be drawn.
     #[error("plot '{name}': {message}")]
-    Plot { name: String, message: String },
+    Plot {
+        /// The plot's name.
+        name: String,
+        /// What went wrong.
+        message: String,
+    },
 }
 
 impl Error {
@@ -77,6 +106,7 @@ impl Error {
         !matches!(self, Error::Numerical(_) | Error::Plot { .. })
     }
 
+    /// A failed read or write of `path`.
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),
@@ -98,6 +128,7 @@ impl Error {
     }
 }
 
+/// ridelab's result type.
 pub type Result<T> = std::result::Result<T, Error>;
 
 /// `text` with every long decimal number in short scientific form (`1e300`, not 301 digits), as

@@ -54,12 +54,19 @@ impl Hold {
 /// for FOH `Γ0 u_k + Γ1 (u_{k+1} − u_k)`; Γ1 = 0 for ZOH, Γ2 = Γ3 = 0 unless cubic.
 #[derive(Debug, Clone)]
 pub struct Discretized {
+    /// The step h, s.
     pub step_s: f64,
+    /// How the input is held over a step.
     pub hold: Hold,
+    /// Φ = e^{Ah}.
     pub phi: Mat<f64>,
+    /// Γ0: the input's value at the step start.
     pub gamma0: Mat<f64>,
+    /// Γ1: its linear term (FOH and cubic).
     pub gamma1: Mat<f64>,
+    /// Γ2: its quadratic term (cubic only).
     pub gamma2: Mat<f64>,
+    /// Γ3: its cubic term (cubic only).
     pub gamma3: Mat<f64>,
 }
 
@@ -76,6 +83,7 @@ pub struct DiscreteStep {
 }
 
 impl DiscreteStep {
+    /// The row-major copy of `d`.
     pub fn new(d: &Discretized) -> Self {
         let (n, m, order) = (d.phi.nrows(), d.gamma0.ncols(), d.hold.order());
         let mut gamma = Vec::with_capacity(order * n * m);

@@ -24,6 +24,7 @@ pub const MODAL_CONDITION_LIMIT: f64 = 1e6;
 /// were not repaired gave 1e-6 to 1e-3.
 pub const MODAL_RESIDUAL_LIMIT: f64 = 1e-12;
 
+/// The eigen-decomposition A V = V Λ with the evidence that it holds.
 #[derive(Debug, Clone)]
 pub struct Eigen {
     /// Eigenvalues in faer's (Schur) order; conjugate pairs adjacent.

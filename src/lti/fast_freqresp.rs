@@ -22,13 +22,16 @@ pub use crate::lti::eigen::MODAL_CONDITION_LIMIT;
 pub enum ResponsePath {
     /// Modal if well conditioned and cheaper, else Hessenberg.
     Auto,
+    /// Diagonalised A: O(n) per frequency and output-input pair (gated by κ(V) and residuals).
     Modal,
+    /// Upper Hessenberg A: one O(n²) solve per frequency, any A.
     Hessenberg,
     /// The reference: a dense complex LU per frequency.
     Lu,
 }
 
 impl ResponsePath {
+    /// The path's name as the CLI and JSON spell it.
     pub fn name(self) -> &'static str {
         match self {
             ResponsePath::Auto => "auto",
@@ -51,7 +54,9 @@ pub enum Threads {
 /// A factorised system, ready to be evaluated on any grid.
 #[derive(Debug, Clone)]
 pub enum ResponsePlan {
+    /// By the modal form.
     Modal(ModalForm),
+    /// By the Hessenberg form.
     Hessenberg(HessenbergForm),
 }
 
@@ -97,6 +102,7 @@ impl ResponsePlan {
         }
     }
 
+    /// The path this plan evaluates by.
     pub fn path(&self) -> ResponsePath {
         match self {
             ResponsePlan::Modal(_) => ResponsePath::Modal,

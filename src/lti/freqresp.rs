@@ -19,8 +19,11 @@ use crate::lti::state_space::StateSpace;
 /// `ridelab freqresp --format json`.
 #[derive(Debug, Clone)]
 pub struct FrequencyResponse {
+    /// The grid, Hz.
     pub freq_hz: Vec<f64>,
+    /// The inputs, in the order of the last index.
     pub inputs: Vec<Channel>,
+    /// The outputs, in the order of the middle index.
     pub outputs: Vec<Channel>,
     /// How it was computed and the evidence that it is accurate.
     pub accuracy: ResponseAccuracy,
@@ -68,6 +71,7 @@ impl Serialize for FrequencyResponse {
 /// Which path computed a response, and its accuracy evidence.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct ResponseAccuracy {
+    /// The path that computed the response.
     pub path: ResponsePath,
     /// LU: max over the grid of ‖(jωI − A) X − B‖ / (‖jωI − A‖ ‖X‖ + ‖B‖) (max-norms).
     /// Modal: max|AV − VΛ| / (max|A| max|V|). Hessenberg: max|A(Qx) − Q(Hx)| / (max|A| max|x|)

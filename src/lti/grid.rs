@@ -8,7 +8,9 @@ use crate::error::{Error, Result};
 /// How points are spread between `fmin` and `fmax`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Spacing {
+    /// Evenly spaced.
     Linear,
+    /// Evenly spaced in log f.
     Log,
 }
 
@@ -89,10 +91,12 @@ impl FrequencyGrid {
         Ok(grid)
     }
 
+    /// `points` evenly spaced frequencies, Hz (0 allowed).
     pub fn linear(fmin_hz: f64, fmax_hz: f64, points: usize) -> Result<Self> {
         Self::spaced(fmin_hz, fmax_hz, points, Spacing::Linear)
     }
 
+    /// `points` logarithmically spaced frequencies, Hz (fmin_hz > 0).
     pub fn log(fmin_hz: f64, fmax_hz: f64, points: usize) -> Result<Self> {
         Self::spaced(fmin_hz, fmax_hz, points, Spacing::Log)
     }
@@ -186,10 +190,12 @@ impl FrequencyGrid {
         self.rad_s.as_deref().unwrap_or(&self.freq_hz)
     }
 
+    /// How many frequencies.
     pub fn len(&self) -> usize {
         self.freq_hz.len()
     }
 
+    /// Never true for a grid that was built (grids hold at least one point).
     pub fn is_empty(&self) -> bool {
         self.freq_hz.is_empty()
     }

@@ -73,6 +73,8 @@ pub struct HessenbergWork {
 }
 
 impl HessenbergForm {
+    /// Reduces A to upper Hessenberg form H = Qᵀ A Q (B and C carried along), with the
+    /// reduction's residual as evidence.
     pub fn new(sys: &StateSpace) -> Result<HessenbergForm> {
         let n = sys.n_states();
         let (ny, nu) = (sys.outputs.len(), sys.inputs.len());
@@ -183,6 +185,7 @@ impl HessenbergForm {
         })
     }
 
+    /// Scratch for one thread's solves (allocated once, reused per frequency).
     pub fn workspace(&self) -> HessenbergWork {
         let n = self.n;
         HessenbergWork {

@@ -15,6 +15,7 @@ use crate::error::{Error, Result};
 /// X with its accuracy evidence.
 #[derive(Debug, Clone)]
 pub struct LyapunovSolution {
+    /// The solution X of A X + X Aᵀ + Q = 0.
     pub x: Mat<f64>,
     /// ‖A X + X Aᵀ + Q‖_F / (2 ‖A‖_F ‖X‖_F + ‖Q‖_F).
     pub relative_residual: f64,

@@ -1,5 +1,6 @@
 //! Linear time-invariant systems: state space with named channels, feedback, frequency grids and
 //! frequency responses. Physical models come from `model`; interpretation lives in `analysis`.
+#![deny(missing_docs)]
 
 pub mod condition;
 pub mod damp;
@@ -51,7 +52,9 @@ pub(crate) fn row_major(mat: &faer::Mat<f64>) -> Vec<f64> {
 /// A complex number as JSON `{"re": .., "im": ..}`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ComplexValue {
+    /// Real part.
     pub re: f64,
+    /// Imaginary part.
     pub im: f64,
 }
 

@@ -46,6 +46,8 @@ pub struct ModalForm {
 const REAL_TOL: f64 = 1e-12;
 
 impl ModalForm {
+    /// The modal form from a fresh eigen-decomposition of A (refused when it cannot vouch for
+    /// itself: κ(V), residual).
     pub fn new(sys: &StateSpace) -> Result<ModalForm> {
         ModalForm::from_eigen(sys, &Eigen::of_system(sys)?)
     }
@@ -233,14 +235,17 @@ impl ModalForm {
         2 * self.n_states() * MODAL_CHUNK
     }
 
+    /// How many states (modes).
     pub fn n_states(&self) -> usize {
         2 * self.pair_poles.len() + self.real_poles.len()
     }
 
+    /// How many outputs.
     pub fn n_outputs(&self) -> usize {
         self.n_out
     }
 
+    /// How many inputs.
     pub fn n_inputs(&self) -> usize {
         self.n_in
     }

@@ -16,7 +16,9 @@ use crate::lti::state_space::StateSpace;
 /// A similarity `x = T z`, with its inverse.
 #[derive(Debug, Clone)]
 pub struct Similarity {
+    /// T (x = T z).
     pub t: Mat<f64>,
+    /// T⁻¹.
     pub t_inv: Mat<f64>,
     /// The undamped frequencies Ω, rad/s.
     pub omega_rad_s: Vec<f64>,

@@ -11,6 +11,7 @@ use crate::lti::{freqresp, StateSpace};
 /// σ₁ ≥ σ₂ ≥ … of H at every grid frequency.
 #[derive(Debug, Clone, Serialize)]
 pub struct SingularValues {
+    /// The grid, Hz.
     pub freq_hz: Vec<f64>,
     /// `[frequency][k]`, min(outputs, inputs) values each, non-increasing, in output units per
     /// input unit (the channels should share units for the envelope to mean something).

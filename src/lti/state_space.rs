@@ -286,6 +286,7 @@ impl StateSpace {
         Ok(ss)
     }
 
+    /// The position of the input named `name`, or an error listing the inputs.
     pub fn input_index(&self, name: &str) -> Result<usize> {
         self.inputs
             .iter()
@@ -297,6 +298,7 @@ impl StateSpace {
             })
     }
 
+    /// The position of the output named `name`, or an error listing the outputs.
     pub fn output_index(&self, name: &str) -> Result<usize> {
         self.outputs
             .iter()

@@ -23,18 +23,26 @@ pub const MAX_POLYNOMIAL_DEGREE: usize = 12;
 /// H(s) = gain · Π(s − z) / Π(s − p) of one channel.
 #[derive(Debug, Clone, Serialize)]
 pub struct TransferFunction {
+    /// The input's name.
     pub input: String,
+    /// The output's name.
     pub output: String,
+    /// Output unit per input unit.
     pub unit: String,
+    /// H(s) ≡ 0 (no zeros or poles listed).
     pub identically_zero: bool,
+    /// The gain of the zero–pole–gain form.
     pub gain: f64,
+    /// Finite zeros, rad/s.
     pub zeros: Vec<ComplexValue>,
+    /// Poles, rad/s (cancelled ones removed).
     pub poles: Vec<ComplexValue>,
     /// Pole-zero pairs removed as cancelling (uncontrollable or unobservable modes).
     pub cancelled_pairs: usize,
     /// Coefficients in descending powers of s (absent above [`MAX_POLYNOMIAL_DEGREE`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub numerator: Option<Vec<f64>>,
+    /// Denominator coefficients in descending powers of s (monic).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub denominator: Option<Vec<f64>>,
 }
