@@ -20,10 +20,15 @@ use crate::model::mechanical::{actuator_channel, MechanicalSystem, OutputDef};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Corner {
+    /// Wheel, hub and axle mass on this axle, kg.
     pub unsprung_mass_kg: f64,
+    /// Suspension spring, N/m.
     pub spring_stiffness_n_per_m: f64,
+    /// Suspension damper, N s/m (0 allowed).
     pub damping_n_s_per_m: f64,
+    /// Tyre vertical stiffness, N/m.
     pub tyre_stiffness_n_per_m: f64,
+    /// Tyre damping, N s/m (default 0).
     #[serde(default)]
     pub tyre_damping_n_s_per_m: f64,
 }
@@ -32,11 +37,17 @@ pub struct Corner {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct HalfCar {
+    /// Sprung (body) mass M_g, kg.
     pub body_mass_kg: f64,
+    /// Body pitch inertia J_φ about the CG, kg m².
     pub pitch_inertia_kg_m2: f64,
+    /// a: CG to the front axle, m.
     pub cg_to_front_axle_m: f64,
+    /// b: CG to the rear axle, m.
     pub cg_to_rear_axle_m: f64,
+    /// The front axle's suspension and tyre.
     pub front: Corner,
+    /// The rear axle's suspension and tyre.
     pub rear: Corner,
     /// Gain g of the dual-damper controller F_uf = −F_ur = g φ''; default K_c.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -56,12 +67,14 @@ pub enum HalfCarDesign {
 }
 
 impl HalfCarDesign {
+    /// Every design, in the report's order.
     pub const ALL: [HalfCarDesign; 3] = [
         HalfCarDesign::Coupled,
         HalfCarDesign::DualDamper,
         HalfCarDesign::IdealDecoupled,
     ];
 
+    /// The name the CLI and model files use.
     pub fn name(self) -> &'static str {
         match self {
             HalfCarDesign::Coupled => "coupled",
@@ -70,6 +83,7 @@ impl HalfCarDesign {
         }
     }
 
+    /// The label plots and tables print (with Zhang's equation numbers).
     pub fn label(self) -> &'static str {
         match self {
             HalfCarDesign::Coupled => "coupled (eqs. 2-5)",
@@ -100,6 +114,7 @@ impl FromStr for HalfCarDesign {
 }
 
 impl HalfCar {
+    /// a + b, m.
     pub fn wheelbase_m(&self) -> f64 {
         self.cg_to_front_axle_m + self.cg_to_rear_axle_m
     }

@@ -14,11 +14,17 @@ use crate::error::{Error, Result};
 /// derive C, D and the input-rate term E exactly.
 #[derive(Debug, Clone)]
 pub struct OutputDef {
+    /// The output's name and unit.
     pub channel: Channel,
+    /// Coefficients on q (one per DOF).
     pub disp: Vec<f64>,
+    /// Coefficients on q'.
     pub vel: Vec<f64>,
+    /// Coefficients on q''.
     pub accel: Vec<f64>,
+    /// Coefficients on u (one per input).
     pub input: Vec<f64>,
+    /// Coefficients on u'.
     pub input_rate: Vec<f64>,
 }
 
@@ -34,22 +40,27 @@ impl OutputDef {
             input_rate: vec![0.0; n_inputs],
         }
     }
+    /// Adds `row` to the coefficients on q.
     pub fn on_disp(mut self, row: &[f64]) -> Self {
         self.disp.copy_from_slice(row);
         self
     }
+    /// Adds `row` to the coefficients on q'.
     pub fn on_vel(mut self, row: &[f64]) -> Self {
         self.vel.copy_from_slice(row);
         self
     }
+    /// Adds `row` to the coefficients on q''.
     pub fn on_accel(mut self, row: &[f64]) -> Self {
         self.accel.copy_from_slice(row);
         self
     }
+    /// Adds `row` to the coefficients on u.
     pub fn on_input(mut self, row: &[f64]) -> Self {
         self.input.copy_from_slice(row);
         self
     }
+    /// Adds `row` to the coefficients on u'.
     pub fn on_input_rate(mut self, row: &[f64]) -> Self {
         self.input_rate.copy_from_slice(row);
         self
@@ -62,21 +73,31 @@ impl OutputDef {
 /// (K_i = the force's direction in q, C_i = 0): one mechanism serves both.
 #[derive(Debug, Clone)]
 pub struct MechanicalSystem {
+    /// The generalised coordinates q.
     pub dofs: Vec<Channel>,
+    /// The inputs u (road displacements, m, or forces, N).
     pub inputs: Vec<Channel>,
+    /// The outputs, as coefficients on q, q', q'', u, u'.
     pub outputs: Vec<OutputDef>,
+    /// M (n x n).
     pub mass: Mat<f64>,
+    /// C (n x n).
     pub damping: Mat<f64>,
+    /// K (n x n).
     pub stiffness: Mat<f64>,
+    /// K_i (n x inputs).
     pub input_stiffness: Mat<f64>,
+    /// C_i (n x inputs).
     pub input_damping: Mat<f64>,
 }
 
 impl MechanicalSystem {
+    /// How many DOFs.
     pub fn n_dofs(&self) -> usize {
         self.dofs.len()
     }
 
+    /// How many inputs.
     pub fn n_inputs(&self) -> usize {
         self.inputs.len()
     }

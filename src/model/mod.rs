@@ -1,5 +1,6 @@
 //! Physical models: the model file, vehicles (quarter car, half car and its designs) and the
 //! second-order mechanical form they share. State space and everything downstream live in `lti`.
+#![deny(missing_docs)]
 
 pub mod file;
 pub mod half_car;
@@ -25,32 +26,43 @@ pub const ZHANG2016_JSON: &str = include_str!("../../data/zhang2016_table1.json"
 /// the mode kind it stands for when it carries the most energy of its group.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModalCoordinate {
+    /// The displacement output that reads the coordinate.
     pub output: &'static str,
+    /// The inertia weighing its kinetic energy (kg or kg m²).
     pub inertia: f64,
+    /// Its group ("body" or "wheel").
     pub group: &'static str,
+    /// The mode kind it names (e.g. "body_bounce").
     pub kind: &'static str,
 }
 
 /// A vehicle described by a model file.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Vehicle {
+    /// A 2-DOF quarter car.
     QuarterCar(QuarterCar),
+    /// A 4-DOF half car (bounce, pitch, two wheels).
     HalfCar(HalfCar),
 }
 
 /// A parsed, validated model file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model {
+    /// The model's name (the file's `name`, or the file name).
     pub name: String,
+    /// Where the numbers come from (a paper, a table).
     pub source: Option<String>,
+    /// Free text.
     pub notes: Option<String>,
     /// Field path → why the value was assumed (the paper does not give it).
     pub assumptions: BTreeMap<String, String>,
+    /// The vehicle and its parameters.
     pub vehicle: Vehicle,
 }
 
 /// Seed 003's half car (`data/thuan_half_car.json`) and seed 002's rig (`data/patil2012_lab_rig.json`).
 pub const THUAN_JSON: &str = include_str!("../../data/thuan_half_car.json");
+/// Seed 002's rig as JSON text.
 pub const PATIL2012_JSON: &str = include_str!("../../data/patil2012_lab_rig.json");
 
 impl Model {
@@ -72,6 +84,7 @@ impl Model {
             .expect("the built-in model is valid")
     }
 
+    /// "quarter car" or "half car".
     pub fn kind(&self) -> &'static str {
         match self.vehicle {
             Vehicle::QuarterCar(_) => "quarter car",

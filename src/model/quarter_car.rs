@@ -13,11 +13,17 @@ use crate::model::mechanical::{actuator_channel, MechanicalSystem, OutputDef};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct QuarterCar {
+    /// Body mass on this corner, kg.
     pub sprung_mass_kg: f64,
+    /// Wheel, hub and axle mass, kg.
     pub unsprung_mass_kg: f64,
+    /// Suspension spring, N/m.
     pub spring_stiffness_n_per_m: f64,
+    /// Suspension damper, N s/m (0 allowed).
     pub damping_n_s_per_m: f64,
+    /// Tyre vertical stiffness, N/m.
     pub tyre_stiffness_n_per_m: f64,
+    /// Tyre damping, N s/m (default 0).
     #[serde(default)]
     pub tyre_damping_n_s_per_m: f64,
 }
@@ -47,6 +53,8 @@ impl QuarterCar {
         StateSpace::from_mechanical(&self.mechanical())
     }
 
+    /// M, C, K and the outputs of the quarter car (unchecked: [`QuarterCar::state_space`]
+    /// validates first).
     pub fn mechanical(&self) -> MechanicalSystem {
         let (ms, mu) = (self.sprung_mass_kg, self.unsprung_mass_kg);
         let (ks, cs) = (self.spring_stiffness_n_per_m, self.damping_n_s_per_m);

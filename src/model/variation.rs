@@ -17,6 +17,7 @@ pub struct ModelTemplate {
 }
 
 impl ModelTemplate {
+    /// The template of `model`; `label` names it in errors.
     pub fn new(model: &Model, label: &str) -> ModelTemplate {
         ModelTemplate {
             doc: model.to_json(),
