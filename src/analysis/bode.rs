@@ -7,13 +7,20 @@ use crate::channel::{ratio_unit, Input, Output};
 use crate::error::{Error, Result};
 use crate::lti::{freqresp, StateSpace};
 
+/// Bode data of one channel on a Hz grid.
 #[derive(Debug, Clone, Serialize)]
 pub struct BodeData {
+    /// The input's name.
     pub input: String,
+    /// The output's name.
     pub output: String,
+    /// Output unit per input unit.
     pub unit: String,
+    /// The grid, Hz.
     pub freq_hz: Vec<f64>,
+    /// |H|, in `unit`.
     pub magnitude: Vec<f64>,
+    /// 20 log10 |H|, dB.
     pub magnitude_db: Vec<f64>,
     /// Unwrapped along the grid (no jumps above 180°), on the branch [`PhaseBranch`] chose.
     pub phase_deg: Vec<f64>,

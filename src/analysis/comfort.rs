@@ -64,6 +64,7 @@ impl Weighting {
         }
     }
 
+    /// The weighting's ISO 2631-1 name.
     pub fn name(self) -> &'static str {
         match self {
             Weighting::Wk => "Wk",

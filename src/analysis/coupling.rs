@@ -17,7 +17,9 @@ pub struct IndexSpec {
     pub key: &'static str,
     /// The output channel it is computed from, per unit `road_front`.
     pub output: &'static str,
+    /// The title plots and tables print.
     pub title: &'static str,
+    /// Its unit per metre of road.
     pub unit: &'static str,
     /// True for RMS a_φ: |H|·X/√2 instead of |H|.
     pub harmonic_rms: bool,
@@ -80,20 +82,27 @@ pub const ZHANG_AMPLITUDE_M: f64 = 0.025;
 /// One index of one design over the grid, with its peak.
 #[derive(Debug, Clone, Serialize)]
 pub struct IndexCurve {
+    /// The index's key (`t_g`, ...).
     pub key: &'static str,
+    /// Its value at every grid frequency.
     pub values: Vec<f64>,
+    /// Its refined peak.
     pub peak: Peak,
 }
 
 /// All six indexes of one design.
 #[derive(Debug, Clone, Serialize)]
 pub struct DesignIndexes {
+    /// The design.
     pub design: HalfCarDesign,
+    /// Its label.
     pub label: &'static str,
+    /// The six indexes.
     pub indexes: Vec<IndexCurve>,
 }
 
 impl DesignIndexes {
+    /// The index with key `key` (every design has all six).
     pub fn curve(&self, key: &str) -> &IndexCurve {
         self.indexes
             .iter()
@@ -107,16 +116,22 @@ impl DesignIndexes {
 pub struct CouplingMetrics {
     /// K_c = (a b M_g − J_φ)/(a + b), kg m.
     pub coupling_coefficient: f64,
+    /// "kg m".
     pub coupling_coefficient_unit: &'static str,
     /// DI = J_φ/(M_g a b); 1 means front and rear are uncoupled.
     pub dynamic_index: f64,
+    /// a + b, m.
     pub wheelbase_m: f64,
+    /// b/L · M_g: the front corner's share of the body, kg.
     pub equivalent_sprung_mass_front_kg: f64,
+    /// a/L · M_g: the rear corner's share, kg.
     pub equivalent_sprung_mass_rear_kg: f64,
+    /// The dual-damper gain g in use, kg m.
     pub dual_damper_gain_kg_m: f64,
 }
 
 impl CouplingMetrics {
+    /// The metrics of `h`.
     pub fn of(h: &HalfCar) -> CouplingMetrics {
         let (msf, msr) = h.equivalent_sprung_masses_kg();
         CouplingMetrics {
@@ -134,6 +149,7 @@ impl CouplingMetrics {
 /// How far the front excitation reaches the rear, per design.
 #[derive(Debug, Clone, Serialize)]
 pub struct RearLeakage {
+    /// The design.
     pub design: HalfCarDesign,
     /// Peak of T_sr = |X_sr / X_if| over the band.
     pub peak_rear_body_transmissibility: Peak,
@@ -146,11 +162,17 @@ pub struct RearLeakage {
 /// Everything the report shows: the three designs' indexes on one grid plus the metrics.
 #[derive(Debug, Clone, Serialize)]
 pub struct DesignComparison {
+    /// The road input excited (the front tyre).
     pub excited_input: &'static str,
+    /// The harmonic amplitude for RMS a_φ, m.
     pub amplitude_m: f64,
+    /// The grid, Hz.
     pub freq_hz: Vec<f64>,
+    /// K_c, DI and the equivalent masses.
     pub metrics: CouplingMetrics,
+    /// Every design's indexes.
     pub designs: Vec<DesignIndexes>,
+    /// How much of the front excitation reaches the rear, per design.
     pub rear_leakage: Vec<RearLeakage>,
 }
 

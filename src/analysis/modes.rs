@@ -22,12 +22,19 @@ use crate::model::{ModalCoordinate, Model};
 /// One coordinate of a mode shape, normalised so the most energetic coordinate is 1 + 0j.
 #[derive(Debug, Clone, Serialize)]
 pub struct ShapeComponent {
+    /// The coordinate (a displacement output).
     pub coordinate: String,
+    /// Its unit (m or rad).
     pub unit: String,
+    /// |component|.
     pub amplitude: f64,
+    /// Its phase against the most energetic coordinate, degrees.
     pub phase_deg: f64,
+    /// Real part.
     pub re: f64,
+    /// Imaginary part.
     pub im: f64,
+    /// Its share of the mode's kinetic energy (the shares sum to 1).
     pub energy_fraction: f64,
 }
 
@@ -36,19 +43,26 @@ pub struct ShapeComponent {
 pub struct PitchCentre {
     /// Distance from the centre of mass, positive rearward (x(s) = x_g + s φ).
     pub from_cg_rearward_m: f64,
+    /// Distance behind the front axle, m.
     pub from_front_axle_m: f64,
     /// 0 = front axle, 1 = rear axle.
     pub fraction_of_wheelbase: f64,
+    /// In words (ahead of the front axle, between the axles, behind the rear axle).
     pub location: &'static str,
 }
 
 /// One mode: a conjugate pair of eigenvalues (or a real pole) with its shape.
 #[derive(Debug, Clone, Serialize)]
 pub struct Mode {
+    /// |λ| / 2π.
     pub natural_freq_hz: f64,
+    /// |λ|.
     pub natural_freq_rad_s: f64,
+    /// Im λ / 2π.
     pub damped_freq_hz: f64,
+    /// Im λ.
     pub damped_freq_rad_s: f64,
+    /// −Re λ / |λ|.
     pub damping_ratio: f64,
     /// −1/Re λ, s; absent for a mode that does not decay (undamped or unstable).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -57,8 +71,11 @@ pub struct Mode {
     pub eigenvalue: ComplexValue,
     /// False for a real (overdamped) pole.
     pub oscillatory: bool,
+    /// The name of the motion (body_bounce, body_pitch, front_wheel_hop, ...).
     pub kind: String,
+    /// The shape over the modal coordinates.
     pub shape: Vec<ShapeComponent>,
+    /// The body's node along the wheelbase (half car, a mode that pitches).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pitch_centre: Option<PitchCentre>,
     /// ‖A v − λ v‖ / (‖A‖ ‖v‖): accuracy evidence for the eigenpair.
@@ -244,8 +261,11 @@ fn permutations(n: usize) -> Vec<Vec<usize>> {
 /// The damped and undamped modes of one design.
 #[derive(Debug, Clone, Serialize)]
 pub struct DesignModes {
+    /// The design's name.
     pub design: String,
+    /// Its damped modes, by natural frequency.
     pub modes: Vec<Mode>,
+    /// The modes of the same car without damping.
     pub undamped_modes: Vec<UndampedMode>,
 }
 
@@ -309,8 +329,11 @@ pub fn undamped_modes(model: &Model, design: Option<&str>) -> Result<Vec<Undampe
 /// A mode of the undamped system (K φ = ω² M φ); its shape is real.
 #[derive(Debug, Clone, Serialize)]
 pub struct UndampedMode {
+    /// ω / 2π.
     pub natural_freq_hz: f64,
+    /// ω.
     pub natural_freq_rad_s: f64,
+    /// The name of the motion.
     pub kind: String,
     /// In the order of [`Model::modal_coordinates`].
     pub shape: Vec<f64>,

@@ -39,8 +39,11 @@ const WG: [f64; 4] = [
 /// Result of an integration: values and estimated absolute errors, per component.
 #[derive(Debug, Clone)]
 pub struct Quadrature {
+    /// The integral of each component.
     pub values: Vec<f64>,
+    /// Its estimated absolute error.
     pub abs_errors: Vec<f64>,
+    /// Integrand evaluations used.
     pub evaluations: usize,
 }
 

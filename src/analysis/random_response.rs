@@ -36,8 +36,11 @@ pub enum Tracks {
 /// A road at a speed, and how it reaches the inputs.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct RoadExcitation {
+    /// The road's spectrum.
     pub road: RoadSpectrum,
+    /// Vehicle speed, m/s.
     pub speed_m_s: f64,
+    /// How the road reaches the inputs.
     pub tracks: Tracks,
     /// Wheelbase for the one-track delay (half car), m.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -56,11 +59,16 @@ impl RoadExcitation {
 /// RMS of one output (`rms` is absent with a `reason` when it is infinite).
 #[derive(Debug, Clone, Serialize)]
 pub struct OutputRms {
+    /// The output's name.
     pub output: String,
+    /// Its unit.
     pub unit: String,
+    /// The RMS, in `unit`; None when the route could not vouch for it (see `reason`).
     pub rms: Option<f64>,
+    /// Why there is no RMS.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub reason: Option<String>,
+    /// Tyre loads: RMS / static load (above 1/3 the tyre may lift off).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rms_fraction_of_static_load: Option<f64>,
 }
@@ -68,28 +76,37 @@ pub struct OutputRms {
 /// ISO 2631-1 weighted values and the comfort label.
 #[derive(Debug, Clone, Serialize)]
 pub struct Comfort {
+    /// "iso2631" or "none".
     pub weighting: &'static str,
     /// Wk-weighted RMS body acceleration, m/s².
     pub body_accel_wk_rms_m_s2: f64,
     /// We-weighted RMS pitch acceleration, rad/s² (half car).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pitch_accel_we_rms_rad_s2: Option<f64>,
+    /// The pitch factor of the combination, m/rad.
     pub k_pitch_m_per_rad: f64,
     /// a_v = √(a_wk² + (k_pitch·a_we)²), m/s².
     pub combined_m_s2: f64,
+    /// ISO 2631-1 Annex C's comfort words for a_v.
     pub label: String,
+    /// How to read the label.
     pub note: &'static str,
 }
 
 /// Everything an RMS run produces.
 #[derive(Debug, Clone, Serialize)]
 pub struct RmsResult {
+    /// The route: "lyapunov" or "spectral".
     pub method: &'static str,
+    /// Every output's RMS.
     pub outputs: Vec<OutputRms>,
+    /// ISO 2631-1 comfort, when the system has the body outputs it needs.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub comfort: Option<Comfort>,
+    /// Lyapunov route: ‖A X + X Aᵀ + Q‖ relative to its terms.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub lyapunov_relative_residual: Option<f64>,
+    /// Spectral route: the integration's relative tolerance.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub integration_relative_tolerance: Option<f64>,
     /// κ₁(V) when the Lyapunov equation was solved in modal coordinates.
@@ -115,6 +132,7 @@ impl RmsResult {
         r
     }
 
+    /// The RMS of the output named `output` (None if absent or refused).
     pub fn rms(&self, output: &str) -> Option<f64> {
         self.outputs
             .iter()

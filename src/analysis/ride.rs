@@ -21,7 +21,9 @@ pub const STUDY_TOLERANCE: f64 = 1e-7;
 pub enum Method {
     /// Lyapunov when it is exact (w = 2, no front/rear correlation), spectral otherwise.
     Auto,
+    /// The exact Lyapunov covariance (w = 2 only).
     Lyapunov,
+    /// Adaptive integration of the output PSD (any waviness, correlated tracks).
     Spectral,
 }
 
@@ -86,32 +88,49 @@ pub fn require_decaying(model: &Model, sys: &StateSpace, poles: &[c64]) -> Resul
 /// One row of the study table.
 #[derive(Debug, Clone, Serialize)]
 pub struct RideRow {
+    /// The design.
     pub design: String,
+    /// ISO 8608 class.
     pub road_class: char,
+    /// Speed, m/s.
     pub speed_m_s: f64,
+    /// The RMS of every output and the comfort values.
     pub result: RmsResult,
 }
 
 /// PSD curves of one output for every design (class C, 20 m/s, one track).
 #[derive(Debug, Clone, Serialize)]
 pub struct PsdCurves {
+    /// The output.
     pub output: String,
+    /// The PSD's unit (the output's unit squared per Hz).
     pub unit: String,
+    /// ISO 8608 class.
     pub road_class: char,
+    /// Speed, m/s.
     pub speed_m_s: f64,
+    /// The grid, Hz.
     pub freq_hz: Vec<f64>,
+    /// (design, one-sided PSD on the grid) for every design.
     pub designs: Vec<(String, Vec<f64>)>,
 }
 
+/// The ride study of a model: RMS and comfort over roads A–D and three speeds, and PSDs.
 #[derive(Debug, Clone, Serialize)]
 pub struct RideStudy {
+    /// How the road reaches the wheels.
     pub tracks: Tracks,
+    /// The speeds, m/s.
     pub speeds_m_s: Vec<f64>,
+    /// One row per design, class and speed.
     pub rows: Vec<RideRow>,
+    /// PSDs of the comfort outputs (class C, 20 m/s).
     pub psd: Vec<PsdCurves>,
 }
 
+/// The road classes of the ride study.
 pub const STUDY_CLASSES: [char; 4] = ['A', 'B', 'C', 'D'];
+/// Its speeds, m/s.
 pub const STUDY_SPEEDS_M_S: [f64; 3] = [10.0, 20.0, 30.0];
 
 /// Every design on roads A–D at 10, 20, 30 m/s. RMS is linear in √G_d(n0), so each (design,

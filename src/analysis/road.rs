@@ -25,7 +25,9 @@ pub struct RoadSpectrum {
     pub class: Option<char>,
     /// G_d(n0), m³.
     pub gd_n0_m3: f64,
+    /// w in G_d(n) = G_d(n0) (n/n0)^-w (ISO 8608: 2).
     pub waviness: f64,
+    /// The reference spatial frequency n0, cycles/m (ISO 8608: 0.1).
     pub n0_cycles_per_m: f64,
 }
 
@@ -63,6 +65,7 @@ impl RoadSpectrum {
         .with_waviness(waviness)
     }
 
+    /// The same road with waviness w (1 ≤ w ≤ 4).
     pub fn with_waviness(mut self, w: f64) -> Result<RoadSpectrum> {
         if !(w.is_finite() && (1.0..=4.0).contains(&w)) {
             return Err(Error::argument(

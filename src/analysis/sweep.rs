@@ -29,16 +29,28 @@ use crate::time::metrics::{
 pub enum Variation {
     /// `count` values from `start` to `stop` inclusive (a grid axis).
     Grid {
+        /// The dotted model key.
         key: String,
+        /// The first value.
         start: f64,
+        /// The last value.
         stop: f64,
+        /// How many values.
         count: usize,
     },
     /// A range for Latin-hypercube sampling.
-    Range { key: String, lo: f64, hi: f64 },
+    Range {
+        /// The dotted model key.
+        key: String,
+        /// The lower end.
+        lo: f64,
+        /// The upper end.
+        hi: f64,
+    },
 }
 
 impl Variation {
+    /// The dotted model key it varies.
     pub fn key(&self) -> &str {
         match self {
             Variation::Grid { key, .. } | Variation::Range { key, .. } => key,
@@ -138,17 +150,22 @@ pub fn shard_range(total: usize, k: usize, n: usize) -> Result<Range<usize>> {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum Cell {
+    /// A count or index.
     Int(usize),
+    /// A number in the column's unit.
     Num(f64),
+    /// A label (a mode kind).
     Text(String),
 }
 
 /// One named column of a design's row.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Column {
+    /// The column's name (CSV header without the unit).
     pub name: String,
     /// SI unit, `"1"` for ratios, `""` for labels and indices.
     pub unit: String,
+    /// This design's value.
     pub value: Cell,
 }
 
@@ -163,13 +180,18 @@ fn col(name: impl Into<String>, unit: &str, value: Cell) -> Column {
 /// Which metric groups a sweep computes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct MetricSet {
+    /// Natural frequencies, damping ratios and kinds of the modes.
     pub modes: bool,
+    /// Transmissibility peaks and where they are.
     pub peaks: bool,
+    /// Random-road RMS and ISO 2631-1 comfort.
     pub rms: bool,
+    /// Zhang's coupling indexes (half car).
     pub coupling: bool,
 }
 
 impl MetricSet {
+    /// Every frequency-domain group.
     pub const ALL: MetricSet = MetricSet {
         modes: true,
         peaks: true,
@@ -181,11 +203,13 @@ impl MetricSet {
 /// What each design is evaluated on.
 #[derive(Debug, Clone)]
 pub struct MetricOptions {
+    /// Which groups.
     pub metrics: MetricSet,
     /// Grid for the transmissibility peaks (the peak is the largest grid value).
     pub freq_hz: Vec<f64>,
     /// Road and speed for the RMS metrics (exact Lyapunov route; half car: independent tracks).
     pub road: RoadSpectrum,
+    /// Speed for the RMS metrics, m/s.
     pub speed_m_s: f64,
     /// Time-domain metrics (RMS and peak of simulated outputs), when asked for.
     pub time: Option<TimeMetricOptions>,
@@ -382,10 +406,15 @@ fn time_columns(
 /// A sweep: a model, the keys it varies and the design points.
 #[derive(Debug, Clone)]
 pub struct Sweep {
+    /// The model every design is a variant of.
     pub template: ModelTemplate,
+    /// The varied keys, in the order of each point's values.
     pub keys: Vec<String>,
+    /// One value per key for every design.
     pub points: Vec<Vec<f64>>,
+    /// The design evaluated (None: the default).
     pub design: Option<String>,
+    /// What each design is evaluated on.
     pub options: MetricOptions,
 }
 
@@ -394,14 +423,20 @@ pub struct Sweep {
 pub enum Outcome {
     /// Index, varied values and metric columns.
     Done {
+        /// The design's index in the sweep.
         index: usize,
+        /// Its values of the varied keys.
         values: Vec<f64>,
+        /// Its metric columns.
         row: Vec<Column>,
     },
     /// A point whose model or analysis was refused, with the reason.
     Invalid {
+        /// The design's index in the sweep.
         index: usize,
+        /// Its values of the varied keys.
         values: Vec<f64>,
+        /// Why it was refused.
         reason: String,
     },
 }

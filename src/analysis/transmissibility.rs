@@ -31,7 +31,9 @@ pub fn harmonic_rms(magnitude: &[f64], amplitude: f64) -> Vec<f64> {
 /// The largest value of a curve and where it occurs.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Peak {
+    /// The largest value.
     pub value: f64,
+    /// Where it is, Hz.
     pub freq_hz: f64,
 }
 
