@@ -24,11 +24,17 @@ pub enum SemiActiveRule {
 /// as `F = −c v_rel` with `c ∈ [c_min, c_max]`, so `F·v_rel = −c v_rel² ≤ 0` always.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SemiActive {
+    /// On–off (c_min or c_max) or continuous (the desired force, clipped).
     pub rule: SemiActiveRule,
+    /// The skyhook share α of the hybrid blend.
     pub alpha: f64,
+    /// Skyhook gain c_sky, N s/m.
     pub c_sky_n_s_per_m: f64,
+    /// Groundhook gain c_gnd, N s/m.
     pub c_gnd_n_s_per_m: f64,
+    /// The damper's least coefficient, N s/m.
     pub c_min_n_s_per_m: f64,
+    /// Its largest, N s/m.
     pub c_max_n_s_per_m: f64,
     /// Decision rate of the (digital) controller, Hz; 0 = ideal continuous-time switching at
     /// located guard crossings (which can chatter: an on–off rule has sliding modes).
@@ -80,14 +86,23 @@ pub enum ControllerSpec {
     SemiActive(SemiActive),
     /// An actuator between body and wheel in parallel with the passive damper:
     /// `F = −c_sky v_body` (ideal active skyhook).
-    ActiveSkyhook { c_sky_n_s_per_m: f64 },
+    ActiveSkyhook {
+        /// The skyhook gain, N s/m.
+        c_sky_n_s_per_m: f64,
+    },
     /// An actuator per corner with `F = −K x` (K is actuators × states, states in the order
     /// `ridelab simulate --list-states` prints).
-    StateFeedback { gains: Vec<f64> },
+    StateFeedback {
+        /// K, row-major.
+        gains: Vec<f64>,
+    },
     /// Zhang §5.4: MR dampers on the unsprung masses track F_uf = K_c φ'', F_ur = −K_c φ''.
     MrSemiDecoupled {
+        /// The MR damper's parameters.
         damper: BoucWen,
+        /// The tracking gain (None: the car's K_c), kg m.
         gain_kg_m: Option<f64>,
+        /// The command's decision rate, Hz.
         sample_hz: f64,
     },
 }
@@ -107,6 +122,7 @@ mr-semi-decoupled[:gain_kg_m=K_c,v_max=2.25,sample_hz=1000] (half car); damping 
 /// c_min and c_max when a SPEC leaves them out: seed 003 does not give them; these bracket the
 /// 980–1000 N s/m passive dampers of seeds 000 and 003 by ~3× each way.
 pub const DEFAULT_C_MIN: f64 = 300.0;
+/// See [`DEFAULT_C_MIN`].
 pub const DEFAULT_C_MAX: f64 = 3000.0;
 /// Controller decision rate when a SPEC leaves it out, Hz: a 1 ms loop, as the seeds'
 /// microcontroller and Simulink implementations run; damper valves respond in ~5–20 ms.
@@ -115,6 +131,7 @@ pub const DEFAULT_SAMPLE_HZ: f64 = 1000.0;
 pub const DEFAULT_C_SKY: f64 = 2500.0;
 
 impl ControllerSpec {
+    /// Parses a `--controller` SPEC ([`CONTROLLER_GRAMMAR`]); errors name the key and the rule.
     pub fn parse(spec: &str) -> Result<ControllerSpec> {
         let (kind, mut keys) = parse_keyed(spec, "--controller")?;
         let semi = |rule, alpha: Option<f64>, keys: &mut crate::time::road::KeyedSpec| {

@@ -16,6 +16,7 @@ use crate::time::RoadSignal;
 /// How each frequency is run.
 #[derive(Debug, Clone, Copy)]
 pub struct HarmonicTest {
+    /// The road amplitude X, m.
     pub amp_m: f64,
     /// Which road input is driven (0 = front / the only wheel); the others stay flat.
     pub input: usize,
@@ -46,6 +47,7 @@ impl Default for HarmonicTest {
 /// One output's equivalent transmissibility on a grid.
 #[derive(Debug, Clone, Serialize)]
 pub struct EquivalentCurve {
+    /// The output.
     pub output: String,
     /// |fundamental of y| / X.
     pub fundamental: Vec<f64>,
@@ -55,10 +57,14 @@ pub struct EquivalentCurve {
     pub rms: Vec<f64>,
 }
 
+/// The harmonic tests of a (nonlinear) controlled car on a grid: its equivalent |H|.
 #[derive(Debug, Clone, Serialize)]
 pub struct EquivalentTransmissibility {
+    /// The test frequencies, Hz.
     pub freq_hz: Vec<f64>,
+    /// The road amplitude, m.
     pub amp_m: f64,
+    /// One curve per output.
     pub curves: Vec<EquivalentCurve>,
 }
 

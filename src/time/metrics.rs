@@ -28,6 +28,7 @@ pub struct TimeMetricOptions {
     pub settle_s: f64,
     /// Measured, s.
     pub duration_s: f64,
+    /// Sample interval, s.
     pub dt_s: f64,
     /// Outputs measured (empty: [`default_time_outputs`]).
     pub outputs: Vec<String>,
@@ -52,13 +53,19 @@ pub fn default_time_outputs(model: &Model) -> Vec<String> {
 /// RMS and peak |y| per output over t ≥ settle.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TimeMetrics {
+    /// The outputs measured.
     pub channels: Vec<Channel>,
+    /// RMS of each over the measured window.
     pub rms: Vec<f64>,
+    /// Largest |y| of each.
     pub peak_abs: Vec<f64>,
     /// The time of each peak, s.
     pub peak_time_s: Vec<f64>,
+    /// Samples in the measured window.
     pub samples: usize,
+    /// How the run was computed.
     pub method: String,
+    /// What the run cost (adaptive runs).
     pub stats: SolverStats,
 }
 

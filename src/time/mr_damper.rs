@@ -10,17 +10,29 @@ use serde::Serialize;
 /// equilibrium our displacements are measured from.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct BoucWen {
+    /// Viscous damping above the accumulator at 0 V, N s/m (c0 = c0a + c0b u).
     pub c0a: f64,
+    /// Its growth with voltage, N s/(m V).
     pub c0b: f64,
+    /// Stiffness in parallel with c0, N/m.
     pub k0: f64,
+    /// The low-velocity damping at 0 V, N s/m (c1 = c1a + c1b u).
     pub c1a: f64,
+    /// Its growth with voltage, N s/(m V).
     pub c1b: f64,
+    /// The accumulator stiffness, N/m.
     pub k1: f64,
+    /// The hysteretic gain at 0 V, N/m (α = α_a + α_b u).
     pub alpha_a: f64,
+    /// Its growth with voltage, N/(m V).
     pub alpha_b: f64,
+    /// Bouc–Wen γ, 1/m².
     pub gamma: f64,
+    /// Bouc–Wen β, 1/m².
     pub beta: f64,
+    /// Bouc–Wen A (dimensionless).
     pub a: f64,
+    /// Bouc–Wen exponent n.
     pub n: f64,
     /// First-order lag of the current driver, 1/s: u' = −η (u − v).
     pub eta: f64,

@@ -12,17 +12,20 @@ use crate::time::response::SolverStats;
 
 /// A system `x' = f(t, x, held)` whose held values change only at events.
 pub trait Switched {
+    /// How many states.
     fn dim(&self) -> usize;
     /// How many held values there are.
     fn n_held(&self) -> usize;
     /// The held values decided at (t, x): called at the start, after each event and at each
     /// controller sample.
     fn decide(&self, t: f64, x: &[f64], held: &mut [f64]);
+    /// x' = f(t, x, held) into `dx`.
     fn rhs(&self, t: f64, x: &[f64], held: &[f64], dx: &mut [f64]);
     /// Guard functions whose sign changes are events (e.g. v_body·v_rel for on–off skyhook).
     fn n_guards(&self) -> usize {
         0
     }
+    /// The guard values at (t, x) into `g`.
     fn guards(&self, _t: f64, _x: &[f64], _held: &[f64], _g: &mut [f64]) {}
     /// A sampled controller's period, s; `None` when it acts continuously.
     fn sample_period_s(&self) -> Option<f64> {
@@ -34,11 +37,13 @@ pub trait Switched {
 /// `sqrt(mean((err_i / (atol_i + rtol·|x_i|))²)) ≤ 1`.
 #[derive(Debug, Clone)]
 pub struct Tolerances {
+    /// Relative tolerance.
     pub rtol: f64,
     /// One absolute tolerance per state, in the state's unit.
     pub atol: Vec<f64>,
     /// Take fixed steps of this size with no error control (convergence studies).
     pub fixed_step_s: Option<f64>,
+    /// Steps (accepted and rejected) after which the run is refused.
     pub max_steps: usize,
 }
 

@@ -19,15 +19,21 @@ use crate::time::road::RoadSignal;
 use crate::time::scenario::{road_inputs, simulate, RearRoad, Suspension};
 
 /// Several labelled runs of one scenario, compared on the same outputs.
+/// One figure's runs: several designs or controllers on one road.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunSet {
     /// File stem, e.g. `fig8_pulse`.
     pub key: String,
+    /// The figure's title.
     pub title: String,
+    /// The road SPEC.
     pub road: String,
+    /// The outputs plotted.
     pub outputs: Vec<String>,
+    /// (label, response) per run.
     #[serde(skip)]
     pub runs: Vec<(String, TimeResponse)>,
+    /// Max, min and RMS of every output of every run.
     pub extremes: Vec<Extremes>,
     /// Extremes are taken from this time on (past the start-up transient of a sine), s.
     pub extremes_from_s: f64,
@@ -38,13 +44,21 @@ pub struct RunSet {
 /// Max, min and RMS of one output of one run.
 #[derive(Debug, Clone, Serialize)]
 pub struct Extremes {
+    /// The run's label.
     pub run: String,
+    /// The output.
     pub output: String,
+    /// Its unit.
     pub unit: String,
+    /// Largest value.
     pub max: f64,
+    /// When, s.
     pub time_of_max_s: f64,
+    /// Smallest value.
     pub min: f64,
+    /// When, s.
     pub time_of_min_s: f64,
+    /// RMS over the run.
     pub rms: f64,
 }
 
@@ -279,8 +293,11 @@ pub fn zhang_semi_decoupled_equivalent(
 
 /// Seed 003 leaves the road and the semi-active limits out; these are the values used.
 pub const THUAN_SINE: &str = "sine:amp_m=0.05,freq_hz=1";
+/// Seed 003's step road (assumed).
 pub const THUAN_STEP: &str = "step:height_m=0.05,start_s=0.5";
+/// Seed 003's speed, m/s (assumed).
 pub const THUAN_SPEED_M_S: f64 = 10.0;
+/// Seed 003's skyhook controller (limits assumed).
 pub const THUAN_CONTROLLER: &str = "skyhook:c_min=300,c_max=3000";
 /// The per-axle quantities of seed 003's Tables 4–5.
 pub const THUAN_OUTPUTS: [&str; 10] = [
@@ -332,6 +349,7 @@ pub fn thuan(model: &Model, step: bool) -> Result<RunSet> {
 
 /// Seed 002's cam: r(t) = 0.03 sin(ωt); the motor speed is not given, 3 Hz is used.
 pub const PATIL_ROAD: &str = "sine:amp_m=0.03,freq_hz=3";
+/// Seed 002's active skyhook gain, N s/m.
 pub const PATIL_C_SKY: f64 = 500.0;
 
 /// Seed 002: the lab rig passive vs ideal active skyhook, and both transmissibilities (exact
@@ -420,7 +438,10 @@ pub fn patil(model: &Model, freq_hz: &[f64]) -> Result<RigStudy> {
 /// the active design's harmonic-test equivalent of the same.
 #[derive(Debug, Clone)]
 pub struct RigStudy {
+    /// The rig's time runs.
     pub runs: RunSet,
+    /// (design, |body_disp/road|) on the test grid, from the linear loops.
     pub exact_body_transmissibility: Vec<(String, Vec<f64>)>,
+    /// The active design's harmonic tests.
     pub active_equivalent: EquivalentTransmissibility,
 }

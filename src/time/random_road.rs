@@ -34,7 +34,10 @@ pub enum Synthesis {
     /// periodogram is that cell variance at every line, and its variance is ∫ G_d dn exactly.
     Fft,
     /// `waves` lines at the midpoints of equal bands, summed (Cebon 1999 §4); aperiodic.
-    Cosines { waves: usize },
+    Cosines {
+        /// How many cosines.
+        waves: usize,
+    },
 }
 
 /// `z(s) = Σ a_i cos(2π n_i s + φ_i)` (s along the road, m) with `a_i = √(2 G_d(n_i) Δn_i)`:
@@ -42,10 +45,15 @@ pub enum Synthesis {
 /// deterministic. In time at speed v: x(t) = z(v t), x'(t) = v z'(v t).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RandomProfile {
+    /// ISO 8608 class.
     pub class: char,
+    /// Its spectrum.
     pub spectrum: RoadSpectrum,
+    /// Vehicle speed, m/s.
     pub speed_m_s: f64,
+    /// The phases' seed.
     pub seed: u64,
+    /// FFT or the sum of cosines.
     pub synthesis: Synthesis,
     amp_m: Vec<f64>,
     n_cycles_per_m: Vec<f64>,
@@ -441,6 +449,7 @@ pub enum Coherence {
 }
 
 impl Coherence {
+    /// `none`, `full` or `isotropic`.
     pub fn parse(text: &str) -> Result<Coherence> {
         match text {
             "none" => Ok(Coherence::None),

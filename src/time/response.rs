@@ -9,7 +9,9 @@ use crate::error::{Error, Result};
 /// Output samples on a uniform time grid `t_k = k·dt`.
 #[derive(Debug, Clone, Serialize)]
 pub struct TimeResponse {
+    /// The sample times, s.
     pub time_s: Vec<f64>,
+    /// The channels, in the order of `values`.
     pub channels: Vec<Channel>,
     /// `values[c][k]`: channel c at time k.
     pub values: Vec<Vec<f64>>,
@@ -22,17 +24,24 @@ pub struct TimeResponse {
 /// What an adaptive run cost.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
 pub struct SolverStats {
+    /// Steps kept.
     pub accepted_steps: usize,
+    /// Steps retried smaller.
     pub rejected_steps: usize,
+    /// Right-hand-side evaluations.
     pub rhs_evaluations: usize,
+    /// Located switching events (unsampled rules).
     pub switching_events: usize,
+    /// Controller decisions at sample instants.
     pub controller_samples: usize,
 }
 
 /// Where a time response goes as it is computed: the channels first, then blocks of samples
 /// (`values` row-major `[sample][channel]`). `block` returns false to stop the run early.
 pub trait TimeSink {
+    /// The channels and how they are computed, before any block.
     fn start(&mut self, channels: &[Channel], method: &str) -> Result<()>;
+    /// One block of samples; false stops the run.
     fn block(&mut self, time_s: &[f64], values: &[f64]) -> Result<bool>;
     /// True when the sink keeps every value (8 bytes each): the run checks the memory first.
     fn holds_values(&self) -> bool {
@@ -51,6 +60,7 @@ pub struct Collect {
 }
 
 impl Collect {
+    /// An empty collector.
     pub fn new() -> Self {
         Collect::default()
     }
@@ -131,6 +141,7 @@ impl TimeResponse {
         sink.finish(self.stats)
     }
 
+    /// The position of the channel named `name`, or an error listing the channels.
     pub fn channel_index(&self, name: &str) -> Result<usize> {
         self.channels
             .iter()

@@ -17,38 +17,63 @@ pub enum RoadSignal {
     Flat,
     /// `amp_m·sin(2π f (t − start) + phase)` from `start_s` on (0 before).
     Sine {
+        /// Amplitude, m.
         amp_m: f64,
+        /// Frequency, Hz.
         freq_hz: f64,
+        /// Phase at the start, rad.
         phase_rad: f64,
+        /// Start, s.
         start_s: f64,
     },
     /// A rise of `height_m` at `start_s`; over `rise_s` as a half-cosine (0 = a true jump).
     Step {
+        /// Height, m.
         height_m: f64,
+        /// Start of the rise, s.
         start_s: f64,
+        /// Rise time, s.
         rise_s: f64,
     },
     /// Zhang eq. (20): x = 0.25·V_m·e²·(γω₀τ)²·e^(−γω₀τ), τ = t − start; peak V_m at τ = 2/(γω₀).
     Pulse {
+        /// Peak height V_m, m.
         vm_m: f64,
+        /// ω₀, rad/s.
         omega0_rad_s: f64,
+        /// γ (the pulse's sharpness).
         gamma: f64,
+        /// Start, s.
         start_s: f64,
     },
     /// A half-cosine bump (height > 0) or pothole (height < 0) of `length_m` crossed at `speed_m_s`.
     Bump {
+        /// Height, m (< 0: a pothole).
         height_m: f64,
+        /// Length along the road, m.
         length_m: f64,
+        /// Crossing speed, m/s.
         speed_m_s: f64,
+        /// When the wheel reaches it, s.
         start_s: f64,
     },
     /// Values at given times, linear in between (constant outside): the one road a first-order
     /// hold reproduces exactly.
-    Table { time_s: Vec<f64>, disp_m: Vec<f64> },
+    Table {
+        /// The times, s (increasing).
+        time_s: Vec<f64>,
+        /// The displacements there, m.
+        disp_m: Vec<f64>,
+    },
     /// A random profile with an ISO 8608 spectrum and seeded phases (`time::random_road`).
     Random(RandomProfile),
     /// Another road `delay_s` later (the rear wheel on the front wheel's track).
-    Delayed { road: Box<RoadSignal>, delay_s: f64 },
+    Delayed {
+        /// The road followed.
+        road: Box<RoadSignal>,
+        /// How much later, s.
+        delay_s: f64,
+    },
 }
 
 impl RoadSignal {

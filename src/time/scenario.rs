@@ -11,14 +11,17 @@ use crate::time::response::{TimeResponse, TimeSink};
 use crate::time::road::RoadSignal;
 
 /// What the rear wheel of a half car sees.
+/// What the rear wheel of a half car rolls over.
 #[derive(Debug, Clone, PartialEq)]
 pub enum RearRoad {
     /// Nothing (Zhang's Figs. 8 and 11 excite the front tyre only).
     Flat,
     /// The front road, wheelbase/speed later (one track).
     Delayed {
+        /// The speed (None: the road's own, for a random road).
         speed_m_s: Option<f64>,
     },
+    /// A road of its own.
     Signal(RoadSignal),
 }
 

@@ -24,8 +24,11 @@ use crate::time::response::{Collect, SolverStats, TimeResponse, TimeSink};
 /// decision every `decide_every` (0: never, the loop is linear throughout).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Schedule {
+    /// The base step, s.
     pub step_s: f64,
+    /// Base steps per output sample.
     pub out_every: usize,
+    /// Base steps per controller decision (0: none).
     pub decide_every: usize,
 }
 
