@@ -44,6 +44,8 @@ pub struct StreamFile {
 }
 
 impl StreamFile {
+    /// Starts writing `path` (through a temporary file beside it for a regular file; a device
+    /// or pipe is written in place).
     pub fn create(path: &Path) -> Result<StreamFile> {
         let shown = path.to_path_buf();
         if path.as_os_str().to_string_lossy().ends_with('/') {

@@ -55,6 +55,8 @@ pub fn check_time_response(samples: usize, outputs: usize) -> Result<()> {
     )
 }
 
+/// Refuses, naming `option` and `value`, a request for `what` that needs more than
+/// [`memory_limit_bytes`] (`bytes`, estimated before allocating).
 pub fn check_memory(
     what: &str,
     bytes: f64,

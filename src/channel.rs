@@ -1,6 +1,5 @@
 //! Named signals: the inputs, outputs and states that every layer (model, lti, analysis, report)
 //! refers to by name rather than by index.
-#![deny(missing_docs)]
 
 use std::borrow::Cow;
 

@@ -1,6 +1,5 @@
 //! The library's one error type. Every variant says what was wrong in words a user can act on;
 //! the CLI maps [`Error::is_user_error`] to exit code 2.
-#![deny(missing_docs)]
 
 use std::path::PathBuf;
 

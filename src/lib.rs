@@ -4,6 +4,8 @@
 //! frequency response) → [`analysis`] (transmissibility, peaks, design comparison) →
 //! [`plot`] and [`report`] (SVG, JSON/CSV, Markdown, HTML). The `ridelab` binary is thin glue
 //! over this library; nothing here knows about the command line.
+// Every public item says what it is: a library user reads these, not the code.
+#![deny(missing_docs)]
 
 pub mod analysis;
 pub mod atomic;

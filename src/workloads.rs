@@ -57,12 +57,15 @@ pub fn random800_system() -> StateSpace {
 
 /// A frequency-response workload: a system, a grid and a preallocated output.
 pub struct ResponseWorkload {
+    /// The system.
     pub sys: StateSpace,
+    /// The grid, Hz.
     pub freq_hz: Vec<f64>,
     out: Vec<c64>,
 }
 
 impl ResponseWorkload {
+    /// `sys` on a linear grid of `points` to 20 Hz.
     pub fn new(sys: StateSpace, points: usize) -> ResponseWorkload {
         let m = sys.outputs.len() * sys.inputs.len();
         ResponseWorkload {

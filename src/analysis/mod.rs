@@ -1,7 +1,6 @@
 //! What the responses mean: transmissibility, harmonic RMS, resonance peaks and the coupled vs
 //! decoupled comparison. Raw responses come from `lti`; pictures and documents from `plot` and
 //! `report`, which consume these results as plain data.
-#![deny(missing_docs)]
 
 pub mod bode;
 pub mod comfort;

@@ -1,6 +1,5 @@
 //! Linear time-invariant systems: state space with named channels, feedback, frequency grids and
 //! frequency responses. Physical models come from `model`; interpretation lives in `analysis`.
-#![deny(missing_docs)]
 
 pub mod condition;
 pub mod damp;

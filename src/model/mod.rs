@@ -1,6 +1,5 @@
 //! Physical models: the model file, vehicles (quarter car, half car and its designs) and the
 //! second-order mechanical form they share. State space and everything downstream live in `lti`.
-#![deny(missing_docs)]
 
 pub mod file;
 pub mod half_car;

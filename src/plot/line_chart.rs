@@ -8,7 +8,9 @@ use crate::error::{Error, Result};
 /// One labelled curve.
 #[derive(Debug, Clone)]
 pub struct Series {
+    /// The legend's text.
     pub label: String,
+    /// (x, y) in data units.
     pub points: Vec<(f64, f64)>,
 }
 
@@ -25,13 +27,19 @@ impl Series {
 /// What to draw; [`render_svg`] turns it into SVG text.
 #[derive(Debug, Clone)]
 pub struct LineChart {
+    /// The title.
     pub title: String,
+    /// The x axis label, with its unit.
     pub x_label: String,
+    /// The y axis label, with its unit.
     pub y_label: String,
+    /// The curves.
     pub series: Vec<Series>,
+    /// A logarithmic x axis.
     pub x_log: bool,
     /// A line of small text under the title (e.g. the excitation amplitude).
     pub note: Option<String>,
+    /// Width and height, px.
     pub size_px: (u32, u32),
     /// Start the y axis at 0 for non-negative data (transmissibility); false for dB and phase.
     pub y_from_zero: bool,

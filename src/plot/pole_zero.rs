@@ -8,8 +8,11 @@ use crate::lti::ComplexValue;
 /// One labelled set of poles and zeros (a design or a channel).
 #[derive(Debug, Clone)]
 pub struct PoleZeroSet {
+    /// The legend's text.
     pub label: String,
+    /// Poles, rad/s (drawn as crosses).
     pub poles: Vec<ComplexValue>,
+    /// Zeros, rad/s (drawn as circles).
     pub zeros: Vec<ComplexValue>,
 }
 
@@ -20,6 +23,7 @@ const COLORS: [RGBColor; 4] = [
     RGBColor(148, 103, 189),
 ];
 
+/// The s-plane map of every set as SVG text.
 pub fn pole_zero_svg(title: &str, sets: &[PoleZeroSet]) -> Result<String> {
     let fail = |e: &dyn std::fmt::Display| Error::Plot {
         name: title.to_string(),

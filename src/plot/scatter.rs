@@ -9,18 +9,25 @@ use crate::plot::line_chart::format_tick;
 /// What to draw; [`render_scatter_svg`] turns it into SVG text.
 #[derive(Debug, Clone)]
 pub struct Scatter {
+    /// The title.
     pub title: String,
+    /// A line of small text under the title.
     pub note: Option<String>,
+    /// The x axis label, with its unit.
     pub x_label: String,
+    /// The y axis label, with its unit.
     pub y_label: String,
     /// (x, y, label) per point.
     pub points: Vec<(f64, f64, String)>,
     /// Indices into `points` to highlight.
     pub highlighted: Vec<usize>,
+    /// The legend's text for the highlighted points.
     pub highlighted_label: String,
+    /// Width and height, px.
     pub size_px: (u32, u32),
 }
 
+/// The scatter plot as SVG text.
 pub fn render_scatter_svg(s: &Scatter) -> Result<String> {
     let fail = |e: &dyn std::fmt::Display| Error::Plot {
         name: s.title.clone(),

@@ -7,8 +7,11 @@ use crate::plot::line_chart::{render_svg, LineChart, Series};
 /// One rendered panel: the index it shows and its SVG text.
 #[derive(Debug, Clone)]
 pub struct Panel {
+    /// The index shown.
     pub spec: IndexSpec,
+    /// The SVG's file name without `.svg`.
     pub file_stem: String,
+    /// The SVG text.
     pub svg: String,
 }
 

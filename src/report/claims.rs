@@ -16,7 +16,9 @@ use crate::time::paper_runs::RunSet;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Kind {
+    /// A number.
     Quantitative,
+    /// A trend or a comparison.
     Qualitative,
 }
 
@@ -24,12 +26,16 @@ pub enum Kind {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Verdict {
+    /// ridelab's numbers support it.
     Agrees,
+    /// They do not (the explanation says how far and why).
     Differs,
+    /// It is not a thing ridelab computes (hardware, a test rig).
     CannotCheck,
 }
 
 impl Verdict {
+    /// The verdict as JSON spells it.
     pub fn name(self) -> &'static str {
         match self {
             Verdict::Agrees => "agrees",
@@ -52,12 +58,19 @@ impl Verdict {
 pub struct Claim {
     /// Stable name, pinned by the tests (`zhang.kc_value`).
     pub id: &'static str,
+    /// The claim, in the paper's words or close to them.
     pub claim: String,
+    /// Where in the paper.
     pub source: String,
+    /// A number or a statement.
     pub kind: Kind,
+    /// What the paper says.
     pub paper_value: String,
+    /// What ridelab computes.
     pub ridelab_value: String,
+    /// Whether they agree.
     pub verdict: Verdict,
+    /// Why, and what the difference means.
     pub explanation: String,
 }
 
@@ -132,10 +145,15 @@ pub fn claims_html(paper: &str, claims: &[Claim]) -> String {
 
 /// What the Zhang et al. (2016) claims are checked against.
 pub struct ZhangEvidence<'a> {
+    /// The three designs' indexes.
     pub comparison: &'a DesignComparison,
+    /// Their modes.
     pub modes: &'a [DesignModes],
+    /// Fig. 6's sine runs.
     pub fig6: &'a RunSet,
+    /// Fig. 8's pulse runs.
     pub fig8: &'a RunSet,
+    /// Fig. 11's runs with the MR design.
     pub fig11: &'a RunSet,
 }
 

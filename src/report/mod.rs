@@ -29,6 +29,7 @@ use crate::plot::transmissibility::fig7_panels;
 
 /// The report's frequency band and resolution: 0–20 Hz, 0.02 Hz steps (peaks are refined).
 pub const REPORT_FMAX_HZ: f64 = 20.0;
+/// Points of the report's grid.
 pub const REPORT_POINTS: usize = 1001;
 
 /// The default output directory of `ridelab report`.
@@ -37,8 +38,11 @@ pub const DEFAULT_REPORT_DIR: &str = "reports/zhang2016";
 /// What a report run produced.
 #[derive(Debug, Clone)]
 pub struct WrittenReport {
+    /// Where it was written.
     pub dir: PathBuf,
+    /// The files, relative to `dir`.
     pub files: Vec<String>,
+    /// The design comparison it shows.
     pub comparison: DesignComparison,
 }
 

@@ -114,6 +114,7 @@ pub fn modes_svgs(
     Ok(out)
 }
 
+/// The modes section in Markdown (tables, pitch centres, the diagrams by file name).
 pub fn modes_markdown(all: &[DesignModes], svg_files: &[String]) -> String {
     let mut s = String::from("\n## Modes\n\n");
     let _ = writeln!(
@@ -148,6 +149,7 @@ pub fn modes_markdown(all: &[DesignModes], svg_files: &[String]) -> String {
     s
 }
 
+/// The modes section in HTML (the diagrams inline).
 pub fn modes_html(all: &[DesignModes], svgs: &[(String, String)]) -> String {
     let mut h = String::from("<h2>Modes</h2>\n<p>Kinds by kinetic-energy share of each physical coordinate; pitch centre = node of x_g + sφ along the body.</p>\n<table>\n<tr><th>kind</th>");
     for d in all {

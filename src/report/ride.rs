@@ -20,6 +20,7 @@ const HEADER: [&str; 9] = [
     "front tyre load rms [% static]",
 ];
 
+/// The study's rows as table cells (design, class, speed, RMS values, comfort).
 pub fn ride_rows(study: &RideStudy) -> Vec<[String; 9]> {
     study
         .rows
@@ -135,6 +136,7 @@ pub fn ride_findings(study: &RideStudy) -> Vec<String> {
         .collect()
 }
 
+/// The ride section in Markdown.
 pub fn ride_markdown(study: &RideStudy, svg_files: &[String]) -> String {
     let mut s = String::from("\n## Ride on ISO 8608 roads\n\n");
     let _ = writeln!(
@@ -164,6 +166,7 @@ pub fn ride_markdown(study: &RideStudy, svg_files: &[String]) -> String {
     s
 }
 
+/// The ride section in HTML.
 pub fn ride_html(study: &RideStudy, svgs: &[(String, String)]) -> String {
     let mut h = String::from("<h2>Ride on ISO 8608 roads</h2>\n<p>One track (rear = front delayed by wheelbase/speed), w = 2; comfort by ISO 2631-1 (Wk body, We pitch; factors and scale unverified).</p>\n<table>\n<tr>");
     for c in HEADER {

@@ -47,6 +47,7 @@ pub const ALI2023_LEVELS: [(&str, &str, [f64; 3]); 3] = [
 
 /// The road of the RMS metrics.
 pub const STUDY_ROAD_CLASS: char = 'C';
+/// The speed of the RMS metrics, m/s.
 pub const STUDY_SPEED_M_S: f64 = 20.0;
 
 /// The model the study varies: `data/ali2023_quarter_car.json`.
@@ -105,7 +106,9 @@ pub const OBJECTIVES: [&str; 3] = ["rms_body_accel", "rms_tyre_deflection", "rms
 /// Per design: its parameter values and the three objectives.
 #[derive(Debug, Clone)]
 pub struct StudyRow {
+    /// The design's parameter values.
     pub values: Vec<f64>,
+    /// Its three objectives (lower is better).
     pub objectives: [f64; 3],
 }
 

@@ -17,14 +17,18 @@ pub const MANIFEST: &str = "sweep.json";
 /// What every shard of one sweep shares; `sweep_id` fingerprints the rest.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Manifest {
+    /// The sweep's fingerprint (arguments, model, version).
     pub sweep_id: String,
+    /// The ridelab that split it.
     pub ridelab_version: String,
     /// The sweep's arguments, as `ridelab sweep` takes them (no --shard, --out or cluster
     /// options), with the model file's path made absolute.
     pub args: Vec<String>,
     /// Fingerprint of the model as parsed (the file may be edited after the split).
     pub model_fingerprint: String,
+    /// Designs in the whole sweep.
     pub designs: usize,
+    /// Shards it is split into.
     pub tasks: usize,
     /// `csv` or `jsonl`.
     pub format: String,
@@ -56,6 +60,7 @@ impl Manifest {
         }
     }
 
+    /// The manifest in `dir`, if there is one.
     pub fn read(dir: &Path) -> Result<Option<Manifest>> {
         let path = dir.join(MANIFEST);
         match std::fs::read_to_string(&path) {
@@ -70,6 +75,7 @@ impl Manifest {
         }
     }
 
+    /// Writes it into `dir` (atomically).
     pub fn write(&self, dir: &Path) -> Result<()> {
         let text = serde_json::to_string_pretty(self).expect("a manifest serialises") + "\n";
         atomic::write(&dir.join(MANIFEST), text.as_bytes())
@@ -85,15 +91,21 @@ impl Manifest {
 /// match it, is not merged.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PartRecord {
+    /// The sweep it belongs to.
     pub sweep_id: String,
+    /// The ridelab that wrote it.
     pub ridelab_version: String,
+    /// Its shard, from 1.
     pub shard: usize,
+    /// Of how many.
     pub of: usize,
     /// Design indices `[start, end)` this shard evaluated.
     pub designs: [usize; 2],
     /// Data rows written (designs skipped under --skip-invalid have none).
     pub rows: usize,
+    /// The part file's length.
     pub bytes: u64,
+    /// Its FNV-1a 64 hash, hex.
     pub fnv1a64: String,
 }
 
@@ -141,12 +153,15 @@ pub fn write_part(
 /// Why a part cannot be merged.
 #[derive(Debug, Clone, PartialEq)]
 pub enum PartProblem {
+    /// No part file.
     Missing,
     /// The part is there but its sidecar is not: the shard died before it finished.
     Incomplete,
     /// The sidecar belongs to another sweep (other arguments, model or version).
     Foreign {
+        /// The sidecar's sweep.
         sweep_id: String,
+        /// Its ridelab version.
         version: String,
     },
     /// The sidecar names another shard or split, or another design range.

@@ -26,8 +26,11 @@ pub const JSON_SERIES_DT_S: f64 = 0.005;
 /// Markdown and HTML of a rendered section, with the files it adds.
 #[derive(Debug, Clone, Default)]
 pub struct Section {
+    /// The section in Markdown.
     pub markdown: String,
+    /// The section in HTML.
     pub html: String,
+    /// The files it adds (SVG, CSV).
     pub files: Vec<RenderedFile>,
     /// The runs behind the section (Figs. 6, 8, 11 for Zhang), for the claims ledger.
     pub runsets: Vec<RunSet>,

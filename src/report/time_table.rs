@@ -28,6 +28,7 @@ pub struct TimeCsv<P: FnMut(&str) -> Result<bool>> {
 }
 
 impl<P: FnMut(&str) -> Result<bool>> TimeCsv<P> {
+    /// A CSV writer that hands its text to `put` (false: the reader went away).
     pub fn new(put: P) -> Self {
         TimeCsv {
             put,

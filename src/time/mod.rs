@@ -2,7 +2,6 @@
 //! Dormand–Prince integrator with switching events (`ode`), the seeds' controlled suspensions
 //! (`control`, `mr_damper`, `controlled`) and the equivalent transmissibility of nonlinear
 //! designs (`equivalent`). Frequency-domain work lives in `lti` and `analysis`.
-#![deny(missing_docs)]
 
 pub mod control;
 pub mod controlled;
