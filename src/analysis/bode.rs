@@ -42,6 +42,15 @@ pub enum PhaseBranch {
 /// Bode data of `output / input` with the phase on [`PhaseBranch::Auto`]'s branch. A magnitude
 /// that is exactly zero has no dB value: refused with the frequency named rather than written
 /// as −inf.
+///
+/// ```
+/// use ridelab::{analysis::bode::bode, Input, Model, Output};
+/// let sys = Model::zhang2016().state_space(Some("coupled"))?;
+/// let b = bode(&sys, Output("body_disp"), Input("road_front"), &[0.1, 1.0, 10.0])?;
+/// assert_eq!(b.magnitude_db.len(), 3);
+/// assert!(b.phase_deg[0].abs() < 10.0); // the body follows the road at low frequency
+/// # Ok::<(), ridelab::Error>(())
+/// ```
 pub fn bode(sys: &StateSpace, output: Output, input: Input, freq_hz: &[f64]) -> Result<BodeData> {
     bode_with(sys, output, input, freq_hz, PhaseBranch::Auto)
 }

@@ -28,6 +28,21 @@ pub enum Method {
 }
 
 /// RMS of one design under one excitation, by the chosen route.
+///
+/// ```
+/// use ridelab::analysis::random_response::{RoadExcitation, Tracks};
+/// use ridelab::analysis::ride::{rms, Method};
+/// use ridelab::analysis::road::RoadSpectrum;
+/// use ridelab::Model;
+/// let model = Model::zhang2016();
+/// let sys = model.state_space(Some("coupled"))?;
+/// let exc = RoadExcitation { road: RoadSpectrum::class('C')?, speed_m_s: 20.0,
+///                            tracks: Tracks::Independent, wheelbase_m: None };
+/// let r = rms(&model, &sys, &exc, Method::Auto, 1e-8)?;
+/// let a = r.rms("body_accel").unwrap();
+/// assert!(a > 0.1 && a < 10.0, "{a} m/s²");
+/// # Ok::<(), ridelab::Error>(())
+/// ```
 pub fn rms(
     model: &Model,
     sys: &StateSpace,

@@ -210,6 +210,19 @@ pub fn refuse_poles_on_grid(sys: &StateSpace, freq_hz: &[f64]) -> Result<()> {
 /// A frequency within `1e-12 · (1 + ‖A‖_max)` rad/s of a pole — closer than the eigenvalues
 /// themselves are known — is refused with [`Error::PoleOnGrid`] naming it; any non-finite result
 /// is refused too, so no inf/NaN ever leaves this function.
+///
+/// ```
+/// use ridelab::{freqresp, Input, Model, Output, Vehicle};
+/// let model = Model::zhang2016();
+/// let sys = model.state_space(Some("coupled"))?;
+/// let h = freqresp(&sys, &[0.0, 1.0, 10.0])?;
+/// // at 0 Hz the car tilts about the rear contact: the CG rises b/L per metre of front road
+/// let Vehicle::HalfCar(car) = &model.vehicle else { unreachable!() };
+/// let heave = h.channel(Output("body_disp"), Input("road_front"))?;
+/// assert!((heave[0].re - car.cg_to_rear_axle_m / car.wheelbase_m()).abs() < 1e-12);
+/// assert!(heave[0].im.abs() < 1e-12);
+/// # Ok::<(), ridelab::Error>(())
+/// ```
 pub fn freqresp(sys: &StateSpace, freq_hz: &[f64]) -> Result<FrequencyResponse> {
     // H is the same in any coordinates; a stiff model is evaluated in the well-scaled ones.
     let scaled = crate::lti::scaling::coordinates_for_stiff(sys).map(|s| s.apply(sys));

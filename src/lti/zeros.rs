@@ -38,6 +38,16 @@ const INFINITE_EIGENVALUE_RATIO: f64 = 1e-12;
 /// itself loses rank (σ_min(P) ≤ 1e-7 σ_max(P)) — the projections add zeros of their own, but
 /// not the same ones. A system whose pencil is rank deficient for every s (dependent outputs
 /// or inputs) is refused: its zeros need the staircase reduction.
+///
+/// ```
+/// use ridelab::{faer::mat, lti::transmission_zeros, StateSpace};
+/// // H(s) = (s + 2) / ((s + 1)(s + 3)) as two first-order modes
+/// let sys = StateSpace::new(mat![[-1.0, 0.0], [0.0, -3.0]], mat![[1.0], [1.0]], mat![[0.5, 0.5]], mat![[0.0]])?;
+/// let z = transmission_zeros(&sys)?;
+/// assert_eq!(z.finite.len(), 1);
+/// assert!((z.finite[0].re + 2.0).abs() < 1e-12);
+/// # Ok::<(), ridelab::Error>(())
+/// ```
 pub fn transmission_zeros(sys: &StateSpace) -> Result<Zeros> {
     // Zeros are invariant under similarity; a stiff model's pencil is solved in the well-scaled
     // coordinates (a 1e12 N/m spring put six of body_accel's seven zeros at 0 otherwise).

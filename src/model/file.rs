@@ -103,6 +103,18 @@ const DAMPING: Rule = Rule {
 
 impl Model {
     /// Reads and validates a model file; errors name the file, the field, the value and the rule.
+    ///
+    /// ```
+    /// use ridelab::Model;
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/data/zhang2016_table1.json");
+    /// let m = Model::from_file(path.as_ref())?;
+    /// assert_eq!(m.design_names(), ["coupled", "dual_damper", "ideal_decoupled"]);
+    /// let bad = r#"{"quarter_car": {"sprung_mass_kg": -1, "unsprung_mass_kg": 40,
+    ///   "spring_stiffness_n_per_m": 2e4, "damping_n_s_per_m": 1500, "tyre_stiffness_n_per_m": 2e5}}"#;
+    /// let err = Model::from_json_str(bad, "bad.json").unwrap_err().to_string();
+    /// assert!(err.starts_with("bad.json: quarter_car.sprung_mass_kg = -1: must be > 0"));
+    /// # Ok::<(), ridelab::Error>(())
+    /// ```
     pub fn from_file(path: &Path) -> Result<Model> {
         let label = path.display().to_string();
         let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
