@@ -33,6 +33,7 @@ fn to_mat(a: &PyArrayLike2<'_, f64, AllowTypeChange>) -> Mat<f64> {
     Mat::from_fn(v.nrows(), v.ncols(), |i, j| v[[i, j]])
 }
 
+/// A copy: faer pads its columns, so its buffer cannot become a numpy array as it is.
 fn to_numpy<'py>(py: Python<'py>, m: &Mat<f64>) -> Bound<'py, PyArray2<f64>> {
     Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]).into_pyarray(py)
 }
@@ -212,17 +213,22 @@ fn freqresp<'py>(
     sys: &StateSpace,
     freq_hz: PyArrayLike1<'py, f64, AllowTypeChange>,
 ) -> PyResult<Bound<'py, PyArray3<numpy::Complex64>>> {
-    let f: Vec<f64> = freq_hz.as_array().iter().copied().collect();
+    // a contiguous float64 array is read in place; anything else was converted once on the way in
+    let owned: Vec<f64>;
+    let f: &[f64] = match freq_hz.as_slice() {
+        Ok(s) => s,
+        Err(_) => {
+            owned = freq_hz.as_array().iter().copied().collect();
+            &owned
+        }
+    };
     let inner = &sys.inner;
-    let h = py.detach(|| ridelab::freqresp(inner, &f)).map_err(err)?;
+    let n_f = f.len();
+    let h = py.detach(|| ridelab::freqresp(inner, f)).map_err(err)?;
     let (ny, nu) = (inner.outputs().len(), inner.inputs().len());
-    // the library's layout is row-major [frequency][output][input]: the array's, no reordering
-    let values: Vec<numpy::Complex64> = h
-        .values()
-        .iter()
-        .map(|z| numpy::Complex64::new(z.re, z.im))
-        .collect();
-    let arr = Array3::from_shape_vec((f.len(), ny, nu), values)
+    // the library's layout is row-major [frequency][output][input], the array's: its buffer
+    // becomes the array's without a copy (faer's c64 is numpy's Complex64)
+    let arr = Array3::from_shape_vec((n_f, ny, nu), h.into_values())
         .map_err(|e| Error::new_err(format!("internal: response shape: {e}")))?;
     Ok(arr.into_pyarray(py))
 }

@@ -92,6 +92,10 @@ def test_any_system_and_its_modes():
     assert top["kind"] == "oscillatory" and isinstance(top["pole"], complex)
     H = ridelab.freqresp(sys, [0.0])
     assert abs(H[0, 0, 0] - 0.01) < 1e-15
+    # a list of ints, a strided view and a contiguous array give the same response
+    f = np.linspace(0.0, 4.0, 9)
+    np.testing.assert_array_equal(ridelab.freqresp(sys, [0, 1, 2, 3, 4]), ridelab.freqresp(sys, f[::2]))
+    np.testing.assert_array_equal(ridelab.freqresp(sys, f)[::2], ridelab.freqresp(sys, f[::2]))
 
 
 def test_bad_input_raises_ridelab_error_with_the_cli_message():

@@ -126,6 +126,11 @@ impl FrequencyResponse {
         &self.values
     }
 
+    /// The values, owned (row-major `[frequency][output][input]`): handed on without a copy.
+    pub fn into_values(self) -> Vec<c64> {
+        self.values
+    }
+
     /// H at grid point `k` from input `input` to output `output` (indices).
     pub fn at(&self, k: usize, output: usize, input: usize) -> c64 {
         let (ny, nu) = (self.outputs.len(), self.inputs.len());
