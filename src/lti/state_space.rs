@@ -367,13 +367,7 @@ impl StateSpace {
 
     /// As `check_finite`, as a bad argument (the user's matrices) rather than a numerical failure.
     fn check_finite_entries(&self) -> Result<()> {
-        for (name, m) in [
-            ("A", &self.a),
-            ("B", &self.b),
-            ("C", &self.c),
-            ("D", &self.d),
-            ("E", &self.e),
-        ] {
+        for (name, m) in self.named_matrices() {
             for j in 0..m.ncols() {
                 for i in 0..m.nrows() {
                     if !m[(i, j)].is_finite() {
@@ -389,14 +383,18 @@ impl StateSpace {
         Ok(())
     }
 
-    pub(crate) fn check_finite(&self) -> Result<()> {
-        for (name, m) in [
+    fn named_matrices(&self) -> [(&'static str, &Mat<f64>); 5] {
+        [
             ("A", &self.a),
             ("B", &self.b),
             ("C", &self.c),
             ("D", &self.d),
             ("E", &self.e),
-        ] {
+        ]
+    }
+
+    pub(crate) fn check_finite(&self) -> Result<()> {
+        for (name, m) in self.named_matrices() {
             if !all_finite(m) {
                 return Err(Error::Numerical(format!(
                     "state-space matrix {name} has a non-finite entry"
