@@ -71,8 +71,15 @@ pub struct Mode {
     pub eigenvalue: ComplexValue,
     /// False for a real (overdamped) pole.
     pub oscillatory: bool,
-    /// The name of the motion (body_bounce, body_pitch, front_wheel_hop, ...).
+    /// The name of the motion by its phase pattern: body_bounce (both axles in phase),
+    /// body_pitch (in anti-phase), front_end_bounce / rear_end_bounce (the body's node at the
+    /// other axle), wheel_hop_in_phase / wheel_hop_anti_phase (both wheels move, by at least
+    /// 30 % of each other), front_wheel_hop / rear_wheel_hop (one wheel moves). Other models:
+    /// the coordinate holding most energy.
     pub kind: String,
+    /// The kind of the coordinate holding most energy (body_bounce, front_wheel_hop, ...),
+    /// one per coordinate: what `kind` was before phase patterns named shared modes.
+    pub energy_kind: String,
     /// The shape over the modal coordinates.
     pub shape: Vec<ShapeComponent>,
     /// The body's node along the wheelbase (half car, a mode that pitches).
@@ -190,12 +197,19 @@ pub fn modes_of(
             eigenvalue: lam.into(),
             oscillatory: lam.im > 0.0,
             kind: kind.to_string(),
+            energy_kind: String::new(),
             shape,
             pitch_centre,
             eigen_residual: residual,
         });
     }
     assign_kinds_one_to_one(&mut out, coords);
+    for m in &mut out {
+        m.energy_kind = m.kind.clone();
+    }
+    if let Some((a, b)) = axles {
+        name_by_phase_pattern(&mut out, a, b);
+    }
     out.sort_by(|x, y| {
         x.natural_freq_hz
             .total_cmp(&y.natural_freq_hz)
@@ -239,6 +253,63 @@ fn assign_kinds_one_to_one(modes: &mut [Mode], coords: &[ModalCoordinate]) {
             for (j, &p) in perm.iter().enumerate() {
                 modes[members[j]].kind = coords[kinds[p]].kind.to_string();
             }
+        }
+    }
+}
+
+/// Half car: names body and wheel modes by how the two ends move (see [`Mode::kind`]). Where
+/// two modes of a group would get one name, both keep their energy names.
+fn name_by_phase_pattern(modes: &mut [Mode], a: f64, b: f64) {
+    let get = |m: &Mode, name: &str| {
+        m.shape
+            .iter()
+            .find(|s| s.coordinate == name)
+            .map(|s| c64::new(s.re, s.im))
+    };
+    let names: Vec<Option<&'static str>> = modes
+        .iter()
+        .map(|m| {
+            let pattern = |p: c64, q: c64, both: [&'static str; 2], one: [&'static str; 2], tol: f64| {
+                let (np, nq) = (p.norm(), q.norm());
+                let big = np.max(nq);
+                if big == 0.0 {
+                    None
+                } else if np.min(nq) < tol * big {
+                    Some(if np > nq { one[0] } else { one[1] })
+                } else if (p * q.conj()).re > 0.0 {
+                    Some(both[0])
+                } else {
+                    Some(both[1])
+                }
+            };
+            if m.kind.starts_with("body") {
+                let (xg, phi) = (get(m, "body_disp")?, get(m, "pitch")?);
+                // x(s) = x_g + s φ, s rearward from the CG: the front axle at −a, the rear at b.
+                pattern(
+                    xg - phi * a,
+                    xg + phi * b,
+                    ["body_bounce", "body_pitch"],
+                    ["front_end_bounce", "rear_end_bounce"],
+                    0.1,
+                )
+            } else if m.kind.ends_with("wheel_hop") {
+                pattern(
+                    get(m, "front_wheel_disp")?,
+                    get(m, "rear_wheel_disp")?,
+                    ["wheel_hop_in_phase", "wheel_hop_anti_phase"],
+                    ["front_wheel_hop", "rear_wheel_hop"],
+                    0.3,
+                )
+            } else {
+                None
+            }
+        })
+        .collect();
+    for (i, m) in modes.iter_mut().enumerate() {
+        let Some(name) = names[i] else { continue };
+        let same_group = |j: usize| names[j].is_some_and(|n| n == name) && j != i;
+        if !(0..names.len()).any(same_group) {
+            m.kind = name.to_string();
         }
     }
 }
@@ -389,7 +460,13 @@ fn pitch_centre(shape: &[ShapeComponent], a: f64, b: f64) -> Option<PitchCentre>
     let s = -(xg * phi.conj()).re / phi.norm_sqr();
     let from_front = a + s;
     let l = a + b;
-    let location = if from_front < 0.0 {
+    // Within 0.1 % of the wheelbase a node is at the axle (2.7400000001 m is not "behind" it).
+    let at_axle = 1e-3 * l;
+    let location = if from_front.abs() <= at_axle {
+        "at the front axle"
+    } else if (from_front - l).abs() <= at_axle {
+        "at the rear axle"
+    } else if from_front < 0.0 {
         "ahead of the front axle"
     } else if from_front > l {
         "behind the rear axle"
@@ -407,7 +484,9 @@ fn pitch_centre(shape: &[ShapeComponent], a: f64, b: f64) -> Option<PitchCentre>
 /// "pitch centre 1.405 m behind the front axle (51.3 % of the wheelbase)" and the like.
 pub fn describe_pitch_centre(pc: &PitchCentre) -> String {
     let d = pc.from_front_axle_m;
-    if d < 0.0 {
+    if pc.location.starts_with("at the") {
+        format!("pitch centre {} ({d:.3} m behind the front axle)", pc.location)
+    } else if d < 0.0 {
         format!(
             "pitch centre {:.3} m ahead of the front axle (outside the wheelbase)",
             -d

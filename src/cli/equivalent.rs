@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use serde_json::json;
 
 use ridelab::lti::Spacing;
-use ridelab::plot::line_chart::{render_stacked_svg, LineChart, Series};
+use ridelab::plot::line_chart::{render_stacked_svg, LineChart, Mark, Series};
 use ridelab::time::control::CONTROLLER_GRAMMAR;
 use ridelab::time::equivalent::{equivalent_transmissibility, HarmonicTest};
 use ridelab::{Error, Result};
@@ -171,30 +171,55 @@ pub fn run(a: Args) -> Result<()> {
     };
     let mut plot_svg = None;
     if let Some(p) = &a.plot {
+        // |H| on a dense grid: the harmonic tests are too sparse to show where a peak is.
+        let (lo, hi) = eq
+            .freq_hz
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(a, b), f| (a.min(*f), b.max(*f)));
+        let dense_hz: Vec<f64> = (0..=800)
+            .map(|k| lo + (hi - lo) * k as f64 / 800.0)
+            .collect();
+        let dense = ridelab::lti::freqresp(&linear, &dense_hz)?;
+        let dense_mag = |output: &str| -> Result<Vec<f64>> {
+            Ok(dense
+                .channel(Output(output), Input(&input_name))?
+                .iter()
+                .map(|z| z.norm())
+                .collect())
+        };
         let charts: Vec<LineChart> = eq
             .curves
             .iter()
-            .zip(&lin)
-            .map(|(c, l)| LineChart {
-                title: format!("{}: {} / {}", model.name, c.output, input_name),
+            .map(|c| -> Result<LineChart> { let l = &dense_mag(&c.output)?; Ok(LineChart {
+                title: c.output.clone(),
                 x_label: "frequency [Hz]".into(),
-                y_label: format!("{} / {} [1]", c.output, input_name),
+                y_label: format!("{} / {} [-]", c.output, input_name),
                 series: vec![
-                    Series::xy("linear |H|", &eq.freq_hz, l),
-                    Series::xy(
+                    Series::xy("linear |H|", &dense_hz, l),
+                    Series::marked(
                         format!("equivalent, {} cm (fundamental)", 100.0 * a.amp_m),
                         &eq.freq_hz,
                         &c.fundamental,
+                        Mark::Dots,
                     ),
-                    Series::xy("equivalent (peak)", &eq.freq_hz, &c.peak),
+                    Series::marked("equivalent (peak)", &eq.freq_hz, &c.peak, Mark::Crosses),
                 ],
                 x_log: false,
                 note: None,
                 size_px: (900, 320),
                 y_from_zero: true,
-            })
-            .collect();
-        let svg = render_stacked_svg(&charts, (900, 320 * charts.len() as u32))?;
+                ..Default::default()
+            })})
+            .collect::<Result<_>>()?;
+        let svg = render_stacked_svg(
+            &format!(
+                "{}: equivalent transmissibility, {} cm at {input_name}",
+                model.name,
+                100.0 * a.amp_m
+            ),
+            &charts,
+            (900, 30 + 320 * charts.len() as u32),
+        )?;
         plot_svg = Some((p.as_path(), svg));
     }
     let side: Vec<(&std::path::Path, &[u8])> =

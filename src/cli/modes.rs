@@ -55,7 +55,7 @@ pub fn table(model: &Model, design: &str, ms: &[Mode], um: &[UndampedMode]) -> S
     let _ = writeln!(s, "modes of '{}', design {design}", model.name);
     let _ = writeln!(
         s,
-        "{:<26} {:>8} {:>10} {:>10} {:>10} {:>10}  {:<16} kinetic energy share",
+        "{:<26} {:>8} {:>10} {:>10} {:>10} {:>10}  {:<20} kinetic energy share",
         "eigenvalue [rad/s]", "damping", "f_n [Hz]", "w_n [rad/s]", "f_d [Hz]", "tau [s]", "kind",
     );
     for m in ms {
@@ -74,7 +74,7 @@ pub fn table(model: &Model, design: &str, ms: &[Mode], um: &[UndampedMode]) -> S
             .collect();
         let _ = writeln!(
             s,
-            "{:<26} {:>8.4} {:>10.4} {:>10.4} {:>10.4} {:>10}  {:<16} {}",
+            "{:<26} {:>8.4} {:>10.4} {:>10.4} {:>10.4} {:>10}  {:<20} {}",
             ev,
             m.damping_ratio,
             m.natural_freq_hz,

@@ -20,11 +20,12 @@ pub fn bode_svg(curves: &[(String, &BodeData)], log_axis: bool) -> Result<String
                     .copied()
                     .zip(f(b).iter().copied())
                     .collect(),
+                ..Default::default()
             })
             .collect()
     };
     let mag = LineChart {
-        title: format!("Bode magnitude {title}"),
+        title: "magnitude".into(),
         x_label: "frequency [Hz]".into(),
         y_label: format!("|H| [dB re 1 {unit}]"),
         series: series(|b| &b.magnitude_db),
@@ -32,9 +33,10 @@ pub fn bode_svg(curves: &[(String, &BodeData)], log_axis: bool) -> Result<String
         note: None,
         size_px: (760, 380),
         y_from_zero: false,
+        ..Default::default()
     };
     let phase = LineChart {
-        title: format!("Bode phase {title}"),
+        title: "phase".into(),
         x_label: "frequency [Hz]".into(),
         y_label: "phase [deg]".into(),
         series: series(|b| &b.phase_deg),
@@ -42,6 +44,7 @@ pub fn bode_svg(curves: &[(String, &BodeData)], log_axis: bool) -> Result<String
         note: None,
         size_px: (760, 380),
         y_from_zero: false,
+        ..Default::default()
     };
-    render_stacked_svg(&[mag, phase], (760, 760))
+    render_stacked_svg(&format!("Bode diagram {title}"), &[mag, phase], (760, 790))
 }

@@ -1,17 +1,53 @@
-//! Line charts as SVG strings: several labelled series over a linear or logarithmic frequency
-//! axis, y range taken from the data. Text stays real `<text>` (no fonts needed).
+//! Charts as SVG strings: labelled series (curves or markers) over linear or logarithmic axes,
+//! 1-2-5 ticks with one label format per axis, the legend where it covers no data, drawn in
+//! sub-pixel coordinates. Every chart of ridelab (line, scatter, pole-zero) renders here.
+//!
+//! plotters draws in whole backend pixels; we draw at [`SCALE`]× and declare the SVG's size at
+//! 1×, so coordinates resolve to 1/[`SCALE`] px and a zoomed curve shows no steps.
 
+use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
+use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::element::DashedPathElement;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::error::{Error, Result};
+use crate::plot::axis::{linear_ticks, log_ticks, TickFormat, Ticks};
+use crate::plot::legend::{place_inside, Drawn, Rect};
 
-/// One labelled curve.
-#[derive(Debug, Clone)]
+/// Backend pixels per displayed pixel.
+pub const SCALE: i32 = 10;
+
+/// The colour of every legend frame (tests find legends in an SVG by it).
+pub const LEGEND_EDGE: RGBColor = RGBColor(153, 153, 153);
+
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Mark {
+    /// A line through the points (solid, dashed, dotted or long-dashed by position).
+    #[default]
+    Line,
+    /// A filled circle per point.
+    Dots,
+    /// An open circle per point.
+    Circles,
+    /// A cross per point.
+    Crosses,
+}
+
+/// One labelled series. An empty label keeps it out of the legend.
+#[derive(Debug, Clone, Default)]
 pub struct Series {
     /// The legend's text.
     pub label: String,
     /// (x, y) in data units.
     pub points: Vec<(f64, f64)>,
+    /// Line or markers.
+    pub mark: Mark,
+    /// The colour (r, g, b); by position in the palette when `None`.
+    pub color: Option<(u8, u8, u8)>,
+    /// The dash pattern's index (0 solid, 1 dashed, 2 dotted, 3 long dash); by position when `None`.
+    pub dash: Option<usize>,
 }
 
 impl Series {
@@ -20,12 +56,30 @@ impl Series {
         Series {
             label: label.into(),
             points: x.iter().zip(y).map(|(a, b)| (*a, *b)).collect(),
+            ..Series::default()
+        }
+    }
+
+    /// Markers at (x_k, y_k).
+    pub fn marked(label: impl Into<String>, x: &[f64], y: &[f64], mark: Mark) -> Series {
+        Series {
+            mark,
+            ..Series::xy(label, x, y)
         }
     }
 }
 
-/// What to draw; [`render_svg`] turns it into SVG text.
+/// A short text at a data point (e.g. a design's name beside its marker).
 #[derive(Debug, Clone)]
+pub struct Annotation {
+    /// Where, in data units.
+    pub at: (f64, f64),
+    /// What.
+    pub text: String,
+}
+
+/// What to draw; [`render_svg`] turns it into SVG text.
+#[derive(Debug, Clone, Default)]
 pub struct LineChart {
     /// The title.
     pub title: String,
@@ -33,16 +87,47 @@ pub struct LineChart {
     pub x_label: String,
     /// The y axis label, with its unit.
     pub y_label: String,
-    /// The curves.
+    /// The series.
     pub series: Vec<Series>,
     /// A logarithmic x axis.
     pub x_log: bool,
+    /// A logarithmic y axis (points with y ≤ 0 are not drawn, as in matplotlib).
+    pub y_log: bool,
     /// A line of small text under the title (e.g. the excitation amplitude).
     pub note: Option<String>,
     /// Width and height, px.
     pub size_px: (u32, u32),
-    /// Start the y axis at 0 for non-negative data (transmissibility); false for dB and phase.
+    /// Start the y axis at (just below) 0 for non-negative data (transmissibility).
     pub y_from_zero: bool,
+    /// The x range shown; the data's when `None`.
+    pub x_range: Option<(f64, f64)>,
+    /// Texts at data points.
+    pub annotations: Vec<Annotation>,
+}
+
+/// Where things went on one panel, in displayed px (y down): for tests and for callers that
+/// place more on the figure.
+#[derive(Debug, Clone)]
+pub struct PanelLayout {
+    /// The plot area.
+    pub plot: Rect,
+    /// The legend's frame, if the panel has a legend.
+    pub legend: Option<Rect>,
+    /// Whether the legend went outside the plot area (no free place inside).
+    pub legend_outside: bool,
+    /// The series as drawn.
+    pub drawn: Drawn,
+}
+
+/// An SVG document and the layout of its panels.
+#[derive(Debug, Clone)]
+pub struct Rendered {
+    /// The SVG text.
+    pub svg: String,
+    /// One entry per panel, top to bottom.
+    pub panels: Vec<PanelLayout>,
+    /// The legend shared by all panels (under the figure title), if any.
+    pub legend: Option<Rect>,
 }
 
 const PALETTE: [RGBColor; 6] = [
@@ -54,34 +139,158 @@ const PALETTE: [RGBColor; 6] = [
     RGBColor(23, 190, 207),
 ];
 
+/// Dash and gap lengths (px) per pattern; `None` is solid. Four patterns so that neighbours in a
+/// legend differ in grey-scale print as well as in colour.
+const DASHES: [Option<(f64, f64)>; 4] = [None, Some((8.0, 5.0)), Some((2.0, 3.0)), Some((16.0, 5.0))];
+
+const TITLE_PX: f64 = 15.0;
+const NOTE_PX: f64 = 12.0;
+const TICK_PX: f64 = 12.0;
+const LABEL_PX: f64 = 13.0;
+const LEGEND_PX: f64 = 12.0;
+
+/// plotters writes an SVG font size as size / 1.24; this undoes it and scales to the backend.
+pub(crate) fn font(px: f64) -> f64 {
+    px * 1.24 * SCALE as f64
+}
+
+pub(crate) fn s(px: f64) -> i32 {
+    (px * SCALE as f64).round() as i32
+}
+
 /// Renders the chart as a standalone SVG document.
 pub fn render_svg(chart: &LineChart) -> Result<String> {
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, chart.size_px).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| plot_error(chart, &e))?;
-        draw_chart(&root, chart)?;
-        root.present().map_err(|e| plot_error(chart, &e))?;
-    }
-    Ok(svg)
+    Ok(render_chart(chart)?.svg)
+}
+
+/// Renders the chart and reports where its parts went.
+pub fn render_chart(chart: &LineChart) -> Result<Rendered> {
+    render_figure("", std::slice::from_ref(chart), chart.size_px)
 }
 
 /// Renders several charts stacked vertically in one SVG (e.g. Bode magnitude over phase).
-pub fn render_stacked_svg(charts: &[LineChart], size_px: (u32, u32)) -> Result<String> {
+pub fn render_stacked_svg(title: &str, charts: &[LineChart], size_px: (u32, u32)) -> Result<String> {
+    Ok(render_figure(title, charts, size_px)?.svg)
+}
+
+/// Panels stacked vertically under an optional figure title (empty: none).
+pub fn render_figure(title: &str, charts: &[LineChart], size_px: (u32, u32)) -> Result<Rendered> {
+    let first = charts.first().ok_or_else(|| Error::Plot {
+        name: title.into(),
+        message: "no charts".into(),
+    })?;
+    // Panels showing the same series share one legend under the figure title, so that every
+    // panel keeps the full width and the x axes line up.
+    let keys = |c: &LineChart| -> Vec<(String, Mark)> {
+        c.series
+            .iter()
+            .filter(|s| !s.label.is_empty())
+            .map(|s| (typeset(&s.label), s.mark))
+            .collect()
+    };
+    let shared = charts.len() > 1
+        && keys(first).len() > 1
+        && charts.iter().all(|c| keys(c) == keys(first));
+    let title_px = if title.is_empty() { 0.0 } else { 30.0 };
+    let row = shared.then(|| legend_row(first, size_px.0 as f64 - 24.0, title_px));
+    let band = row.as_ref().map_or(0.0, |r| r.frame.y1 - title_px + 6.0);
+    let size_px = (size_px.0, size_px.1 + band.round() as u32);
     let mut svg = String::new();
+    let mut panels = Vec::new();
     {
-        let root = SVGBackend::with_string(&mut svg, size_px).into_drawing_area();
-        let first = charts.first().ok_or_else(|| Error::Plot {
-            name: "stacked".into(),
-            message: "no charts".into(),
-        })?;
+        let backend_size = (size_px.0 * SCALE as u32, size_px.1 * SCALE as u32);
+        let root = SVGBackend::with_string(&mut svg, backend_size).into_drawing_area();
         root.fill(&WHITE).map_err(|e| plot_error(first, &e))?;
-        for (area, chart) in root.split_evenly((charts.len(), 1)).iter().zip(charts) {
-            draw_chart(area, chart)?;
+        let (head, body) = root.split_vertically(s(title_px + band.round()));
+        if !title.is_empty() {
+            head.draw(&Text::new(
+                typeset(title),
+                (s(12.0), s(8.0)),
+                ("sans-serif", font(16.0), FontStyle::Bold).into_font(),
+            ))
+            .map_err(|e| plot_error(first, &e))?;
+        }
+        if let Some(r) = &row {
+            let entries = legend_entries(first);
+            draw_legend(&head, (0, 0), &typeset_labels(first), &entries, &r.frame, &r.at)
+                .map_err(|e| plot_error(first, &e))?;
+        }
+        // One y label width for all panels: their plot areas line up.
+        let mut y_label_px = 0.0f64;
+        for c in charts {
+            y_label_px = y_label_px.max(y_label_width(&axes(c, &shown(c))?, c.y_log));
+        }
+        for (area, chart) in body.split_evenly((charts.len(), 1)).iter().zip(charts) {
+            panels.push(draw_panel(area, chart, !shared, y_label_px)?);
         }
         root.present().map_err(|e| plot_error(first, &e))?;
     }
-    Ok(svg)
+    Ok(Rendered {
+        svg: display_size(svg, size_px),
+        panels,
+        legend: row.map(|r| r.frame),
+    })
+}
+
+struct LegendRow {
+    frame: Rect,
+    at: Vec<(f64, f64)>,
+}
+
+/// A legend laid out left to right from (12, top), wrapping at `width`.
+fn legend_row(chart: &LineChart, width: f64, top: f64) -> LegendRow {
+    let chart = typeset_labels(chart);
+    let (x0, y0) = (12.0, top + 2.0);
+    let mut at = Vec::new();
+    let (mut x, mut y, mut right) = (x0 + PAD_PX, y0 + PAD_PX + 0.5 * ROW_PX, 0.0f64);
+    for i in legend_entries(&chart) {
+        let w = SAMPLE_PX + 6.0 + text_width(&chart.series[i].label, LEGEND_PX);
+        if x + w > x0 + width && !at.is_empty() {
+            x = x0 + PAD_PX;
+            y += ROW_PX;
+        }
+        at.push((x, y));
+        right = right.max(x + w);
+        x += w + 18.0;
+    }
+    LegendRow {
+        frame: Rect {
+            x0,
+            y0,
+            x1: right + PAD_PX,
+            y1: y + 0.5 * ROW_PX + PAD_PX,
+        },
+        at,
+    }
+}
+
+fn legend_entries(chart: &LineChart) -> Vec<usize> {
+    (0..chart.series.len())
+        .filter(|&i| !chart.series[i].label.is_empty())
+        .collect()
+}
+
+/// Declares the SVG's displayed size (the viewBox keeps the backend's).
+pub(crate) fn display_size(svg: String, (w, h): (u32, u32)) -> String {
+    let (bw, bh) = (w * SCALE as u32, h * SCALE as u32);
+    svg.replacen(
+        &format!("<svg width=\"{bw}\" height=\"{bh}\""),
+        &format!("<svg width=\"{w}\" height=\"{h}\""),
+        1,
+    )
+}
+
+/// Plot text with the units typeset: `m/s^2` → `m/s²`, `^-1` → `⁻¹`.
+pub fn typeset(text: &str) -> String {
+    [
+        ("^-1", "⁻¹"),
+        ("^-2", "⁻²"),
+        ("^2", "²"),
+        ("^3", "³"),
+        ("^4", "⁴"),
+    ]
+    .iter()
+    .fold(text.to_string(), |t, (a, b)| t.replace(a, b))
 }
 
 fn plot_error(chart: &LineChart, e: &dyn std::fmt::Display) -> Error {
@@ -91,100 +300,477 @@ fn plot_error(chart: &LineChart, e: &dyn std::fmt::Display) -> Error {
     }
 }
 
-/// Draws one chart into a drawing area. Series alternate solid, dashed and thin so that curves
-/// lying on top of each other stay distinguishable.
-pub fn draw_chart<DB: DrawingBackend>(
-    area: &DrawingArea<DB, plotters::coord::Shift>,
-    chart: &LineChart,
-) -> Result<()> {
-    let fail = |e: &dyn std::fmt::Display| plot_error(chart, e);
-    let all: Vec<(f64, f64)> = chart
+/// The points each series draws: inside the x range, y > 0 on a log y axis.
+fn shown(chart: &LineChart) -> Vec<Vec<(f64, f64)>> {
+    chart
         .series
         .iter()
-        .flat_map(|s| s.points.iter().copied())
+        .map(|s| {
+            s.points
+                .iter()
+                .copied()
+                .filter(|(x, y)| {
+                    chart
+                        .x_range
+                        .is_none_or(|(lo, hi)| *x >= lo && *x <= hi)
+                        && (!chart.y_log || *y > 0.0)
+                        && (!chart.x_log || *x > 0.0)
+                })
+                .collect()
+        })
+        .collect()
+}
+
+struct Axes {
+    x: (f64, f64),
+    y: (f64, f64),
+    x_ticks: Ticks,
+    y_ticks: Ticks,
+}
+
+fn axes(chart: &LineChart, pts: &[Vec<(f64, f64)>]) -> Result<Axes> {
+    let fail = |m: &str| plot_error(chart, &m);
+    let all: Vec<(f64, f64)> = pts
+        .iter()
+        .flatten()
+        .copied()
+        .chain(chart.annotations.iter().map(|a| a.at))
         .collect();
     if all.is_empty() {
-        return Err(fail(&"no points to draw"));
+        return Err(fail("no points to draw"));
     }
     if let Some((x, y)) = all.iter().find(|(x, y)| !x.is_finite() || !y.is_finite()) {
         return Err(fail(&format!("non-finite point ({x}, {y})")));
     }
-    let (x0, x1) = bounds(all.iter().map(|p| p.0));
+    let x = match chart.x_range {
+        Some(r) => r,
+        None => bounds(all.iter().map(|p| p.0)),
+    };
+    let x = if x.1 > x.0 {
+        x
+    } else if chart.x_log {
+        (x.0 / 2.0, x.0 * 2.0)
+    } else {
+        (x.0 - 1.0, x.0 + 1.0)
+    };
     let (ymin, ymax) = bounds(all.iter().map(|p| p.1));
-    let (y0, y1) = if chart.y_from_zero {
+    let y = if chart.y_log {
+        let (lo, hi) = if ymax > ymin {
+            (ymin, ymax)
+        } else {
+            (ymin / 2.0, ymin * 2.0)
+        };
+        let pad = (hi / lo).powf(0.05);
+        (lo / pad, hi * pad)
+    } else if chart.y_from_zero {
         padded(ymin, ymax)
     } else {
         padded_free(ymin, ymax)
     };
-    if chart.x_log && x0 <= 0.0 {
-        return Err(fail(&"a logarithmic axis needs x > 0"));
+    let ticks = |(lo, hi): (f64, f64), log: bool, n: usize| {
+        if log {
+            log_ticks(lo, hi)
+        } else {
+            linear_ticks(lo, hi, n)
+        }
+    };
+    let (w, h) = chart.size_px;
+    Ok(Axes {
+        x,
+        y,
+        x_ticks: ticks(x, chart.x_log, (w as usize / 110).clamp(3, 10)),
+        y_ticks: ticks(y, chart.y_log, (h as usize / 70).clamp(3, 8)),
+    })
+}
+
+/// Draws one chart into a drawing area (of a backend at [`SCALE`]).
+pub fn draw_chart<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    chart: &LineChart,
+) -> Result<PanelLayout> {
+    draw_panel(area, chart, true, 0.0)
+}
+
+fn typeset_labels(chart: &LineChart) -> LineChart {
+    LineChart {
+        series: chart
+            .series
+            .iter()
+            .map(|s| Series {
+                label: typeset(&s.label),
+                ..s.clone()
+            })
+            .collect(),
+        ..chart.clone()
     }
-    let (title_area, plot_area) = area.split_vertically(if chart.note.is_some() { 56 } else { 36 });
+}
+
+fn format_for(log: bool, ticks: &[f64]) -> TickFormat {
+    if log {
+        TickFormat::for_log_ticks(ticks)
+    } else {
+        TickFormat::for_ticks(ticks)
+    }
+}
+
+/// The y label area: tick mark, gap, the widest tick label, gap, the rotated axis label.
+fn y_label_width(ax: &Axes, log: bool) -> f64 {
+    let f = format_for(log, &ax.y_ticks.major);
+    5.0 + 6.0
+        + 6.0
+        + 2.0 * LABEL_PX
+        + ax.y_ticks
+            .major
+            .iter()
+            .map(|v| text_width(&f.format(*v), TICK_PX))
+            .fold(0.0, f64::max)
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    chart: &LineChart,
+    own_legend: bool,
+    min_y_label_px: f64,
+) -> Result<PanelLayout> {
+    let typeset_chart = LineChart {
+        title: typeset(&chart.title),
+        x_label: typeset(&chart.x_label),
+        y_label: typeset(&chart.y_label),
+        note: chart.note.as_deref().map(typeset),
+        series: chart
+            .series
+            .iter()
+            .map(|s| Series {
+                label: typeset(&s.label),
+                ..s.clone()
+            })
+            .collect(),
+        ..chart.clone()
+    };
+    let chart = &typeset_chart;
+    let fail = |e: &dyn std::fmt::Display| plot_error(chart, e);
+    let pts = shown(chart);
+    let ax = axes(chart, &pts)?;
+    let head = if chart.note.is_some() { 50.0 } else { 30.0 };
+    let (title_area, plot_area) = area.split_vertically(s(head));
     title_area
         .draw(&Text::new(
             chart.title.as_str(),
-            (12, 8),
-            ("sans-serif", 18).into_font(),
+            (s(12.0), s(6.0)),
+            ("sans-serif", font(TITLE_PX)).into_font(),
         ))
         .map_err(|e| fail(&e))?;
     if let Some(note) = &chart.note {
         title_area
             .draw(&Text::new(
                 note.as_str(),
-                (12, 32),
-                ("sans-serif", 13).into_font().color(&RGBColor(90, 90, 90)),
+                (s(12.0), s(27.0)),
+                ("sans-serif", font(NOTE_PX))
+                    .into_font()
+                    .color(&RGBColor(90, 90, 90)),
             ))
             .map_err(|e| fail(&e))?;
     }
-    let mut builder = ChartBuilder::on(&plot_area);
-    builder
-        .margin(12)
-        .margin_right(24)
-        .x_label_area_size(42)
-        .y_label_area_size(64);
+    let entries = legend_entries(chart);
+    let legend_size = if own_legend {
+        legend_size(chart, &entries)
+    } else {
+        None
+    };
+    let x_format = format_for(chart.x_log, &ax.x_ticks.major);
+    let y_format = format_for(chart.y_log, &ax.y_ticks.major);
+    let y_label_px = y_label_width(&ax, chart.y_log).max(min_y_label_px);
+    let base = area.get_base_pixel();
+    let to_px = |p: (i32, i32)| (p.0 as f64 / SCALE as f64, p.1 as f64 / SCALE as f64);
     macro_rules! draw {
-        ($ctx:expr) => {{
-            let mut ctx = $ctx;
+        ($xspec:expr, $yspec:expr) => {{
+            let build = |extra_right: f64| {
+                ChartBuilder::on(&plot_area)
+                    .margin_top(s(6.0))
+                    .margin_left(s(8.0))
+                    .margin_bottom(s(4.0))
+                    .margin_right(s(20.0 + extra_right))
+                    .x_label_area_size(s(40.0))
+                    .y_label_area_size(s(y_label_px))
+                    .build_cartesian_2d($xspec, $yspec)
+                    .map_err(|e| fail(&e))
+            };
+            let mut ctx = build(0.0)?;
+            let measure = |ctx: &ChartContext<DB, _>| -> (Rect, Drawn) {
+                let (xr, yr) = ctx.plotting_area().get_pixel_range();
+                let plot = Rect {
+                    x0: xr.start as f64 / SCALE as f64,
+                    y0: yr.start as f64 / SCALE as f64,
+                    x1: xr.end as f64 / SCALE as f64,
+                    y1: yr.end as f64 / SCALE as f64,
+                };
+                let mut drawn = Drawn::default();
+                for (s, p) in chart.series.iter().zip(&pts) {
+                    let px: Vec<(f64, f64)> = p.iter().map(|q| to_px(ctx.backend_coord(q))).collect();
+                    match s.mark {
+                        Mark::Line => drawn.curves.push(px),
+                        _ => drawn.markers.extend(px.into_iter().map(|c| (c, 5.0))),
+                    }
+                }
+                for a in &chart.annotations {
+                    let (x, y) = to_px(ctx.backend_coord(&a.at));
+                    let w = text_width(&a.text, 11.0);
+                    drawn.curves.push(vec![(x, y - 6.0), (x + w, y - 6.0), (x + w, y + 6.0), (x, y + 6.0), (x, y - 6.0)]);
+                }
+                (plot, drawn)
+            };
+            let (mut plot, mut drawn) = measure(&ctx);
+            let mut legend = None;
+            let mut outside = false;
+            if let Some(size) = legend_size {
+                legend = place_inside(&plot, size, &drawn, 8.0);
+                if legend.is_none() {
+                    ctx = build(size.0 + 12.0)?;
+                    (plot, drawn) = measure(&ctx);
+                    outside = true;
+                    legend = Some(Rect {
+                        x0: plot.x1 + 12.0,
+                        y0: plot.y0,
+                        x1: plot.x1 + 12.0 + size.0,
+                        y1: plot.y0 + size.1,
+                    });
+                }
+            }
             ctx.configure_mesh()
                 .x_desc(chart.x_label.as_str())
                 .y_desc(chart.y_label.as_str())
-                .x_label_formatter(&|v| format_tick(*v))
-                .y_label_formatter(&|v| format_tick(*v))
-                .light_line_style(RGBColor(235, 235, 235))
+                .x_label_formatter(&|v| x_format.format(*v))
+                .y_label_formatter(&|v| y_format.format(*v))
+                .label_style(("sans-serif", font(TICK_PX)))
+                .axis_desc_style(("sans-serif", font(LABEL_PX)))
+                .set_all_tick_mark_size(s(5.0))
+                .bold_line_style(ShapeStyle::from(&RGBColor(222, 222, 222)).stroke_width(s(1.0) as u32))
+                .light_line_style(ShapeStyle::from(&RGBColor(242, 242, 242)).stroke_width(s(1.0) as u32))
+                .axis_style(ShapeStyle::from(&RGBColor(60, 60, 60)).stroke_width(s(1.0) as u32))
                 .draw()
                 .map_err(|e| fail(&e))?;
-            for (i, s) in chart.series.iter().enumerate() {
-                let color = PALETTE[i % PALETTE.len()];
-                let style = ShapeStyle::from(&color).stroke_width(if i % 3 == 2 { 1 } else { 2 });
-                let pts = s.points.clone();
-                let anno = if i % 3 == 1 {
-                    ctx.draw_series(DashedLineSeries::new(pts, 8, 5, style))
-                } else {
-                    ctx.draw_series(LineSeries::new(pts, style))
+            for (i, (series, p)) in chart.series.iter().zip(&pts).enumerate() {
+                let style = series_style(series, i);
+                match series.mark {
+                    Mark::Line => match dash_of(series, i) {
+                        None => {
+                            ctx.draw_series(LineSeries::new(p.iter().copied(), style))
+                                .map_err(|e| fail(&e))?;
+                        }
+                        Some((on, off)) => {
+                            ctx.draw_series(DashedLineSeries::new(p.iter().copied(), s(on), s(off), style))
+                                .map_err(|e| fail(&e))?;
+                        }
+                    },
+                    Mark::Dots => {
+                        ctx.draw_series(p.iter().map(|q| Circle::new(*q, s(4.0), style.filled())))
+                            .map_err(|e| fail(&e))?;
+                    }
+                    Mark::Circles => {
+                        ctx.draw_series(p.iter().map(|q| Circle::new(*q, s(4.5), style)))
+                            .map_err(|e| fail(&e))?;
+                    }
+                    Mark::Crosses => {
+                        ctx.draw_series(p.iter().map(|q| Cross::new(*q, s(4.5), style)))
+                            .map_err(|e| fail(&e))?;
+                    }
                 }
+            }
+            for a in &chart.annotations {
+                ctx.draw_series(std::iter::once(Text::new(
+                    a.text.clone(),
+                    a.at,
+                    ("sans-serif", font(11.0))
+                        .into_font()
+                        .color(&RGBColor(60, 60, 60))
+                        .into_text_style(area)
+                        .pos(Pos::new(HPos::Left, VPos::Center)),
+                )))
                 .map_err(|e| fail(&e))?;
-                anno.label(s.label.as_str())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 22, y)], style));
             }
-            if chart.series.len() > 1 || !chart.series[0].label.is_empty() {
-                ctx.configure_series_labels()
-                    .background_style(WHITE.mix(0.85))
-                    .border_style(RGBColor(160, 160, 160))
-                    .label_font(("sans-serif", 13))
-                    .position(SeriesLabelPosition::UpperRight)
-                    .draw()
-                    .map_err(|e| fail(&e))?;
+            if let Some(frame) = legend {
+                let at: Vec<(f64, f64)> = (0..entries.len())
+                    .map(|row| (frame.x0 + PAD_PX, frame.y0 + PAD_PX + ROW_PX * (row as f64 + 0.5)))
+                    .collect();
+                draw_legend(area, base, chart, &entries, &frame, &at).map_err(|e| fail(&e))?;
             }
+            Ok(PanelLayout {
+                plot,
+                legend,
+                legend_outside: outside,
+                drawn,
+            })
         }};
     }
-    if chart.x_log {
-        draw!(builder
-            .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
-            .map_err(|e| fail(&e))?);
+    let (x0, x1) = ax.x;
+    let (y0, y1) = ax.y;
+    let xk = (ax.x_ticks.major.clone(), ax.x_ticks.minor.clone());
+    let yk = (ax.y_ticks.major.clone(), ax.y_ticks.minor.clone());
+    let tick = |lo: f64, hi: f64, t: &(Vec<f64>, Vec<f64>)| Ticked {
+        lo,
+        hi,
+        major: t.0.clone(),
+        minor: t.1.clone(),
+    };
+    match (chart.x_log, chart.y_log) {
+        (false, false) => draw!(tick(x0, x1, &xk).linear(), tick(y0, y1, &yk).linear()),
+        (true, false) => draw!(tick(x0, x1, &xk).log(), tick(y0, y1, &yk).linear()),
+        (false, true) => draw!(tick(x0, x1, &xk).linear(), tick(y0, y1, &yk).log()),
+        (true, true) => draw!(tick(x0, x1, &xk).log(), tick(y0, y1, &yk).log()),
+    }
+}
+
+/// An axis range with our own ticks (plotters' key-point wrapper loses the f64 formatter).
+struct Ticked {
+    lo: f64,
+    hi: f64,
+    major: Vec<f64>,
+    minor: Vec<f64>,
+}
+
+impl Ticked {
+    fn linear(self) -> TickedCoord<plotters::coord::types::RangedCoordf64> {
+        TickedCoord {
+            inner: (self.lo..self.hi).into(),
+            major: self.major,
+            minor: self.minor,
+        }
+    }
+
+    fn log(self) -> TickedCoord<LogCoord<f64>> {
+        TickedCoord {
+            inner: (self.lo..self.hi).log_scale().into(),
+            major: self.major,
+            minor: self.minor,
+        }
+    }
+}
+
+struct TickedCoord<R> {
+    inner: R,
+    major: Vec<f64>,
+    minor: Vec<f64>,
+}
+
+impl<R: Ranged<ValueType = f64>> Ranged for TickedCoord<R> {
+    type ValueType = f64;
+    type FormatOption = DefaultFormatting;
+
+    fn range(&self) -> std::ops::Range<f64> {
+        self.inner.range()
+    }
+
+    fn map(&self, value: &f64, limit: (i32, i32)) -> i32 {
+        self.inner.map(value, limit)
+    }
+
+    fn key_points<Hint: KeyPointHint>(&self, hint: Hint) -> Vec<f64> {
+        if hint.weight().allow_light_points() {
+            self.minor.clone()
+        } else {
+            self.major.clone()
+        }
+    }
+
+    fn axis_pixel_range(&self, limit: (i32, i32)) -> std::ops::Range<i32> {
+        self.inner.axis_pixel_range(limit)
+    }
+}
+
+fn color_of(series: &Series, i: usize) -> RGBColor {
+    series
+        .color
+        .map_or(PALETTE[i % PALETTE.len()], |(r, g, b)| RGBColor(r, g, b))
+}
+
+fn dash_of(series: &Series, i: usize) -> Option<(f64, f64)> {
+    DASHES[series.dash.unwrap_or(i) % DASHES.len()]
+}
+
+fn series_style(series: &Series, i: usize) -> ShapeStyle {
+    let width = if series.mark == Mark::Line && dash_of(series, i) == Some((2.0, 3.0)) {
+        2.5
     } else {
-        draw!(builder
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(|e| fail(&e))?);
+        2.0
+    };
+    ShapeStyle::from(&color_of(series, i)).stroke_width(s(width) as u32)
+}
+
+/// A width of `text` at `px`: sans-serif (DejaVu, Liberation, Helvetica) averages 0.50–0.54 em a glyph.
+fn text_width(text: &str, px: f64) -> f64 {
+    0.54 * px * text.chars().count() as f64
+}
+
+const SAMPLE_PX: f64 = 26.0;
+const ROW_PX: f64 = 18.0;
+const PAD_PX: f64 = 6.0;
+
+fn legend_size(chart: &LineChart, entries: &[usize]) -> Option<(f64, f64)> {
+    if entries.is_empty() || (entries.len() == 1 && chart.series.len() == 1) {
+        return None;
+    }
+    let text = entries
+        .iter()
+        .map(|&i| text_width(&chart.series[i].label, LEGEND_PX))
+        .fold(0.0, f64::max);
+    Some((
+        2.0 * PAD_PX + SAMPLE_PX + 6.0 + text,
+        2.0 * PAD_PX + ROW_PX * entries.len() as f64,
+    ))
+}
+
+/// The legend in `frame` (displayed px, absolute), each entry's sample drawn as its series is.
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    base: (i32, i32),
+    chart: &LineChart,
+    entries: &[usize],
+    frame: &Rect,
+    sample_at: &[(f64, f64)],
+) -> std::result::Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let at = |x: f64, y: f64| (s(x) - base.0, s(y) - base.1);
+    area.draw(&Rectangle::new(
+        [at(frame.x0, frame.y0), at(frame.x1, frame.y1)],
+        WHITE.filled(),
+    ))?;
+    // The frame as a closed path: plotters writes no stroke width for a rectangle's outline.
+    area.draw(&PathElement::new(
+        vec![
+            at(frame.x0, frame.y0),
+            at(frame.x1, frame.y0),
+            at(frame.x1, frame.y1),
+            at(frame.x0, frame.y1),
+            at(frame.x0, frame.y0),
+        ],
+        ShapeStyle::from(&LEGEND_EDGE).stroke_width(s(1.0) as u32),
+    ))?;
+    for (&i, &(xa, y)) in entries.iter().zip(sample_at) {
+        let series = &chart.series[i];
+        let style = series_style(series, i);
+        let xb = xa + SAMPLE_PX;
+        let mid = at(0.5 * (xa + xb), y);
+        match series.mark {
+            Mark::Line => match dash_of(series, i) {
+                None => area.draw(&PathElement::new(vec![at(xa, y), at(xb, y)], style))?,
+                Some((on, off)) => area.draw(&DashedPathElement::new(
+                    vec![at(xa, y), at(xb, y)],
+                    s(on),
+                    s(off),
+                    style,
+                ))?,
+            },
+            Mark::Dots => area.draw(&Circle::new(mid, s(4.0), style.filled()))?,
+            Mark::Circles => area.draw(&Circle::new(mid, s(4.5), style))?,
+            Mark::Crosses => area.draw(&Cross::new(mid, s(4.5), style))?,
+        }
+        area.draw(&Text::new(
+            series.label.clone(),
+            at(xb + 6.0, y),
+            ("sans-serif", font(LEGEND_PX))
+                .into_font()
+                .into_text_style(area)
+                .pos(Pos::new(HPos::Left, VPos::Center)),
+        ))?;
     }
     Ok(())
 }
@@ -195,38 +781,25 @@ fn bounds(values: impl Iterator<Item = f64>) -> (f64, f64) {
     })
 }
 
-/// The y range: from 0 for non-negative data (transmissibility), 8 % headroom, never empty.
+/// The y range for non-negative data: from just below 0 (a curve at 0 stays visible above the
+/// axis), 8 % headroom, never empty.
 fn padded(lo: f64, hi: f64) -> (f64, f64) {
-    let lo = if lo >= 0.0 { 0.0 } else { lo };
+    let lo = lo.min(0.0);
     let span = hi - lo;
     if span <= 0.0 || !span.is_finite() {
-        return (lo - 1.0, lo + 1.0);
+        return (lo - 0.05, lo + 1.0);
     }
-    (
-        if lo < 0.0 { lo - 0.08 * span } else { lo },
-        hi + 0.08 * span,
-    )
+    (lo - 0.03 * span, hi + 0.08 * span)
 }
 
 /// The y range for data of any sign: 6 % headroom both ways.
 fn padded_free(lo: f64, hi: f64) -> (f64, f64) {
     let span = hi - lo;
     if span <= 0.0 || !span.is_finite() {
-        return (lo - 1.0, hi + 1.0);
+        let d = if lo.abs() > 0.0 { 0.1 * lo.abs() } else { 1.0 };
+        return (lo - d, hi + d);
     }
     (lo - 0.06 * span, hi + 0.06 * span)
 }
 
-pub(crate) fn format_tick(v: f64) -> String {
-    let a = v.abs();
-    // Tick positions computed as 0 come out as ±1e-16-ish residues; print them as the 0 they are.
-    if v.abs() < 1e-15 {
-        "0".to_string()
-    } else if !(1e-3..1e5).contains(&a) {
-        format!("{v:.1e}")
-    } else {
-        let s = format!("{v:.4}");
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        s.to_string()
-    }
-}
+

@@ -5,8 +5,11 @@
 
 use plotters::prelude::*;
 
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+
 use crate::analysis::modes::Mode;
 use crate::error::{Error, Result};
+use crate::plot::line_chart::{display_size, font, s, SCALE};
 
 const BODY_Y: f64 = 1.0;
 const WHEEL_Y: f64 = 0.35;
@@ -24,17 +27,18 @@ pub fn mode_shapes_svg(title: &str, modes: &[Mode], axles: Option<(f64, f64)>) -
     let width = 250 * modes.len() as u32;
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (width.max(500), 330)).into_drawing_area();
+        let size = (width.max(500) * SCALE as u32, 330 * SCALE as u32);
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         root.fill(&WHITE).map_err(|e| fail(&e))?;
-        let (head, body) = root.split_vertically(34);
-        head.draw(&Text::new(title, (12, 8), ("sans-serif", 18).into_font()))
+        let (head, body) = root.split_vertically(s(34.0));
+        head.draw(&Text::new(title, (s(12.0), s(8.0)), ("sans-serif", font(15.0)).into_font()))
             .map_err(|e| fail(&e))?;
         for (area, m) in body.split_evenly((1, modes.len())).iter().zip(modes) {
             draw_mode(area, m, axles).map_err(|e| fail(&e))?;
         }
         root.present().map_err(|e| fail(&e))?;
     }
-    Ok(svg)
+    Ok(display_size(svg, (width.max(500), 330)))
 }
 
 fn component(m: &Mode, name: &str) -> f64 {
@@ -57,14 +61,14 @@ fn draw_mode<DB: DrawingBackend>(
         m.damping_ratio
     );
     let grey = RGBColor(170, 170, 170);
-    let body_style = ShapeStyle::from(&RGBColor(31, 119, 180)).stroke_width(4);
-    let wheel_style = ShapeStyle::from(&RGBColor(214, 39, 40)).stroke_width(3);
+    let body_style = ShapeStyle::from(&RGBColor(31, 119, 180)).stroke_width(s(4.0) as u32);
+    let wheel_style = ShapeStyle::from(&RGBColor(214, 39, 40)).stroke_width(s(3.0) as u32);
     match axles {
         Some((a, b)) => {
             let l = a + b;
             let mut chart = ChartBuilder::on(area)
-                .caption(caption, ("sans-serif", 13))
-                .margin(10)
+                .caption(caption, ("sans-serif", font(12.0)))
+                .margin(s(10.0))
                 .build_cartesian_2d(-0.15 * l..1.15 * l, 0.0..1.45)
                 .map_err(e)?;
             // x along the car from the front axle (left) to the rear axle (right)
@@ -82,13 +86,13 @@ fn draw_mode<DB: DrawingBackend>(
             chart
                 .draw_series(std::iter::once(PathElement::new(
                     vec![(-0.1 * l, 0.05), (1.1 * l, 0.05)],
-                    grey,
+                    grey.stroke_width(s(1.0) as u32),
                 )))
                 .map_err(e)?;
             chart
                 .draw_series(std::iter::once(PathElement::new(
                     vec![(0.0, BODY_Y), (l, BODY_Y)],
-                    grey.stroke_width(4),
+                    grey.stroke_width(s(4.0) as u32),
                 )))
                 .map_err(e)?;
             chart
@@ -104,38 +108,49 @@ fn draw_mode<DB: DrawingBackend>(
                 chart
                     .draw_series(std::iter::once(Circle::new(
                         (x, WHEEL_Y),
-                        9,
-                        grey.stroke_width(2),
+                        s(9.0),
+                        grey.stroke_width(s(2.0) as u32),
                     )))
                     .map_err(e)?;
                 chart
                     .draw_series(std::iter::once(Circle::new(
                         (x, WHEEL_Y + k * u),
-                        9,
+                        s(9.0),
                         wheel_style,
                     )))
                     .map_err(e)?;
                 chart
                     .draw_series(std::iter::once(PathElement::new(
                         vec![(x, WHEEL_Y + k * u), (x, BODY_Y + k * body_at(x))],
-                        ShapeStyle::from(&BLACK.mix(0.4)).stroke_width(1),
+                        ShapeStyle::from(&BLACK.mix(0.4)).stroke_width(s(1.0) as u32),
                     )))
                     .map_err(e)?;
             }
-            chart
-                .draw_series(std::iter::once(Text::new(
-                    "CG",
-                    (a, BODY_Y + 0.3),
-                    ("sans-serif", 11),
-                )))
-                .map_err(e)?;
+            // The CG's mark above the body, its label beside (not on) the mark.
             chart
                 .draw_series(std::iter::once(Cross::new(
-                    (a, BODY_Y + 0.25),
-                    4,
-                    BLACK.mix(0.6),
+                    (a, BODY_Y + 0.3),
+                    s(4.0),
+                    ShapeStyle::from(&BLACK.mix(0.6)).stroke_width(s(1.0) as u32),
                 )))
                 .map_err(e)?;
+            let beside = ("sans-serif", font(11.0))
+                .into_font()
+                .color(&RGBColor(60, 60, 60))
+                .pos(Pos::new(HPos::Left, VPos::Center));
+            chart
+                .draw_series(std::iter::once(Text::new("CG", (a + 0.04 * l, BODY_Y + 0.3), beside.clone())))
+                .map_err(e)?;
+            // Which end is which: the front axle is drawn on the left.
+            let under = ("sans-serif", font(11.0))
+                .into_font()
+                .color(&RGBColor(60, 60, 60))
+                .pos(Pos::new(HPos::Center, VPos::Top));
+            for (x, end) in [(0.0, "front"), (l, "rear")] {
+                chart
+                    .draw_series(std::iter::once(Text::new(end, (x, WHEEL_Y - 0.14), under.clone())))
+                    .map_err(e)?;
+            }
             if let Some(pc) = &m.pitch_centre {
                 let x = pc.from_front_axle_m.clamp(-0.12 * l, 1.12 * l);
                 let label = if (-0.12 * l..=1.12 * l).contains(&pc.from_front_axle_m) {
@@ -146,7 +161,7 @@ fn draw_mode<DB: DrawingBackend>(
                 chart
                     .draw_series(std::iter::once(TriangleMarker::new(
                         (x, BODY_Y - 0.06),
-                        6,
+                        s(6.0),
                         ShapeStyle::from(&BLACK).filled(),
                     )))
                     .map_err(e)?;
@@ -154,15 +169,15 @@ fn draw_mode<DB: DrawingBackend>(
                     .draw_series(std::iter::once(Text::new(
                         label,
                         (x.clamp(-0.1 * l, 0.6 * l), BODY_Y - 0.2),
-                        ("sans-serif", 11),
+                        ("sans-serif", font(11.0)),
                     )))
                     .map_err(e)?;
             }
         }
         None => {
             let mut chart = ChartBuilder::on(area)
-                .caption(caption, ("sans-serif", 13))
-                .margin(10)
+                .caption(caption, ("sans-serif", font(12.0)))
+                .margin(s(10.0))
                 .build_cartesian_2d(0.0..1.0, 0.0..1.45)
                 .map_err(e)?;
             let (xs, xu) = (component(m, "body_disp"), component(m, "wheel_disp"));
@@ -170,7 +185,7 @@ fn draw_mode<DB: DrawingBackend>(
             chart
                 .draw_series(std::iter::once(PathElement::new(
                     vec![(0.1, 0.05), (0.9, 0.05)],
-                    grey,
+                    grey.stroke_width(s(1.0) as u32),
                 )))
                 .map_err(e)?;
             for (y0, v, style, w) in [
@@ -180,7 +195,7 @@ fn draw_mode<DB: DrawingBackend>(
                 chart
                     .draw_series(std::iter::once(Rectangle::new(
                         [(0.5 - w, y0 - 0.06), (0.5 + w, y0 + 0.06)],
-                        grey.stroke_width(2),
+                        grey.stroke_width(s(2.0) as u32),
                     )))
                     .map_err(e)?;
                 chart

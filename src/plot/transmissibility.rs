@@ -28,6 +28,7 @@ pub fn fig7_panels(cmp: &DesignComparison) -> Result<Vec<Panel>> {
                 .map(|d| Series {
                     label: d.label.to_string(),
                     points: cmp.freq_hz.iter().copied().zip(d.curve(spec.key).values.iter().copied()).collect(),
+                    ..Default::default()
                 })
                 .collect();
             let y_label = if spec.harmonic_rms {
@@ -52,6 +53,7 @@ pub fn fig7_panels(cmp: &DesignComparison) -> Result<Vec<Panel>> {
                 note: Some(note),
                 size_px: (760, 460),
                 y_from_zero: true,
+                ..Default::default()
             };
             Ok(Panel {
                 spec: *spec,

@@ -45,7 +45,9 @@ pub fn mode_rows(dm: &DesignModes) -> Vec<[String; 6]> {
 pub fn comparison_rows(all: &[DesignModes]) -> Vec<Vec<String>> {
     let mut rows = Vec::new();
     for kind in KIND_ORDER {
-        if !all.iter().any(|d| d.modes.iter().any(|m| m.kind == kind)) {
+        // Rows by the dominant coordinate (like with like across designs); a mode whose phase
+        // pattern names it differently says so in its cell.
+        if !all.iter().any(|d| d.modes.iter().any(|m| m.energy_kind == kind)) {
             continue;
         }
         let mut row = vec![kind.to_string()];
@@ -53,8 +55,18 @@ pub fn comparison_rows(all: &[DesignModes]) -> Vec<Vec<String>> {
             let cells: Vec<String> = d
                 .modes
                 .iter()
-                .filter(|m| m.kind == kind)
-                .map(|m| format!("{:.3} Hz (ζ {:.3})", m.natural_freq_hz, m.damping_ratio))
+                .filter(|m| m.energy_kind == kind)
+                .map(|m| {
+                    let named = if m.kind == m.energy_kind {
+                        String::new()
+                    } else {
+                        format!(", {}", m.kind.replace('_', " "))
+                    };
+                    format!(
+                        "{:.3} Hz (ζ {:.3}){named}",
+                        m.natural_freq_hz, m.damping_ratio
+                    )
+                })
                 .collect();
             row.push(if cells.is_empty() {
                 "-".into()

@@ -75,17 +75,15 @@ pub fn ride_svgs(study: &RideStudy) -> Result<Vec<(String, String)>> {
                 series: p
                     .designs
                     .iter()
-                    .map(|(d, v)| Series {
-                        label: d.clone(),
-                        points: p.freq_hz.iter().copied().zip(v.iter().copied()).collect(),
-                    })
+                    .map(|(d, v)| Series::xy(d.clone(), &p.freq_hz, v))
                     .collect(),
-                x_log: false,
+                x_log: true,
+                y_log: true,
                 note: Some(
                     "one-sided; rear wheel sees the front road delayed by wheelbase/speed".into(),
                 ),
                 size_px: (760, 460),
-                y_from_zero: true,
+                ..Default::default()
             };
             Ok((format!("psd_{}.svg", p.output), render_svg(&chart)?))
         })

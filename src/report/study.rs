@@ -187,10 +187,12 @@ pub fn render_ali2023_study(model: &Model) -> Result<Vec<RenderedFile>> {
             body.push(Series {
                 label: name.clone(),
                 points: zip(b),
+                ..Default::default()
             });
             tyre.push(Series {
                 label: name,
                 points: zip(t),
+                ..Default::default()
             });
         }
         let chart = |title: String, y: &str, series: Vec<Series>| LineChart {
@@ -204,21 +206,23 @@ pub fn render_ali2023_study(model: &Model) -> Result<Vec<RenderedFile>> {
             ),
             size_px: (820, 380),
             y_from_zero: true,
+            ..Default::default()
         };
         let svg = render_stacked_svg(
+            &format!("Effect of {label}"),
             &[
                 chart(
-                    format!("Effect of {label}: body acceleration / road"),
+                    "body acceleration / road".into(),
                     "|a_s / x_r|, 1/s^2",
                     body,
                 ),
                 chart(
-                    format!("Effect of {label}: tyre deflection / road"),
+                    "tyre deflection / road".into(),
                     "|(x_u - x_r) / x_r|",
                     tyre,
                 ),
             ],
-            (820, 760),
+            (820, 790),
         )?;
         let short = key.rsplit('.').next().unwrap_or(key);
         files.push((format!("effect_{short}.svg"), svg.into_bytes()));

@@ -11,7 +11,7 @@ use serde_json::{json, Value};
 use crate::analysis::coupling::DesignComparison;
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::plot::line_chart::{render_stacked_svg, LineChart, Series};
+use crate::plot::line_chart::{render_stacked_svg, LineChart, Mark, Series};
 use crate::plot::time_series::time_series_svg;
 use crate::report::data::ensure_no_null;
 use crate::report::html::escape;
@@ -174,23 +174,30 @@ fn equivalent_svg(cmp: &DesignComparison, eq: &EquivalentTransmissibility) -> Re
             .iter()
             .find(|c| c.output == output)
             .ok_or_else(|| Error::Numerical(format!("no equivalent curve for {output}")))?;
-        series.push(Series::xy(
-            format!("semi-decoupled MR (equivalent, {} cm)", 100.0 * eq.amp_m),
+        series.push(Series::marked(
+            format!("semi-decoupled MR (equivalent, {} cm; test points)", 100.0 * eq.amp_m),
             &eq.freq_hz,
             &c.fundamental,
+            Mark::Dots,
         ));
+        let first = charts.is_empty();
         charts.push(LineChart {
-            title: format!("{title}: linear designs and the MR design's equivalent transmissibility"),
+            title: title.to_string(),
             x_label: "frequency [Hz]".into(),
-            y_label: format!("{key} [1]"),
+            y_label: format!("{} [-]", key.replace("t_", "T_")),
             series,
             x_log: false,
-            note: Some("front tyre excited; MR curve: fundamental of the steady response / input amplitude".into()),
+            note: first.then(|| "front tyre excited; linear designs: |H| on the dense grid; MR: fundamental of the steady response / input amplitude at each harmonic test".into()),
             size_px: (900, 320),
             y_from_zero: true,
+            ..Default::default()
         });
     }
-    render_stacked_svg(&charts, (900, 320 * charts.len() as u32))
+    render_stacked_svg(
+        "Equivalent transmissibility: the linear designs and the semi-decoupled MR design",
+        &charts,
+        (900, 30 + 320 * charts.len() as u32),
+    )
 }
 
 /// The frequencies of the equivalent-transmissibility runs (a run per point, so fewer than the
@@ -360,10 +367,7 @@ pub fn render_controlled_report(
             .find(|c| c.output == output)
             .expect("requested above");
         charts.push(LineChart {
-            title: format!(
-                "Seed 003, {title}: passive |H| and the semi-active equivalent ({} cm, front tyre)",
-                100.0 * thuan_eq.amp_m
-            ),
+            title: title.to_string(),
             x_label: "frequency [Hz]".into(),
             y_label: format!("{output} / road_front [1]"),
             series: vec![
@@ -372,21 +376,30 @@ pub fn render_controlled_report(
                     &fine_grid(),
                     &lin.iter().map(|z| z.norm()).collect::<Vec<_>>(),
                 ),
-                Series::xy(
-                    "semi-active on-off skyhook (equivalent)",
+                Series::marked(
+                    "semi-active on-off skyhook (equivalent; test points)",
                     &thuan_eq.freq_hz,
                     &c.fundamental,
+                    Mark::Dots,
                 ),
             ],
             x_log: false,
             note: None,
             size_px: (900, 300),
             y_from_zero: true,
+            ..Default::default()
         });
     }
     files.push((
         "thuan_equivalent_transmissibility.svg".into(),
-        render_stacked_svg(&charts, (900, 300 * charts.len() as u32))?.into_bytes(),
+        render_stacked_svg(
+            &format!(
+                "Seed 003: passive |H| and the semi-active equivalent ({} cm, front tyre)",
+                100.0 * thuan_eq.amp_m
+            ),
+            &charts,
+            (900, 30 + 300 * charts.len() as u32),
+        )?.into_bytes(),
     ));
     let rig_chart = LineChart {
         title: "Seed 002 rig: body transmissibility, passive vs active skyhook".into(),
@@ -412,6 +425,7 @@ pub fn render_controlled_report(
         ),
         size_px: (900, 380),
         y_from_zero: true,
+        ..Default::default()
     };
     files.push((
         "patil_transmissibility.svg".into(),

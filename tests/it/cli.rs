@@ -555,7 +555,7 @@ fn bode_writes_svg_and_data() {
     let text = std::fs::read_to_string(&svg).unwrap();
     assert!(
         text.starts_with("<svg")
-            && text.contains("Bode magnitude body_accel / road_front")
+            && text.contains("Bode diagram body_accel / road_front")
             && text.contains("phase [deg]")
     );
     let v: Value = serde_json::from_str(&std::fs::read_to_string(&data).unwrap()).unwrap();

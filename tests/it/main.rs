@@ -11,6 +11,7 @@ mod cli;
 mod decoupling;
 mod eigen_routes;
 mod fast_freqresp;
+mod figures;
 mod freqresp_identities;
 mod fuzz_corpus;
 mod golden;

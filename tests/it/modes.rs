@@ -194,18 +194,19 @@ fn half_car_modes_are_classified_and_paired() {
                 "dominant coordinate normalised to 1+0j"
             );
         }
-        let kinds: Vec<&str> = d.modes.iter().map(|m| m.kind.as_str()).collect();
+        let kinds: Vec<&str> = d.modes.iter().map(|m| m.energy_kind.as_str()).collect();
         assert!(
             kinds[..2].iter().all(|k| k.starts_with("body")),
             "{}: two lowest are body modes: {kinds:?}",
             d.design
         );
         assert!(
-            kinds[2..].iter().all(|k| k.ends_with("wheel_hop")),
+            kinds[2..].iter().all(|k| k.contains("wheel_hop")),
             "{}: two highest are wheel hop: {kinds:?}",
             d.design
         );
-        let mut sorted = kinds.clone();
+        // One mode per dominant coordinate (the phase-pattern names may repeat a pattern).
+        let mut sorted: Vec<&str> = d.modes.iter().map(|m| m.energy_kind.as_str()).collect();
         sorted.sort();
         assert_eq!(
             sorted,
@@ -562,4 +563,61 @@ fn square_mimo_transmission_zeros_make_h_singular() {
         let at = largest(evaluate_at(&tall, *z).unwrap());
         assert!(at <= 1e-6 * near, "|H({z})| = {at:e} vs {near:e} nearby");
     }
+}
+
+/// Shared modes are named by how the two ends move, checked against the shapes themselves:
+/// the wheels' signs for wheel hop, the body's motion at each axle for body modes.
+#[test]
+fn shared_modes_are_named_by_their_phase_pattern() {
+    let all = design_modes(&Model::zhang2016()).unwrap();
+    let h = match &Model::zhang2016().vehicle {
+        Vehicle::HalfCar(h) => h.clone(),
+        _ => unreachable!(),
+    };
+    let (a, b) = (h.cg_to_front_axle_m, h.cg_to_rear_axle_m);
+    let get = |m: &ridelab::analysis::modes::Mode, c: &str| {
+        m.shape.iter().find(|s| s.coordinate == c).unwrap().re
+    };
+    let mut seen = 0;
+    for d in &all {
+        for m in &d.modes {
+            let (front, rear) = if m.kind.contains("wheel_hop") {
+                (get(m, "front_wheel_disp"), get(m, "rear_wheel_disp"))
+            } else {
+                let (xg, phi) = (get(m, "body_disp"), get(m, "pitch"));
+                (xg - a * phi, xg + b * phi)
+            };
+            let small = front.abs().min(rear.abs()) / front.abs().max(rear.abs());
+            match m.kind.as_str() {
+                "wheel_hop_in_phase" | "body_bounce" => {
+                    assert!(front * rear > 0.0, "{} {}: {front} {rear}", d.design, m.kind)
+                }
+                "wheel_hop_anti_phase" | "body_pitch" => {
+                    assert!(front * rear < 0.0, "{} {}: {front} {rear}", d.design, m.kind)
+                }
+                "front_end_bounce" | "front_wheel_hop" => {
+                    assert!(front.abs() > rear.abs() && small < 0.3, "{} {}", d.design, m.kind)
+                }
+                "rear_end_bounce" | "rear_wheel_hop" => {
+                    assert!(rear.abs() > front.abs() && small < 0.3, "{} {}", d.design, m.kind)
+                }
+                k => panic!("unexpected kind {k}"),
+            }
+            seen += 1;
+        }
+    }
+    assert_eq!(seen, 12);
+    let kinds = |name: &str| -> Vec<String> {
+        let d = all.iter().find(|d| d.design == name).unwrap();
+        let mut k: Vec<String> = d.modes.iter().map(|m| m.kind.clone()).collect();
+        k.sort();
+        k
+    };
+    // The coupled car's wheels share their energy (51/46 %): in and anti-phase, not front/rear.
+    assert!(kinds("coupled").contains(&"wheel_hop_anti_phase".to_string()));
+    // The ideal decoupled car's body modes are its two corners (nodes at the axles).
+    assert_eq!(
+        kinds("ideal_decoupled"),
+        ["front_end_bounce", "front_wheel_hop", "rear_end_bounce", "rear_wheel_hop"]
+    );
 }

@@ -51,7 +51,7 @@ fn six_panels_with_three_labelled_series() {
         assert!(t.iter().any(|x| x.starts_with("Fig. 7(")), "{name}: title");
         assert!(
             t.iter()
-                .any(|x| x.contains("[-]") || x.contains("[rad/s^2]")),
+                .any(|x| x.contains("[-]") || x.contains("[rad/s²]")),
             "{name}: y label with unit"
         );
         assert!(t.iter().any(|x| x == "20"), "{name}: x axis reaches 20 Hz");
@@ -109,11 +109,11 @@ fn non_finite_points_are_refused_not_drawn() {
         series: vec![Series {
             label: "s".into(),
             points: vec![(0.0, 1.0), (1.0, f64::NAN)],
+            ..Series::default()
         }],
-        x_log: false,
-        note: None,
         size_px: (300, 200),
         y_from_zero: true,
+        ..LineChart::default()
     };
     let err = render_svg(&chart).unwrap_err().to_string();
     assert!(err.contains("non-finite"), "{err}");
@@ -130,12 +130,21 @@ fn mode_shape_and_pole_zero_plots() {
     for d in ["coupled", "dual_damper", "ideal_decoupled"] {
         let svg = get(&format!("modes_{d}.svg"));
         let t = texts(&svg);
-        for kind in [
-            "body bounce",
-            "body pitch",
-            "front wheel hop",
-            "rear wheel hop",
-        ] {
+        let kinds: &[&str] = match d {
+            "ideal_decoupled" => &[
+                "rear end bounce",
+                "front end bounce",
+                "front wheel hop",
+                "rear wheel hop",
+            ],
+            _ => &[
+                "body bounce",
+                "body pitch",
+                "wheel hop in phase",
+                "wheel hop anti phase",
+            ],
+        };
+        for kind in kinds {
             assert!(
                 t.iter().any(|x| x.starts_with(kind)),
                 "modes_{d}.svg: a panel per mode ({kind}) in {t:?}"
@@ -154,7 +163,7 @@ fn mode_shape_and_pole_zero_plots() {
     let pz = get("pole_zero_map.svg");
     let t = texts(&pz);
     for d in ["coupled", "dual_damper", "ideal_decoupled"] {
-        assert!(t.iter().any(|x| x == &format!("{d} poles (x)")), "{t:?}");
+        assert!(t.iter().any(|x| x == &format!("{d} poles (×)")), "{t:?}");
     }
     assert!(t.iter().any(|x| x == "Re s [rad/s]"));
 }

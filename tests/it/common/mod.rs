@@ -324,9 +324,9 @@ pub fn check_golden(name: &str, got: &Value, rel: f64, abs: f64) {
     );
 }
 
-/// The committed report directory `rel_dir` holds exactly `files`: text (SVG, HTML, Markdown)
-/// byte for byte, JSON and CSV numerically (1e-9 relative, 2e-7 absolute: the peak-frequency
-/// tolerance of the golden test; non-numeric CSV cells exactly). `hint` says how to refresh it.
+/// The committed report directory `rel_dir` holds exactly `files`, byte for byte (data files
+/// too: a tolerance would let a stale file through; the computations are deterministic, so a
+/// difference in the last digit is a change). `hint` says how to refresh it.
 pub fn assert_report_dir_current(rel_dir: &str, files: &[(String, Vec<u8>)], hint: &str) {
     let dir = repo_path(rel_dir);
     for (name, bytes) in files {
@@ -334,41 +334,10 @@ pub fn assert_report_dir_current(rel_dir: &str, files: &[(String, Vec<u8>)], hin
         let committed = std::fs::read_to_string(&path)
             .unwrap_or_else(|e| panic!("{}: {e}; {hint}", path.display()));
         let now = String::from_utf8(bytes.clone()).unwrap();
-        if name.ends_with(".json") {
-            let bad = json_mismatches(
-                &serde_json::from_str(&now).unwrap(),
-                &serde_json::from_str(&committed).unwrap(),
-                1e-9,
-                2e-7,
-            );
-            assert!(
-                bad.is_empty(),
-                "{name} is stale ({hint}):\n{}",
-                bad[..bad.len().min(10)].join("\n")
-            );
-        } else if name.ends_with(".csv") {
-            let (a, b): (Vec<&str>, Vec<&str>) =
-                (now.lines().collect(), committed.lines().collect());
-            assert_eq!(a.len(), b.len(), "{name}: row count ({hint})");
-            assert_eq!(a[0], b[0], "{name}: header ({hint})");
-            for (r, (x, y)) in a.iter().zip(&b).enumerate().skip(1) {
-                for (u, v) in x.split(',').zip(y.split(',')) {
-                    let (Ok(u), Ok(v)) = (u.parse::<f64>(), v.parse::<f64>()) else {
-                        assert_eq!(u, v, "{name} row {r} ({hint})");
-                        continue;
-                    };
-                    assert!(
-                        (u - v).abs() <= 2e-7f64.max(1e-9 * u.abs().max(v.abs())),
-                        "{name} row {r}: {u} vs {v} ({hint})"
-                    );
-                }
-            }
-        } else {
-            assert!(
-                now == committed,
-                "{name} differs from the committed file ({hint})"
-            );
+        if let Some((k, (a, b))) = now.lines().zip(committed.lines()).enumerate().find(|(_, (a, b))| a != b) {
+            panic!("{name} differs from the committed file at line {}: now `{a}`, committed `{b}` ({hint})", k + 1);
         }
+        assert!(now == committed, "{name} differs from the committed file in length ({hint})");
     }
     let mut on_disk: Vec<String> = std::fs::read_dir(&dir)
         .unwrap()
