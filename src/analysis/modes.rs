@@ -269,19 +269,20 @@ fn name_by_phase_pattern(modes: &mut [Mode], a: f64, b: f64) {
     let names: Vec<Option<&'static str>> = modes
         .iter()
         .map(|m| {
-            let pattern = |p: c64, q: c64, both: [&'static str; 2], one: [&'static str; 2], tol: f64| {
-                let (np, nq) = (p.norm(), q.norm());
-                let big = np.max(nq);
-                if big == 0.0 {
-                    None
-                } else if np.min(nq) < tol * big {
-                    Some(if np > nq { one[0] } else { one[1] })
-                } else if (p * q.conj()).re > 0.0 {
-                    Some(both[0])
-                } else {
-                    Some(both[1])
-                }
-            };
+            let pattern =
+                |p: c64, q: c64, both: [&'static str; 2], one: [&'static str; 2], tol: f64| {
+                    let (np, nq) = (p.norm(), q.norm());
+                    let big = np.max(nq);
+                    if big == 0.0 {
+                        None
+                    } else if np.min(nq) < tol * big {
+                        Some(if np > nq { one[0] } else { one[1] })
+                    } else if (p * q.conj()).re > 0.0 {
+                        Some(both[0])
+                    } else {
+                        Some(both[1])
+                    }
+                };
             if m.kind.starts_with("body") {
                 let (xg, phi) = (get(m, "body_disp")?, get(m, "pitch")?);
                 // x(s) = x_g + s φ, s rearward from the CG: the front axle at −a, the rear at b.
@@ -485,7 +486,10 @@ fn pitch_centre(shape: &[ShapeComponent], a: f64, b: f64) -> Option<PitchCentre>
 pub fn describe_pitch_centre(pc: &PitchCentre) -> String {
     let d = pc.from_front_axle_m;
     if pc.location.starts_with("at the") {
-        format!("pitch centre {} ({d:.3} m behind the front axle)", pc.location)
+        format!(
+            "pitch centre {} ({d:.3} m behind the front axle)",
+            pc.location
+        )
     } else if d < 0.0 {
         format!(
             "pitch centre {:.3} m ahead of the front axle (outside the wheelbase)",

@@ -2,6 +2,7 @@
 //! sees ridelab's speed on their own machine; `--export DIR` writes the workloads' matrices for
 //! `benches/python_control.py`.
 
+use ridelab::plot::units::significant;
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -220,11 +221,12 @@ pub fn run(a: Args) -> Result<()> {
                 "throughput"
             );
             for r in &results {
+                // Three significant figures: a report every 2.9 s is 0.345 reports/s, not 0.
                 say!(
-                    "{:<32} {:>10.3} ms {:>12.0} {}/s  {}",
+                    "{:<32} {:>10} ms {:>12} {}/s  {}",
                     r.name,
-                    r.median_s * 1e3,
-                    r.per_s,
+                    significant(r.median_s * 1e3, 4),
+                    significant(r.per_s, 3),
                     r.per,
                     r.note
                 );

@@ -190,26 +190,29 @@ pub fn run(a: Args) -> Result<()> {
         let charts: Vec<LineChart> = eq
             .curves
             .iter()
-            .map(|c| -> Result<LineChart> { let l = &dense_mag(&c.output)?; Ok(LineChart {
-                title: c.output.clone(),
-                x_label: "frequency [Hz]".into(),
-                y_label: format!("{} / {} [-]", c.output, input_name),
-                series: vec![
-                    Series::xy("linear |H|", &dense_hz, l),
-                    Series::marked(
-                        format!("equivalent, {} cm (fundamental)", 100.0 * a.amp_m),
-                        &eq.freq_hz,
-                        &c.fundamental,
-                        Mark::Dots,
-                    ),
-                    Series::marked("equivalent (peak)", &eq.freq_hz, &c.peak, Mark::Crosses),
-                ],
-                x_log: false,
-                note: None,
-                size_px: (900, 320),
-                y_from_zero: true,
-                ..Default::default()
-            })})
+            .map(|c| -> Result<LineChart> {
+                let l = &dense_mag(&c.output)?;
+                Ok(LineChart {
+                    title: c.output.clone(),
+                    x_label: "frequency [Hz]".into(),
+                    y_label: format!("{} / {} [-]", c.output, input_name),
+                    series: vec![
+                        Series::xy("linear |H|", &dense_hz, l),
+                        Series::marked(
+                            format!("equivalent, {} cm (fundamental)", 100.0 * a.amp_m),
+                            &eq.freq_hz,
+                            &c.fundamental,
+                            Mark::Dots,
+                        ),
+                        Series::marked("equivalent (peak)", &eq.freq_hz, &c.peak, Mark::Crosses),
+                    ],
+                    x_log: false,
+                    note: None,
+                    size_px: (900, 320),
+                    y_from_zero: true,
+                    ..Default::default()
+                })
+            })
             .collect::<Result<_>>()?;
         let svg = render_stacked_svg(
             &format!(

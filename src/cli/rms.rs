@@ -1,5 +1,6 @@
 //! `ridelab rms`: RMS of every output on an ISO 8608 road, with ISO 2631-1 comfort values.
 
+use ridelab::plot::units::significant;
 use std::fmt::Write;
 
 use clap::ValueEnum;
@@ -177,7 +178,7 @@ fn table(model: &str, design: &str, exc: &RoadExcitation, r: &RmsResult) -> Stri
     for o in &r.outputs {
         let (v, note) = match (o.rms, &o.reason) {
             (Some(v), _) => (
-                format!("{v:.6e}"),
+                significant(v, 4),
                 o.rms_fraction_of_static_load.map_or(String::new(), |f| {
                     format!("{:.2} % of static load", 100.0 * f)
                 }),

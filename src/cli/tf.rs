@@ -1,5 +1,6 @@
 //! `ridelab tf`: zero-pole-gain form and polynomials of one channel (for display).
 
+use ridelab::plot::units::significant;
 use ridelab::{Input, Output};
 use std::fmt::Write;
 
@@ -71,17 +72,29 @@ fn roots(v: &[ComplexValue]) -> String {
         .collect()
 }
 
+/// `c_0 s^n + ... + c_n`, seven significant figures, each sign written once (`- 2.098721e5 s^6`,
+/// not `+ -2.098721e5 s^6`).
 fn poly(c: &[f64]) -> String {
     let deg = c.len().saturating_sub(1);
-    c.iter()
-        .enumerate()
-        .map(|(i, x)| match deg - i {
-            0 => format!("{x:.6e}"),
-            1 => format!("{x:.6e} s"),
-            p => format!("{x:.6e} s^{p}"),
-        })
-        .collect::<Vec<_>>()
-        .join(" + ")
+    let mut s = String::new();
+    for (i, x) in c.iter().enumerate() {
+        let term = match deg - i {
+            0 => significant(x.abs(), 7),
+            1 => format!("{} s", significant(x.abs(), 7)),
+            p => format!("{} s^{p}", significant(x.abs(), 7)),
+        };
+        let sign = if x.is_sign_negative() { "-" } else { "+" };
+        if i == 0 {
+            s.push_str(&if sign == "-" {
+                format!("-{term}")
+            } else {
+                term
+            });
+        } else {
+            s.push_str(&format!(" {sign} {term}"));
+        }
+    }
+    s
 }
 
 fn text(tf: &TransferFunction) -> String {

@@ -158,7 +158,10 @@ impl TickFormat {
             TickFormat::Fixed(d) => {
                 let s = format!("{v:.d$}");
                 // "-0" and "-0.00" are the 0 they round to.
-                if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+                if s.trim_start_matches('-')
+                    .chars()
+                    .all(|c| c == '0' || c == '.')
+                {
                     s.trim_start_matches('-').to_string()
                 } else {
                     s.replace('-', "−")
@@ -245,7 +248,10 @@ mod tests {
         let f = TickFormat::for_ticks(&[1e-6, 1e-5, 1e-4]);
         assert_eq!(f.format(1e-5), "10⁻⁵");
         let f = TickFormat::for_log_ticks(&[0.05, 0.1, 20.0]);
-        assert_eq!((f.format(0.05), f.format(0.1), f.format(20.0)), ("0.05".into(), "0.1".into(), "20".into()));
+        assert_eq!(
+            (f.format(0.05), f.format(0.1), f.format(20.0)),
+            ("0.05".into(), "0.1".into(), "20".into())
+        );
         let f = TickFormat::for_ticks(&[2e-7, 5e-7]);
         assert_eq!(f.format(5e-7), "5×10⁻⁷");
         assert_eq!(TickFormat::Fixed(1).format(-0.04), "0.0");

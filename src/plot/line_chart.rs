@@ -7,13 +7,14 @@
 
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
 use plotters::coord::Shift;
-use plotters::prelude::*;
 use plotters::element::DashedPathElement;
+use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::error::{Error, Result};
 use crate::plot::axis::{linear_ticks, log_ticks, TickFormat, Ticks};
 use crate::plot::legend::{place_inside, Drawn, Rect};
+use crate::plot::units::typeset;
 
 /// Backend pixels per displayed pixel.
 pub const SCALE: i32 = 10;
@@ -141,7 +142,8 @@ const PALETTE: [RGBColor; 6] = [
 
 /// Dash and gap lengths (px) per pattern; `None` is solid. Four patterns so that neighbours in a
 /// legend differ in grey-scale print as well as in colour.
-const DASHES: [Option<(f64, f64)>; 4] = [None, Some((8.0, 5.0)), Some((2.0, 3.0)), Some((16.0, 5.0))];
+const DASHES: [Option<(f64, f64)>; 4] =
+    [None, Some((8.0, 5.0)), Some((2.0, 3.0)), Some((16.0, 5.0))];
 
 const TITLE_PX: f64 = 15.0;
 const NOTE_PX: f64 = 12.0;
@@ -169,7 +171,11 @@ pub fn render_chart(chart: &LineChart) -> Result<Rendered> {
 }
 
 /// Renders several charts stacked vertically in one SVG (e.g. Bode magnitude over phase).
-pub fn render_stacked_svg(title: &str, charts: &[LineChart], size_px: (u32, u32)) -> Result<String> {
+pub fn render_stacked_svg(
+    title: &str,
+    charts: &[LineChart],
+    size_px: (u32, u32),
+) -> Result<String> {
     Ok(render_figure(title, charts, size_px)?.svg)
 }
 
@@ -188,9 +194,8 @@ pub fn render_figure(title: &str, charts: &[LineChart], size_px: (u32, u32)) -> 
             .map(|s| (typeset(&s.label), s.mark))
             .collect()
     };
-    let shared = charts.len() > 1
-        && keys(first).len() > 1
-        && charts.iter().all(|c| keys(c) == keys(first));
+    let shared =
+        charts.len() > 1 && keys(first).len() > 1 && charts.iter().all(|c| keys(c) == keys(first));
     let title_px = if title.is_empty() { 0.0 } else { 30.0 };
     let row = shared.then(|| legend_row(first, size_px.0 as f64 - 24.0, title_px));
     let band = row.as_ref().map_or(0.0, |r| r.frame.y1 - title_px + 6.0);
@@ -212,8 +217,15 @@ pub fn render_figure(title: &str, charts: &[LineChart], size_px: (u32, u32)) -> 
         }
         if let Some(r) = &row {
             let entries = legend_entries(first);
-            draw_legend(&head, (0, 0), &typeset_labels(first), &entries, &r.frame, &r.at)
-                .map_err(|e| plot_error(first, &e))?;
+            draw_legend(
+                &head,
+                (0, 0),
+                &typeset_labels(first),
+                &entries,
+                &r.frame,
+                &r.at,
+            )
+            .map_err(|e| plot_error(first, &e))?;
         }
         // One y label width for all panels: their plot areas line up.
         let mut y_label_px = 0.0f64;
@@ -280,19 +292,6 @@ pub(crate) fn display_size(svg: String, (w, h): (u32, u32)) -> String {
     )
 }
 
-/// Plot text with the units typeset: `m/s^2` → `m/s²`, `^-1` → `⁻¹`.
-pub fn typeset(text: &str) -> String {
-    [
-        ("^-1", "⁻¹"),
-        ("^-2", "⁻²"),
-        ("^2", "²"),
-        ("^3", "³"),
-        ("^4", "⁴"),
-    ]
-    .iter()
-    .fold(text.to_string(), |t, (a, b)| t.replace(a, b))
-}
-
 fn plot_error(chart: &LineChart, e: &dyn std::fmt::Display) -> Error {
     Error::Plot {
         name: chart.title.clone(),
@@ -310,9 +309,7 @@ fn shown(chart: &LineChart) -> Vec<Vec<(f64, f64)>> {
                 .iter()
                 .copied()
                 .filter(|(x, y)| {
-                    chart
-                        .x_range
-                        .is_none_or(|(lo, hi)| *x >= lo && *x <= hi)
+                    chart.x_range.is_none_or(|(lo, hi)| *x >= lo && *x <= hi)
                         && (!chart.y_log || *y > 0.0)
                         && (!chart.x_log || *x > 0.0)
                 })
@@ -506,7 +503,8 @@ fn draw_panel<DB: DrawingBackend>(
                 };
                 let mut drawn = Drawn::default();
                 for (s, p) in chart.series.iter().zip(&pts) {
-                    let px: Vec<(f64, f64)> = p.iter().map(|q| to_px(ctx.backend_coord(q))).collect();
+                    let px: Vec<(f64, f64)> =
+                        p.iter().map(|q| to_px(ctx.backend_coord(q))).collect();
                     match s.mark {
                         Mark::Line => drawn.curves.push(px),
                         _ => drawn.markers.extend(px.into_iter().map(|c| (c, 5.0))),
@@ -515,7 +513,13 @@ fn draw_panel<DB: DrawingBackend>(
                 for a in &chart.annotations {
                     let (x, y) = to_px(ctx.backend_coord(&a.at));
                     let w = text_width(&a.text, 11.0);
-                    drawn.curves.push(vec![(x, y - 6.0), (x + w, y - 6.0), (x + w, y + 6.0), (x, y + 6.0), (x, y - 6.0)]);
+                    drawn.curves.push(vec![
+                        (x, y - 6.0),
+                        (x + w, y - 6.0),
+                        (x + w, y + 6.0),
+                        (x, y + 6.0),
+                        (x, y - 6.0),
+                    ]);
                 }
                 (plot, drawn)
             };
@@ -544,8 +548,12 @@ fn draw_panel<DB: DrawingBackend>(
                 .label_style(("sans-serif", font(TICK_PX)))
                 .axis_desc_style(("sans-serif", font(LABEL_PX)))
                 .set_all_tick_mark_size(s(5.0))
-                .bold_line_style(ShapeStyle::from(&RGBColor(222, 222, 222)).stroke_width(s(1.0) as u32))
-                .light_line_style(ShapeStyle::from(&RGBColor(242, 242, 242)).stroke_width(s(1.0) as u32))
+                .bold_line_style(
+                    ShapeStyle::from(&RGBColor(222, 222, 222)).stroke_width(s(1.0) as u32),
+                )
+                .light_line_style(
+                    ShapeStyle::from(&RGBColor(242, 242, 242)).stroke_width(s(1.0) as u32),
+                )
                 .axis_style(ShapeStyle::from(&RGBColor(60, 60, 60)).stroke_width(s(1.0) as u32))
                 .draw()
                 .map_err(|e| fail(&e))?;
@@ -558,8 +566,13 @@ fn draw_panel<DB: DrawingBackend>(
                                 .map_err(|e| fail(&e))?;
                         }
                         Some((on, off)) => {
-                            ctx.draw_series(DashedLineSeries::new(p.iter().copied(), s(on), s(off), style))
-                                .map_err(|e| fail(&e))?;
+                            ctx.draw_series(DashedLineSeries::new(
+                                p.iter().copied(),
+                                s(on),
+                                s(off),
+                                style,
+                            ))
+                            .map_err(|e| fail(&e))?;
                         }
                     },
                     Mark::Dots => {
@@ -590,7 +603,12 @@ fn draw_panel<DB: DrawingBackend>(
             }
             if let Some(frame) = legend {
                 let at: Vec<(f64, f64)> = (0..entries.len())
-                    .map(|row| (frame.x0 + PAD_PX, frame.y0 + PAD_PX + ROW_PX * (row as f64 + 0.5)))
+                    .map(|row| {
+                        (
+                            frame.x0 + PAD_PX,
+                            frame.y0 + PAD_PX + ROW_PX * (row as f64 + 0.5),
+                        )
+                    })
                     .collect();
                 draw_legend(area, base, chart, &entries, &frame, &at).map_err(|e| fail(&e))?;
             }
@@ -801,5 +819,3 @@ fn padded_free(lo: f64, hi: f64) -> (f64, f64) {
     }
     (lo - 0.06 * span, hi + 0.06 * span)
 }
-
-

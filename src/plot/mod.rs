@@ -17,6 +17,6 @@ pub mod transmissibility;
 pub mod units;
 
 pub use line_chart::{
-    draw_chart, render_chart, render_figure, render_stacked_svg, render_svg, Annotation,
-    LineChart, Mark, PanelLayout, Rendered, Series,
+    draw_chart, render_chart, render_figure, render_stacked_svg, render_svg, Annotation, LineChart,
+    Mark, PanelLayout, Rendered, Series,
 };

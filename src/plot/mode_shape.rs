@@ -31,8 +31,12 @@ pub fn mode_shapes_svg(title: &str, modes: &[Mode], axles: Option<(f64, f64)>) -
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
         root.fill(&WHITE).map_err(|e| fail(&e))?;
         let (head, body) = root.split_vertically(s(34.0));
-        head.draw(&Text::new(title, (s(12.0), s(8.0)), ("sans-serif", font(15.0)).into_font()))
-            .map_err(|e| fail(&e))?;
+        head.draw(&Text::new(
+            title,
+            (s(12.0), s(8.0)),
+            ("sans-serif", font(15.0)).into_font(),
+        ))
+        .map_err(|e| fail(&e))?;
         for (area, m) in body.split_evenly((1, modes.len())).iter().zip(modes) {
             draw_mode(area, m, axles).map_err(|e| fail(&e))?;
         }
@@ -139,7 +143,11 @@ fn draw_mode<DB: DrawingBackend>(
                 .color(&RGBColor(60, 60, 60))
                 .pos(Pos::new(HPos::Left, VPos::Center));
             chart
-                .draw_series(std::iter::once(Text::new("CG", (a + 0.04 * l, BODY_Y + 0.3), beside.clone())))
+                .draw_series(std::iter::once(Text::new(
+                    "CG",
+                    (a + 0.04 * l, BODY_Y + 0.3),
+                    beside.clone(),
+                )))
                 .map_err(e)?;
             // Which end is which: the front axle is drawn on the left.
             let under = ("sans-serif", font(11.0))
@@ -148,7 +156,11 @@ fn draw_mode<DB: DrawingBackend>(
                 .pos(Pos::new(HPos::Center, VPos::Top));
             for (x, end) in [(0.0, "front"), (l, "rear")] {
                 chart
-                    .draw_series(std::iter::once(Text::new(end, (x, WHEEL_Y - 0.14), under.clone())))
+                    .draw_series(std::iter::once(Text::new(
+                        end,
+                        (x, WHEEL_Y - 0.14),
+                        under.clone(),
+                    )))
                     .map_err(e)?;
             }
             if let Some(pc) = &m.pitch_centre {

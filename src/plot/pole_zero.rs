@@ -32,7 +32,8 @@ pub fn pole_zero_svg(title: &str, sets: &[PoleZeroSet]) -> Result<String> {
     let re_min = pts.iter().map(|p| p.re).fold(0.0, f64::min);
     let re_max = pts.iter().map(|p| p.re).fold(0.0, f64::max);
     let pad = 0.06 * (re_max - re_min).max(1.0);
-    let xy = |v: &[ComplexValue]| -> (Vec<f64>, Vec<f64>) { v.iter().map(|p| (p.re, p.im)).unzip() };
+    let xy =
+        |v: &[ComplexValue]| -> (Vec<f64>, Vec<f64>) { v.iter().map(|p| (p.re, p.im)).unzip() };
     // The imaginary axis, unlabelled: the stability boundary every pole sits left of.
     let mut series = vec![Series {
         color: Some((120, 120, 120)),
@@ -65,4 +66,9 @@ pub fn pole_zero_svg(title: &str, sets: &[PoleZeroSet]) -> Result<String> {
     })
 }
 
-const PALETTE: [(u8, u8, u8); 4] = [(31, 119, 180), (214, 39, 40), (44, 160, 44), (148, 103, 189)];
+const PALETTE: [(u8, u8, u8); 4] = [
+    (31, 119, 180),
+    (214, 39, 40),
+    (44, 160, 44),
+    (148, 103, 189),
+];

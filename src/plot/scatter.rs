@@ -34,8 +34,7 @@ pub fn render_scatter_svg(s: &Scatter) -> Result<String> {
         .filter(|(i, _)| !s.highlighted.contains(i))
         .map(|(_, p)| (p.0, p.1))
         .unzip();
-    let mut front: Vec<&(f64, f64, String)> =
-        s.highlighted.iter().map(|&i| &s.points[i]).collect();
+    let mut front: Vec<&(f64, f64, String)> = s.highlighted.iter().map(|&i| &s.points[i]).collect();
     front.sort_by(|a, b| a.0.total_cmp(&b.0));
     let (fx, fy): (Vec<f64>, Vec<f64>) = front.iter().map(|p| (p.0, p.1)).unzip();
     let grey = Some((150, 150, 150));

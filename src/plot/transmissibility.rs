@@ -15,8 +15,9 @@ pub struct Panel {
     pub svg: String,
 }
 
-/// Renders Fig. 7 (a)–(f) from a comparison.
-pub fn fig7_panels(cmp: &DesignComparison) -> Result<Vec<Panel>> {
+/// Renders Fig. 7 (a)–(f) from a comparison; `paper`: titled as the paper's panels (the model is
+/// the paper's), else by what they show.
+pub fn fig7_panels(cmp: &DesignComparison, paper: bool) -> Result<Vec<Panel>> {
     let letters = ["a", "b", "c", "d", "e", "f"];
     ZHANG_INDEXES
         .iter()
@@ -32,7 +33,7 @@ pub fn fig7_panels(cmp: &DesignComparison) -> Result<Vec<Panel>> {
                 })
                 .collect();
             let y_label = if spec.harmonic_rms {
-                format!("RMS a_phi [{}]", spec.unit)
+                format!("RMS pitch acceleration [{}]", spec.unit)
             } else {
                 "transmissibility [-]".to_string()
             };
@@ -45,7 +46,11 @@ pub fn fig7_panels(cmp: &DesignComparison) -> Result<Vec<Panel>> {
                 "front tyre excited (x_ir = 0); |output / x_if|".to_string()
             };
             let chart = LineChart {
-                title: format!("Fig. 7({letter}) {}", spec.title),
+                title: if paper {
+                    format!("Fig. 7({letter}) {}", spec.title)
+                } else {
+                    spec.title.to_string()
+                },
                 x_label: "frequency [Hz]".to_string(),
                 y_label,
                 series,

@@ -23,7 +23,13 @@ pub fn significant(v: f64, digits: usize) -> String {
     let a = v.abs();
     if !(1e-3..1e6).contains(&a) {
         let s = format!("{:.*e}", digits.saturating_sub(1), v);
-        return s;
+        let (m, e) = s.split_once('e').unwrap_or((&s, "0"));
+        let m = if m.contains('.') {
+            m.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            m
+        };
+        return format!("{m}e{e}");
     }
     let e = a.log10().floor() as i32;
     let decimals = (digits as i32 - 1 - e).max(0) as usize;
@@ -33,6 +39,20 @@ pub fn significant(v: f64, digits: usize) -> String {
     } else {
         s
     }
+}
+
+/// Text with its units typeset: `m/s^2` → `m/s²`, `^-1` → `⁻¹` (plots and reports; data files
+/// keep the ASCII forms).
+pub fn typeset(text: &str) -> String {
+    [
+        ("^-1", "⁻¹"),
+        ("^-2", "⁻²"),
+        ("^2", "²"),
+        ("^3", "³"),
+        ("^4", "⁴"),
+    ]
+    .iter()
+    .fold(text.to_string(), |t, (a, b)| t.replace(a, b))
 }
 
 #[cfg(test)]
@@ -55,6 +75,8 @@ mod tests {
         assert_eq!(significant(976.628, 4), "976.6");
         assert_eq!(significant(12345.6, 3), "12346");
         assert_eq!(significant(2.1e-7, 2), "2.1e-7");
+        assert_eq!(significant(1e7, 7), "1e7");
+        assert_eq!(significant(0.0, 3), "0");
         assert_eq!(significant(-1.5, 3), "-1.5");
     }
 }

@@ -4,6 +4,7 @@
 //! generator as `claims.json` and a "Claims" section; the numbers come from `analysis` and
 //! `time`, the rules of each verdict live beside its claim here.
 
+use crate::plot::units::significant;
 use std::fmt::Write as _;
 
 use serde::Serialize;
@@ -358,7 +359,11 @@ pub fn zhang2016(e: &ZhangEvidence) -> Vec<Claim> {
         source: "Sec. 5.2, Figs. 7(d), 7(f), model (18)".into(),
         kind: Qualitative,
         paper_value: "T_sr = T_dr = 0".into(),
-        ridelab_value: format!("idealised model (18): peak T_sr {ideal_tsr:.1e}, T_dr {ideal_tdr:.1e}"),
+        ridelab_value: format!(
+            "idealised model (18): peak T_sr {}, T_dr {}",
+            significant(ideal_tsr, 2),
+            significant(ideal_tdr, 2)
+        ),
         verdict: Verdict::of(ideal_tsr <= 1e-9 && ideal_tdr <= 1e-9),
         explanation: "holds for the idealised equations (18), which are two independent quarter cars by construction".into(),
     });
@@ -470,9 +475,9 @@ pub fn zhang2016(e: &ZhangEvidence) -> Vec<Claim> {
         kind: Qualitative,
         paper_value: "zero".into(),
         ridelab_value: format!(
-            "peak |x_dr| {:.2} mm (dual damper), {:.1e} mm (ideal), {:.2} mm (coupled)",
+            "peak |x_dr| {:.2} mm (dual damper), {} mm (ideal), {:.2} mm (coupled)",
             1e3 * dr_d,
-            1e3 * dr_i,
+            significant(1e3 * dr_i, 2),
             1e3 * dr_c
         ),
         verdict: Verdict::of(dr_d <= 0.05 * dr_c),
@@ -544,7 +549,8 @@ pub fn zhang2016(e: &ZhangEvidence) -> Vec<Claim> {
         kind: Qualitative,
         paper_value: "weaker than coupled, stronger than decoupled".into(),
         ridelab_value: format!(
-            "simulated peak |a_sr| {r11m:.3} m/s² vs {r11c:.3} (coupled), {r11i:.1e} (ideal)"
+            "simulated peak |a_sr| {r11m:.3} m/s² vs {r11c:.3} (coupled), {} (ideal)",
+            significant(r11i, 2)
         ),
         verdict: Verdict::of(r11m < 0.9 * r11c && r11m > r11i),
         explanation: "ordering checked on the simulated run; 'significantly' taken as 10 % or more below coupled".into(),

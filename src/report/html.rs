@@ -74,7 +74,7 @@ pub fn index_html(
         cmp.freq_hz.last().copied().unwrap_or(0.0),
         cmp.freq_hz.len()
     );
-    for f in findings(cmp) {
+    for f in findings(cmp, crate::report::is_zhang_table1(model)) {
         let _ = writeln!(h, "<li>{}</li>", inline_markdown(&f));
     }
     let _ = writeln!(
@@ -118,7 +118,12 @@ pub fn index_html(
     }
     let _ = writeln!(
         h,
-        "</table>\n<h2>Fig. 7 panels</h2>\n<div class=\"panels\">"
+        "</table>\n<h2>{}</h2>\n<div class=\"panels\">",
+        if crate::report::is_zhang_table1(model) {
+            "Fig. 7 panels"
+        } else {
+            "Transmissibility and pitch panels"
+        }
     );
     for p in panels {
         let _ = writeln!(

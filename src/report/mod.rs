@@ -60,7 +60,7 @@ pub fn render_coupling_report(model: &Model) -> Result<(DesignComparison, Vec<Re
     };
     let grid = FrequencyGrid::linear(0.0, REPORT_FMAX_HZ, REPORT_POINTS)?;
     let cmp = compare_designs(h, &grid, ZHANG_AMPLITUDE_M)?;
-    let panels = fig7_panels(&cmp)?;
+    let panels = fig7_panels(&cmp, is_zhang_table1(model))?;
     let mut files: Vec<RenderedFile> = Vec::new();
     let svg_names: Vec<String> = panels
         .iter()

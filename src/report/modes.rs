@@ -47,7 +47,10 @@ pub fn comparison_rows(all: &[DesignModes]) -> Vec<Vec<String>> {
     for kind in KIND_ORDER {
         // Rows by the dominant coordinate (like with like across designs); a mode whose phase
         // pattern names it differently says so in its cell.
-        if !all.iter().any(|d| d.modes.iter().any(|m| m.energy_kind == kind)) {
+        if !all
+            .iter()
+            .any(|d| d.modes.iter().any(|m| m.energy_kind == kind))
+        {
             continue;
         }
         let mut row = vec![kind.to_string()];

@@ -216,11 +216,7 @@ pub fn render_ali2023_study(model: &Model) -> Result<Vec<RenderedFile>> {
                     "|a_s / x_r|, 1/s^2",
                     body,
                 ),
-                chart(
-                    "tyre deflection / road".into(),
-                    "|(x_u - x_r) / x_r|",
-                    tyre,
-                ),
+                chart("tyre deflection / road".into(), "|(x_u - x_r) / x_r|", tyre),
             ],
             (820, 790),
         )?;

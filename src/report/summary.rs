@@ -5,6 +5,7 @@ use std::fmt::Write;
 
 use crate::analysis::coupling::{DesignComparison, ZHANG_INDEXES};
 use crate::model::{HalfCarDesign, Model};
+use crate::plot::units::{significant, typeset};
 
 /// Where wheel hop lives, for the rear-travel finding (Hz).
 const WHEEL_HOP_BAND_HZ: f64 = 5.0;
@@ -12,8 +13,17 @@ const WHEEL_HOP_BAND_HZ: f64 = 5.0;
 /// Below this, a transmissibility is "no motion at all" (it is exactly 0 for `ideal_decoupled`).
 const MOTIONLESS: f64 = 1e-12;
 
-/// Findings as sentences, one per design question, derived from the comparison.
-pub fn findings(cmp: &DesignComparison) -> Vec<String> {
+/// Findings as sentences, one per design question, derived from the comparison. `paper`: the
+/// model is Zhang et al.'s Table 1 car, so sentences may compare with the paper's figures and
+/// claims; for any other model they speak of the model alone.
+pub fn findings(cmp: &DesignComparison, paper: bool) -> Vec<String> {
+    let said = |claim: &str| {
+        if paper {
+            claim.to_string()
+        } else {
+            String::new()
+        }
+    };
     let m = &cmp.metrics;
     let peak = |d: HalfCarDesign, key: &str| {
         cmp.designs
@@ -39,9 +49,12 @@ pub fn findings(cmp: &DesignComparison) -> Vec<String> {
     out.push(if i_sr.value < MOTIONLESS && i_dr.value < MOTIONLESS {
         format!(
             "`ideal_decoupled` (eq. 18): with only the front tyre excited the rear does not move at all \
-             (peak T_sr = {:.1e}, T_dr = {:.1e}), against peak T_sr = {:.4} at {:.3} Hz for the coupled car. \
-             This is what the paper's Figs. 7(d) and 7(f) show.",
-            i_sr.value, i_dr.value, c_sr.value, c_sr.freq_hz
+             (peak T_sr = {}, T_dr = {}), against peak T_sr = {:.4} at {:.3} Hz for the coupled car.{}",
+            significant(i_sr.value, 2),
+            significant(i_dr.value, 2),
+            c_sr.value,
+            c_sr.freq_hz,
+            said(" This is what the paper's Figs. 7(d) and 7(f) show.")
         )
     } else {
         format!(
@@ -58,14 +71,15 @@ pub fn findings(cmp: &DesignComparison) -> Vec<String> {
         format!(
             "`dual_damper` (the full 4-DOF equations with the controller F_uf = -F_ur = g φ'', g = {:.4} kg m): \
              the rear is **not** motionless. Peak T_sr = {:.4} at {:.3} Hz ({:.1} % of the coupled car's) and \
-             peak T_dr = {:.4} ({:.1} % of coupled). The paper's claim that this design makes the rear \
-             stand still does not hold for its own equations; its figures match the idealised model (18) instead.",
+             peak T_dr = {:.4} ({:.1} % of coupled).{}",
             m.dual_damper_gain_kg_m,
             d_sr.value,
             d_sr.freq_hz,
             100.0 * d_sr.value / c_sr.value,
             d_dr.value,
-            100.0 * d_dr.value / c_dr.value
+            100.0 * d_dr.value / c_dr.value,
+            said(" The paper's claim that this design makes the rear stand still does not hold for its own \
+                  equations; its figures match the idealised model (18) instead.")
         )
     });
     // Above the body modes: what reaches the rear around wheel hop (grid values, ≥ 5 Hz).
@@ -113,8 +127,7 @@ pub fn findings(cmp: &DesignComparison) -> Vec<String> {
         .collect();
     out.push(format!(
         "Pitch: peak RMS a_φ (X = {} cm) is {:.3} rad/s² at {:.2} Hz for the coupled car, {:.3} at {:.2} Hz \
-         with the dual dampers ({:+.1} %) and {:.3} at {:.2} Hz for the ideal decoupled model ({:+.1} %). \
-         The paper's claim of a lower pitch acceleration {}.",
+         with the dual dampers ({:+.1} %) and {:.3} at {:.2} Hz for the ideal decoupled model ({:+.1} %){}.",
         cmp.amplitude_m * 100.0,
         rms[0].value,
         rms[0].freq_hz,
@@ -124,7 +137,12 @@ pub fn findings(cmp: &DesignComparison) -> Vec<String> {
         rms[2].value,
         rms[2].freq_hz,
         100.0 * (rms[2].value / rms[0].value - 1.0),
-        if rms[1].value < rms[0].value { "holds for the peak (at wheel hop)" } else { "does not hold" }
+        match (paper, rms[1].value < rms[0].value) {
+            (true, true) => ". The paper's claim of a lower pitch acceleration holds for the peak (at wheel hop)",
+            (true, false) => ". The paper's claim of a lower pitch acceleration does not hold",
+            (false, true) => ": the dual dampers lower the peak",
+            (false, false) => ": the dual dampers do not lower the peak",
+        }
     ));
     let tg: Vec<_> = HalfCarDesign::ALL.iter().map(|&d| peak(d, "t_g")).collect();
     let spread = tg.iter().map(|p| p.value).fold(f64::NEG_INFINITY, f64::max)
@@ -137,7 +155,11 @@ pub fn findings(cmp: &DesignComparison) -> Vec<String> {
         tg[1].value,
         tg[2].value,
         100.0 * spread,
-        if spread < 0.02 { "T_g is essentially unchanged, as the paper says" } else { "T_g changes with the design" }
+        match (spread < 0.02, paper) {
+            (true, true) => "T_g is essentially unchanged, as the paper says",
+            (true, false) => "T_g is essentially unchanged by the decoupling",
+            _ => "T_g changes with the design",
+        }
     ));
     out
 }
@@ -151,9 +173,18 @@ pub fn peak_rows(cmp: &DesignComparison) -> Vec<[String; 5]> {
             rows.push([
                 d.design.name().to_string(),
                 spec.key.to_string(),
-                format!("{:.5}", p.value),
-                spec.unit.to_string(),
-                format!("{:.3}", p.freq_hz),
+                significant(p.value, 5),
+                if spec.unit == "1" {
+                    "-".to_string()
+                } else {
+                    typeset(spec.unit)
+                },
+                // A curve that is zero everywhere has no peak frequency.
+                if p.value == 0.0 {
+                    "-".to_string()
+                } else {
+                    format!("{:.3}", p.freq_hz)
+                },
             ]);
         }
     }
@@ -178,7 +209,15 @@ pub fn summary_markdown(model: &Model, cmp: &DesignComparison, svg_files: &[Stri
         crate::analysis::transmissibility::PEAK_FREQ_TOL_HZ
     );
     let _ = writeln!(s, "## Findings\n");
-    for f in findings(cmp) {
+    let paper = crate::report::is_zhang_table1(model);
+    if !paper {
+        let _ = writeln!(
+            s,
+            "The coupling study of Zhang et al. (2016) applied to this model: its coupled car, the dual-damper \
+             design (their eqs. 16, 19) and the ideal decoupled model (their eq. 18).\n"
+        );
+    }
+    for f in findings(cmp, paper) {
         let _ = writeln!(s, "- {f}");
     }
     let _ = writeln!(s, "\n## Coupling metrics\n");
@@ -216,7 +255,17 @@ pub fn summary_markdown(model: &Model, cmp: &DesignComparison, svg_files: &[Stri
             r[0], r[1], r[2], r[3], r[4]
         );
     }
-    let _ = writeln!(s, "\n## Plots (Fig. 7 of the paper)\n");
+    let _ = writeln!(
+        s,
+        "\nT_g body-centre, T_sf/T_sr front/rear body, T_df/T_dr front/rear suspension travel \
+         transmissibilities (output / front road displacement, dimensionless: [-]); RMS a_φ the RMS pitch \
+         acceleration under a harmonic front road of amplitude X."
+    );
+    let _ = writeln!(
+        s,
+        "\n## Plots{}\n",
+        if paper { " (Fig. 7 of the paper)" } else { "" }
+    );
     for f in svg_files {
         let _ = writeln!(s, "![{f}]({f})");
     }

@@ -13,11 +13,12 @@ use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::plot::line_chart::{render_stacked_svg, LineChart, Mark, Series};
 use crate::plot::time_series::time_series_svg;
+use crate::plot::units::{readable, significant, typeset};
 use crate::report::data::ensure_no_null;
 use crate::report::html::escape;
 use crate::report::RenderedFile;
 use crate::time::equivalent::EquivalentTransmissibility;
-use crate::time::paper_runs::{self, RunSet};
+use crate::time::paper_runs::{self, Extremes, RunSet};
 
 /// Series in the JSON data are decimated to this interval (the SVGs and extremes use every
 /// sample): enough to replot any of these figures.
@@ -45,30 +46,57 @@ fn svg_file(set: &RunSet) -> Result<RenderedFile> {
     ))
 }
 
+/// One extremes row as printed: values to four significant figures in a unit that reads (mm,
+/// kN), and no time of a peak for a signal that is zero throughout.
+fn extremes_cells(e: &Extremes) -> [String; 8] {
+    let (k, unit) = readable(&e.unit, e.max.abs().max(e.min.abs()));
+    let zero = e.max == 0.0 && e.min == 0.0;
+    let at = |t: f64| {
+        if zero {
+            "-".to_string()
+        } else {
+            format!("{t:.3}")
+        }
+    };
+    [
+        e.run.clone(),
+        e.output.clone(),
+        typeset(&unit),
+        significant(k * e.max, 4),
+        at(e.time_of_max_s),
+        significant(k * e.min, 4),
+        at(e.time_of_min_s),
+        significant(k * e.rms, 4),
+    ]
+}
+
+const EXTREMES_HEAD: [&str; 8] = [
+    "run", "output", "unit", "max", "at [s]", "min", "at [s]", "RMS",
+];
+
 fn extremes_markdown(set: &RunSet) -> String {
-    let mut s = String::from("| run | output | unit | max | at [s] | min | at [s] | RMS |\n|---|---|---|---|---|---|---|---|\n");
+    let mut s = format!("| {} |\n|{}\n", EXTREMES_HEAD.join(" | "), "---|".repeat(8));
     for e in &set.extremes {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {:.4} | {:.3} | {:.4} | {:.3} | {:.4} |",
-            e.run, e.output, e.unit, e.max, e.time_of_max_s, e.min, e.time_of_min_s, e.rms
-        );
+        let _ = writeln!(s, "| {} |", extremes_cells(e).join(" | "));
     }
     s
 }
 
 fn extremes_html(set: &RunSet) -> String {
-    let mut h = String::from("<table>\n<tr><th>run</th><th>output</th><th>unit</th><th>max</th><th>at [s]</th><th>min</th><th>at [s]</th><th>RMS</th></tr>\n");
+    let mut h = format!(
+        "<table>\n<tr><th>{}</th></tr>\n",
+        EXTREMES_HEAD.join("</th><th>")
+    );
     for e in &set.extremes {
-        let _ = writeln!(
-            h,
-            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{:.4}</td><td>{:.3}</td><td>{:.4}</td><td>{:.3}</td><td>{:.4}</td></tr>",
-            escape(&e.run), escape(&e.output), escape(&e.unit), e.max, e.time_of_max_s, e.min, e.time_of_min_s, e.rms
-        );
+        let cells: Vec<String> = extremes_cells(e).iter().map(|c| escape(c)).collect();
+        let _ = writeln!(h, "<tr><td>{}</td></tr>", cells.join("</td><td>"));
     }
     h.push_str("</table>\n");
     h
 }
+
+/// What the Fig. 6 force symbols mean (printed under its table).
+const FORCE_SYMBOLS: &str = "f_df, f_dr: front and rear damper forces; f_c = K_c φ'': the coupled damping force; f_sf = f_df + f_c and f_sr = f_dr − f_c: the front and rear total suspension forces.";
 
 /// The run set as JSON: extremes, assumptions and every series at [`JSON_SERIES_DT_S`].
 pub fn runset_json(set: &RunSet) -> Result<Value> {
@@ -117,25 +145,44 @@ fn pct(a: f64, base: f64) -> f64 {
     100.0 * (a / base - 1.0)
 }
 
-/// Findings of Figs. 8 and 11, from the extremes.
-pub fn zhang_time_findings(fig8: &RunSet, fig11: &RunSet) -> Vec<String> {
+/// Findings of Figs. 8 and 11, from the extremes; `paper`: the model is the paper's (cite its
+/// figures).
+pub fn zhang_time_findings(fig8: &RunSet, fig11: &RunSet, paper: bool) -> Vec<String> {
+    let fig = |n: &str| {
+        if paper {
+            format!(" (Fig. {n})")
+        } else {
+            String::new()
+        }
+    };
     let mut out = Vec::new();
     let c_phi = peak_abs(fig8, "coupled", "pitch_accel");
     let c_dr = peak_abs(fig8, "coupled", "rear_travel");
     for d in ["dual_damper", "ideal_decoupled"] {
         out.push(format!(
-            "Rounded pulse (Fig. 8), `{d}`: peak |pitch accel| {:.3} rad/s² ({:+.1} % against coupled {c_phi:.3}), peak |rear travel| {:.2} mm ({:+.1} % against {:.2} mm).",
+            "Rounded pulse{}, `{d}`: peak |pitch accel| {:.3} rad/s² ({:+.1} % against coupled {c_phi:.3}), peak |rear travel| {} mm ({:+.1} % against {:.2} mm).",
+            fig("8"),
             peak_abs(fig8, d, "pitch_accel"),
             pct(peak_abs(fig8, d, "pitch_accel"), c_phi),
-            1e3 * peak_abs(fig8, d, "rear_travel"),
+            significant(1e3 * peak_abs(fig8, d, "rear_travel"), 3),
             pct(peak_abs(fig8, d, "rear_travel"), c_dr),
             1e3 * c_dr
         ));
     }
     let mr = "semi_decoupled_mr";
     let c11 = peak_abs(fig11, "coupled", "pitch_accel");
+    let (front_on, rear_on) = (
+        full_voltage_fraction(fig11, mr, "front", 2.0),
+        full_voltage_fraction(fig11, mr, "rear", 2.0),
+    );
+    let why = if front_on < 0.5 {
+        ": at 0 V its force (c0a = 2100 N s/m between wheel and road) already exceeds the desired |K_c φ''| most of the time"
+    } else {
+        ""
+    };
     out.push(format!(
-        "Semi-decoupled with MR dampers (Fig. 11): peak |pitch accel| {:.3} rad/s² ({:+.1} % against coupled, dual damper {:+.1} %), peak |body accel| {:.3} m/s² ({:+.1} %), peak |rear travel| {:.2} mm ({:+.1} %). The front damper is at full voltage only {:.0} % of the first 2 s (the rear {:.0} %): at 0 V its force (c0a = 2100 N s/m between wheel and road) already exceeds the desired |K_c φ''| most of the time, which is also why the wheel-hop peak of T_df drops.",
+        "Semi-decoupled with MR dampers{}: peak |pitch accel| {:.3} rad/s² ({:+.1} % against coupled, dual damper {:+.1} %), peak |body accel| {:.3} m/s² ({:+.1} %), peak |rear travel| {:.2} mm ({:+.1} %). The front damper is at full voltage {:.0} % of the first 2 s (the rear {:.0} %){why}.",
+        fig("11"),
         peak_abs(fig11, mr, "pitch_accel"),
         pct(peak_abs(fig11, mr, "pitch_accel"), c11),
         pct(peak_abs(fig11, "dual_damper", "pitch_accel"), c11),
@@ -143,8 +190,8 @@ pub fn zhang_time_findings(fig8: &RunSet, fig11: &RunSet) -> Vec<String> {
         pct(peak_abs(fig11, mr, "body_accel"), peak_abs(fig11, "coupled", "body_accel")),
         1e3 * peak_abs(fig11, mr, "rear_travel"),
         pct(peak_abs(fig11, mr, "rear_travel"), peak_abs(fig11, "coupled", "rear_travel")),
-        100.0 * full_voltage_fraction(fig11, mr, "front", 2.0),
-        100.0 * full_voltage_fraction(fig11, mr, "rear", 2.0),
+        100.0 * front_on,
+        100.0 * rear_on,
     ));
     out
 }
@@ -175,7 +222,10 @@ fn equivalent_svg(cmp: &DesignComparison, eq: &EquivalentTransmissibility) -> Re
             .find(|c| c.output == output)
             .ok_or_else(|| Error::Numerical(format!("no equivalent curve for {output}")))?;
         series.push(Series::marked(
-            format!("semi-decoupled MR (equivalent, {} cm; test points)", 100.0 * eq.amp_m),
+            format!(
+                "semi-decoupled MR (equivalent, {} cm; test points)",
+                100.0 * eq.amp_m
+            ),
             &eq.freq_hz,
             &c.fundamental,
             Mark::Dots,
@@ -211,9 +261,18 @@ pub fn equivalent_grid_hz() -> Vec<f64> {
 
 /// The Zhang report's time-domain section.
 pub fn zhang_section(model: &Model, cmp: &DesignComparison) -> Result<Section> {
-    let fig6 = paper_runs::zhang_fig6(model)?;
-    let fig8 = paper_runs::zhang_fig8(model)?;
-    let fig11 = paper_runs::zhang_fig11(model)?;
+    let paper = crate::report::is_zhang_table1(model);
+    let mut fig6 = paper_runs::zhang_fig6(model)?;
+    let mut fig8 = paper_runs::zhang_fig8(model)?;
+    let mut fig11 = paper_runs::zhang_fig11(model)?;
+    if !paper {
+        // Titled by what they show: the figure numbers are the paper's, not this model's.
+        fig6.title =
+            "Damper and coupled damping forces, coupled car, 2.5 cm at 1.5 Hz (front)".into();
+        fig8.title = "Rounded pulse on the front tyre: coupled vs decoupled".into();
+        fig11.title =
+            "Rounded pulse on the front tyre: coupled, decoupled, semi-decoupled MR".into();
+    }
     let eq = paper_runs::zhang_semi_decoupled_equivalent(model, &equivalent_grid_hz())?;
     let mut sec = Section::default();
     let sets = [&fig6, &fig8, &fig11];
@@ -237,24 +296,38 @@ pub fn zhang_section(model: &Model, cmp: &DesignComparison) -> Result<Section> {
             .into_bytes(),
     ));
 
-    let findings = zhang_time_findings(&fig8, &fig11);
+    let findings = zhang_time_findings(&fig8, &fig11, paper);
+    let heading = if paper {
+        "Time responses (Figs. 6, 8, 11)"
+    } else {
+        "Time responses"
+    };
     let md = &mut sec.markdown;
-    md.push_str("\n## Time responses (Figs. 6, 8, 11)\n\n");
-    md.push_str("Linear designs by exact discretisation (cubic hold of the road, 1 ms); the semi-decoupled MR design by adaptive Dormand–Prince (rtol 1e-7). The rear road is flat, as in the paper.\n\n");
+    let _ = writeln!(md, "\n## {heading}\n");
+    let _ = writeln!(
+        md,
+        "Linear designs by exact discretisation (cubic hold of the road, 1 ms); the semi-decoupled MR design by adaptive Dormand–Prince (rtol 1e-7). The rear road is flat{}.\n",
+        if paper { ", as in the paper" } else { "" }
+    );
     for f in &findings {
         let _ = writeln!(md, "- {f}");
     }
     let _ = writeln!(
         md,
-        "\nAssumed for the semi-decoupled design (the paper does not give them):\n"
+        "\nAssumed for the semi-decoupled design (Zhang et al. do not give them):\n"
     );
     for a in paper_runs::semi_decoupled_assumptions() {
         let _ = writeln!(md, "- {a}");
     }
     for s in sets {
+        let symbols = if s.key.starts_with("fig6") {
+            format!("{FORCE_SYMBOLS}\n\n")
+        } else {
+            String::new()
+        };
         let _ = writeln!(
             md,
-            "\n### {}\n\nRoad `{}`; extremes from {} s on.\n\n{}\n![{k}.svg]({k}.svg)",
+            "\n### {}\n\nRoad `{}`; extremes from {} s on.\n\n{}\n{symbols}![{k}.svg]({k}.svg)",
             s.title,
             s.road,
             s.extremes_from_s,
@@ -265,7 +338,7 @@ pub fn zhang_section(model: &Model, cmp: &DesignComparison) -> Result<Section> {
     let _ = writeln!(md, "\n### Equivalent transmissibility of the semi-decoupled design\n\nHarmonic test at {} cm on the front tyre, one run per frequency (settle ≥ 4 s and 10 periods, then 4 periods).\n\n![fig_equivalent_transmissibility.svg](fig_equivalent_transmissibility.svg)", 100.0 * eq.amp_m);
 
     let h = &mut sec.html;
-    h.push_str("<h2>Time responses (Figs. 6, 8, 11)</h2>\n<ul>");
+    let _ = write!(h, "<h2>{heading}</h2>\n<ul>");
     for f in &findings {
         let _ = write!(h, "<li>{}</li>", escape(f).replace('`', ""));
     }
@@ -277,9 +350,14 @@ pub fn zhang_section(model: &Model, cmp: &DesignComparison) -> Result<Section> {
     for (s, (name, svg)) in sets.iter().zip(&sec.files) {
         let _ = writeln!(
             h,
-            "<h3>{}</h3>\n{}<figure id=\"{}\">\n{}\n</figure>",
+            "<h3>{}</h3>\n{}{}<figure id=\"{}\">\n{}\n</figure>",
             escape(&s.title),
             extremes_html(s),
+            if s.key.starts_with("fig6") {
+                format!("<p>{}</p>\n", escape(FORCE_SYMBOLS))
+            } else {
+                String::new()
+            },
             escape(name),
             String::from_utf8_lossy(svg)
         );
@@ -399,7 +477,8 @@ pub fn render_controlled_report(
             ),
             &charts,
             (900, 30 + 300 * charts.len() as u32),
-        )?.into_bytes(),
+        )?
+        .into_bytes(),
     ));
     let rig_chart = LineChart {
         title: "Seed 002 rig: body transmissibility, passive vs active skyhook".into(),

@@ -35,8 +35,6 @@ fn elements<'a>(svg: &'a str, tag: &str) -> Vec<&'a str> {
         .collect()
 }
 
-
-
 fn points(el: &str) -> Vec<(f64, f64)> {
     attr(el, "points")
         .unwrap()
@@ -108,7 +106,10 @@ fn legend_overlaps(g: &Geometry) -> Vec<String> {
         for c in &g.curves {
             let whole = c.iter().all(|p| inside(r, *p));
             if !whole && r.meets_polyline(c) {
-                bad.push(format!("curve through the legend at {:?}", c.iter().find(|p| inside(r, **p)).or(c.first())));
+                bad.push(format!(
+                    "curve through the legend at {:?}",
+                    c.iter().find(|p| inside(r, **p)).or(c.first())
+                ));
             }
         }
         for (c, rad) in &g.markers {
@@ -124,7 +125,11 @@ fn legend_overlaps(g: &Geometry) -> Vec<String> {
 
 fn committed_svgs() -> Vec<PathBuf> {
     let mut out = Vec::new();
-    for dir in ["reports/zhang2016", "reports/controlled_suspensions", "reports/ali2023_study"] {
+    for dir in [
+        "reports/zhang2016",
+        "reports/controlled_suspensions",
+        "reports/ali2023_study",
+    ] {
         for e in std::fs::read_dir(repo_path(dir)).unwrap() {
             let p = e.unwrap().path();
             if p.extension().is_some_and(|x| x == "svg") {
@@ -203,7 +208,9 @@ fn committed_axes_label_ticks_in_one_format() {
         labels
             .iter()
             .map(|l| {
-                if l.contains('⁰') || l.contains("10") && l.chars().any(|c| "¹²³⁴⁵⁶⁷⁸⁹⁻".contains(c)) {
+                if l.contains('⁰')
+                    || l.contains("10") && l.chars().any(|c| "¹²³⁴⁵⁶⁷⁸⁹⁻".contains(c))
+                {
                     "power".to_string()
                 } else {
                     format!("{} decimals", l.split('.').nth(1).map_or(0, str::len))
@@ -215,7 +222,16 @@ fn committed_axes_label_ticks_in_one_format() {
     let texts: Vec<String> = fig
         .split("<text")
         .skip(1)
-        .map(|t| t.split_once('>').unwrap().1.split("</text>").next().unwrap().trim().to_string())
+        .map(|t| {
+            t.split_once('>')
+                .unwrap()
+                .1
+                .split("</text>")
+                .next()
+                .unwrap()
+                .trim()
+                .to_string()
+        })
         .collect();
     let numbers: Vec<String> = texts
         .iter()
@@ -231,13 +247,18 @@ fn committed_axes_label_ticks_in_one_format() {
         let svg = read(&p);
         let b = svg.as_bytes();
         let e_notation = (1..b.len().saturating_sub(1)).find(|&i| {
-            b[i] == b'e' && b[i - 1].is_ascii_digit() && (b[i + 1] == b'-' || b[i + 1].is_ascii_digit())
+            b[i] == b'e'
+                && b[i - 1].is_ascii_digit()
+                && (b[i + 1] == b'-' || b[i + 1].is_ascii_digit())
         });
         assert!(
             e_notation.is_none(),
             "{}: a number in e-notation: {}",
             p.display(),
-            e_notation.map_or(String::new(), |i| String::from_utf8_lossy(&b[i.saturating_sub(20)..(i + 10).min(b.len())]).to_string())
+            e_notation.map_or(String::new(), |i| String::from_utf8_lossy(
+                &b[i.saturating_sub(20)..(i + 10).min(b.len())]
+            )
+            .to_string())
         );
     }
 }
@@ -291,7 +312,10 @@ fn a_legend_takes_the_free_corner() {
     let p = &r.panels[0];
     let l = p.legend.unwrap();
     assert!(!p.legend_outside);
-    assert!(l.x1 <= p.plot.x1 && l.x1 > 0.5 * (p.plot.x0 + p.plot.x1), "right half");
+    assert!(
+        l.x1 <= p.plot.x1 && l.x1 > 0.5 * (p.plot.x0 + p.plot.x1),
+        "right half"
+    );
     assert!(l.y0 < 0.5 * (p.plot.y0 + p.plot.y1), "upper half");
     assert!(!p.drawn.meets(&l));
     // Flip the peak to the right: the legend moves left.
@@ -308,7 +332,10 @@ fn a_legend_takes_the_free_corner() {
     };
     let r = render_chart(&flipped).unwrap();
     let l2 = r.panels[0].legend.unwrap();
-    assert!(l2.x1 < 0.5 * (r.panels[0].plot.x0 + r.panels[0].plot.x1), "left half");
+    assert!(
+        l2.x1 < 0.5 * (r.panels[0].plot.x0 + r.panels[0].plot.x1),
+        "left half"
+    );
 }
 
 #[test]
@@ -342,7 +369,14 @@ fn markers_and_log_axes_draw() {
     };
     let r = render_chart(&chart).unwrap();
     assert!(r.svg.contains("m²/Hz"), "units typeset");
-    assert!(r.svg.contains(">\n0.2\n<") || r.svg.contains(">0.2<"), "1-2-5 labels on log x");
+    assert!(
+        r.svg.contains(">\n0.2\n<") || r.svg.contains(">0.2<"),
+        "1-2-5 labels on log x"
+    );
     assert!(r.svg.contains("10⁻"), "powers of ten on log y");
-    assert_eq!(geometry(&r.svg).markers.len(), 10 + 1, "ten markers and the legend's sample");
+    assert_eq!(
+        geometry(&r.svg).markers.len(),
+        10 + 1,
+        "ten markers and the legend's sample"
+    );
 }

@@ -590,16 +590,36 @@ fn shared_modes_are_named_by_their_phase_pattern() {
             let small = front.abs().min(rear.abs()) / front.abs().max(rear.abs());
             match m.kind.as_str() {
                 "wheel_hop_in_phase" | "body_bounce" => {
-                    assert!(front * rear > 0.0, "{} {}: {front} {rear}", d.design, m.kind)
+                    assert!(
+                        front * rear > 0.0,
+                        "{} {}: {front} {rear}",
+                        d.design,
+                        m.kind
+                    )
                 }
                 "wheel_hop_anti_phase" | "body_pitch" => {
-                    assert!(front * rear < 0.0, "{} {}: {front} {rear}", d.design, m.kind)
+                    assert!(
+                        front * rear < 0.0,
+                        "{} {}: {front} {rear}",
+                        d.design,
+                        m.kind
+                    )
                 }
                 "front_end_bounce" | "front_wheel_hop" => {
-                    assert!(front.abs() > rear.abs() && small < 0.3, "{} {}", d.design, m.kind)
+                    assert!(
+                        front.abs() > rear.abs() && small < 0.3,
+                        "{} {}",
+                        d.design,
+                        m.kind
+                    )
                 }
                 "rear_end_bounce" | "rear_wheel_hop" => {
-                    assert!(rear.abs() > front.abs() && small < 0.3, "{} {}", d.design, m.kind)
+                    assert!(
+                        rear.abs() > front.abs() && small < 0.3,
+                        "{} {}",
+                        d.design,
+                        m.kind
+                    )
                 }
                 k => panic!("unexpected kind {k}"),
             }
@@ -618,6 +638,11 @@ fn shared_modes_are_named_by_their_phase_pattern() {
     // The ideal decoupled car's body modes are its two corners (nodes at the axles).
     assert_eq!(
         kinds("ideal_decoupled"),
-        ["front_end_bounce", "front_wheel_hop", "rear_end_bounce", "rear_wheel_hop"]
+        [
+            "front_end_bounce",
+            "front_wheel_hop",
+            "rear_end_bounce",
+            "rear_wheel_hop"
+        ]
     );
 }

@@ -334,10 +334,18 @@ pub fn assert_report_dir_current(rel_dir: &str, files: &[(String, Vec<u8>)], hin
         let committed = std::fs::read_to_string(&path)
             .unwrap_or_else(|e| panic!("{}: {e}; {hint}", path.display()));
         let now = String::from_utf8(bytes.clone()).unwrap();
-        if let Some((k, (a, b))) = now.lines().zip(committed.lines()).enumerate().find(|(_, (a, b))| a != b) {
+        if let Some((k, (a, b))) = now
+            .lines()
+            .zip(committed.lines())
+            .enumerate()
+            .find(|(_, (a, b))| a != b)
+        {
             panic!("{name} differs from the committed file at line {}: now `{a}`, committed `{b}` ({hint})", k + 1);
         }
-        assert!(now == committed, "{name} differs from the committed file in length ({hint})");
+        assert!(
+            now == committed,
+            "{name} differs from the committed file in length ({hint})"
+        );
     }
     let mut on_disk: Vec<String> = std::fs::read_dir(&dir)
         .unwrap()
