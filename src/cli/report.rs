@@ -55,12 +55,19 @@ pub fn run(a: Args) -> Result<()> {
                 None => PathBuf::from(name),
             }
         });
+        if a.controlled_out.is_none() && a.out != std::path::Path::new(DEFAULT_REPORT_DIR) {
+            // Not silently: the second report lands beside --out, not inside it.
+            eprintln!(
+                "ridelab: the seeds' controlled suspensions go beside --out, to {} (choose with --controlled-out)",
+                controlled_out.display()
+            );
+        }
         eprintln!(
             "ridelab: simulating seed 003's semi-active half car and seed 002's active rig ..."
         );
         let files = write_controlled_report(&controlled_out, a.force)?;
         say!(
-            "wrote {} files to {}; see {}/summary.md",
+            "wrote {} files to {}; open {}/index.html",
             files.len(),
             controlled_out.display(),
             controlled_out.display()

@@ -22,7 +22,7 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     let files = write_ali2023_study(&a.out, a.force)?;
     say!(
-        "wrote {} files to {}; see {}/summary.md",
+        "wrote {} files to {}; open {}/index.html",
         files.len(),
         a.out.display(),
         a.out.display()

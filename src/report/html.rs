@@ -1,5 +1,6 @@
-//! `index.html`: one self-contained page (inline CSS and SVG, no external files) with the
-//! findings, the tables and the Fig. 7 panels.
+//! `index.html`: one self-contained page (inline CSS and SVG, no external files): the coupling
+//! report's findings, tables and panels, or any report's `summary.md` rendered with its figures
+//! inlined ([`page_from_markdown`]).
 
 use std::fmt::Write;
 
@@ -43,6 +44,57 @@ fn inline_markdown(s: &str) -> String {
     out
 }
 
+const STYLE: &str = "body{font-family:sans-serif;max-width:1600px;margin:2em auto;padding:0 1em;color:#222}\n\
+table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:3px 9px;text-align:right}\n\
+th{background:#f3f3f3}td:first-child,th:first-child{text-align:left}\n\
+.panels{display:grid;grid-template-columns:repeat(auto-fill,minmax(560px,1fr));gap:12px}figure{margin:0}svg{max-width:100%;height:auto}\n\
+code{background:#f3f3f3;padding:0 3px}\n";
+
+fn head(title: &str) -> String {
+    format!(
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n<style>\n{STYLE}</style>\n</head>\n<body>\n",
+        escape(title)
+    )
+}
+
+/// A self-contained page from a report's Markdown: its tables as tables, and every image that
+/// names one of `files` (an `.svg`) replaced by that SVG inline, so the page needs nothing else.
+/// An image naming no file is refused (a page with a hole in it is not written).
+pub fn page_from_markdown(
+    title: &str,
+    markdown: &str,
+    files: &[(String, Vec<u8>)],
+) -> crate::error::Result<String> {
+    use pulldown_cmark::{html, Event, Options, Parser, Tag, TagEnd};
+    let mut events = Vec::new();
+    let mut in_image = false;
+    for ev in Parser::new_ext(markdown, Options::ENABLE_TABLES) {
+        match ev {
+            Event::Start(Tag::Image { dest_url, .. }) => {
+                let svg = files
+                    .iter()
+                    .find(|(n, _)| *n == *dest_url)
+                    .map(|(_, b)| String::from_utf8_lossy(b).into_owned())
+                    .ok_or_else(|| {
+                        crate::error::Error::Numerical(format!(
+                            "{title}: the page shows {dest_url}, which the report does not write"
+                        ))
+                    })?;
+                events.push(Event::Html(
+                    format!("<figure id=\"{}\">\n{svg}\n</figure>\n", escape(&dest_url)).into(),
+                ));
+                in_image = true;
+            }
+            Event::End(TagEnd::Image) => in_image = false,
+            _ if in_image => {} // the alt text: the figure carries its own title
+            ev => events.push(ev),
+        }
+    }
+    let mut body = String::new();
+    html::push_html(&mut body, events.into_iter());
+    Ok(format!("{}{body}</body>\n</html>\n", head(title)))
+}
+
 /// The page; `modes_section` is ready-made HTML from `report::modes`.
 pub fn index_html(
     model: &Model,
@@ -53,17 +105,8 @@ pub fn index_html(
     let m = &cmp.metrics;
     let mut h = String::new();
     let title = format!("ridelab: coupled vs decoupled half car, {}", model.name);
-    let _ = write!(
-        h,
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n<style>\n\
-         body{{font-family:sans-serif;max-width:1600px;margin:2em auto;padding:0 1em;color:#222}}\n\
-         table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #ccc;padding:3px 9px;text-align:right}}\n\
-         th{{background:#f3f3f3}}td:first-child,th:first-child{{text-align:left}}\n\
-         .panels{{display:grid;grid-template-columns:repeat(auto-fill,minmax(560px,1fr));gap:12px}}figure{{margin:0}}svg{{max-width:100%;height:auto}}\n\
-         code{{background:#f3f3f3;padding:0 3px}}\n</style>\n</head>\n<body>\n<h1>{}</h1>\n",
-        escape(&title),
-        escape(&title)
-    );
+    h.push_str(&head(&title));
+    let _ = writeln!(h, "<h1>{}</h1>", escape(&title));
     if let Some(src) = &model.source {
         let _ = writeln!(h, "<p>Source: {}</p>", escape(src));
     }

@@ -241,12 +241,20 @@ pub fn render_ali2023_study(model: &Model) -> Result<Vec<RenderedFile>> {
         "tradeoff.svg".into(),
         render_scatter_svg(&scatter)?.into_bytes(),
     ));
-    files.push((
-        "summary.md".into(),
-        (summary(model, &rows, &front)
-            + &crate::report::claims::claims_markdown(ALI_PAPER, &ledger))
-            .into_bytes(),
-    ));
+    let mut md = summary(model, &rows, &front);
+    md.push_str("\n## Figures\n\n");
+    for (name, _) in files.iter().filter(|(n, _)| n.ends_with(".svg")) {
+        md.push_str(&format!("![{name}]({name})\n"));
+    }
+    md.push('\n');
+    md.push_str(&crate::report::claims::claims_markdown(ALI_PAPER, &ledger));
+    let page = crate::report::html::page_from_markdown(
+        &format!("ridelab: quarter-car parameter study, {}", model.name),
+        &md,
+        &files,
+    )?;
+    files.push(("index.html".into(), page.into_bytes()));
+    files.push(("summary.md".into(), md.into_bytes()));
     Ok(files)
 }
 

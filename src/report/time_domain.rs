@@ -583,6 +583,12 @@ pub fn render_controlled_report(
         patil_paper,
         &patil_claims,
     ));
+    let page = crate::report::html::page_from_markdown(
+        "ridelab: controlled suspensions of the seed papers",
+        &md,
+        &files,
+    )?;
+    files.push(("index.html".into(), page.into_bytes()));
     files.push(("summary.md".into(), md.into_bytes()));
     Ok(files)
 }

@@ -81,6 +81,7 @@ fn report_writes_every_file_and_nothing_else() {
             ".ridelab-report",
             "claims.json",
             "data.json",
+            "index.html",
             "patil_rig.svg",
             "patil_transmissibility.svg",
             "summary.md",

@@ -97,7 +97,7 @@ fn study_command_writes_its_directory_and_refuses_a_foreign_one() {
     let dir = scratch_dir("study_cli");
     let out = dir.join("study");
     let o = out.to_str().unwrap();
-    assert!(ok_stdout(&["study", "--out", o]).contains("wrote 7 files"));
+    assert!(ok_stdout(&["study", "--out", o]).contains("wrote 8 files"));
     assert!(out.join("tradeoff.svg").exists() && out.join("study.csv").exists());
     assert!(
         out.join("claims.json").exists(),
