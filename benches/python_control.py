@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Times ridelab's standard workloads with python-control on this machine, next to
-`ridelab bench --format json` run in the same session, and prints the ratios.
+`ridelab bench --format json` run first in the same session (while Python is idle), and prints
+the ratios.
 
 Optional, never run by the tests. Needs: pip install control slycot scipy numpy
 Usage (from the repo root, after `cargo build --release`):
@@ -14,6 +15,7 @@ python-control's frequency_response uses slycot's tb05ad (Hessenberg, Laub 1981)
 installed; the sweep's Lyapunov is control.lyap (slycot sb03md).
 """
 import argparse
+import os
 import json
 import platform
 import statistics
@@ -50,6 +52,14 @@ def main():
         subprocess.run([args.ridelab, "bench", "--export", tmp], check=True, capture_output=True)
         work = {p.stem: json.loads(p.read_text()) for p in Path(tmp).glob("*.json")}
 
+    # ridelab first, while this process is idle: numpy's BLAS threads keep spinning for a while
+    # after python-control's calls and would take the cores ridelab's benchmark needs.
+    ours = {}
+    for name in ["halfcar_freqresp_20000", "random800_freqresp_1000", "halfcar_sweep_1000"]:
+        out = subprocess.run([args.ridelab, "bench", "--format", "json", "--repeats", str(args.repeats),
+                              "--only", name], check=True, capture_output=True, text=True).stdout
+        ours.update({w["name"]: w for w in json.loads(out)["workloads"]})
+
     py = {}
     for name in ["halfcar_freqresp_20000", "random800_freqresp_1000"]:
         sys_ = ss(work[name]["system"])
@@ -70,12 +80,14 @@ def main():
     t = median_time(run_sweep, max(1, args.repeats // 2))
     py["halfcar_sweep_1000"] = (t, len(systems) / t)
 
-    out = subprocess.run([args.ridelab, "bench", "--format", "json", "--repeats", str(args.repeats)],
-                         check=True, capture_output=True, text=True).stdout
-    ours = {w["name"]: w for w in json.loads(out)["workloads"]}
-
-    print(f"machine: {platform.processor() or platform.machine()}, python-control {control.__version__}, "
-          f"numpy {np.__version__}, date {time.strftime('%Y-%m-%d')}")
+    try:
+        import slycot
+        sly = f"slycot {slycot.__version__}"
+    except ImportError:
+        sly = "without slycot (frequency_response then takes python-control's own route)"
+    print(f"machine: {platform.processor() or platform.machine()}, {os.cpu_count()} cores, "
+          f"python-control {control.__version__}, {sly}, numpy {np.__version__}, "
+          f"date {time.strftime('%Y-%m-%d')}")
     print(f"{'workload':<26} {'python-control':>16} {'ridelab':>12} {'ratio':>8}")
     for name, (t, _) in py.items():
         r = ours[name]["median_s"]

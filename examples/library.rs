@@ -3,7 +3,9 @@
 use ridelab::{freqresp, FrequencyGrid, HalfCarDesign, Input, Model, Output, Vehicle};
 
 fn main() -> Result<(), ridelab::Error> {
-    let model = Model::from_file("data/zhang2016_table1.json".as_ref())?;
+    // The repository's copy of Table 1, found from any working directory.
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/zhang2016_table1.json");
+    let model = Model::from_file(&path)?;
     let Vehicle::HalfCar(car) = &model.vehicle else {
         unreachable!()
     };

@@ -447,7 +447,7 @@ pub fn render_controlled_report(
         charts.push(LineChart {
             title: title.to_string(),
             x_label: "frequency [Hz]".into(),
-            y_label: format!("{output} / road_front [1]"),
+            y_label: format!("{output} / road_front [-]"),
             series: vec![
                 Series::xy(
                     "passive (linear)",
@@ -483,7 +483,7 @@ pub fn render_controlled_report(
     let rig_chart = LineChart {
         title: "Seed 002 rig: body transmissibility, passive vs active skyhook".into(),
         x_label: "frequency [Hz]".into(),
-        y_label: "body_disp / road [1]".into(),
+        y_label: "body_disp / road [-]".into(),
         series: vec![
             Series::xy("passive |H|", &eq_grid, &rig_exact[0].1),
             Series::xy(

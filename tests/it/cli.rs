@@ -404,6 +404,26 @@ fn readme_library_example_is_the_compiled_example() {
     );
 }
 
+/// The library example runs from any working directory (its data file is found from the
+/// crate, not the current directory). `cargo test` builds the examples beside the test binary.
+#[test]
+fn library_example_runs_from_any_directory() {
+    let exe = std::env::current_exe().unwrap();
+    let example = exe
+        .parent()
+        .and_then(|deps| deps.parent())
+        .map(|profile| profile.join("examples").join("library"))
+        .unwrap();
+    assert!(example.exists(), "{} (cargo test builds it)", example.display());
+    let out = std::process::Command::new(&example)
+        .current_dir(std::env::temp_dir())
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(text.starts_with("K_c = 113.2 kg m, |T_sr(1.3 Hz)| = "), "{text}");
+}
+
 #[test]
 fn modes_json_contract() {
     let v: Value = serde_json::from_str(&ok_stdout(&["modes", "--format", "json"])).unwrap();
