@@ -14,7 +14,7 @@ pub struct Ticks {
 /// Ticks on a linear axis over [lo, hi]: a 1, 2 or 5 × 10^k step giving about `target` labels.
 pub fn linear_ticks(lo: f64, hi: f64, target: usize) -> Ticks {
     let span = hi - lo;
-    if !(span > 0.0) || !span.is_finite() {
+    if span.is_nan() || span <= 0.0 || !span.is_finite() {
         return Ticks {
             major: vec![lo],
             minor: vec![],
@@ -56,7 +56,7 @@ pub fn linear_ticks(lo: f64, hi: f64, target: usize) -> Ticks {
 /// Ticks on a logarithmic axis over [lo, hi] (both > 0): 1-2-5 labels for up to three decades,
 /// every decade (or every n-th) beyond, minor ticks at the other integers of each decade.
 pub fn log_ticks(lo: f64, hi: f64) -> Ticks {
-    if !(lo > 0.0) || !(hi > lo) || !hi.is_finite() {
+    if lo.is_nan() || hi.is_nan() || lo <= 0.0 || hi <= lo || !hi.is_finite() {
         return linear_ticks(lo, hi, 6);
     }
     let (k0, k1) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);

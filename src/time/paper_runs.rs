@@ -243,7 +243,7 @@ pub fn semi_decoupled() -> ControllerSpec {
 /// What §5.4 leaves out, and what the semi-decoupled runs use instead.
 pub fn semi_decoupled_assumptions() -> Vec<String> {
     vec![
-        "MR damper parameters: not given in the paper; Spencer et al. (1997) published set (SI: c0a = 2100 N s/m, c1a = 28300 N s/m, alpha_a = 14000 N/m, alpha_b = 69500 N/(m V), gamma = beta = 3.63e6 1/m^2, A = 301, n = 2, eta = 190 1/s), accumulator preload dropped".into(),
+        "MR damper parameters: not given by Zhang et al.; Spencer et al. (1997) published set (SI: c0a = 2100 N s/m, c1a = 28300 N s/m, alpha_a = 14000 N/m, alpha_b = 69500 N/(m V), gamma = beta = 3.63e6 1/m^2, A = 301, n = 2, eta = 190 1/s), accumulator preload dropped".into(),
         "MR command: Dyke's clipped-optimal rule, 0 or 2.25 V, decided at 1 kHz; 0 V whenever the desired force K_c pitch_accel would add energy".into(),
     ]
 }

@@ -414,14 +414,25 @@ fn library_example_runs_from_any_directory() {
         .and_then(|deps| deps.parent())
         .map(|profile| profile.join("examples").join("library"))
         .unwrap();
-    assert!(example.exists(), "{} (cargo test builds it)", example.display());
+    assert!(
+        example.exists(),
+        "{} (cargo test builds it)",
+        example.display()
+    );
     let out = std::process::Command::new(&example)
         .current_dir(std::env::temp_dir())
         .output()
         .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    assert!(text.starts_with("K_c = 113.2 kg m, |T_sr(1.3 Hz)| = "), "{text}");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        text.starts_with("K_c = 113.2 kg m, |T_sr(1.3 Hz)| = "),
+        "{text}"
+    );
 }
 
 #[test]

@@ -173,18 +173,44 @@ fn mode_shape_and_pole_zero_plots() {
 #[test]
 fn a_report_for_another_model_speaks_of_that_model() {
     let (_, files) = render_coupling_report(&Model::thuan()).unwrap();
-    let text = |n: &str| {
-        String::from_utf8(files.iter().find(|(f, _)| f == n).unwrap().1.clone()).unwrap()
-    };
+    let text =
+        |n: &str| String::from_utf8(files.iter().find(|(f, _)| f == n).unwrap().1.clone()).unwrap();
     for name in ["summary.md", "index.html"] {
         let t = text(name);
-        for phrase in ["the paper", "Fig. 7(", "Figs. 6, 8", "(Fig. 8)", "(Fig. 11)", "Zhang Fig."] {
-            assert!(!t.contains(phrase), "{name} of another model says '{phrase}'");
+        for phrase in [
+            "the paper",
+            "Fig. 7(",
+            "Figs. 6, 8",
+            "(Fig. 8)",
+            "(Fig. 11)",
+            "Zhang Fig.",
+        ] {
+            assert!(
+                !t.contains(phrase),
+                "{name} of another model says '{phrase}'"
+            );
         }
-        assert!(t.contains("applied to this model") || name == "index.html", "{name}");
+        assert!(
+            t.contains("applied to this model") || name == "index.html",
+            "{name}"
+        );
     }
-    assert!(!text("fig7a_t_g.svg").contains("Fig. 7("), "panel titled by what it shows");
+    assert!(
+        !text("fig7a_t_g.svg").contains("Fig. 7("),
+        "panel titled by what it shows"
+    );
     let (_, zhang) = render_coupling_report(&Model::zhang2016()).unwrap();
-    let md = String::from_utf8(zhang.iter().find(|(f, _)| f == "summary.md").unwrap().1.clone()).unwrap();
-    assert!(md.contains("the paper's Figs. 7(d) and 7(f) show"), "the paper's car is compared with it");
+    let md = String::from_utf8(
+        zhang
+            .iter()
+            .find(|(f, _)| f == "summary.md")
+            .unwrap()
+            .1
+            .clone(),
+    )
+    .unwrap();
+    assert!(
+        md.contains("the paper's Figs. 7(d) and 7(f) show"),
+        "the paper's car is compared with it"
+    );
 }
