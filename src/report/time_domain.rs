@@ -47,9 +47,15 @@ fn svg_file(set: &RunSet) -> Result<RenderedFile> {
 }
 
 /// One extremes row as printed: values to four significant figures in a unit that reads (mm,
-/// kN), and no time of a peak for a signal that is zero throughout.
-fn extremes_cells(e: &Extremes) -> [String; 8] {
-    let (k, unit) = readable(&e.unit, e.max.abs().max(e.min.abs()));
+/// kN; one display unit per SI unit in a table, from the table's largest value), and no time of
+/// a peak for a signal that is zero throughout.
+fn extremes_cells(set: &RunSet, e: &Extremes) -> [String; 8] {
+    let largest = set
+        .extremes
+        .iter()
+        .filter(|x| x.unit == e.unit)
+        .fold(0.0f64, |m, x| m.max(x.max.abs()).max(x.min.abs()));
+    let (k, unit) = readable(&e.unit, largest);
     let zero = e.max == 0.0 && e.min == 0.0;
     let at = |t: f64| {
         if zero {
@@ -77,7 +83,7 @@ const EXTREMES_HEAD: [&str; 8] = [
 fn extremes_markdown(set: &RunSet) -> String {
     let mut s = format!("| {} |\n|{}\n", EXTREMES_HEAD.join(" | "), "---|".repeat(8));
     for e in &set.extremes {
-        let _ = writeln!(s, "| {} |", extremes_cells(e).join(" | "));
+        let _ = writeln!(s, "| {} |", extremes_cells(set, e).join(" | "));
     }
     s
 }
@@ -88,7 +94,7 @@ fn extremes_html(set: &RunSet) -> String {
         EXTREMES_HEAD.join("</th><th>")
     );
     for e in &set.extremes {
-        let cells: Vec<String> = extremes_cells(e).iter().map(|c| escape(c)).collect();
+        let cells: Vec<String> = extremes_cells(set, e).iter().map(|c| escape(c)).collect();
         let _ = writeln!(h, "<tr><td>{}</td></tr>", cells.join("</td><td>"));
     }
     h.push_str("</table>\n");
@@ -537,13 +543,15 @@ pub fn render_controlled_report(
     for f in thuan_findings(&sine, &step) {
         let _ = writeln!(md, "- {f}");
     }
-    md.push_str("\n### Passive, sine: ours against the paper's Tables 4–5\n\nThe paper's road is unknown, so these need not agree; they show the scale.\n\n| quantity | paper max | ours max | paper min | ours min |\n|---|---|---|---|---|\n");
+    md.push_str("\n### Passive, sine: ours against the paper's Tables 4–5\n\nThe paper's road is unknown, so these need not agree; they show the scale.\n\n| quantity | unit | paper max | ours max | paper min | ours min |\n|---|---|---|---|---|---|\n");
     for (o, pmax, pmin) in THUAN_TABLE {
         if let Some(e) = sine.extreme("passive", o) {
             let _ = writeln!(
                 md,
-                "| {o} | {pmax} | {:.4} | {pmin} | {:.4} |",
-                e.max, e.min
+                "| {o} | {} | {pmax} | {} | {pmin} | {} |",
+                typeset(&e.unit),
+                significant(e.max, 4),
+                significant(e.min, 4)
             );
         }
     }
