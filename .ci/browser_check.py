@@ -88,7 +88,7 @@ def check(browser, scratch, page):
 def main():
     if len(sys.argv) < 3:
         sys.exit(__doc__)
-    scratch = sys.argv[1]
+    scratch = os.path.abspath(sys.argv[1])
     os.makedirs(scratch, exist_ok=True)
     browser = chromium()
     errors = []

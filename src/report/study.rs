@@ -197,7 +197,7 @@ pub fn render_ali2023_study(model: &Model) -> Result<Vec<RenderedFile>> {
         }
         let chart = |title: String, y: &str, series: Vec<Series>| LineChart {
             title,
-            x_label: "frequency, Hz".into(),
+            x_label: "frequency [Hz]".into(),
             y_label: y.into(),
             series,
             x_log: false,
@@ -213,10 +213,14 @@ pub fn render_ali2023_study(model: &Model) -> Result<Vec<RenderedFile>> {
             &[
                 chart(
                     "body acceleration / road".into(),
-                    "|a_s / x_r|, 1/s^2",
+                    "|a_s / x_r| [1/s^2]",
                     body,
                 ),
-                chart("tyre deflection / road".into(), "|(x_u - x_r) / x_r|", tyre),
+                chart(
+                    "tyre deflection / road".into(),
+                    "|(x_u − x_r) / x_r| [-]",
+                    tyre,
+                ),
             ],
             (820, 790),
         )?;
@@ -227,11 +231,11 @@ pub fn render_ali2023_study(model: &Model) -> Result<Vec<RenderedFile>> {
     let scatter = Scatter {
         title: "Comfort vs road holding (27 designs, ISO 8608 class C, 20 m/s)".into(),
         note: Some("red: Pareto front over body acceleration, tyre deflection and travel RMS; labels k_s(kN/m)/c_s/m_u".into()),
-        x_label: "RMS body acceleration, m/s^2".into(),
-        y_label: "RMS tyre deflection, m".into(),
+        x_label: "RMS body acceleration [m/s^2]".into(),
+        y_label: "RMS tyre deflection [mm]".into(),
         points: rows
             .iter()
-            .map(|r| (r.objectives[0], r.objectives[1], short_label(&r.values)))
+            .map(|r| (r.objectives[0], 1e3 * r.objectives[1], short_label(&r.values)))
             .collect(),
         highlighted: front.clone(),
         highlighted_label: "Pareto front".into(),
@@ -297,7 +301,7 @@ fn summary(model: &Model, rows: &[StudyRow], front: &[usize]) -> String {
     );
     let _ = writeln!(
         s,
-        "| parameter | body accel RMS, m/s^2 | tyre deflection RMS, mm | travel RMS, mm |"
+        "| parameter | body accel RMS [m/s²] | tyre deflection RMS [mm] | travel RMS [mm] |"
     );
     let _ = writeln!(s, "|---|---|---|---|");
     for (p, (_, label, levels)) in ALI2023_LEVELS.iter().enumerate() {
@@ -319,7 +323,7 @@ fn summary(model: &Model, rows: &[StudyRow], front: &[usize]) -> String {
     );
     let _ = writeln!(
         s,
-        "| k_s, N/m | c_s, N s/m | m_u, kg | body accel, m/s^2 | tyre defl., mm | travel, mm |"
+        "| k_s [N/m] | c_s [N s/m] | m_u [kg] | body accel [m/s²] | tyre defl. [mm] | travel [mm] |"
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|");
     let mut f = front.to_vec();
