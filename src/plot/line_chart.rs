@@ -434,15 +434,7 @@ fn draw_panel<DB: DrawingBackend>(
         x_label: typeset(&chart.x_label),
         y_label: typeset(&chart.y_label),
         note: chart.note.as_deref().map(typeset),
-        series: chart
-            .series
-            .iter()
-            .map(|s| Series {
-                label: typeset(&s.label),
-                ..s.clone()
-            })
-            .collect(),
-        ..chart.clone()
+        ..typeset_labels(chart)
     };
     let chart = &typeset_chart;
     let fail = |e: &dyn std::fmt::Display| plot_error(chart, e);

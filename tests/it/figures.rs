@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use ridelab::plot::legend::Rect;
 use ridelab::plot::line_chart::{render_chart, render_figure, LineChart, Mark, Series};
 
-use crate::common::repo_path;
+use crate::common::{repo_path, svg_texts};
 
 /// The data colours (the palette and the pole-zero sets); grid, axes and frames are greys.
 const DATA: [&str; 6] = [
@@ -219,20 +219,7 @@ fn committed_axes_label_ticks_in_one_format() {
             .collect()
     };
     let fig = read(&repo_path("reports/zhang2016/fig7e_t_df.svg"));
-    let texts: Vec<String> = fig
-        .split("<text")
-        .skip(1)
-        .map(|t| {
-            t.split_once('>')
-                .unwrap()
-                .1
-                .split("</text>")
-                .next()
-                .unwrap()
-                .trim()
-                .to_string()
-        })
-        .collect();
+    let texts = svg_texts(&fig);
     let numbers: Vec<String> = texts
         .iter()
         .filter(|t| t.replace('−', "-").parse::<f64>().is_ok())

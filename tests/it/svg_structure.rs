@@ -5,21 +5,7 @@ use ridelab::plot::{render_svg, LineChart, Series};
 use ridelab::report::render_coupling_report;
 use ridelab::Model;
 
-fn texts(svg: &str) -> Vec<String> {
-    svg.split("<text")
-        .skip(1)
-        .map(|t| {
-            t.split_once('>')
-                .unwrap()
-                .1
-                .split("</text>")
-                .next()
-                .unwrap()
-                .trim()
-                .to_string()
-        })
-        .collect()
-}
+use crate::common::svg_texts;
 
 #[test]
 fn six_panels_with_three_labelled_series() {
@@ -36,7 +22,7 @@ fn six_panels_with_three_labelled_series() {
             svg.starts_with("<svg"),
             "{name}: inline-able SVG (no XML prolog)"
         );
-        let t = texts(svg);
+        let t = svg_texts(svg);
         for label in [
             "coupled (eqs. 2-5)",
             "dual damper, g = K_c (eqs. 16, 19)",
@@ -129,7 +115,7 @@ fn mode_shape_and_pole_zero_plots() {
     };
     for d in ["coupled", "dual_damper", "ideal_decoupled"] {
         let svg = get(&format!("modes_{d}.svg"));
-        let t = texts(&svg);
+        let t = svg_texts(&svg);
         let kinds: &[&str] = match d {
             "ideal_decoupled" => &[
                 "rear end bounce",
@@ -161,7 +147,7 @@ fn mode_shape_and_pole_zero_plots() {
         );
     }
     let pz = get("pole_zero_map.svg");
-    let t = texts(&pz);
+    let t = svg_texts(&pz);
     for d in ["coupled", "dual_damper", "ideal_decoupled"] {
         assert!(t.iter().any(|x| x == &format!("{d} poles (×)")), "{t:?}");
     }

@@ -357,3 +357,14 @@ pub fn assert_report_dir_current(rel_dir: &str, files: &[(String, Vec<u8>)], hin
     made.sort();
     assert_eq!(on_disk, made, "{rel_dir} holds exactly the report's files");
 }
+
+/// The contents of every `<text>` element of an SVG, trimmed.
+pub fn svg_texts(svg: &str) -> Vec<String> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| {
+            let body = t.split_once('>')?.1;
+            Some(body.split("</text>").next()?.trim().to_string())
+        })
+        .collect()
+}
