@@ -6,9 +6,9 @@ use crate::channel::{Input, Output};
 use serde::Serialize;
 
 use crate::analysis::transmissibility::{harmonic_rms, magnitude, refined_peak, Peak};
-use crate::error::Result;
-use crate::lti::FrequencyGrid;
-use crate::model::{HalfCar, HalfCarDesign};
+use crate::error::{Error, Result};
+use crate::lti::{FrequencyGrid, Realised};
+use crate::model::{HalfCar, HalfCarDesign, Vehicle};
 
 /// One of the paper's Fig. 7 panels: which output, how it is scaled, what it is called.
 #[derive(Debug, Clone, Copy, Serialize)]
@@ -179,18 +179,29 @@ pub struct DesignComparison {
 /// Computes the six indexes of every design on `grid` (which must be increasing) under
 /// harmonic excitation of the front tyre with amplitude `amplitude_m` (for RMS a_φ).
 pub fn compare_designs(
-    h: &HalfCar,
+    realised: &Realised,
     grid: &FrequencyGrid,
     amplitude_m: f64,
 ) -> Result<DesignComparison> {
+    let model = realised.model;
+    let Vehicle::HalfCar(h) = &model.vehicle else {
+        return Err(Error::argument(
+            "model",
+            &model.name,
+            format!(
+                "the coupled vs decoupled comparison needs a half car (this model is a {})",
+                model.kind()
+            ),
+        ));
+    };
     let f = grid.freq_hz();
     let mut designs = Vec::new();
     for design in HalfCarDesign::ALL {
-        let sys = h.state_space(design)?;
+        let sys = realised.system(Some(design.name()))?;
         let mut indexes = Vec::new();
         for spec in ZHANG_INDEXES {
-            let mag = magnitude(&sys, Output(spec.output), Input(EXCITED_INPUT), f)?;
-            let mut peak = refined_peak(&sys, Output(spec.output), Input(EXCITED_INPUT), f)?;
+            let mag = magnitude(sys, Output(spec.output), Input(EXCITED_INPUT), f)?;
+            let mut peak = refined_peak(sys, Output(spec.output), Input(EXCITED_INPUT), f)?;
             let values = if spec.harmonic_rms {
                 peak.value = harmonic_rms(&[peak.value], amplitude_m)[0];
                 harmonic_rms(&mag, amplitude_m)

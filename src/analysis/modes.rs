@@ -16,7 +16,7 @@ use serde::Serialize;
 
 use crate::error::{Error, Result};
 use crate::lti::eigen::Eigen;
-use crate::lti::{ComplexValue, StateSpace};
+use crate::lti::{ComplexValue, Realised, StateSpace};
 use crate::model::{ModalCoordinate, Model};
 
 /// One coordinate of a mode shape, normalised so the most energetic coordinate is 1 + 0j.
@@ -414,15 +414,14 @@ pub struct DesignModes {
 }
 
 /// Modes of every design a model offers, default design first.
-pub fn design_modes(model: &Model) -> Result<Vec<DesignModes>> {
-    model
-        .design_names()
-        .into_iter()
-        .map(|d| {
-            let sys = model.state_space(Some(d))?;
+pub fn design_modes(realised: &Realised) -> Result<Vec<DesignModes>> {
+    let model = realised.model;
+    realised
+        .designs()
+        .map(|(d, sys)| {
             Ok(DesignModes {
                 design: d.to_string(),
-                modes: modes(&sys, &model.modal_coordinates(), model.axle_distances_m())?,
+                modes: modes(sys, &model.modal_coordinates(), model.axle_distances_m())?,
                 undamped_modes: undamped_modes(model, Some(d))?,
             })
         })

@@ -9,7 +9,7 @@ use crate::analysis::random_response::{
 };
 use crate::analysis::road::RoadSpectrum;
 use crate::error::Result;
-use crate::lti::StateSpace;
+use crate::lti::{Realised, StateSpace};
 use crate::model::Model;
 use crate::Error;
 
@@ -164,11 +164,11 @@ pub const STUDY_SPEEDS_M_S: [f64; 3] = [10.0, 20.0, 30.0];
 
 /// Every design on roads A–D at 10, 20, 30 m/s. RMS is linear in √G_d(n0), so each (design,
 /// speed) is integrated once, on class A, and scaled to the other classes (a tested identity).
-pub fn ride_study(model: &Model, wheelbase_m: Option<f64>) -> Result<RideStudy> {
+pub fn ride_study(realised: &Realised, wheelbase_m: Option<f64>) -> Result<RideStudy> {
+    let model = realised.model;
     let mut rows = Vec::new();
     let base = RoadSpectrum::class('A')?;
-    for design in model.design_names() {
-        let sys = model.state_space(Some(design))?;
+    for (design, sys) in realised.designs() {
         for &speed in &STUDY_SPEEDS_M_S {
             let exc = RoadExcitation {
                 road: base,
@@ -176,7 +176,7 @@ pub fn ride_study(model: &Model, wheelbase_m: Option<f64>) -> Result<RideStudy> 
                 tracks: Tracks::OneTrack,
                 wheelbase_m,
             };
-            let r = rms(model, &sys, &exc, Method::Auto, STUDY_TOLERANCE)?;
+            let r = rms(model, sys, &exc, Method::Auto, STUDY_TOLERANCE)?;
             for c in STUDY_CLASSES {
                 let road = RoadSpectrum::class(c)?;
                 let k = (road.gd_n0_m3 / base.gd_n0_m3).sqrt();
@@ -201,8 +201,7 @@ pub fn ride_study(model: &Model, wheelbase_m: Option<f64>) -> Result<RideStudy> 
         };
         let mut designs = Vec::new();
         let mut unit = String::new();
-        for design in model.design_names() {
-            let full = model.state_space(Some(design))?;
+        for (design, full) in realised.designs() {
             let inputs: Vec<String> = full.inputs.iter().map(|c| c.name.to_string()).collect();
             let sys = full.select(&inputs, &[output.to_string()])?;
             unit = format!("({})^2/Hz", sys.outputs[0].unit);

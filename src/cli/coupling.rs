@@ -24,15 +24,18 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     let model = a.model.load()?;
-    let Vehicle::HalfCar(h) = &model.vehicle else {
+    let Vehicle::HalfCar(_) = &model.vehicle else {
         return Err(Error::InvalidArgument {
             name: "--model".into(),
             value: model.name.clone(),
-            rule: "coupling metrics need a half car (this model is a quarter car)".into(),
+            rule: format!(
+                "coupling metrics need a half car (this model is a {}; a full car's pitch and roll indices are in its report)",
+                model.kind()
+            ),
         });
     };
     let grid = FrequencyGrid::linear(0.0, REPORT_FMAX_HZ, REPORT_POINTS)?;
-    let cmp = compare_designs(h, &grid, ZHANG_AMPLITUDE_M)?;
+    let cmp = compare_designs(&model.realise()?, &grid, ZHANG_AMPLITUDE_M)?;
     let m = &cmp.metrics;
     match a.format {
         Format::Json => {

@@ -15,6 +15,7 @@ pub mod lyapunov;
 pub mod modal;
 pub mod random_system;
 mod realize;
+pub use realize::Realised;
 pub mod scaling;
 pub mod sigma;
 pub mod state_space;
@@ -32,7 +33,7 @@ pub use feedback::close_static_loop;
 pub use freqresp::{evaluate_at, freqresp, FrequencyResponse, ResponseAccuracy};
 pub use grid::{FrequencyGrid, FrequencyUnit, Spacing};
 pub use sigma::{sigma, SingularValues};
-pub use state_space::StateSpace;
+pub use state_space::{realisations, StateSpace};
 pub use transfer_function::TransferFunction;
 pub use zeros::{transmission_zeros, Zeros};
 

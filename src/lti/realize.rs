@@ -74,3 +74,48 @@ impl QuarterCar {
         StateSpace::from_mechanical(&self.mechanical())
     }
 }
+
+/// A model with every design realised once, default design first: the analyses of one report
+/// share these systems instead of each rebuilding them.
+#[derive(Debug, Clone)]
+pub struct Realised<'m> {
+    /// The model the systems come from.
+    pub model: &'m Model,
+    systems: Vec<(&'static str, StateSpace)>,
+}
+
+impl Model {
+    /// Every design's state space ([`Model::state_space`], same refusals), built once.
+    pub fn realise(&self) -> Result<Realised<'_>> {
+        let systems = self
+            .design_names()
+            .into_iter()
+            .map(|d| Ok((d, self.state_space(Some(d))?)))
+            .collect::<Result<_>>()?;
+        Ok(Realised {
+            model: self,
+            systems,
+        })
+    }
+}
+
+impl Realised<'_> {
+    /// The system of a design (`None` = the default design), or the error
+    /// [`Model::state_space`] gives for a name the model does not have.
+    pub fn system(&self, design: Option<&str>) -> Result<&StateSpace> {
+        let found = match design {
+            None => self.systems.first(),
+            Some(name) => self.systems.iter().find(|(d, _)| *d == name),
+        };
+        found.map(|(_, s)| s).ok_or_else(|| Error::UnknownDesign {
+            name: design.unwrap_or_default().to_string(),
+            vehicle: self.model.kind(),
+            available: self.model.design_names().join(", "),
+        })
+    }
+
+    /// (design name, system) in the model's order, default first.
+    pub fn designs(&self) -> impl Iterator<Item = (&'static str, &StateSpace)> + '_ {
+        self.systems.iter().map(|(d, s)| (*d, s))
+    }
+}

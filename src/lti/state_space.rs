@@ -211,6 +211,7 @@ impl StateSpace {
     /// D term `M⁻¹ C_i`, acceleration outputs the D term `M⁻¹ (K_i − C M⁻¹ C_i)` and, where the
     /// input has damping, the rate term `E = M⁻¹ C_i`.
     pub fn from_mechanical(sys: &MechanicalSystem) -> Result<Self> {
+        REALISATIONS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
         sys.validate()?;
         let n = sys.n_dofs();
         let p = sys.n_inputs();
@@ -472,4 +473,13 @@ fn solve_mass(
         )));
     }
     Ok(x)
+}
+
+static REALISATIONS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+/// How many second-order forms this process has realised as state spaces
+/// ([`StateSpace::from_mechanical`]): for profiling, and for the test that a report builds each
+/// design's system once.
+pub fn realisations() -> usize {
+    REALISATIONS.load(std::sync::atomic::Ordering::Relaxed)
 }

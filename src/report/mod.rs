@@ -62,8 +62,10 @@ pub fn render_coupling_report(model: &Model) -> Result<(DesignComparison, Vec<Re
             ),
         ));
     };
+    // every design realised once: the comparison, the modes, the ride study and the time runs share them
+    let realised = model.realise()?;
     let grid = FrequencyGrid::linear(0.0, REPORT_FMAX_HZ, REPORT_POINTS)?;
-    let cmp = compare_designs(h, &grid, ZHANG_AMPLITUDE_M)?;
+    let cmp = compare_designs(&realised, &grid, ZHANG_AMPLITUDE_M)?;
     let panels = fig7_panels(&cmp, is_zhang_table1(model))?;
     let mut files: Vec<RenderedFile> = Vec::new();
     let svg_names: Vec<String> = panels
@@ -73,13 +75,13 @@ pub fn render_coupling_report(model: &Model) -> Result<(DesignComparison, Vec<Re
     for (p, name) in panels.iter().zip(&svg_names) {
         files.push((name.clone(), p.svg.clone().into_bytes()));
     }
-    let all_modes = design_modes(model)?;
-    let mode_svgs = modes::modes_svgs(model, &all_modes, (EXCITED_INPUT, "body_disp"))?;
+    let all_modes = design_modes(&realised)?;
+    let mode_svgs = modes::modes_svgs(&realised, &all_modes, (EXCITED_INPUT, "body_disp"))?;
     for (name, svg) in &mode_svgs {
         files.push((name.clone(), svg.clone().into_bytes()));
     }
     let mode_svg_names: Vec<String> = mode_svgs.iter().map(|(n, _)| n.clone()).collect();
-    let study = ride_study(model, Some(h.wheelbase_m()))?;
+    let study = ride_study(&realised, Some(h.wheelbase_m()))?;
     let ride_svgs = ride::ride_svgs(&study)?;
     for (name, svg) in &ride_svgs {
         files.push((name.clone(), svg.clone().into_bytes()));
@@ -107,7 +109,7 @@ pub fn render_coupling_report(model: &Model) -> Result<(DesignComparison, Vec<Re
         "indexes.csv".into(),
         data::comparison_csv(&cmp).into_bytes(),
     ));
-    let time = time_domain::zhang_section(model, &cmp)?;
+    let time = time_domain::zhang_section(&realised, &cmp)?;
     files.extend(time.files.iter().cloned());
     // the ledger holds the paper's statements, so only for the paper's own car
     let (claims_md, claims_html) = match (is_zhang_table1(model), time.runsets.as_slice()) {

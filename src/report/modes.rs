@@ -6,8 +6,7 @@ use std::fmt::Write;
 
 use crate::analysis::modes::{describe_pitch_centre, DesignModes};
 use crate::error::Result;
-use crate::lti::TransferFunction;
-use crate::model::Model;
+use crate::lti::{Realised, TransferFunction};
 use crate::plot::mode_shape::mode_shapes_svg;
 use crate::plot::pole_zero::{pole_zero_svg, PoleZeroSet};
 use crate::report::html::escape;
@@ -84,10 +83,11 @@ pub fn comparison_rows(all: &[DesignModes]) -> Vec<Vec<String>> {
 
 /// SVG files of the modes section: one mode-shape diagram per design and one pole-zero map.
 pub fn modes_svgs(
-    model: &Model,
+    realised: &Realised,
     all: &[DesignModes],
     zero_channel: (&str, &str),
 ) -> Result<Vec<(String, String)>> {
+    let model = realised.model;
     let mut out = Vec::new();
     for d in all {
         let title = format!(
@@ -101,8 +101,8 @@ pub fn modes_svgs(
     }
     let mut sets = Vec::new();
     for d in all {
-        let sys = model.state_space(Some(&d.design))?;
-        let tf = TransferFunction::of_channel(&sys, Output(zero_channel.1), Input(zero_channel.0))?;
+        let sys = realised.system(Some(&d.design))?;
+        let tf = TransferFunction::of_channel(sys, Output(zero_channel.1), Input(zero_channel.0))?;
         sets.push(PoleZeroSet {
             label: d.design.clone(),
             poles: d

@@ -10,6 +10,7 @@ use serde_json::{json, Value};
 
 use crate::analysis::coupling::DesignComparison;
 use crate::error::{Error, Result};
+use crate::lti::Realised;
 use crate::model::Model;
 use crate::plot::line_chart::{render_stacked_svg, LineChart, Mark, Series};
 use crate::plot::time_series::time_series_svg;
@@ -266,11 +267,12 @@ pub fn equivalent_grid_hz() -> Vec<f64> {
 }
 
 /// The Zhang report's time-domain section.
-pub fn zhang_section(model: &Model, cmp: &DesignComparison) -> Result<Section> {
+pub fn zhang_section(realised: &Realised, cmp: &DesignComparison) -> Result<Section> {
+    let model = realised.model;
     let paper = crate::report::is_zhang_table1(model);
-    let mut fig6 = paper_runs::zhang_fig6(model)?;
-    let mut fig8 = paper_runs::zhang_fig8(model)?;
-    let mut fig11 = paper_runs::zhang_fig11(model)?;
+    let mut fig6 = paper_runs::zhang_fig6(realised)?;
+    let mut fig8 = paper_runs::zhang_fig8(realised)?;
+    let mut fig11 = paper_runs::zhang_fig11(realised)?;
     if !paper {
         // Titled by what they show: the figure numbers are the paper's, not this model's.
         fig6.title =
@@ -394,8 +396,9 @@ pub fn render_controlled_report(
     thuan_model: &Model,
     patil_model: &Model,
 ) -> Result<Vec<RenderedFile>> {
-    let sine = paper_runs::thuan(thuan_model, false)?;
-    let step = paper_runs::thuan(thuan_model, true)?;
+    let thuan_designs = thuan_model.realise()?;
+    let sine = paper_runs::thuan(&thuan_designs, false)?;
+    let step = paper_runs::thuan(&thuan_designs, true)?;
     let eq_grid = equivalent_grid_hz();
     let thuan_eq = crate::time::equivalent::equivalent_transmissibility(
         thuan_model,
@@ -411,8 +414,8 @@ pub fn render_controlled_report(
         &eq_grid,
         &crate::time::equivalent::HarmonicTest::default(),
     )?;
-    let thuan_lin = crate::lti::freqresp(&thuan_model.state_space(None)?, &fine_grid())?;
-    let study = paper_runs::patil(patil_model, &eq_grid)?;
+    let thuan_lin = crate::lti::freqresp(thuan_designs.system(None)?, &fine_grid())?;
+    let study = paper_runs::patil(&patil_model.realise()?, &eq_grid)?;
     let (rig, rig_exact, rig_eq) = (
         &study.runs,
         &study.exact_body_transmissibility,
@@ -422,7 +425,7 @@ pub fn render_controlled_report(
     let patil_paper = "Patil and Joshi (2012)";
     let patil_claims = crate::report::claims::patil2012(&study, &eq_grid);
     let thuan_paper = "Le Minh Thuan (specialised project, semi-active half car)";
-    let thuan_modes = crate::analysis::modes::design_modes(thuan_model)?;
+    let thuan_modes = crate::analysis::modes::design_modes(&thuan_designs)?;
     let thuan_claims = crate::report::claims::thuan(&sine, &thuan_modes);
     let claims_doc = crate::report::claims::claims_json(&[
         (thuan_paper, &thuan_claims),

@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use crate::channel::Channel;
 use crate::error::{Error, Result};
-use crate::lti::close_static_loop;
+use crate::lti::{close_static_loop, Realised};
 use crate::model::{HalfCarDesign, Model, Vehicle};
 use crate::time::control::ControllerSpec;
 use crate::time::equivalent::{
@@ -16,7 +16,7 @@ use crate::time::equivalent::{
 };
 use crate::time::response::{time_grid, TimeResponse};
 use crate::time::road::RoadSignal;
-use crate::time::scenario::{road_inputs, simulate, RearRoad, Suspension};
+use crate::time::scenario::{road_inputs, simulate_realised, RearRoad, Suspension};
 
 /// Several labelled runs of one scenario, compared on the same outputs.
 /// One figure's runs: several designs or controllers on one road.
@@ -136,15 +136,15 @@ fn half_car(model: &Model) -> Result<&crate::model::HalfCar> {
 }
 
 fn run(
-    model: &Model,
+    realised: &Realised,
     s: &Suspension,
     front: &str,
     rear: RearRoad,
     duration_s: f64,
     dt_s: f64,
 ) -> Result<TimeResponse> {
-    let roads = road_inputs(model, RoadSignal::parse(front)?, rear)?;
-    simulate(model, s, roads, &time_grid(duration_s, dt_s)?)
+    let roads = road_inputs(realised.model, RoadSignal::parse(front)?, rear)?;
+    simulate_realised(realised, s, roads, &time_grid(duration_s, dt_s)?)
 }
 
 /// Zhang's harmonic: 2.5 cm at 1.5 Hz on the front tyre (§5.1).
@@ -163,10 +163,11 @@ pub const ZHANG_PULSE_OUTPUTS: [&str; 6] = [
 
 /// Fig. 6: the coupled car's damper forces F_df = c_sf (x_sf' − x_uf'), the coupled damping
 /// force F_c = K_c φ'', F_sf = F_df + F_c and the rear F_dr, F_sr = F_dr − F_c (eqs. 6–9).
-pub fn zhang_fig6(model: &Model) -> Result<RunSet> {
+pub fn zhang_fig6(realised: &Realised) -> Result<RunSet> {
+    let model = realised.model;
     let h = half_car(model)?;
     let mut r = run(
-        model,
+        realised,
         &Suspension::Design(Some("coupled".into())),
         ZHANG_SINE,
         RearRoad::Flat,
@@ -212,7 +213,8 @@ pub fn zhang_fig6(model: &Model) -> Result<RunSet> {
 }
 
 /// Fig. 8: the rounded pulse on the front tyre, coupled vs the two decoupled designs, 0–2 s.
-pub fn zhang_fig8(model: &Model) -> Result<RunSet> {
+pub fn zhang_fig8(realised: &Realised) -> Result<RunSet> {
+    let model = realised.model;
     half_car(model)?;
     let runs = HalfCarDesign::ALL
         .iter()
@@ -220,7 +222,7 @@ pub fn zhang_fig8(model: &Model) -> Result<RunSet> {
             let s = Suspension::Design(Some(d.name().into()));
             Ok((
                 d.name().to_string(),
-                run(model, &s, ZHANG_PULSE, RearRoad::Flat, 2.0, 0.001)?,
+                run(realised, &s, ZHANG_PULSE, RearRoad::Flat, 2.0, 0.001)?,
             ))
         })
         .collect::<Result<Vec<_>>>()?;
@@ -249,20 +251,21 @@ pub fn semi_decoupled_assumptions() -> Vec<String> {
 }
 
 /// Fig. 11: the pulse again, 0–4 s, with the semi-decoupled MR design beside the others.
-pub fn zhang_fig11(model: &Model) -> Result<RunSet> {
+pub fn zhang_fig11(realised: &Realised) -> Result<RunSet> {
+    let model = realised.model;
     half_car(model)?;
     let mut runs = Vec::new();
     for d in HalfCarDesign::ALL {
         let s = Suspension::Design(Some(d.name().into()));
         runs.push((
             d.name().to_string(),
-            run(model, &s, ZHANG_PULSE, RearRoad::Flat, 4.0, 0.001)?,
+            run(realised, &s, ZHANG_PULSE, RearRoad::Flat, 4.0, 0.001)?,
         ));
     }
     let mr = Suspension::Controller(semi_decoupled());
     runs.push((
         "semi_decoupled_mr".into(),
-        run(model, &mr, ZHANG_PULSE, RearRoad::Flat, 4.0, 0.001)?,
+        run(realised, &mr, ZHANG_PULSE, RearRoad::Flat, 4.0, 0.001)?,
     ));
     RunSet::new(
         "fig11_semi_decoupled",
@@ -321,16 +324,23 @@ fn thuan_assumptions() -> Vec<String> {
 }
 
 /// Seed 003: passive vs on–off skyhook half car under its sine (and, with `step`, its step).
-pub fn thuan(model: &Model, step: bool) -> Result<RunSet> {
-    half_car(model)?;
+pub fn thuan(realised: &Realised, step: bool) -> Result<RunSet> {
+    half_car(realised.model)?;
     let road = if step { THUAN_STEP } else { THUAN_SINE };
     let rear = || RearRoad::Delayed {
         speed_m_s: Some(THUAN_SPEED_M_S),
     };
     let dur = if step { 4.0 } else { 5.0 };
-    let passive = run(model, &Suspension::Design(None), road, rear(), dur, 0.001)?;
+    let passive = run(
+        realised,
+        &Suspension::Design(None),
+        road,
+        rear(),
+        dur,
+        0.001,
+    )?;
     let semi = Suspension::Controller(ControllerSpec::parse(THUAN_CONTROLLER)?);
-    let semi = run(model, &semi, road, rear(), dur, 0.001)?;
+    let semi = run(realised, &semi, road, rear(), dur, 0.001)?;
     let mut outputs = THUAN_OUTPUTS.to_vec();
     outputs.push("rear_travel_rate");
     RunSet::new(
@@ -354,7 +364,8 @@ pub const PATIL_C_SKY: f64 = 500.0;
 
 /// Seed 002: the lab rig passive vs ideal active skyhook, and both transmissibilities (exact
 /// |H| of the closed loop and the harmonic-test equivalent of the integrated run).
-pub fn patil(model: &Model, freq_hz: &[f64]) -> Result<RigStudy> {
+pub fn patil(realised: &Realised, freq_hz: &[f64]) -> Result<RigStudy> {
+    let model = realised.model;
     let Vehicle::QuarterCar(q) = &model.vehicle else {
         return Err(Error::argument(
             "model",
@@ -366,7 +377,7 @@ pub fn patil(model: &Model, freq_hz: &[f64]) -> Result<RigStudy> {
         c_sky_n_s_per_m: PATIL_C_SKY,
     };
     let passive_run = run(
-        model,
+        realised,
         &Suspension::Design(None),
         PATIL_ROAD,
         RearRoad::Flat,
@@ -374,7 +385,7 @@ pub fn patil(model: &Model, freq_hz: &[f64]) -> Result<RigStudy> {
         0.0005,
     )?;
     let active_run = run(
-        model,
+        realised,
         &Suspension::Controller(active.clone()),
         PATIL_ROAD,
         RearRoad::Flat,
@@ -402,7 +413,7 @@ pub fn patil(model: &Model, freq_hz: &[f64]) -> Result<RigStudy> {
         &["body_vel"],
         &faer::mat![[-PATIL_C_SKY]],
     )?;
-    let passive = model.state_space(None)?;
+    let passive = realised.system(None)?;
     let body = |sys: &crate::lti::StateSpace| -> Result<Vec<f64>> {
         let fr = crate::lti::freqresp(sys, freq_hz)?;
         Ok(fr
@@ -412,7 +423,7 @@ pub fn patil(model: &Model, freq_hz: &[f64]) -> Result<RigStudy> {
             .collect())
     };
     let exact = vec![
-        ("passive".to_string(), body(&passive)?),
+        ("passive".to_string(), body(passive)?),
         ("active_skyhook".to_string(), body(&closed)?),
     ];
     let eq = equivalent_transmissibility(

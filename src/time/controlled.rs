@@ -234,6 +234,22 @@ impl ControlledVehicle {
         })
     }
 
+    /// The same closed loop driven by other roads (one per road input): a harmonic test at
+    /// many frequencies reuses the loop instead of rebuilding it.
+    pub fn with_roads(&self, roads: Vec<RoadSignal>) -> Result<Self> {
+        if roads.len() != self.n_road {
+            return Err(Error::Numerical(format!(
+                "{} road signals for {} road inputs",
+                roads.len(),
+                self.n_road
+            )));
+        }
+        Ok(ControlledVehicle {
+            roads,
+            ..self.clone()
+        })
+    }
+
     /// The plant the law closes: road inputs, then one actuator force per element (N, + on
     /// the body), every output of the car and the sensors.
     pub fn plant(&self) -> &StateSpace {

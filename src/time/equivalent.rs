@@ -8,10 +8,19 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::error::{Error, Result};
+use crate::lti::StateSpace;
 use crate::model::Model;
+use crate::time::control::ControllerSpec;
 use crate::time::controlled::ControlledVehicle;
-use crate::time::scenario::{simulate, Suspension};
+use crate::time::scenario::{simulate_system, Suspension};
 use crate::time::RoadSignal;
+
+/// What a harmonic test drives: a linear system, or a closed loop with its controller.
+#[allow(clippy::large_enum_variant)] // one per test, built once
+enum Runner {
+    Linear(StateSpace),
+    Controlled(ControlledVehicle),
+}
 
 /// How each frequency is run.
 #[derive(Debug, Clone, Copy)]
@@ -86,6 +95,18 @@ pub fn equivalent_transmissibility(
     let linear = model.state_space(None)?;
     let n_inputs = linear.inputs.len();
     check_size(&linear, freq_hz, test)?;
+    // the system or closed loop is built once; each frequency only changes its roads
+    let runner = match suspension {
+        Suspension::Design(Some(d)) => Runner::Linear(model.state_space(Some(d))?),
+        Suspension::Design(None) | Suspension::Controller(ControllerSpec::Passive) => {
+            Runner::Linear(linear)
+        }
+        Suspension::Controller(spec) => Runner::Controlled(ControlledVehicle::new(
+            model,
+            spec,
+            vec![RoadSignal::Flat; n_inputs],
+        )?),
+    };
     let rows: Vec<Vec<[f64; 3]>> = freq_hz
         .par_iter()
         .map(|&f| {
@@ -103,12 +124,12 @@ pub fn equivalent_transmissibility(
                 phase_rad: 0.0,
                 start_s: 0.0,
             };
-            let r = match suspension {
-                Suspension::Controller(spec) if test.integrate => {
-                    ControlledVehicle::new(model, spec, roads)?
-                        .simulate_integrated(&time_s, None)?
+            let r = match &runner {
+                Runner::Linear(sys) => simulate_system(sys, roads, &time_s)?,
+                Runner::Controlled(cv) if test.integrate => {
+                    cv.with_roads(roads)?.simulate_integrated(&time_s, None)?
                 }
-                _ => simulate(model, suspension, roads, &time_s)?,
+                Runner::Controlled(cv) => cv.with_roads(roads)?.simulate(&time_s, None)?,
             };
             let start = settle_periods * test.samples_per_period;
             let n = test.periods * test.samples_per_period;

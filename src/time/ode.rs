@@ -168,7 +168,9 @@ pub fn integrate<S: Switched>(
                         (0.9 * err.powf(-0.17) * err_prev.powf(0.04)).clamp(0.2, 5.0)
                     };
                     err_prev = err.max(1e-4);
-                    h = step * fac;
+                    // a step cut short to land on a stop says nothing against the full one:
+                    // without this a sampled controller restarts from a sliver every sample
+                    h = if last { h.max(step * fac) } else { step * fac };
                 }
             }
         }

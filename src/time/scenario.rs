@@ -3,6 +3,7 @@
 
 use crate::error::{Error, Result};
 use crate::lti::discretize::Hold;
+use crate::lti::{Realised, StateSpace};
 use crate::model::{Model, Vehicle};
 use crate::time::control::ControllerSpec;
 use crate::time::controlled::ControlledVehicle;
@@ -138,21 +139,46 @@ pub fn simulate(
     mut roads: Vec<RoadSignal>,
     time_s: &[f64],
 ) -> Result<TimeResponse> {
-    if let Some(&t_end) = time_s.last() {
-        prepare_roads(&mut roads, t_end)?;
-    }
     match suspension {
-        Suspension::Design(d) => {
-            let sys = model.state_space(d.as_deref())?;
-            simulate_linear(&sys, &roads, time_s, Hold::Cubic)
-        }
+        Suspension::Design(d) => simulate_system(&model.state_space(d.as_deref())?, roads, time_s),
         Suspension::Controller(ControllerSpec::Passive) => {
             simulate(model, &Suspension::Design(None), roads, time_s)
         }
         Suspension::Controller(spec) => {
+            if let Some(&t_end) = time_s.last() {
+                prepare_roads(&mut roads, t_end)?;
+            }
             ControlledVehicle::new(model, spec, roads)?.simulate(time_s, None)
         }
     }
+}
+
+/// [`simulate`] with the model's designs realised already (the runs of a report share them).
+pub fn simulate_realised(
+    realised: &Realised,
+    suspension: &Suspension,
+    roads: Vec<RoadSignal>,
+    time_s: &[f64],
+) -> Result<TimeResponse> {
+    match suspension {
+        Suspension::Design(d) => simulate_system(realised.system(d.as_deref())?, roads, time_s),
+        Suspension::Controller(ControllerSpec::Passive) => {
+            simulate_system(realised.system(None)?, roads, time_s)
+        }
+        Suspension::Controller(_) => simulate(realised.model, suspension, roads, time_s),
+    }
+}
+
+/// A linear system driven by `roads` on `time_s`, stepped exactly (cubic hold of the roads).
+pub fn simulate_system(
+    sys: &StateSpace,
+    mut roads: Vec<RoadSignal>,
+    time_s: &[f64],
+) -> Result<TimeResponse> {
+    if let Some(&t_end) = time_s.last() {
+        prepare_roads(&mut roads, t_end)?;
+    }
+    simulate_linear(sys, &roads, time_s, Hold::Cubic)
 }
 
 /// Runs the scenario on `time_s` and hands the named `outputs` (empty: all) to `sink` as they

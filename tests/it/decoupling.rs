@@ -100,7 +100,8 @@ fn each_half_of_ideal_decoupled_is_the_standalone_quarter_car() {
 fn dual_damper_does_not_stop_the_rear_but_cuts_pitch() {
     // The paper claims a motionless rear; the 4-DOF equations with eq. (19) say otherwise.
     let grid = FrequencyGrid::linear(0.0, 20.0, 401).unwrap();
-    let cmp = compare_designs(&zhang(), &grid, 0.025).unwrap();
+    let model = common::half_car_model(&zhang());
+    let cmp = compare_designs(&model.realise().unwrap(), &grid, 0.025).unwrap();
     let peak = |d: usize, key: &str| cmp.designs[d].curve(key).peak.value;
     assert_eq!(cmp.designs[1].design, HalfCarDesign::DualDamper);
     let ratio = peak(1, "t_sr") / peak(0, "t_sr");

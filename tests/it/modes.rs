@@ -172,7 +172,7 @@ fn undamped_modes_match_the_closed_form_and_nalgebra() {
 
 #[test]
 fn half_car_modes_are_classified_and_paired() {
-    let all = design_modes(&Model::zhang2016()).unwrap();
+    let all = design_modes(&Model::zhang2016().realise().unwrap()).unwrap();
     for d in &all {
         assert_eq!(
             d.modes.len(),
@@ -251,7 +251,7 @@ fn half_car_modes_are_classified_and_paired() {
 
 #[test]
 fn pitch_centre_is_the_node_of_the_body() {
-    let all = design_modes(&Model::zhang2016()).unwrap();
+    let all = design_modes(&Model::zhang2016().realise().unwrap()).unwrap();
     let h = zhang();
     for d in &all {
         for m in d.modes.iter().filter(|m| m.kind.starts_with("body")) {
@@ -489,7 +489,7 @@ fn modes_golden_for_every_data_file() {
     let mut doc = serde_json::Map::new();
     for p in dir {
         let m = Model::from_file(&p).unwrap();
-        let v = serde_json::to_value(design_modes(&m).unwrap()).unwrap();
+        let v = serde_json::to_value(design_modes(&m.realise().unwrap()).unwrap()).unwrap();
         doc.insert(p.file_name().unwrap().to_string_lossy().into_owned(), v);
     }
     let mut v = serde_json::Value::Object(doc);
@@ -569,7 +569,7 @@ fn square_mimo_transmission_zeros_make_h_singular() {
 /// the wheels' signs for wheel hop, the body's motion at each axle for body modes.
 #[test]
 fn shared_modes_are_named_by_their_phase_pattern() {
-    let all = design_modes(&Model::zhang2016()).unwrap();
+    let all = design_modes(&Model::zhang2016().realise().unwrap()).unwrap();
     let h = match &Model::zhang2016().vehicle {
         Vehicle::HalfCar(h) => h.clone(),
         _ => unreachable!(),

@@ -26,9 +26,9 @@ fn table(set: &paper_runs::RunSet) -> Value {
 
 #[test]
 fn time_reproductions_golden() {
-    let z = Model::zhang2016();
-    let t = Model::thuan();
-    let rig = paper_runs::patil(&Model::patil2012(), &[1.0, 3.0])
+    let (zm, tm, pm) = (Model::zhang2016(), Model::thuan(), Model::patil2012());
+    let (z, t) = (zm.realise().unwrap(), tm.realise().unwrap());
+    let rig = paper_runs::patil(&pm.realise().unwrap(), &[1.0, 3.0])
         .unwrap()
         .runs;
     let got = json!({
@@ -50,7 +50,7 @@ fn fig6_forces_are_the_papers_definitions() {
     // transient, F_c's amplitude is K_c |φ''/x_if|(j2π·1.5 Hz) · 2.5 cm (to the 2 % the transient
     // has left by 2 s: the slowest mode decays at ζω ≈ 1.3 /s from a start of similar size).
     let z = Model::zhang2016();
-    let set = paper_runs::zhang_fig6(&z).unwrap();
+    let set = paper_runs::zhang_fig6(&z.realise().unwrap()).unwrap();
     let r = &set.runs[0].1;
     let s = |n: &str| r.series(n).unwrap();
     for k in 0..r.time_s.len() {
