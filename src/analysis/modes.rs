@@ -216,7 +216,77 @@ pub fn modes_of(
             .total_cmp(&y.natural_freq_hz)
             .then(x.kind.cmp(&y.kind))
     });
+    let energy: Vec<Vec<f64>> = out
+        .iter()
+        .map(|m| m.shape.iter().map(|c| c.energy_fraction).collect())
+        .collect();
+    let re: Vec<Vec<f64>> = out
+        .iter()
+        .map(|m| m.shape.iter().map(|c| c.re).collect())
+        .collect();
+    let mut kinds: Vec<String> = out.iter().map(|m| m.kind.clone()).collect();
+    separate_shared_names(&mut kinds, &energy, &re, coords);
+    for (m, k) in out.iter_mut().zip(kinds) {
+        m.kind = k;
+    }
     Ok(out)
+}
+
+/// Multibody models (coordinates `<body>_<dof>`): modes that would share a name are told apart by
+/// the motion they share between bodies — the two most energetic coordinates, one DOF on two
+/// bodies with ≥ 20 % of the energy each, give `<body>_<body>_<dof>_in_phase` or
+/// `_anti_phase` (a tandem's two axle roll modes), as does any mode whose second body holds
+/// ≥ 70 % of the first's energy in the same DOF; a name still shared gets `_2`, `_3`, ... in
+/// frequency order. `kinds`, `energy` (fractions) and `re` (real shape) are per mode, in
+/// frequency order.
+fn separate_shared_names(
+    kinds: &mut [String],
+    energy: &[Vec<f64>],
+    re: &[Vec<f64>],
+    coords: &[ModalCoordinate],
+) {
+    let dof = |c: &ModalCoordinate| -> Option<String> {
+        c.kind
+            .strip_prefix(c.group.as_ref())
+            .and_then(|r| r.strip_prefix('_'))
+            .map(str::to_string)
+    };
+    if coords.is_empty() || coords.iter().any(|c| dof(c).is_none()) {
+        return; // the presets name their modes by their own rules
+    }
+    let shared = |kinds: &[String], k: usize| kinds.iter().filter(|x| **x == kinds[k]).count() > 1;
+    let original: Vec<String> = kinds.to_vec();
+    for k in 0..kinds.len() {
+        let mut order: Vec<usize> = (0..coords.len()).collect();
+        order.sort_by(|&i, &j| energy[k][j].total_cmp(&energy[k][i]));
+        let (i, j) = (order[0], order[1.min(order.len() - 1)]);
+        let same_dof =
+            i != j && coords[i].group != coords[j].group && dof(&coords[i]) == dof(&coords[j]);
+        // a name two modes would share, or a motion two bodies share about equally
+        let split =
+            shared(&original, k) && energy[k][j] >= 0.2 || energy[k][j] >= 0.7 * energy[k][i];
+        if same_dof && split {
+            let (first, second) = if i < j { (i, j) } else { (j, i) };
+            let phase = if re[k][i] * re[k][j] >= 0.0 {
+                "in_phase"
+            } else {
+                "anti_phase"
+            };
+            kinds[k] = format!(
+                "{}_{}_{}_{phase}",
+                coords[first].group,
+                coords[second].group,
+                dof(&coords[i]).unwrap_or_default()
+            );
+        }
+    }
+    let named: Vec<String> = kinds.to_vec();
+    for k in 0..kinds.len() {
+        let n = named[..k].iter().filter(|x| **x == named[k]).count();
+        if n > 0 {
+            kinds[k] = format!("{}_{}", named[k], n + 1);
+        }
+    }
 }
 
 /// Within each group, re-assigns kinds by the best one-to-one matching of modes to coordinates
@@ -466,6 +536,25 @@ pub fn undamped_modes(model: &Model, design: Option<&str>) -> Result<Vec<Undampe
         });
     }
     out.sort_by(|x, y| x.natural_freq_hz.total_cmp(&y.natural_freq_hz));
+    let energy: Vec<Vec<f64>> = out
+        .iter()
+        .map(|m| {
+            let e: Vec<f64> = m
+                .shape
+                .iter()
+                .zip(&coords)
+                .map(|(v, c)| c.inertia * v * v)
+                .collect();
+            let total: f64 = e.iter().sum::<f64>().max(f64::MIN_POSITIVE);
+            e.iter().map(|v| v / total).collect()
+        })
+        .collect();
+    let re: Vec<Vec<f64>> = out.iter().map(|m| m.shape.clone()).collect();
+    let mut kinds: Vec<String> = out.iter().map(|m| m.kind.clone()).collect();
+    separate_shared_names(&mut kinds, &energy, &re, &coords);
+    for (m, k) in out.iter_mut().zip(kinds) {
+        m.kind = k;
+    }
     Ok(out)
 }
 

@@ -803,3 +803,36 @@ fn a_full_car_runs_end_to_end_from_the_command_line() {
         other => panic!("rear roads: {other:?}"),
     }
 }
+
+#[test]
+fn multibody_modes_have_distinct_names_and_shared_motions_say_their_phase() {
+    // The truck's tandem axles roll together and against each other at nearly one frequency:
+    // both modes are "drive axle roll" by energy; their names must tell them apart by phase.
+    let model = Model::from_file(&repo_path("data/truck_3axle_cab.json")).unwrap();
+    let all = ridelab::analysis::modes::design_modes(&model.realise().unwrap()).unwrap();
+    let d = &all[0];
+    let names: Vec<&str> = d.modes.iter().map(|m| m.kind.as_str()).collect();
+    let undamped: Vec<&str> = d.undamped_modes.iter().map(|m| m.kind.as_str()).collect();
+    for list in [&names, &undamped] {
+        let mut sorted = list.to_vec();
+        sorted.sort();
+        sorted.dedup();
+        assert_eq!(sorted.len(), list.len(), "repeated mode names: {list:?}");
+    }
+    for (suffix, same_sign) in [("_roll_in_phase", true), ("_roll_anti_phase", false)] {
+        let name = format!("drive_axle_1_drive_axle_2{suffix}");
+        let m = d
+            .modes
+            .iter()
+            .find(|m| m.kind == name)
+            .unwrap_or_else(|| panic!("no mode named {name}: {names:?}"));
+        let part = |c: &str| m.shape.iter().find(|s| s.coordinate == c).unwrap();
+        let (a, b) = (part("drive_axle_1_roll"), part("drive_axle_2_roll"));
+        assert!(a.energy_fraction > 0.3 && b.energy_fraction > 0.3, "{name}");
+        assert_eq!(a.re * b.re > 0.0, same_sign, "{name}: {} vs {}", a.re, b.re);
+        assert!(
+            undamped.contains(&name.as_str()),
+            "undamped list lacks {name}"
+        );
+    }
+}
