@@ -45,6 +45,9 @@ pub struct Quadrature {
     pub abs_errors: Vec<f64>,
     /// Integrand evaluations used.
     pub evaluations: usize,
+    /// Per component: its error estimate met the tolerance. Only [`integrate_log_partial`]
+    /// returns with a component false; the other routines fail instead.
+    pub converged: Vec<bool>,
 }
 
 /// ∫_0^∞ g(f) df for a vector integrand evaluated on batches of frequencies
@@ -80,7 +83,7 @@ where
             f_scale / ((1.0 - t) * (1.0 - t)),
         )
     };
-    adaptive(g, n_components, map, (0.0, 1.0), rel_tol)
+    adaptive(g, n_components, map, (0.0, 1.0), rel_tol, false)
 }
 
 /// ∫_lower^upper g(f) df in the variable u = ln f (power laws are smooth in it, so a band of
@@ -99,7 +102,41 @@ where
         let f = u.exp();
         (f, f)
     };
-    adaptive(g, n_components, map, (lower.ln(), upper.ln()), rel_tol)
+    adaptive(
+        g,
+        n_components,
+        map,
+        (lower.ln(), upper.ln()),
+        rel_tol,
+        false,
+    )
+}
+
+/// [`integrate_log`] that, when the evaluation budget runs out, returns what it has with the
+/// components that met the tolerance marked in [`Quadrature::converged`] (one output whose
+/// integrand oscillates over many decades must not cost the others their numbers).
+pub fn integrate_log_partial<G>(
+    g: G,
+    n_components: usize,
+    lower: f64,
+    upper: f64,
+    rel_tol: f64,
+) -> Result<Quadrature>
+where
+    G: Fn(&[f64]) -> Result<Vec<Vec<f64>>>,
+{
+    let map = |u: f64| {
+        let f = u.exp();
+        (f, f)
+    };
+    adaptive(
+        g,
+        n_components,
+        map,
+        (lower.ln(), upper.ln()),
+        rel_tol,
+        true,
+    )
 }
 
 /// Adaptive Gauss–Kronrod over `t ∈ [t0, t1]` of g(map(t).0)·map(t).1.
@@ -109,6 +146,7 @@ fn adaptive<G, M>(
     map: M,
     (t0, t1): (f64, f64),
     rel_tol: f64,
+    partial: bool,
 ) -> Result<Quadrature>
 where
     G: Fn(&[f64]) -> Result<Vec<Vec<f64>>>,
@@ -177,14 +215,16 @@ where
         let error: Vec<f64> = (0..n_components)
             .map(|c| panels.iter().map(|p| p.3[c]).sum())
             .collect();
-        let worst = (0..n_components)
+        let ratio: Vec<f64> = (0..n_components)
             .map(|c| error[c] / (rel_tol * total[c].abs()).max(1e-300))
-            .fold(0.0, f64::max);
-        if worst <= 1.0 {
+            .collect();
+        let worst = ratio.iter().copied().fold(0.0, f64::max);
+        if worst <= 1.0 || (partial && evaluations > 200_000) {
             return Ok(Quadrature {
                 values: total,
                 abs_errors: error,
                 evaluations,
+                converged: ratio.iter().map(|r| *r <= 1.0).collect(),
             });
         }
         if evaluations > 200_000 {

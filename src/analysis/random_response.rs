@@ -13,7 +13,7 @@ use faer::{c64, Mat};
 use serde::Serialize;
 
 use crate::analysis::comfort::{comfort_label, Weighting, K_PITCH_M_PER_RAD, K_ROLL_M_PER_RAD};
-use crate::analysis::quadrature::integrate_log;
+use crate::analysis::quadrature::integrate_log_partial;
 use crate::analysis::road::Coherence;
 use crate::analysis::road::RoadSpectrum;
 use crate::channel::Channel;
@@ -1082,8 +1082,11 @@ pub fn rms_spectral(
         ..*exc
     };
     let high = integrand_on(&incoherent, &[3.0 * f1, 1.5 * f1, f1])?;
-    let mut q = integrate_log(integrand, n_comp, f0, f1, rel_tol)?;
-    for ((v, lo), hi) in q.values.iter_mut().zip(&low).zip(&high) {
+    let mut q = integrate_log_partial(integrand, n_comp, f0, f1, rel_tol)?;
+    for (((v, lo), hi), ok) in q.values.iter_mut().zip(&low).zip(&high).zip(&q.converged) {
+        if !ok {
+            continue; // reported as not computed below
+        }
         let middle = *v;
         // A tail that is rounding noise (an output decaying like f^-8 reaches ε·‖D‖ long
         // before F1, and noise has no power law) is negligible if bounded by F1·P(F1) and
@@ -1109,7 +1112,38 @@ pub fn rms_spectral(
     let mut outputs = Vec::new();
     let mut it = finite.iter().zip(&q.values);
     let mut next = it.next();
+    // An output whose integrand did not settle: the front/rear and left/right interference
+    // oscillates every 1/τ Hz up to the fastest mode, which a stiff contact puts decades above
+    // the ride band.
+    let delays: Vec<f64> = exc.delays_s(sys.inputs.len());
+    let unresolved = |i: usize| {
+        let period = delays
+            .iter()
+            .copied()
+            .filter(|d| *d > 0.0)
+            .fold(f64::INFINITY, f64::min);
+        format!(
+            "not computed: the integrand of {} did not settle to relative tolerance {rel_tol:e} over {:.3e}–{:.3e} Hz{} (the fastest mode is at {f_hi:.3e} Hz: a very stiff contact or spring); every wheel on its own road (rms --independent-tracks), a looser --tolerance or a softer element gives it",
+            sys.outputs[i].name,
+            f0,
+            f1,
+            if period.is_finite() {
+                format!(", where the road inputs' interference oscillates every {:.3} Hz", 1.0 / period)
+            } else {
+                String::new()
+            }
+        )
+    };
+    let mut unconverged = vec![false; sys.outputs.len()];
+    for (k, &i) in finite.iter().enumerate() {
+        unconverged[i] = !q.converged[k];
+    }
     for (i, ch) in sys.outputs.iter().enumerate() {
+        if unconverged[i] {
+            next = it.next();
+            outputs.push(output_rms(ch, None, Some(unresolved(i)), static_loads));
+            continue;
+        }
         let rms = match next {
             Some((&fi, v)) if fi == i => {
                 next = it.next();
@@ -1124,6 +1158,11 @@ pub fn rms_spectral(
         .iter()
         .map(|v| v.max(0.0).sqrt())
         .collect();
+    if q.converged[finite.len()..].iter().any(|c| !c) {
+        return Err(Error::Refused(format!(
+            "the comfort-weighted accelerations did not integrate to relative tolerance {rel_tol:e} (the fastest mode is at {f_hi:.3e} Hz: a very stiff contact or spring); every wheel on its own road (rms --independent-tracks) or a softer element gives them"
+        )));
+    }
     Ok(RmsResult {
         method: "spectral",
         outputs,

@@ -191,7 +191,8 @@ fn table(model: &str, design: &str, exc: &RoadExcitation, r: &RmsResult) -> Stri
                     format!("{:.2} % of static load", 100.0 * f)
                 }),
             ),
-            (None, Some(why)) => ("inf".to_string(), why.clone()),
+            (None, Some(why)) if why.starts_with("infinite") => ("inf".to_string(), why.clone()),
+            (None, Some(why)) => ("-".to_string(), why.clone()),
             (None, None) => ("-".to_string(), String::new()),
         };
         let _ = writeln!(s, "{:<24} {:>14} {:<8} {}", o.output, v, o.unit, note);

@@ -611,3 +611,48 @@ fn transfer_functions_of_stiff_models_reproduce_the_response() {
         );
     }
 }
+
+/// 1e12 N/m tyres on one track: the front/rear interference oscillates every 7.3 Hz up to the
+/// 25 kHz wheel hop, and the outputs whose integrand keeps its size out there cannot reach
+/// 1e-8 in the evaluation budget. They are `None` with the reason and the way out; the rest are
+/// computed, and equal the same integral at a tolerance every output reaches (1e-5).
+#[test]
+fn outputs_a_stiff_tyre_leaves_unresolved_are_named_and_the_rest_computed() {
+    let mut h = zhang();
+    h.front.tyre_stiffness_n_per_m = 1e12;
+    h.rear.tyre_stiffness_n_per_m = 1e12;
+    let sys = model_of(&h).state_space(Some("coupled")).unwrap();
+    let exc = RoadExcitation {
+        wheelbase_m: Some(h.wheelbase_m()),
+        ..excitation(Tracks::OneTrack)
+    };
+    let tight = rms_spectral(&sys, &exc, &[], 1e-8).unwrap();
+    let loose = rms_spectral(&sys, &exc, &[], 1e-5).unwrap();
+    let (mut computed, mut refused) = (0, 0);
+    for (t, l) in tight.outputs.iter().zip(&loose.outputs) {
+        assert_eq!(t.output, l.output);
+        match (t.rms, t.reason.as_deref()) {
+            (Some(a), _) => {
+                computed += 1;
+                let b = l.rms.unwrap();
+                // 1e-5 is the looser integral's own tolerance; 10x for the two estimates
+                assert!((a - b).abs() <= 1e-4 * b, "{}: {a} vs {b}", t.output);
+            }
+            (None, Some(r)) if r.starts_with("not computed") => {
+                refused += 1;
+                assert!(
+                    r.contains(&t.output) && r.contains("--independent-tracks"),
+                    "{r}"
+                );
+                assert!(l.rms.is_some(), "{} is computed at 1e-5", t.output);
+            }
+            (None, Some(r)) => assert!(r.starts_with("infinite"), "{r}"),
+            (None, None) => panic!("{}: no number and no reason", t.output),
+        }
+    }
+    assert!(
+        computed >= 10 && refused >= 1,
+        "{computed} computed, {refused} refused"
+    );
+    assert!(tight.rms("pitch").is_some() && tight.comfort.is_some());
+}
