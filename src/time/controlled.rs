@@ -14,7 +14,9 @@ use crate::time::response::TimeResponse;
 use crate::time::road::RoadSignal;
 
 mod exact;
+mod mr_kernel;
 pub use exact::Schedule;
+use mr_kernel::MrKernel;
 
 /// `y = c·x + d·u_road`: a measured signal that the actuator forces do not feed through.
 #[derive(Debug, Clone)]
@@ -71,6 +73,8 @@ pub struct ControlledVehicle {
     roads: Vec<RoadSignal>,
     a: Vec<f64>,
     b: Vec<f64>,
+    /// The MR half car's specialised right-hand side (the same numbers, several times faster).
+    mr_kernel: Option<MrKernel>,
     c: Vec<f64>,
     d: Vec<f64>,
     e: Vec<f64>,
@@ -219,9 +223,30 @@ impl ControlledVehicle {
                 }
             }
         };
+        let (a, b) = (row_major(&plant.a), row_major(&plant.b));
+        let mr_kernel = match &law {
+            Law::Mr { damper, .. } => {
+                let sensors: Option<Vec<_>> = elements
+                    .iter()
+                    .map(|el| {
+                        let disp = el.wheel_disp.as_ref()?;
+                        Some((
+                            (disp.c.as_slice(), disp.d.as_slice()),
+                            (el.wheel_vel.c.as_slice(), el.wheel_vel.d.as_slice()),
+                            el.road?,
+                        ))
+                    })
+                    .collect();
+                sensors.and_then(|s| {
+                    MrKernel::new(&a, &b, (plant.n_states(), plant.inputs.len()), &s, *damper)
+                })
+            }
+            _ => None,
+        };
         Ok(ControlledVehicle {
-            a: row_major(&plant.a),
-            b: row_major(&plant.b),
+            a,
+            b,
+            mr_kernel,
             c: row_major(&plant.c),
             d: row_major(&plant.d),
             e: row_major(&plant.e),
@@ -345,6 +370,30 @@ impl ControlledVehicle {
         }
     }
 
+    /// x' = f(t, x, held) for any law and plant (the MR half car also has [`MrKernel`]).
+    fn general_rhs(&self, t: f64, x: &[f64], held: &[f64], dx: &mut [f64]) {
+        let nu = self.plant.inputs.len();
+        let mut u = [0.0; 8];
+        let mut rate = [0.0; 8];
+        let (u, rate) = (&mut u[..nu], &mut rate[..nu]);
+        self.road_at(t, &mut u[..self.n_road], &mut rate[..self.n_road]);
+        let np = self.n_plant();
+        let (dx_plant, dx_internal) = dx.split_at_mut(np);
+        let (road_u, forces) = u.split_at_mut(self.n_road);
+        self.forces(
+            x,
+            held,
+            (road_u, &rate[..self.n_road]),
+            forces,
+            None,
+            Some(dx_internal),
+        );
+        for (i, dxi) in dx_plant.iter_mut().enumerate() {
+            *dxi = dot(&self.a[i * np..(i + 1) * np], &x[..np])
+                + dot(&self.b[i * nu..(i + 1) * nu], u);
+        }
+    }
+
     /// The extra channels each element adds to the plant's outputs.
     fn extra_channels(&self) -> Vec<Channel> {
         let mut out = Vec::new();
@@ -454,6 +503,17 @@ impl ControlledVehicle {
         time_s: &[f64],
         tol: Option<Tolerances>,
     ) -> Result<TimeResponse> {
+        self.simulate_integrated_outputs::<&str>(time_s, tol, &[])
+    }
+
+    /// [`ControlledVehicle::simulate_integrated`] keeping only the named channels (empty: all),
+    /// in that order; the others are neither computed nor stored.
+    pub fn simulate_integrated_outputs<S: AsRef<str>>(
+        &self,
+        time_s: &[f64],
+        tol: Option<Tolerances>,
+        keep: &[S],
+    ) -> Result<TimeResponse> {
         let n = self.dim();
         let tol = tol.unwrap_or_else(|| default_tolerances(n));
         let t_end = *time_s
@@ -466,8 +526,32 @@ impl ControlledVehicle {
             .collect();
         breaks.sort_by(f64::total_cmp);
         let extra = self.extra_channels();
-        let mut channels = self.plant.outputs.clone();
-        channels.extend(extra.iter().cloned());
+        let mut all = self.plant.outputs.clone();
+        all.extend(extra.iter().cloned());
+        let idx: Vec<usize> = if keep.is_empty() {
+            (0..all.len()).collect()
+        } else {
+            keep.iter()
+                .map(|k| {
+                    all.iter()
+                        .position(|c| c.name == k.as_ref())
+                        .ok_or_else(|| {
+                            Error::argument(
+                                "--outputs",
+                                k.as_ref(),
+                                format!(
+                                    "is not an output of this run (there are: {})",
+                                    crate::channel::names(&all)
+                                ),
+                            )
+                        })
+                })
+                .collect::<Result<_>>()?
+        };
+        // plant outputs nobody reads are not computed (the element channels always are)
+        let n_plant_out = self.plant.outputs.len();
+        let wanted: Vec<bool> = (0..n_plant_out).map(|i| idx.contains(&i)).collect();
+        let channels: Vec<Channel> = idx.iter().map(|&i| all[i].clone()).collect();
         crate::budget::check_time_response(time_s.len(), channels.len())?;
         if let Some(period) = self.sample_period_s() {
             crate::budget::check_count(
@@ -482,7 +566,7 @@ impl ControlledVehicle {
         let nu = self.plant.inputs.len();
         let mut u = vec![0.0; nu];
         let mut rate = vec![0.0; nu];
-        let mut row = Vec::with_capacity(channels.len());
+        let mut row = Vec::with_capacity(all.len());
         let stats = integrate(
             self,
             &vec![0.0; n],
@@ -490,9 +574,9 @@ impl ControlledVehicle {
             &breaks,
             &tol,
             |_, t, x, held| {
-                self.outputs_at(t, x, held, (&mut u, &mut rate), &mut row, None);
-                for (out, v) in values.iter_mut().zip(&row) {
-                    out.push(*v);
+                self.outputs_at(t, x, held, (&mut u, &mut rate), &mut row, Some(&wanted));
+                for (out, &i) in values.iter_mut().zip(&idx) {
+                    out.push(row[i]);
                 }
             },
         )?;
@@ -563,25 +647,9 @@ impl Switched for ControlledVehicle {
     }
 
     fn rhs(&self, t: f64, x: &[f64], held: &[f64], dx: &mut [f64]) {
-        let nu = self.plant.inputs.len();
-        let mut u = [0.0; 8];
-        let mut rate = [0.0; 8];
-        let (u, rate) = (&mut u[..nu], &mut rate[..nu]);
-        self.road_at(t, &mut u[..self.n_road], &mut rate[..self.n_road]);
-        let np = self.n_plant();
-        let (dx_plant, dx_internal) = dx.split_at_mut(np);
-        let (road_u, forces) = u.split_at_mut(self.n_road);
-        self.forces(
-            x,
-            held,
-            (road_u, &rate[..self.n_road]),
-            forces,
-            None,
-            Some(dx_internal),
-        );
-        for (i, dxi) in dx_plant.iter_mut().enumerate() {
-            *dxi = dot(&self.a[i * np..(i + 1) * np], &x[..np])
-                + dot(&self.b[i * nu..(i + 1) * nu], u);
+        match &self.mr_kernel {
+            Some(k) => k.rhs(&self.roads, t, x, held, dx),
+            None => self.general_rhs(t, x, held, dx),
         }
     }
 
@@ -612,6 +680,37 @@ impl Switched for ControlledVehicle {
             Law::Mr { period_s, .. } => Some(period_s),
             Law::SemiActive(s) if s.sample_hz > 0.0 => Some(1.0 / s.sample_hz),
             _ => None,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_mr_kernel_is_the_general_right_hand_side() {
+        let model = Model::zhang2016();
+        let spec = ControllerSpec::parse("mr-semi-decoupled").unwrap();
+        let road = RoadSignal::parse("sine:amp_m=0.02,freq_hz=3").unwrap();
+        let cv = ControlledVehicle::new(&model, &spec, vec![road.clone(), road]).unwrap();
+        let kernel = cv.mr_kernel.as_ref().expect("the half car gets the kernel");
+        let n = cv.dim();
+        // states of ride size, both signs, both command voltages
+        for k in 0..50 {
+            let x: Vec<f64> = (0..n)
+                .map(|i| 0.01 * ((k * 7 + i * 13) as f64 * 0.731).sin())
+                .collect();
+            let held = [2.25 * (k % 2) as f64, 2.25 * ((k / 2) % 2) as f64];
+            let t = 0.037 * k as f64;
+            let (mut fast, mut general) = (vec![0.0; n], vec![0.0; n]);
+            kernel.rhs(&cv.roads, t, &x, &held, &mut fast);
+            cv.general_rhs(t, &x, &held, &mut general);
+            let scale = general.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (i, (a, b)) in fast.iter().zip(&general).enumerate() {
+                // the same sums in another order: rounding only
+                assert!((a - b).abs() <= 1e-13 * scale, "state {i}: {a} vs {b}");
+            }
         }
     }
 }

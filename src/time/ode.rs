@@ -291,12 +291,17 @@ impl Stepper {
             (1.0, &[A61, A62, A63, A64, A65]),
         ];
         for (s, (c, a)) in rows.iter().enumerate() {
-            for i in 0..n {
-                let mut acc = 0.0;
-                for (j, aj) in a.iter().enumerate() {
-                    acc += aj * self.k[j][i];
+            // Σ_j a_j k_j summed in j order for every i at once (the same rounding as a sum per
+            // i, but over whole slices: no bounds checks, and it vectorises)
+            let tmp = &mut self.tmp[..n];
+            tmp.fill(0.0);
+            for (aj, kj) in a.iter().zip(&self.k) {
+                for (t, kv) in tmp.iter_mut().zip(&kj[..n]) {
+                    *t += aj * kv;
                 }
-                self.tmp[i] = y[i] + h * acc;
+            }
+            for (t, yi) in tmp.iter_mut().zip(&y[..n]) {
+                *t = yi + h * *t;
             }
             let (_, rest) = self.k.split_at_mut(s + 1);
             sys.rhs(t + c * h, &self.tmp, held, &mut rest[0]);

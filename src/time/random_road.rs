@@ -75,6 +75,8 @@ struct HermiteTable {
     slope: Vec<f64>,
     /// The FFT profile repeats: s is read modulo the table's length.
     periodic: bool,
+    /// 1 / the node count.
+    inv_len: f64,
 }
 
 /// Tables longer than this are not built for the cosine synthesis (the direct sum is used
@@ -266,6 +268,7 @@ impl RandomProfile {
         self.table = Some(Arc::new(HermiteTable {
             step_m,
             inv_step: 1.0 / step_m,
+            inv_len: 1.0 / value.len() as f64,
             value,
             slope,
             periodic: false,
@@ -383,6 +386,7 @@ impl RandomProfile {
         self.table = Some(Arc::new(HermiteTable {
             step_m: FFT_NODE_SPACING_M,
             inv_step: 1.0 / FFT_NODE_SPACING_M,
+            inv_len: 1.0 / value.len() as f64,
             value,
             slope,
             periodic: true,
@@ -395,11 +399,13 @@ impl HermiteTable {
     fn read(&self, s: f64) -> Option<(f64, f64)> {
         let len = self.value.len();
         let mut u = s * self.inv_step;
-        if self.periodic {
+        if self.periodic && !(u >= 0.0 && u < len as f64) {
             // u mod len by truncating casts (floor and fmod are libm calls on a baseline x86-64
             // target, and this is the integrator's inner loop)
             let n = len as f64;
-            let mut q = (u / n) as i64 as f64;
+            // a product, not a quotient (this is the integrator's inner loop); the two
+            // corrections below fix any rounding of it either way
+            let mut q = (u * self.inv_len) as i64 as f64;
             if q * n > u {
                 q -= 1.0;
             }

@@ -209,13 +209,9 @@ pub fn simulate_into(
         if cv.exact_schedule_for(time_s).is_ok() {
             return cv.simulate_exact_into(time_s, outputs, sink);
         }
-        let full = cv.simulate_integrated(time_s, None)?;
-        let resp = if outputs.is_empty() {
-            full
-        } else {
-            full.select(outputs)?
-        };
-        return resp.feed(sink);
+        return cv
+            .simulate_integrated_outputs(time_s, None, outputs)?
+            .feed(sink);
     };
     let full = model.state_space(design)?;
     let sys = if outputs.is_empty() {
