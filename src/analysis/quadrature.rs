@@ -98,18 +98,7 @@ pub fn integrate_log<G>(
 where
     G: Fn(&[f64]) -> Result<Vec<Vec<f64>>>,
 {
-    let map = |u: f64| {
-        let f = u.exp();
-        (f, f)
-    };
-    adaptive(
-        g,
-        n_components,
-        map,
-        (lower.ln(), upper.ln()),
-        rel_tol,
-        false,
-    )
+    in_log(g, n_components, (lower, upper), rel_tol, false)
 }
 
 /// [`integrate_log`] that, when the evaluation budget runs out, returns what it has with the
@@ -125,6 +114,19 @@ pub fn integrate_log_partial<G>(
 where
     G: Fn(&[f64]) -> Result<Vec<Vec<f64>>>,
 {
+    in_log(g, n_components, (lower, upper), rel_tol, true)
+}
+
+fn in_log<G>(
+    g: G,
+    n_components: usize,
+    (lower, upper): (f64, f64),
+    rel_tol: f64,
+    partial: bool,
+) -> Result<Quadrature>
+where
+    G: Fn(&[f64]) -> Result<Vec<Vec<f64>>>,
+{
     let map = |u: f64| {
         let f = u.exp();
         (f, f)
@@ -135,7 +137,7 @@ where
         map,
         (lower.ln(), upper.ln()),
         rel_tol,
-        true,
+        partial,
     )
 }
 
