@@ -87,42 +87,16 @@ where
 }
 
 /// ∫_lower^upper g(f) df in the variable u = ln f (power laws are smooth in it, so a band of
-/// many decades costs a few panels per decade). `0 < lower < upper`.
-pub fn integrate_log<G>(
-    g: G,
-    n_components: usize,
-    lower: f64,
-    upper: f64,
-    rel_tol: f64,
-) -> Result<Quadrature>
-where
-    G: Fn(&[f64]) -> Result<Vec<Vec<f64>>>,
-{
-    in_log(g, n_components, (lower, upper), rel_tol, false)
-}
-
-/// [`integrate_log`] that, when the evaluation budget runs out, returns what it has with the
-/// components that met the tolerance marked in [`Quadrature::converged`] (one output whose
-/// integrand oscillates over many decades must not cost the others their numbers).
+/// many decades costs a few panels per decade). `0 < lower < upper`. When the evaluation
+/// budget runs out it returns what it has, the components that met the tolerance marked in
+/// [`Quadrature::converged`] (one output whose integrand oscillates over many decades must not
+/// cost the others their numbers).
 pub fn integrate_log_partial<G>(
     g: G,
     n_components: usize,
     lower: f64,
     upper: f64,
     rel_tol: f64,
-) -> Result<Quadrature>
-where
-    G: Fn(&[f64]) -> Result<Vec<Vec<f64>>>,
-{
-    in_log(g, n_components, (lower, upper), rel_tol, true)
-}
-
-fn in_log<G>(
-    g: G,
-    n_components: usize,
-    (lower, upper): (f64, f64),
-    rel_tol: f64,
-    partial: bool,
 ) -> Result<Quadrature>
 where
     G: Fn(&[f64]) -> Result<Vec<Vec<f64>>>,
@@ -137,7 +111,7 @@ where
         map,
         (lower.ln(), upper.ln()),
         rel_tol,
-        partial,
+        true,
     )
 }
 
