@@ -66,21 +66,24 @@ pub struct RandomProfile {
     table: Option<Arc<HermiteTable>>,
 }
 
-/// z and dz/ds on nodes s_k = k·step, for cubic Hermite interpolation (see [`FFT_NODE_SPACING_M`]).
+/// The cubic Hermite interpolant of z and dz/ds given on nodes s_k = k·step (see
+/// [`FFT_NODE_SPACING_M`]), stored per interval as its polynomial in x = s/step − k: one
+/// 32-byte read and a Horner evaluation per query, where the nodal form needed four scattered
+/// reads and three times the arithmetic (this is the MR integrator's inner loop).
 #[derive(Debug, Clone, PartialEq)]
 struct HermiteTable {
-    step_m: f64,
     inv_step: f64,
-    value: Vec<f64>,
-    slope: Vec<f64>,
+    /// [c0, c1, c2, c3] of z = c0 + c1 x + c2 x² + c3 x³ on [s_k, s_k+1].
+    coef: Vec<[f64; 4]>,
     /// The FFT profile repeats: s is read modulo the table's length.
     periodic: bool,
-    /// 1 / the node count.
+    /// The node count as a float, and its inverse.
+    len: f64,
     inv_len: f64,
 }
 
 /// Tables longer than this are not built for the cosine synthesis (the direct sum is used
-/// beyond): 64 MB.
+/// beyond): 128 MB of coefficients, 64 MB more while they are built.
 const MAX_COSINE_TABLE_NODES: usize = 4_000_000;
 
 impl RandomProfile {
@@ -197,7 +200,7 @@ impl RandomProfile {
                 "an FFT road profile of {:.1} km ({nodes} nodes)",
                 nodes as f64 * FFT_NODE_SPACING_M / 1e3
             ),
-            48.0 * nodes as f64,
+            64.0 * nodes as f64,
             "--duration-s (or the road's speed_m_s)",
             format!("{nodes} nodes"),
         )?;
@@ -265,14 +268,7 @@ impl RandomProfile {
                 (zr, zi) = (zr * rc - zi * rs, zr * rs + zi * rc);
             }
         }
-        self.table = Some(Arc::new(HermiteTable {
-            step_m,
-            inv_step: 1.0 / step_m,
-            inv_len: 1.0 / value.len() as f64,
-            value,
-            slope,
-            periodic: false,
-        }));
+        self.table = Some(Arc::new(HermiteTable::new(step_m, &value, &slope, false)));
     }
 
     /// (x(t), x'(t)): the table where it covers t, else the direct sum.
@@ -383,28 +379,51 @@ impl RandomProfile {
         let fail = |e: realfft::FftError| Error::Numerical(format!("road FFT: {e}"));
         ifft.process(&mut value_spec, &mut value).map_err(fail)?;
         ifft.process(&mut slope_spec, &mut slope).map_err(fail)?;
-        self.table = Some(Arc::new(HermiteTable {
-            step_m: FFT_NODE_SPACING_M,
-            inv_step: 1.0 / FFT_NODE_SPACING_M,
-            inv_len: 1.0 / value.len() as f64,
-            value,
-            slope,
-            periodic: true,
-        }));
+        self.table = Some(Arc::new(HermiteTable::new(
+            FFT_NODE_SPACING_M,
+            &value,
+            &slope,
+            true,
+        )));
         Ok(())
     }
 }
 
 impl HermiteTable {
+    /// The interpolant of `value` and `slope` (dz/ds) on nodes `step_m` apart; a periodic
+    /// table's last interval runs back to node 0, an aperiodic one ends at its last node.
+    fn new(step_m: f64, value: &[f64], slope: &[f64], periodic: bool) -> Self {
+        let n = value.len();
+        let intervals = if periodic { n } else { n.saturating_sub(1) };
+        let coef = (0..intervals)
+            .map(|k| {
+                let k1 = (k + 1) % n;
+                let (y0, y1) = (value[k], value[k1]);
+                let (d0, d1) = (slope[k] * step_m, slope[k1] * step_m);
+                [
+                    y0,
+                    d0,
+                    3.0 * (y1 - y0) - 2.0 * d0 - d1,
+                    2.0 * (y0 - y1) + d0 + d1,
+                ]
+            })
+            .collect();
+        HermiteTable {
+            inv_step: 1.0 / step_m,
+            coef,
+            periodic,
+            len: n as f64,
+            inv_len: 1.0 / n as f64,
+        }
+    }
+
     fn read(&self, s: f64) -> Option<(f64, f64)> {
-        let len = self.value.len();
+        let n = self.len;
         let mut u = s * self.inv_step;
-        if self.periodic && !(u >= 0.0 && u < len as f64) {
+        if self.periodic && !(u >= 0.0 && u < n) {
             // u mod len by truncating casts (floor and fmod are libm calls on a baseline x86-64
-            // target, and this is the integrator's inner loop)
-            let n = len as f64;
-            // a product, not a quotient (this is the integrator's inner loop); the two
-            // corrections below fix any rounding of it either way
+            // target); a product, not a quotient, and the two corrections below fix any
+            // rounding of it either way
             let mut q = (u * self.inv_len) as i64 as f64;
             if q * n > u {
                 q -= 1.0;
@@ -414,30 +433,14 @@ impl HermiteTable {
                 u -= n;
             }
         }
-        if !(u >= 0.0 && u < len as f64) {
+        if u.is_nan() || u < 0.0 {
             return None;
         }
         let k = u as usize;
-        let k1 = if k + 1 < len {
-            k + 1
-        } else if self.periodic {
-            0
-        } else {
-            return None;
-        };
-        let (h, x) = (self.step_m, u - k as f64);
-        let (y0, y1) = (self.value[k], self.value[k1]);
-        let (d0, d1) = (self.slope[k] * h, self.slope[k1] * h);
-        let (x2, x3) = (x * x, x * x * x);
-        let z = (2.0 * x3 - 3.0 * x2 + 1.0) * y0
-            + (x3 - 2.0 * x2 + x) * d0
-            + (-2.0 * x3 + 3.0 * x2) * y1
-            + (x3 - x2) * d1;
-        let dz = ((6.0 * x2 - 6.0 * x) * y0
-            + (3.0 * x2 - 4.0 * x + 1.0) * d0
-            + (-6.0 * x2 + 6.0 * x) * y1
-            + (3.0 * x2 - 2.0 * x) * d1)
-            * self.inv_step;
+        let [c0, c1, c2, c3] = *self.coef.get(k)?;
+        let x = u - k as f64;
+        let z = c0 + x * (c1 + x * (c2 + x * c3));
+        let dz = (c1 + x * (2.0 * c2 + x * (3.0 * c3))) * self.inv_step;
         Some((z, dz))
     }
 }
