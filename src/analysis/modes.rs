@@ -404,19 +404,13 @@ const WHEEL_PATTERNS: [(&str, [f64; 4]); 4] = [
 /// (`wheel_hop_bounce|pitch|roll|warp`). A mode with no clear pattern, or a name two modes
 /// would share, keeps its energy name.
 fn name_four_wheel_patterns(modes: &mut [Mode]) {
-    const WHEELS: [&str; 4] = [
-        "front_left_wheel_disp",
-        "front_right_wheel_disp",
-        "rear_left_wheel_disp",
-        "rear_right_wheel_disp",
-    ];
     let names: Vec<Option<String>> = modes
         .iter()
         .map(|m| {
             if !m.kind.ends_with("wheel_hop") {
                 return None;
             }
-            let w: Vec<c64> = WHEELS
+            let w: Vec<c64> = FOUR_WHEELS
                 .iter()
                 .map(|n| {
                     m.shape
@@ -425,27 +419,68 @@ fn name_four_wheel_patterns(modes: &mut [Mode]) {
                         .map(|s| c64::new(s.re, s.im))
                 })
                 .collect::<Option<_>>()?;
-            let e: Vec<f64> = w.iter().map(|z| z.norm_sqr()).collect();
-            let total: f64 = e.iter().sum();
-            if total == 0.0 {
+            four_wheel_name(&w)
+        })
+        .collect();
+    for (i, m) in modes.iter_mut().enumerate() {
+        let Some(name) = &names[i] else { continue };
+        let shared = (0..names.len()).any(|j| j != i && names[j].as_ref() == Some(name));
+        if !shared {
+            m.kind = name.clone();
+        }
+    }
+}
+
+const FOUR_WHEELS: [&str; 4] = [
+    "front_left_wheel_disp",
+    "front_right_wheel_disp",
+    "rear_left_wheel_disp",
+    "rear_right_wheel_disp",
+];
+
+/// The name of a wheel mode with wheel motions `w` (fl, fr, rl, rr), by the rules of
+/// [`name_four_wheel_patterns`].
+fn four_wheel_name(w: &[c64]) -> Option<String> {
+    let e: Vec<f64> = w.iter().map(|z| z.norm_sqr()).collect();
+    let total: f64 = e.iter().sum();
+    if total == 0.0 {
+        return None;
+    }
+    if let Some(k) = (0..4).find(|&k| e[k] >= 0.9 * total) {
+        return Some(FOUR_WHEELS[k].replace("_disp", "_hop"));
+    }
+    for (axle, i, j) in [("front", 0, 1), ("rear", 2, 3)] {
+        if e[i] + e[j] >= 0.9 * total {
+            let in_phase = (w[i] * w[j].conj()).re > 0.0;
+            return Some(format!(
+                "{axle}_axle_{}",
+                if in_phase { "hop" } else { "tramp" }
+            ));
+        }
+    }
+    WHEEL_PATTERNS.iter().find_map(|(name, sign)| {
+        let p: c64 = w.iter().zip(sign).map(|(z, s)| z * *s).sum();
+        (p.norm_sqr() / (4.0 * total) >= 0.8).then(|| name.to_string())
+    })
+}
+
+/// [`name_four_wheel_patterns`] for undamped modes (real shapes over `coords`).
+fn name_undamped_four_wheel_patterns(modes: &mut [UndampedMode], coords: &[ModalCoordinate]) {
+    let Some(at): Option<Vec<usize>> = FOUR_WHEELS
+        .iter()
+        .map(|n| coords.iter().position(|c| c.output == *n))
+        .collect()
+    else {
+        return;
+    };
+    let names: Vec<Option<String>> = modes
+        .iter()
+        .map(|m| {
+            if !m.kind.ends_with("wheel_hop") {
                 return None;
             }
-            if let Some(k) = (0..4).find(|&k| e[k] >= 0.9 * total) {
-                return Some(WHEELS[k].replace("_disp", "_hop"));
-            }
-            for (axle, i, j) in [("front", 0, 1), ("rear", 2, 3)] {
-                if e[i] + e[j] >= 0.9 * total {
-                    let in_phase = (w[i] * w[j].conj()).re > 0.0;
-                    return Some(format!(
-                        "{axle}_axle_{}",
-                        if in_phase { "hop" } else { "tramp" }
-                    ));
-                }
-            }
-            WHEEL_PATTERNS.iter().find_map(|(name, sign)| {
-                let p: c64 = w.iter().zip(sign).map(|(z, s)| z * *s).sum();
-                (p.norm_sqr() / (4.0 * total) >= 0.8).then(|| name.to_string())
-            })
+            let w: Vec<c64> = at.iter().map(|&i| c64::new(m.shape[i], 0.0)).collect();
+            four_wheel_name(&w)
         })
         .collect();
     for (i, m) in modes.iter_mut().enumerate() {
@@ -555,6 +590,7 @@ pub fn undamped_modes(model: &Model, design: Option<&str>) -> Result<Vec<Undampe
     for (m, k) in out.iter_mut().zip(kinds) {
         m.kind = k;
     }
+    name_undamped_four_wheel_patterns(&mut out, &coords);
     Ok(out)
 }
 
@@ -664,10 +700,14 @@ pub fn describe_pitch_centre(pc: &PitchCentre) -> String {
     }
 }
 
+/// The first index within 1e-9 (relative) of the largest value: a symmetric car's equal
+/// shares tie, and which of them rounding makes larger must not choose a mode's
+/// normalisation (its sign) or its name.
 fn argmax(v: &[f64]) -> usize {
+    let top = v.iter().fold(f64::NEG_INFINITY, |m, x| m.max(*x));
     v.iter()
-        .enumerate()
-        .fold(0, |best, (i, x)| if *x > v[best] { i } else { best })
+        .position(|x| *x >= top - 1e-9 * top.abs())
+        .unwrap_or(0)
 }
 
 fn frobenius(m: &faer::Mat<f64>) -> f64 {

@@ -479,8 +479,9 @@ fn bode_data_is_the_frequency_response_in_db_and_unwrapped_degrees() {
 
 #[test]
 fn modes_golden_for_every_data_file() {
-    // Regression only (the checks above are the proof). Eigenvalues 1e-9 relative; shapes and
-    // pitch centres 1e-7 (eigenvectors are less well conditioned than eigenvalues).
+    // Regression only (the checks above are the proof). 1e-6 relative: eigenvectors are less
+    // well conditioned than eigenvalues, and the truck's nearly repeated tandem modes move their
+    // shapes' phases by ~2e-7 between faer's AVX2 and AVX-512 kernels.
     let mut dir: Vec<_> = std::fs::read_dir(repo_path("data"))
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -494,7 +495,7 @@ fn modes_golden_for_every_data_file() {
     }
     let mut v = serde_json::Value::Object(doc);
     strip(&mut v, "eigen_residual"); // round-off, not a result
-    check_golden("modes.json", &v, 1e-7, 1e-9);
+    check_golden("modes.json", &v, 1e-6, 1e-9);
 }
 
 fn strip(v: &mut serde_json::Value, key: &str) {

@@ -324,9 +324,10 @@ pub fn check_golden(name: &str, got: &Value, rel: f64, abs: f64) {
     );
 }
 
-/// The committed report directory `rel_dir` holds exactly `files`, byte for byte (data files
-/// too: a tolerance would let a stale file through; the computations are deterministic, so a
-/// difference in the last digit is a change). `hint` says how to refresh it.
+/// The committed report directory `rel_dir` holds exactly `files`, byte for byte but for numbers
+/// that differ by rounding alone (1e-12 relative): the computations are deterministic on one
+/// machine, but faer picks its SIMD kernels (AVX2, AVX-512) at run time, and their sums round
+/// differently in the last digit. Anything larger is a change. `hint` says how to refresh it.
 pub fn assert_report_dir_current(rel_dir: &str, files: &[(String, Vec<u8>)], hint: &str) {
     let dir = repo_path(rel_dir);
     for (name, bytes) in files {
@@ -338,12 +339,13 @@ pub fn assert_report_dir_current(rel_dir: &str, files: &[(String, Vec<u8>)], hin
             .lines()
             .zip(committed.lines())
             .enumerate()
-            .find(|(_, (a, b))| a != b)
+            .find(|(_, (a, b))| !same_but_rounding(a, b))
         {
             panic!("{name} differs from the committed file at line {}: now `{a}`, committed `{b}` ({hint})", k + 1);
         }
         assert!(
-            now == committed,
+            now.lines().count() == committed.lines().count()
+                && now.ends_with('\n') == committed.ends_with('\n'),
             "{name} differs from the committed file in length ({hint})"
         );
     }
@@ -367,4 +369,39 @@ pub fn svg_texts(svg: &str) -> Vec<String> {
             Some(body.split("</text>").next()?.trim().to_string())
         })
         .collect()
+}
+
+/// Two lines equal but for numbers within 1e-12 of each other (relative).
+fn same_but_rounding(a: &str, b: &str) -> bool {
+    if a == b {
+        return true;
+    }
+    // split into runs of number characters and the rest; the rest must match exactly
+    fn tokens(s: &str) -> Vec<&str> {
+        let is_num = |c: char| c.is_ascii_digit() || matches!(c, '.' | 'e' | 'E' | '-' | '+');
+        let mut out = Vec::new();
+        let mut start = 0;
+        let mut in_num = None;
+        for (i, c) in s.char_indices() {
+            let n = is_num(c);
+            if in_num != Some(n) {
+                if i > start {
+                    out.push(&s[start..i]);
+                }
+                start = i;
+                in_num = Some(n);
+            }
+        }
+        out.push(&s[start..]);
+        out
+    }
+    let (ta, tb) = (tokens(a), tokens(b));
+    ta.len() == tb.len()
+        && ta.iter().zip(&tb).all(|(x, y)| {
+            x == y
+                || match (x.parse::<f64>(), y.parse::<f64>()) {
+                    (Ok(u), Ok(v)) => (u - v).abs() <= 1e-12 * u.abs().max(v.abs()),
+                    _ => false,
+                }
+        })
 }
