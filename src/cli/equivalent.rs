@@ -9,7 +9,7 @@ use serde_json::json;
 use ridelab::lti::Spacing;
 use ridelab::plot::line_chart::{render_stacked_svg, LineChart, Mark, Series};
 use ridelab::time::control::CONTROLLER_GRAMMAR;
-use ridelab::time::equivalent::{equivalent_transmissibility, HarmonicTest};
+use ridelab::time::equivalent::{equivalent_transmissibility, HarmonicTest, Settle};
 use ridelab::{Error, Result};
 
 use super::grid::GridArgs;
@@ -50,14 +50,33 @@ pub struct Args {
         allow_hyphen_values = true
     )]
     amp_m: f64,
-    /// Time left for the transient at each frequency, s (at least 10 periods are used).
+    /// A fixed settle instead of a measured one: at least this many seconds and 10 periods at
+    /// each frequency, then 4 periods measured (the transient left is not estimated).
     #[arg(
         long,
         value_name = "SECONDS",
-        default_value_t = 4.0,
+        allow_hyphen_values = true,
+        conflicts_with_all = ["tolerance", "max_settle_s"]
+    )]
+    settle_s: Option<f64>,
+    /// Settle each frequency until the transient left in every ratio is estimated below this
+    /// share of it (blocks of whole periods of at least 0.5 s; the last block is measured).
+    #[arg(
+        long,
+        value_name = "RELATIVE",
+        default_value_t = 1e-3,
         allow_hyphen_values = true
     )]
-    settle_s: f64,
+    tolerance: f64,
+    /// The longest settle allowed at one frequency, s; a frequency still settling then is
+    /// flagged (`converged: false` with the reason) and warned about.
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        default_value_t = 40.0,
+        allow_hyphen_values = true
+    )]
+    max_settle_s: f64,
     /// Grid (default 0.5–20 Hz, 40 linear points); one simulation per point.
     #[command(flatten)]
     grid: GridArgs,
@@ -86,11 +105,27 @@ pub fn run(a: Args) -> Result<()> {
             "must be a positive number of metres, at most 1000",
         ));
     }
-    if !(a.settle_s.is_finite() && a.settle_s >= 0.0) {
+    if let Some(s) = a.settle_s {
+        if !(s.is_finite() && s >= 0.0) {
+            return Err(bad(
+                "--settle-s",
+                s,
+                "must be zero or a positive number of seconds",
+            ));
+        }
+    }
+    if !(a.tolerance.is_finite() && a.tolerance > 0.0 && a.tolerance < 1.0) {
         return Err(bad(
-            "--settle-s",
-            a.settle_s,
-            "must be zero or a positive number of seconds",
+            "--tolerance",
+            a.tolerance,
+            "must be a relative tolerance in (0, 1), e.g. 1e-3",
+        ));
+    }
+    if !(a.max_settle_s.is_finite() && a.max_settle_s > 0.0) {
+        return Err(bad(
+            "--max-settle-s",
+            a.max_settle_s,
+            "must be a positive number of seconds",
         ));
     }
     if let Some(p) = &a.plot {
@@ -110,7 +145,13 @@ pub fn run(a: Args) -> Result<()> {
     let test = HarmonicTest {
         amp_m: a.amp_m,
         input,
-        settle_s: a.settle_s,
+        settle: match a.settle_s {
+            Some(settle_s) => Settle::Fixed { settle_s },
+            None => Settle::Converged {
+                tolerance: a.tolerance,
+                max_s: a.max_settle_s,
+            },
+        },
         ..HarmonicTest::default()
     };
     ridelab::time::equivalent::check_size(&model.state_space(None)?, grid.freq_hz(), &test)?;
@@ -125,6 +166,22 @@ pub fn run(a: Args) -> Result<()> {
         linear.inputs()[input].name
     );
     let eq = equivalent_transmissibility(&model, &suspension, &outputs, grid.freq_hz(), &test)?;
+    let mut warnings = warnings;
+    let unsettled = eq.unconverged_hz();
+    if !unsettled.is_empty() {
+        let hz: Vec<String> = unsettled.iter().map(|f| f.to_string()).collect();
+        warnings.push(format!(
+            "at {} Hz the ratios did not settle within --tolerance {}: those values hold a \
+             transient or a response that does not repeat (each frequency's `settling` says how \
+             much, why, and what was measured instead)",
+            hz.join(", "),
+            a.tolerance
+        ));
+        eprintln!(
+            "ridelab: warning: {}",
+            warnings.last().expect("just pushed")
+        );
+    }
     let fr = ridelab::lti::freqresp(&linear, grid.freq_hz())?;
     let input_name = linear.inputs()[input].name.clone();
     let lin: Vec<Vec<f64>> = outputs
@@ -238,6 +295,10 @@ fn transient_warnings(
     a: &Args,
     grid: &ridelab::FrequencyGrid,
 ) -> Result<Vec<String>> {
+    let Some(settle_s) = a.settle_s else {
+        // a measured settle judges the transient itself (and flags what did not settle)
+        return Ok(Vec::new());
+    };
     if a.suspension.controller.is_some() {
         return Ok(Vec::new());
     }
@@ -247,7 +308,7 @@ fn transient_warnings(
         .map(|p| -p.re)
         .fold(f64::INFINITY, f64::min);
     let f_max = grid.freq_hz().iter().fold(0.0, |m: f64, &f| m.max(f));
-    let settle = a.settle_s.max(10.0 / f_max.max(f64::MIN_POSITIVE));
+    let settle = settle_s.max(10.0 / f_max.max(f64::MIN_POSITIVE));
     // 5 time constants leave e^-5 < 1 % of the transient
     if slowest <= 0.0 {
         return Ok(vec![

@@ -343,7 +343,7 @@ pub fn zhang_section(realised: &Realised, cmp: &DesignComparison) -> Result<Sect
             k = s.key
         );
     }
-    let _ = writeln!(md, "\n### Equivalent transmissibility of the semi-decoupled design\n\nHarmonic test at {} cm on the front tyre, one run per frequency (settle ≥ 4 s and 10 periods, then 4 periods).\n\n![fig_equivalent_transmissibility.svg](fig_equivalent_transmissibility.svg)", 100.0 * eq.amp_m);
+    let _ = writeln!(md, "\n### Equivalent transmissibility of the semi-decoupled design\n\nHarmonic test at {} cm on the front tyre, one run per frequency; {}.\n\n![fig_equivalent_transmissibility.svg](fig_equivalent_transmissibility.svg)", 100.0 * eq.amp_m, eq.protocol());
 
     let h = &mut sec.html;
     let _ = write!(h, "<h2>{heading}</h2>\n<ul>");
@@ -561,8 +561,11 @@ pub fn render_controlled_report(
     for s in [&sine, &step] {
         let _ = writeln!(md, "\n### {}\n\nRoad `{}`, rear on the same track; extremes from {} s on.\n\n{}\n![{k}.svg]({k}.svg)", s.title, s.road, s.extremes_from_s, extremes_markdown(s), k = s.key);
     }
-    md.push_str(
-        "\n![thuan_equivalent_transmissibility.svg](thuan_equivalent_transmissibility.svg)\n",
+    let _ = writeln!(
+        md,
+        "\nHarmonic tests at {} cm on the front tyre, one run per frequency; {}.\n\n![thuan_equivalent_transmissibility.svg](thuan_equivalent_transmissibility.svg)",
+        100.0 * thuan_eq.amp_m,
+        thuan_eq.protocol()
     );
     md.push_str(&crate::report::claims::claims_markdown(
         thuan_paper,

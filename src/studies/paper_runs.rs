@@ -433,7 +433,6 @@ pub fn patil(realised: &Realised, freq_hz: &[f64]) -> Result<RigStudy> {
         freq_hz,
         &HarmonicTest {
             amp_m: 0.03,
-            settle_s: 2.0,
             integrate: true,
             ..HarmonicTest::default()
         },

@@ -8,9 +8,10 @@ use crate::error::{Error, Result};
 use crate::lti::{row_major, StateSpace};
 use crate::model::{HalfCarDesign, Model, Vehicle};
 use crate::time::control::{mr_command, ControllerSpec, SemiActive};
+use crate::time::linear::TIME_BLOCK;
 use crate::time::mr_damper::BoucWen;
 use crate::time::ode::{integrate, Switched, Tolerances};
-use crate::time::response::TimeResponse;
+use crate::time::response::{Collect, TimeResponse, TimeSink};
 use crate::time::road::RoadSignal;
 
 mod exact;
@@ -514,6 +515,20 @@ impl ControlledVehicle {
         tol: Option<Tolerances>,
         keep: &[S],
     ) -> Result<TimeResponse> {
+        let mut collect = Collect::new();
+        self.simulate_integrated_into(time_s, tol, keep, &mut collect)?;
+        Ok(collect.into_response())
+    }
+
+    /// The adaptive route streamed: the named channels (empty: all) go to `sink` in blocks of
+    /// [`TIME_BLOCK`] samples as they are computed; a sink that returns false ends the run there.
+    pub fn simulate_integrated_into<S: AsRef<str>>(
+        &self,
+        time_s: &[f64],
+        tol: Option<Tolerances>,
+        keep: &[S],
+        sink: &mut dyn TimeSink,
+    ) -> Result<()> {
         let n = self.dim();
         let tol = tol.unwrap_or_else(|| default_tolerances(n));
         let t_end = *time_s
@@ -552,7 +567,9 @@ impl ControlledVehicle {
         let n_plant_out = self.plant.outputs.len();
         let wanted: Vec<bool> = (0..n_plant_out).map(|i| idx.contains(&i)).collect();
         let channels: Vec<Channel> = idx.iter().map(|&i| all[i].clone()).collect();
-        crate::budget::check_time_response(time_s.len(), channels.len())?;
+        if sink.holds_values() {
+            crate::budget::check_time_response(time_s.len(), channels.len())?;
+        }
         if let Some(period) = self.sample_period_s() {
             crate::budget::check_count(
                 "controller samples (duration x sample_hz)",
@@ -562,33 +579,45 @@ impl ControlledVehicle {
                 1.0 / period,
             )?;
         }
-        let mut values = vec![Vec::with_capacity(time_s.len()); channels.len()];
+        sink.start(&channels, "dormand_prince")?;
+        let ny = channels.len();
         let nu = self.plant.inputs.len();
         let mut u = vec![0.0; nu];
         let mut rate = vec![0.0; nu];
         let mut row = Vec::with_capacity(all.len());
+        let mut block = Vec::with_capacity(TIME_BLOCK * ny);
+        let mut block_start = 0;
+        // the sink's verdict or error, carried out of the integrator's callback
+        let mut outcome: Result<bool> = Ok(true);
         let stats = integrate(
             self,
             &vec![0.0; n],
             time_s,
             &breaks,
             &tol,
-            |_, t, x, held| {
+            |k, t, x, held| {
                 self.outputs_at(t, x, held, (&mut u, &mut rate), &mut row, Some(&wanted));
-                for (out, &i) in values.iter_mut().zip(&idx) {
-                    out.push(row[i]);
+                for (c, &i) in idx.iter().enumerate() {
+                    if !row[i].is_finite() {
+                        outcome = Err(Error::Numerical(format!(
+                            "output '{}' is not finite at t = {t} s (the run diverged)",
+                            channels[c].name
+                        )));
+                        return false;
+                    }
+                    block.push(row[i]);
                 }
+                if block.len() == TIME_BLOCK * ny || k + 1 == time_s.len() {
+                    outcome = sink.block(&time_s[block_start..=k], &block);
+                    block.clear();
+                    block_start = k + 1;
+                    return matches!(outcome, Ok(true));
+                }
+                true
             },
         )?;
-        let resp = TimeResponse {
-            time_s: time_s.to_vec(),
-            channels,
-            values,
-            method: "dormand_prince".to_string(),
-            stats,
-        };
-        resp.check_finite()?;
-        Ok(resp)
+        outcome?;
+        sink.finish(stats)
     }
 }
 

@@ -51,14 +51,15 @@ pub struct Tolerances {
 /// physical valve): the run stops with advice instead of crawling.
 pub const MAX_SWITCHING_EVENTS: usize = 100_000;
 
-/// Calls `sample(t, x, held)` at every time of `out_times` (ascending, from `t0`).
+/// Calls `sample(k, t, x, held)` at every time of `out_times` (ascending, from `t0`); the run
+/// stops early, with what it cost so far, when `sample` returns false.
 pub fn integrate<S: Switched>(
     sys: &S,
     x0: &[f64],
     out_times: &[f64],
     breakpoints: &[f64],
     tol: &Tolerances,
-    mut sample: impl FnMut(usize, f64, &[f64], &[f64]),
+    mut sample: impl FnMut(usize, f64, &[f64], &[f64]) -> bool,
 ) -> Result<SolverStats> {
     let n = sys.dim();
     assert_eq!(x0.len(), n);
@@ -71,7 +72,9 @@ pub fn integrate<S: Switched>(
     sys.decide(t, &x, &mut held);
     let mut next_out = 0;
     while next_out < out_times.len() && out_times[next_out] <= t {
-        sample(next_out, t, &x, &held);
+        if !sample(next_out, t, &x, &held) {
+            return Ok(stats);
+        }
         next_out += 1;
     }
 
@@ -140,7 +143,9 @@ pub fn integrate<S: Switched>(
             while next_out < out_times.len() && out_times[next_out] <= t_new {
                 let theta = (out_times[next_out] - t) / (t_new - t);
                 st.dense(&x, theta, &mut xi);
-                sample(next_out, out_times[next_out], &xi, &held);
+                if !sample(next_out, out_times[next_out], &xi, &held) {
+                    return Ok(stats);
+                }
                 next_out += 1;
             }
             x.copy_from_slice(&st.y_new);
@@ -190,7 +195,9 @@ pub fn integrate<S: Switched>(
         }
     }
     while next_out < out_times.len() {
-        sample(next_out, out_times[next_out], &x, &held);
+        if !sample(next_out, out_times[next_out], &x, &held) {
+            break;
+        }
         next_out += 1;
     }
     Ok(stats)

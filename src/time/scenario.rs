@@ -182,8 +182,8 @@ pub fn simulate_system(
 }
 
 /// Runs the scenario on `time_s` and hands the named `outputs` (empty: all) to `sink` as they
-/// are computed: a linear design computes only those outputs, block by block, in memory for one
-/// block; a controlled run is computed whole, then fed.
+/// are computed, block by block, in memory for one block (a linear design and an exact
+/// controlled run compute only those outputs).
 pub fn simulate_into(
     model: &Model,
     suspension: &Suspension,
@@ -209,22 +209,33 @@ pub fn simulate_into(
         if cv.exact_schedule_for(time_s).is_ok() {
             return cv.simulate_exact_into(time_s, outputs, sink);
         }
-        return cv
-            .simulate_integrated_outputs(time_s, None, outputs)?
-            .feed(sink);
+        return cv.simulate_integrated_into(time_s, None, outputs, sink);
     };
-    let full = model.state_space(design)?;
+    simulate_system_into(&model.state_space(design)?, &roads, time_s, outputs, sink)
+}
+
+/// A linear system driven by prepared `roads`, stepped exactly, with the named `outputs` (empty:
+/// all) handed to `sink` block by block; only those outputs are computed.
+pub fn simulate_system_into(
+    full: &StateSpace,
+    roads: &[RoadSignal],
+    time_s: &[f64],
+    outputs: &[String],
+    sink: &mut dyn TimeSink,
+) -> Result<()> {
+    let selected;
     let sys = if outputs.is_empty() {
         full
     } else {
         let inputs: Vec<String> = full.inputs.iter().map(|c| c.name.to_string()).collect();
-        full.select(&inputs, outputs)?
+        selected = full.select(&inputs, outputs)?;
+        &selected
     };
     if sink.holds_values() {
         crate::budget::check_time_response(time_s.len(), sys.outputs.len())?;
     }
     sink.start(&sys.outputs, method_name(Hold::Cubic))?;
-    simulate_linear_blocks(&sys, &roads, time_s, Hold::Cubic, |samples, values| {
+    simulate_linear_blocks(sys, roads, time_s, Hold::Cubic, |samples, values| {
         sink.block(&time_s[samples], values)
     })?;
     sink.finish(Default::default())

@@ -213,8 +213,12 @@ fn a_closed_pipe_ends_a_long_stream_early_and_quietly() {
 fn requests_that_cannot_fit_are_refused_before_they_start() {
     for (args, want) in [
         (
-            vec!["equivalent", "--freq-hz", "1e6"],
+            vec!["equivalent", "--freq-hz", "1e6", "--settle-s", "4"],
             "of memory, more than the limit",
+        ),
+        (
+            vec!["equivalent", "--freq-hz", "1", "--max-settle-s", "1e9"],
+            "time samples over all harmonic runs",
         ),
         (
             vec!["equivalent", "--freq-hz", "1", "--settle-s", "1e9"],

@@ -147,6 +147,7 @@ fn oscillator_error(step: f64) -> f64 {
     let mut err: f64 = 0.0;
     integrate(&Oscillator, &[1.0, 0.0], &times, &[], &tol, |_, t, x, _| {
         err = err.max((x[0] - exact(t)).abs());
+        true
     })
     .unwrap();
     err
@@ -184,6 +185,7 @@ fn adaptive_steps_meet_the_tolerance() {
     };
     let stats = integrate(&Oscillator, &[1.0, 0.0], &times, &[], &tol, |_, t, x, _| {
         err = err.max((x[0] - exact(t)).abs());
+        true
     })
     .unwrap();
     assert!(err < 1e-7, "error {err:e}");
@@ -353,7 +355,8 @@ fn mr_damper_dissipates_over_a_cycle_and_more_with_field() {
         let times = [0.0, 1.6, 2.0]; // two cycles to settle the voltage lag, then one cycle
         let mut w_at = [0.0; 3];
         integrate(&sys, &[0.0; 4], &times, &[], &tight(4), |k, _, s, _| {
-            w_at[k] = s[3]
+            w_at[k] = s[3];
+            true
         })
         .unwrap();
         let cycle = w_at[2] - w_at[1];
@@ -450,43 +453,76 @@ fn state_feedback_equals_the_exact_linear_loop() {
 fn equivalent_transmissibility_of_a_linear_run_is_the_frequency_response() {
     // A passive car through the harmonic test, and the same car as a "semi-active" damper with
     // c_min = c_max (integrated, switched code path): fundamental, peak and RMS ratios all equal
-    // |H(jω)|. What is left is the transient: the slowest mode decays at ζω ≈ 1.3 /s, so after
-    // the 6 s settling it is e^{-8} ≈ 3e-4 of its start; tolerance 2e-3 relative.
-    use ridelab::time::equivalent::{equivalent_transmissibility, HarmonicTest};
+    // |H(jω)| once the transient has gone. Measured settling: every run must say it settled,
+    // and its estimate of the transient left must bound the true error (twice the estimate, on
+    // the output's largest ratio; the peak of 200 samples per period also reads up to
+    // 1 − cos(π/200) ≈ 1.2e-4 low). Fixed settling (6 s, the slowest mode at ζω ≈ 1.3 /s leaves
+    // e^{-8} ≈ 3e-4 of its start): 2e-3 relative.
+    use ridelab::time::equivalent::{equivalent_transmissibility, HarmonicTest, Settle};
     use ridelab::time::scenario::Suspension;
     let model = Model::zhang2016();
     let f = [0.8, 1.2, 3.0, 9.3];
-    let test = HarmonicTest {
-        settle_s: 6.0,
-        integrate: true,
-        ..HarmonicTest::default()
-    };
     let sys = model.state_space(None).unwrap();
     let h = ridelab::lti::freqresp(&sys, &f).unwrap();
     let c = 1000.0;
-    for susp in [
-        Suspension::Design(None),
-        Suspension::Controller(
-            ControllerSpec::parse(&format!("skyhook:c_min={c},c_max={c}")).unwrap(),
-        ),
-    ] {
-        let eq =
-            equivalent_transmissibility(&model, &susp, &["body_disp", "rear_body_disp"], &f, &test)
-                .unwrap();
-        for curve in &eq.curves {
-            let i = sys.output_index(&curve.output).unwrap();
-            for (k, &fk) in f.iter().enumerate() {
-                let want = h.at(k, i, 0).norm();
-                for (what, got) in [
-                    ("fundamental", curve.fundamental[k]),
-                    ("peak", curve.peak[k]),
-                    ("rms", curve.rms[k]),
-                ] {
-                    assert!(
-                        (got - want).abs() <= 2e-3 * want + 1e-9,
-                        "{susp:?} {} {what} at {fk} Hz: {got} vs {want}",
-                        curve.output
-                    );
+    let settles = [
+        Settle::Converged {
+            tolerance: 1e-3,
+            max_s: 40.0,
+        },
+        Settle::Converged {
+            tolerance: 1e-5,
+            max_s: 40.0,
+        },
+        Settle::Fixed { settle_s: 6.0 },
+    ];
+    for settle in settles {
+        let test = HarmonicTest {
+            settle,
+            integrate: true,
+            ..HarmonicTest::default()
+        };
+        for susp in [
+            Suspension::Design(None),
+            Suspension::Controller(
+                ControllerSpec::parse(&format!("skyhook:c_min={c},c_max={c}")).unwrap(),
+            ),
+        ] {
+            let eq = equivalent_transmissibility(
+                &model,
+                &susp,
+                &["body_disp", "rear_body_disp"],
+                &f,
+                &test,
+            )
+            .unwrap();
+            for curve in &eq.curves {
+                let i = sys.output_index(&curve.output).unwrap();
+                for (k, &fk) in f.iter().enumerate() {
+                    let want = h.at(k, i, 0).norm();
+                    let s = &eq.settling[k];
+                    let allowed = |sampling: f64| match settle {
+                        Settle::Converged { tolerance, .. } => {
+                            assert_eq!(s.converged, Some(true), "{susp:?} at {fk} Hz: {s:?}");
+                            let e = s.transient_estimate.unwrap();
+                            assert!(e <= tolerance, "{e} > {tolerance}");
+                            let scale = curve.fundamental[k].max(curve.peak[k]);
+                            2.0 * e * scale + sampling * want + 1e-9
+                        }
+                        Settle::Fixed { .. } => 2e-3 * want + 1e-9,
+                    };
+                    for (what, got, sampling) in [
+                        ("fundamental", curve.fundamental[k], 1e-7),
+                        ("peak", curve.peak[k], 1.3e-4),
+                        ("rms", curve.rms[k], 1e-7),
+                    ] {
+                        let err = (got - want).abs();
+                        assert!(
+                            err <= allowed(sampling),
+                            "{settle:?} {susp:?} {} {what} at {fk} Hz: {got} vs {want} ({s:?})",
+                            curve.output
+                        );
+                    }
                 }
             }
         }
