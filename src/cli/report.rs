@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use ridelab::report::time_domain::CONTROLLED_REPORT_DIR;
-use ridelab::report::{write_controlled_report, write_coupling_report, DEFAULT_REPORT_DIR};
+use ridelab::report::{render_coupling_report, DEFAULT_REPORT_DIR};
 use ridelab::Result;
 
 /// Shown at the end of `ridelab report --help` (each is run by the tests).
@@ -61,11 +61,30 @@ pub fn run(a: Args) -> Result<()> {
         .unwrap_or_else(|| PathBuf::from(DEFAULT_REPORT_DIR));
     if matches!(model.vehicle, ridelab::Vehicle::HalfCar(_)) {
         eprintln!(
-            "ridelab: computing 3 designs x 6 indexes, modes, ride on 4 roads x 3 speeds and the time figures for '{}' ...",
-            model.name
+            "ridelab: computing 3 designs x 6 indexes, modes, ride on 4 roads x 3 speeds and the time figures for '{}'{} ...",
+            model.name,
+            if a.model.path.is_none() {
+                ", and simulating seed 003's semi-active half car and seed 002's active rig"
+            } else {
+                ""
+            }
         );
     }
-    let written = write_coupling_report(&model, &out, a.force)?;
+    // The built-in car's report comes with the seeds' controlled suspensions: both are rendered
+    // at once (their serial stretches overlap), then written one after the other.
+    let builtin = a.model.path.is_none();
+    let (coupling, controlled) = rayon::join(
+        || render_coupling_report(&model),
+        || builtin.then(ridelab::report::render_controlled_report),
+    );
+    let (comparison, files) = coupling?;
+    let controlled = controlled.transpose()?;
+    let names = ridelab::report::write_rendered(&out, &files, a.force)?;
+    let written = ridelab::report::WrittenReport {
+        dir: out.clone(),
+        files: names,
+        comparison,
+    };
     let m = &written.comparison.metrics;
     say!(
         "wrote {} files to {} (K_c = {:.4} kg m, dynamic index {:.4}); open {}/index.html",
@@ -75,7 +94,7 @@ pub fn run(a: Args) -> Result<()> {
         m.dynamic_index,
         written.dir.display()
     );
-    if a.model.path.is_none() {
+    if let Some(controlled) = controlled {
         let controlled_out = a.controlled_out.clone().unwrap_or_else(|| {
             let name = std::path::Path::new(CONTROLLED_REPORT_DIR)
                 .file_name()
@@ -92,10 +111,7 @@ pub fn run(a: Args) -> Result<()> {
                 controlled_out.display()
             );
         }
-        eprintln!(
-            "ridelab: simulating seed 003's semi-active half car and seed 002's active rig ..."
-        );
-        let files = write_controlled_report(&controlled_out, a.force)?;
+        let files = ridelab::report::write_rendered(&controlled_out, &controlled, a.force)?;
         say!(
             "wrote {} files to {}; open {}/index.html",
             files.len(),

@@ -183,7 +183,16 @@ pub fn write_full_car_report(model: &Model, dir: &Path, force: bool) -> Result<V
 /// Renders seed 003's and seed 002's controlled-suspension reproductions (built-in models) and
 /// writes them into `dir` as a whole, like [`write_coupling_report`].
 pub fn write_controlled_report(dir: &Path, force: bool) -> Result<Vec<String>> {
-    let files = time_domain::render_controlled_report(&Model::thuan(), &Model::patil2012())?;
-    atomic::write_report_dir(dir, &files, force)?;
-    Ok(files.into_iter().map(|(n, _)| n).collect())
+    write_rendered(dir, &render_controlled_report()?, force)
+}
+
+/// Seed 003's and seed 002's controlled-suspension reproductions, in memory.
+pub fn render_controlled_report() -> Result<Vec<RenderedFile>> {
+    time_domain::render_controlled_report(&Model::thuan(), &Model::patil2012())
+}
+
+/// Writes rendered files into `dir` as a whole ([`atomic::write_report_dir`]); their names.
+pub fn write_rendered(dir: &Path, files: &[RenderedFile], force: bool) -> Result<Vec<String>> {
+    atomic::write_report_dir(dir, files, force)?;
+    Ok(files.iter().map(|(n, _)| n.clone()).collect())
 }

@@ -370,7 +370,7 @@ pub fn zhang_section(realised: &Realised, cmp: &DesignComparison) -> Result<Sect
             String::from_utf8_lossy(svg)
         );
     }
-    let _ = writeln!(h, "<h3>Equivalent transmissibility of the semi-decoupled design</h3>\n<figure id=\"fig_equivalent_transmissibility.svg\">\n{eq_svg}\n</figure>");
+    let _ = writeln!(h, "<h3>Equivalent transmissibility of the semi-decoupled design</h3>\n<p>Harmonic test at {} cm on the front tyre, one run per frequency; {}.</p>\n<figure id=\"fig_equivalent_transmissibility.svg\">\n{eq_svg}\n</figure>", 100.0 * eq.amp_m, crate::report::html::escape(&eq.protocol().replace('`', "")));
     sec.runsets = vec![fig6, fig8, fig11];
     Ok(sec)
 }
