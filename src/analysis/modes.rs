@@ -422,11 +422,17 @@ fn name_four_wheel_patterns(modes: &mut [Mode]) {
             four_wheel_name(&w)
         })
         .collect();
-    for (i, m) in modes.iter_mut().enumerate() {
+    let mut kinds: Vec<&mut String> = modes.iter_mut().map(|m| &mut m.kind).collect();
+    rename_unshared(&mut kinds, &names);
+}
+
+/// Gives each kind its pattern name, where it has one that no other mode would share.
+fn rename_unshared(kinds: &mut [&mut String], names: &[Option<String>]) {
+    for (i, kind) in kinds.iter_mut().enumerate() {
         let Some(name) = &names[i] else { continue };
         let shared = (0..names.len()).any(|j| j != i && names[j].as_ref() == Some(name));
         if !shared {
-            m.kind = name.clone();
+            **kind = name.clone();
         }
     }
 }
@@ -483,13 +489,8 @@ fn name_undamped_four_wheel_patterns(modes: &mut [UndampedMode], coords: &[Modal
             four_wheel_name(&w)
         })
         .collect();
-    for (i, m) in modes.iter_mut().enumerate() {
-        let Some(name) = &names[i] else { continue };
-        let shared = (0..names.len()).any(|j| j != i && names[j].as_ref() == Some(name));
-        if !shared {
-            m.kind = name.clone();
-        }
-    }
+    let mut kinds: Vec<&mut String> = modes.iter_mut().map(|m| &mut m.kind).collect();
+    rename_unshared(&mut kinds, &names);
 }
 
 fn permutations(n: usize) -> Vec<Vec<usize>> {
