@@ -212,7 +212,8 @@ pub fn run(a: Args) -> Result<()> {
             for o in &outputs {
                 s.push_str(&format!(",{o}_fundamental,{o}_peak,{o}_rms,{o}_linear"));
             }
-            s.push('\n');
+            // how each row settled (empty where a fixed settle does not say)
+            s.push_str(",settle_s,measured_s,converged,transient_estimate\n");
             for (k, f) in eq.freq_hz.iter().enumerate() {
                 s.push_str(&f.to_string());
                 for (c, l) in eq.curves.iter().zip(&lin) {
@@ -221,7 +222,15 @@ pub fn run(a: Args) -> Result<()> {
                         c.fundamental[k], c.peak[k], c.rms[k], l[k]
                     ));
                 }
-                s.push('\n');
+                let st = &eq.settling[k];
+                let text = |v: Option<String>| v.unwrap_or_default();
+                s.push_str(&format!(
+                    ",{},{},{},{}\n",
+                    st.settle_s,
+                    st.measured_s,
+                    text(st.converged.map(|c| c.to_string())),
+                    text(st.transient_estimate.map(|e| e.to_string()))
+                ));
             }
             s
         }

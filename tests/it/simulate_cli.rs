@@ -361,9 +361,21 @@ fn equivalent_of_a_linear_design_is_its_frequency_response() {
         "csv",
     ]);
     assert!(csv.starts_with(
-        "freq_hz,body_disp_fundamental,body_disp_peak,body_disp_rms,body_disp_linear\n"
+        "freq_hz,body_disp_fundamental,body_disp_peak,body_disp_rms,body_disp_linear,settle_s,measured_s,converged,transient_estimate\n"
     ));
     assert_eq!(csv.lines().count(), 4);
+    // every row says how it settled: a converged skyhook run, its estimate within 1e-3
+    for row in csv.lines().skip(1) {
+        let cells: Vec<&str> = row.split(',').collect();
+        assert_eq!(cells.len(), 9, "{row}");
+        let settle: f64 = cells[5].parse().unwrap();
+        assert!(settle > 0.0, "{row}");
+        let estimate: f64 = cells[8].parse().unwrap();
+        assert!(
+            cells[7] == "true" && estimate <= 1e-3 || cells[7] == "false",
+            "{row}"
+        );
+    }
     for (args, want) in [
         (vec!["equivalent", "--amp-m", "0"], "--amp-m = 0"),
         (vec!["equivalent", "--freq-hz", "0,1"], "frequencies > 0"),
