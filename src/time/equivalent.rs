@@ -47,6 +47,16 @@ pub enum Settle {
     },
 }
 
+impl Settle {
+    /// The relative tolerance of a converged test; `None` for a fixed settle.
+    pub fn tolerance(&self) -> Option<f64> {
+        match *self {
+            Settle::Converged { tolerance, .. } => Some(tolerance),
+            Settle::Fixed { .. } => None,
+        }
+    }
+}
+
 /// A converged test's blocks span at least this, s: long enough to average the controller's
 /// sampling against the period, short enough that a block-to-block change is a large share of
 /// the transient (e^(−σ·0.5 s) ≈ 0.4 for the slowest body modes, σ ≈ 2 s⁻¹).
@@ -299,10 +309,7 @@ pub fn equivalent_transmissibility(
     Ok(EquivalentTransmissibility {
         freq_hz: freq_hz.to_vec(),
         amp_m: test.amp_m,
-        tolerance: match test.settle {
-            Settle::Converged { tolerance, .. } => Some(tolerance),
-            Settle::Fixed { .. } => None,
-        },
+        tolerance: test.settle.tolerance(),
         curves,
         settling: runs.into_iter().map(|r| r.settling).collect(),
     })
@@ -365,10 +372,7 @@ impl PeriodBlocks {
             omega: 2.0 * std::f64::consts::PI * f,
             amp_m: test.amp_m,
             dt: 1.0 / (f * test.samples_per_period as f64),
-            tolerance: match test.settle {
-                Settle::Converged { tolerance, .. } => Some(tolerance),
-                Settle::Fixed { .. } => None,
-            },
+            tolerance: test.settle.tolerance(),
             skip: plan.skip_periods * test.samples_per_period,
             block: plan.block_periods * test.samples_per_period,
             max_blocks: plan.max_blocks,
@@ -502,16 +506,8 @@ impl PeriodBlocks {
     /// at most envelope × r/(1 − r). `None` until two windows are in, or while they do not
     /// shrink (r ≥ 0.8 per block: no decay seen yet).
     fn tail_estimate(&self) -> Option<f64> {
+        let (now, before) = self.envelopes()?;
         let w = self.window();
-        let n = self.changes.len();
-        if n < 2 * w {
-            return None;
-        }
-        let envelope = |d: &[f64]| d.iter().fold(0.0, |m: f64, v| m.max(*v));
-        let (now, before) = (
-            envelope(&self.changes[n - w..]),
-            envelope(&self.changes[n - 2 * w..n - w]),
-        );
         if now == 0.0 {
             return Some(0.0);
         }
@@ -522,13 +518,23 @@ impl PeriodBlocks {
     /// Changes that have stopped shrinking after [`STALL_AFTER_S`]: two windows whose envelopes
     /// are within [`STALL_RATIO`].
     fn stalled(&self) -> bool {
-        let (w, n) = (self.window(), self.changes.len());
         let elapsed = self.blocks_done as f64 * self.block as f64 * self.dt;
-        if n < 2 * w || elapsed < STALL_AFTER_S {
-            return false;
-        }
+        elapsed >= STALL_AFTER_S
+            && self
+                .envelopes()
+                .is_some_and(|(now, before)| now >= STALL_RATIO * before)
+    }
+
+    /// The largest change over the last window and over the window before it, once both are in.
+    fn envelopes(&self) -> Option<(f64, f64)> {
+        let (w, n) = (self.window(), self.changes.len());
         let envelope = |d: &[f64]| d.iter().fold(0.0, |m: f64, v| m.max(*v));
-        envelope(&self.changes[n - w..]) >= STALL_RATIO * envelope(&self.changes[n - 2 * w..n - w])
+        (n >= 2 * w).then(|| {
+            (
+                envelope(&self.changes[n - w..]),
+                envelope(&self.changes[n - 2 * w..n - w]),
+            )
+        })
     }
 
     fn result(self) -> Result<Measured> {

@@ -647,3 +647,57 @@ fn shared_modes_are_named_by_their_phase_pattern() {
         ]
     );
 }
+
+#[test]
+fn full_car_undamped_wheel_modes_are_named_by_their_pattern() {
+    // The symmetric full car's four wheel modes share their energy equally between wheels, so
+    // naming by the largest share was a tie that rounding broke (two modes got one name, and
+    // which depended on the CPU's SIMD width). Each must carry the pattern its shape shows:
+    // signs on (fl, fr, rl, rr) of bounce ++++, pitch ++--, roll +-+-, warp +--+, up to an
+    // overall sign, with the four wheels within 10 % of each other in size.
+    let model = Model::from_file(&repo_path("data/full_car.json")).unwrap();
+    let coords = model.modal_coordinates();
+    let wheel = |name: &str| {
+        coords
+            .iter()
+            .position(|c| c.output == format!("{name}_wheel_disp"))
+            .unwrap()
+    };
+    let at = [
+        wheel("front_left"),
+        wheel("front_right"),
+        wheel("rear_left"),
+        wheel("rear_right"),
+    ];
+    let modes = undamped_modes(&model, None).unwrap();
+    let mut kinds: Vec<&str> = modes.iter().map(|m| m.kind.as_str()).collect();
+    kinds.sort();
+    let n = kinds.len();
+    kinds.dedup();
+    assert_eq!(kinds.len(), n, "undamped mode names are unique: {kinds:?}");
+    let patterns = [
+        ("wheel_hop_bounce", [1.0, 1.0, 1.0, 1.0]),
+        ("wheel_hop_pitch", [1.0, 1.0, -1.0, -1.0]),
+        ("wheel_hop_roll", [1.0, -1.0, 1.0, -1.0]),
+        ("wheel_hop_warp", [1.0, -1.0, -1.0, 1.0]),
+    ];
+    let mut named = 0;
+    for m in &modes {
+        let Some((_, sign)) = patterns.iter().find(|(p, _)| *p == m.kind) else {
+            continue;
+        };
+        named += 1;
+        let w: Vec<f64> = at.iter().map(|&i| m.shape[i]).collect();
+        let flip = (w[0] * sign[0]).signum();
+        let big = w.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        for (v, s) in w.iter().zip(sign) {
+            assert!(
+                v * s * flip > 0.9 * big,
+                "{} at {:.3} Hz: wheels {w:?}",
+                m.kind,
+                m.natural_freq_hz
+            );
+        }
+    }
+    assert_eq!(named, 4, "all four wheel patterns named: {kinds:?}");
+}
