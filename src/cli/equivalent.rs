@@ -77,6 +77,12 @@ pub struct Args {
         allow_hyphen_values = true
     )]
     max_settle_s: f64,
+    /// The integrator of a controlled run that is not stepped exactly: `auto` takes the
+    /// Rosenbrock-W scheme (ROS34PW2, rtol a tenth of --tolerance, at most 1e-4) for a loop with
+    /// stiff states of its own (the MR damper) and Dormand–Prince (rtol 1e-7) otherwise;
+    /// `dormand-prince` always the latter (a second route).
+    #[arg(long, value_enum, default_value = "auto")]
+    integrator: Integrator,
     /// Grid (default 0.5–20 Hz, 40 linear points); one simulation per point.
     #[command(flatten)]
     grid: GridArgs,
@@ -89,6 +95,13 @@ pub struct Args {
     /// Also plot the curves beside the linear |H| of the model's default design.
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+}
+
+/// Which scheme integrates a controlled harmonic run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Integrator {
+    Auto,
+    DormandPrince,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -152,6 +165,7 @@ pub fn run(a: Args) -> Result<()> {
                 max_s: a.max_settle_s,
             },
         },
+        stiff_scheme: a.integrator == Integrator::Auto,
         ..HarmonicTest::default()
     };
     ridelab::time::equivalent::check_size(&model.state_space(None)?, grid.freq_hz(), &test)?;

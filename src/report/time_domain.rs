@@ -314,7 +314,7 @@ pub fn zhang_section(realised: &Realised, cmp: &DesignComparison) -> Result<Sect
     let _ = writeln!(md, "\n## {heading}\n");
     let _ = writeln!(
         md,
-        "Linear designs by exact discretisation (cubic hold of the road, 1 ms); the semi-decoupled MR design by adaptive Dormand–Prince (rtol 1e-7). The rear road is flat{}.\n",
+        "Linear designs by exact discretisation (cubic hold of the road, 1 ms); the semi-decoupled MR design by adaptive Dormand–Prince (rtol 1e-7), its harmonic tests below by the Rosenbrock-W scheme ROS34PW2 (see there). The rear road is flat{}.\n",
         if paper { ", as in the paper" } else { "" }
     );
     for f in &findings {

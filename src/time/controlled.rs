@@ -10,7 +10,7 @@ use crate::model::{HalfCarDesign, Model, Vehicle};
 use crate::time::control::{mr_command, ControllerSpec, SemiActive};
 use crate::time::linear::TIME_BLOCK;
 use crate::time::mr_damper::BoucWen;
-use crate::time::ode::{integrate, Switched, Tolerances};
+use crate::time::ode::{integrate, Method, Switched, Tolerances};
 use crate::time::response::{Collect, TimeResponse, TimeSink};
 use crate::time::road::RoadSignal;
 
@@ -498,7 +498,25 @@ impl ControlledVehicle {
         row.rotate_left(n_extra);
     }
 
-    /// The adaptive Dormand–Prince route (see `time::ode`), whatever the law.
+    /// Whether the loop names stiff states of its own (the MR damper's Bouc–Wen state), which
+    /// the Rosenbrock-W scheme integrates linearly implicitly.
+    pub fn names_stiff_states(&self) -> bool {
+        self.mr_kernel.is_some()
+    }
+
+    /// The default tolerances at `rtol` with the Rosenbrock-W scheme where the loop names stiff
+    /// states ([`ControlledVehicle::names_stiff_states`]), else `None` (Dormand–Prince at the
+    /// default rtol serves).
+    pub fn stiff_tolerances(&self, rtol: f64) -> Option<Tolerances> {
+        self.names_stiff_states().then(|| Tolerances {
+            rtol,
+            method: Method::RosenbrockW,
+            ..default_tolerances(self.dim())
+        })
+    }
+
+    /// The adaptive route (see `time::ode`; Dormand–Prince unless `tol` says otherwise),
+    /// whatever the law.
     pub fn simulate_integrated(
         &self,
         time_s: &[f64],
@@ -629,6 +647,7 @@ pub fn default_tolerances(n: usize) -> Tolerances {
         atol: vec![1e-10; n],
         fixed_step_s: None,
         max_steps: 20_000_000,
+        method: Method::DormandPrince,
     }
 }
 
@@ -701,6 +720,16 @@ impl Switched for ControlledVehicle {
                 let vw = el.wheel_vel.read(&x[..np], &u[..nu.min(self.n_road)]);
                 g[k] = s.guard(vb, vw);
             }
+        }
+    }
+
+    fn stiff_diagonal(&self, t: f64, x: &[f64], _held: &[f64], d: &mut [f64]) -> bool {
+        match &self.mr_kernel {
+            Some(k) => {
+                k.stiff_diagonal(&self.roads, t, x, d);
+                true
+            }
+            None => false,
         }
     }
 

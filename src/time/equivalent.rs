@@ -81,6 +81,10 @@ pub struct HarmonicTest {
     /// Run a controller through the adaptive integrator even where it could be stepped exactly
     /// (a second route: a linear law's test must then lie on its closed-loop |H|).
     pub integrate: bool,
+    /// Integrate a loop that names stiff states (the MR damper) with the Rosenbrock-W scheme at
+    /// [`HarmonicTest::stiff_rtol`]; false: Dormand–Prince at its default rtol 1e-7 (a second
+    /// route, about 3.5× slower for the MR car).
+    pub stiff_scheme: bool,
 }
 
 impl Default for HarmonicTest {
@@ -95,11 +99,21 @@ impl Default for HarmonicTest {
             periods: 4,
             samples_per_period: 200,
             integrate: false,
+            stiff_scheme: true,
         }
     }
 }
 
 impl HarmonicTest {
+    /// The relative integration tolerance of a stiff loop's runs (the Rosenbrock-W scheme): a
+    /// tenth of the settling tolerance, at most 1e-4 (the MR car's 21 report frequencies then
+    /// lie within 8e-7 of Dormand–Prince at rtol 1e-10), 1e-7 under a fixed settle.
+    pub fn stiff_rtol(&self) -> f64 {
+        self.settle
+            .tolerance()
+            .map_or(1e-7, |t| (0.1 * t).clamp(1e-10, 1e-4))
+    }
+
     /// Periods per block at `f` Hz, and the blocks one run may need (the first `skip` periods of
     /// a fixed settle are not measured).
     fn plan(&self, f: f64) -> Plan {
@@ -164,6 +178,27 @@ pub struct EquivalentTransmissibility {
     pub curves: Vec<EquivalentCurve>,
     /// Per frequency: how it settled.
     pub settling: Vec<Settling>,
+    /// How the runs were integrated, summed over frequencies (absent for exact stepping).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub solver: Option<HarmonicSolver>,
+}
+
+/// The integrator behind a harmonic test, and what its runs cost together.
+#[derive(Debug, Clone, Serialize)]
+pub struct HarmonicSolver {
+    /// The scheme (`solver_stats.method` of a single run).
+    pub method: &'static str,
+    /// Its relative tolerance.
+    pub rtol: f64,
+    /// How many of the frequencies it integrated (the others were stepped exactly: their grid
+    /// met the controller's samples).
+    pub integrated_runs: usize,
+    /// Steps kept, over all frequencies.
+    pub accepted_steps: usize,
+    /// Steps retried smaller.
+    pub rejected_steps: usize,
+    /// Right-hand-side evaluations.
+    pub rhs_evaluations: usize,
 }
 
 /// How one frequency's run settled and what was measured.
@@ -215,10 +250,31 @@ impl EquivalentTransmissibility {
                     .join(", ")
             )
         };
+        let integrated = match &self.solver {
+            Some(s) => format!(
+                "; {} integrated by {} at rtol {:.0e}",
+                if s.integrated_runs == self.freq_hz.len() {
+                    "every run".to_string()
+                } else {
+                    format!(
+                        "{} of {} runs (the others stepped exactly)",
+                        s.integrated_runs,
+                        self.freq_hz.len()
+                    )
+                },
+                match s.method {
+                    "rosenbrock-w-ros34pw2" =>
+                        "the Rosenbrock-W scheme ROS34PW2 (linearly implicit in the stiff states)",
+                    _ => "Dormand–Prince 5(4)",
+                },
+                s.rtol
+            ),
+            None => String::new(),
+        };
         format!(
             "each run settled until the transient left in every ratio was estimated below {tol:.0e} \
              of it, from block-to-block changes over blocks of whole periods of at least {BLOCK_S} s, \
-             and the last block measured: {lo:.1}–{hi:.1} s of settling, {verdict}"
+             and the last block measured: {lo:.1}–{hi:.1} s of settling, {verdict}{integrated}"
         )
     }
 
@@ -264,7 +320,7 @@ pub fn equivalent_transmissibility(
         )?),
     };
     let names: Vec<String> = outputs.iter().map(|s| s.to_string()).collect();
-    let runs: Vec<Measured> = freq_hz
+    let runs: Vec<(Measured, SolverStats, Option<f64>)> = freq_hz
         .par_iter()
         .map(|&f| {
             let plan = test.plan(f);
@@ -280,6 +336,7 @@ pub fn equivalent_transmissibility(
                 start_s: 0.0,
             };
             let mut sink = PeriodBlocks::new(f, test, plan);
+            let mut rtol = None;
             match &runner {
                 Runner::Linear(sys) => {
                     simulate_system_into(sys, &roads, &time_s, &names, &mut sink)?
@@ -289,13 +346,29 @@ pub fn equivalent_transmissibility(
                     if !test.integrate && cv.exact_schedule_for(&time_s).is_ok() {
                         cv.simulate_exact_into(&time_s, &names, &mut sink)?
                     } else {
-                        cv.simulate_integrated_into(&time_s, None, &names, &mut sink)?
+                        let tol = cv
+                            .stiff_tolerances(test.stiff_rtol())
+                            .filter(|_| test.stiff_scheme);
+                        rtol = Some(tol.as_ref().map_or(1e-7, |t| t.rtol));
+                        cv.simulate_integrated_into(&time_s, tol, &names, &mut sink)?
                     }
                 }
             }
-            sink.result()
+            let stats = sink.stats;
+            Ok((sink.result()?, stats, rtol))
         })
         .collect::<Result<Vec<_>>>()?;
+    let solver = runs.iter().find_map(|(_, stats, rtol)| {
+        rtol.map(|rtol| HarmonicSolver {
+            method: stats.method,
+            rtol,
+            integrated_runs: runs.iter().filter(|r| r.2.is_some()).count(),
+            accepted_steps: runs.iter().map(|r| r.1.accepted_steps).sum(),
+            rejected_steps: runs.iter().map(|r| r.1.rejected_steps).sum(),
+            rhs_evaluations: runs.iter().map(|r| r.1.rhs_evaluations).sum(),
+        })
+    });
+    let runs: Vec<Measured> = runs.into_iter().map(|r| r.0).collect();
     let curves = outputs
         .iter()
         .enumerate()
@@ -312,6 +385,7 @@ pub fn equivalent_transmissibility(
         tolerance: test.settle.tolerance(),
         curves,
         settling: runs.into_iter().map(|r| r.settling).collect(),
+        solver,
     })
 }
 
@@ -364,6 +438,8 @@ struct PeriodBlocks {
     /// Every block-to-block change (relative), newest last.
     changes: Vec<f64>,
     done: Option<Measured>,
+    /// What the run cost (an integrated run's).
+    stats: SolverStats,
 }
 
 impl PeriodBlocks {
@@ -382,6 +458,7 @@ impl PeriodBlocks {
             last: Vec::new(),
             changes: Vec::new(),
             done: None,
+            stats: SolverStats::default(),
         }
     }
 
@@ -574,7 +651,8 @@ impl TimeSink for PeriodBlocks {
         Ok(true)
     }
 
-    fn finish(&mut self, _stats: SolverStats) -> Result<()> {
+    fn finish(&mut self, stats: SolverStats) -> Result<()> {
+        self.stats = stats;
         // the grid's last sample opens a block no run reaches: the one before it is complete
         if self.done.is_none()
             && self.k > self.skip

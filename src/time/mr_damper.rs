@@ -82,6 +82,38 @@ impl BoucWen {
         ([yd, zd, ud], force)
     }
 
+    /// The diagonal of the internal state's Jacobian, [∂ẏ/∂y, ∂ż/∂z, ∂u̇/∂u], at the same
+    /// arguments as [`BoucWen::evaluate`]: ∂ż/∂z holds the stiffness (≈ −2(γ+β)|ẋ − ẏ||z| once z
+    /// saturates, 10⁴ s⁻¹ and more on a rough road), including z's pull on ẏ.
+    pub fn internal_diagonal(&self, x: f64, xd: f64, state: &[f64; 3]) -> [f64; 3] {
+        let [y, z, u] = *state;
+        let alpha = self.alpha_a + self.alpha_b * u;
+        let c0 = self.c0a + self.c0b * u;
+        let c1 = self.c1a + self.c1b * u;
+        let yd = (alpha * z + c0 * xd + self.k0 * (x - y)) / (c0 + c1);
+        let rel = xd - yd;
+        let za = z.abs();
+        let (zn1, zn, dzn1) = if self.n == 2.0 {
+            (za, za * za, 1.0)
+        } else {
+            (
+                za.powf(self.n - 1.0),
+                za.powf(self.n),
+                (self.n - 1.0) * za.powf(self.n - 2.0),
+            )
+        };
+        // ż = −γ|r| z|z|^(n−1) − β r |z|^n + A r, r = ẋ − ẏ(z)
+        let dzd_dz_direct = -self.gamma * rel.abs() * (zn1 + za * dzn1)
+            - self.beta * rel * self.n * zn1 * z.signum();
+        let dzd_drel = -self.gamma * rel.signum() * z * zn1 - self.beta * zn + self.a;
+        let drel_dz = -alpha / (c0 + c1);
+        [
+            -self.k0 / (c0 + c1),
+            dzd_dz_direct + dzd_drel * drel_dz,
+            -self.eta,
+        ]
+    }
+
     /// Dyke's clipped-optimal rule: full voltage when the damper should push harder in the
     /// direction it already pushes, none otherwise (which also gives 0 V whenever the desired
     /// force would have to add energy). Forces in Spencer's resisting sign.

@@ -1,11 +1,19 @@
-//! Adaptive Dormand–Prince 5(4) (Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.4–5) with dense
-//! output, for switched systems: a discrete "held" state (damper on/off, a sampled command) is
-//! frozen during each step, and changes only at a located guard crossing, a controller sample
-//! instant or a known breakpoint of the input — so no step straddles a discontinuity and the
-//! error control stays valid. What is integrated is defined in `time::controlled`.
+//! Adaptive integration of switched systems with dense output: a discrete "held" state (damper
+//! on/off, a sampled command) is frozen during each step, and changes only at a located guard
+//! crossing, a controller sample instant or a known breakpoint of the input — so no step
+//! straddles a discontinuity and the error control stays valid. Two schemes share the step loop:
+//! Dormand–Prince 5(4) (`ode::dormand_prince`) for everything, and the Rosenbrock-W ROS34PW2
+//! (`ode::rosenbrock_w`) for systems that name their stiff states. What is integrated is defined
+//! in `time::controlled`.
 //!
 //! Written here rather than taken from a crate: the Rust ODE crates we looked at (ode_solvers,
 //! russell_ode) do not locate events on the dense output or hold a discrete state.
+
+mod dormand_prince;
+mod rosenbrock_w;
+
+use dormand_prince::DormandPrince;
+use rosenbrock_w::RosenbrockW;
 
 use crate::error::{Error, Result};
 use crate::time::response::SolverStats;
@@ -31,6 +39,51 @@ pub trait Switched {
     fn sample_period_s(&self) -> Option<f64> {
         None
     }
+    /// The diagonal of ∂f/∂x for the states that make the system stiff (0 elsewhere) into `d`,
+    /// or false when the system names none. A Rosenbrock-W scheme keeps its order for any such
+    /// approximation of the Jacobian; the diagonal only has to hold the stiff eigenvalues.
+    fn stiff_diagonal(&self, _t: f64, _x: &[f64], _held: &[f64], _d: &mut [f64]) -> bool {
+        false
+    }
+}
+
+/// Which scheme integrates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Dormand–Prince 5(4): explicit, for any system.
+    DormandPrince,
+    /// ROS34PW2 (Rang & Angermann 2005), a Rosenbrock-W method of order 3(2), linearly implicit
+    /// in the states [`Switched::stiff_diagonal`] names: for a system that is stiff in a few
+    /// states of its own (the MR damper's Bouc–Wen state). Needs no guards.
+    RosenbrockW,
+}
+
+/// One step of a scheme, its error, and its continuous extension.
+trait Scheme {
+    /// The order of the error estimate's leading term in h (step-size control exponent).
+    const ERROR_ORDER: f64;
+    /// The PI step controller's exponents on this error and the last accepted one.
+    const PI_EXPONENTS: (f64, f64);
+    /// How `solver_stats` names the scheme.
+    const NAME: &'static str;
+    /// One step of size h from (t, y); y_new, the error and the dense output are left inside.
+    fn step<S: Switched>(
+        &mut self,
+        sys: &S,
+        t: f64,
+        y: &[f64],
+        held: &[f64],
+        h: f64,
+        stats: &mut SolverStats,
+    );
+    /// The weighted RMS error of the last step (≤ 1: accepted).
+    fn error_norm(&self, y: &[f64], tol: &Tolerances) -> f64;
+    /// The state at θ ∈ [0, 1] of the last step from `y`.
+    fn dense(&self, y: &[f64], theta: f64, out: &mut [f64]);
+    /// The state at the end of the last step.
+    fn y_new(&self) -> &[f64];
+    /// Whether the next step may reuse f at the end of the last one (nothing changed there).
+    fn set_fsal(&mut self, valid: bool);
 }
 
 /// Error-control settings. The error per step is measured as
@@ -45,6 +98,8 @@ pub struct Tolerances {
     pub fixed_step_s: Option<f64>,
     /// Steps (accepted and rejected) after which the run is refused.
     pub max_steps: usize,
+    /// The scheme.
+    pub method: Method,
 }
 
 /// More switching events than this means a sliding mode (the rule flips faster than any
@@ -59,13 +114,55 @@ pub fn integrate<S: Switched>(
     out_times: &[f64],
     breakpoints: &[f64],
     tol: &Tolerances,
+    sample: impl FnMut(usize, f64, &[f64], &[f64]) -> bool,
+) -> Result<SolverStats> {
+    let n = sys.dim();
+    match tol.method {
+        Method::DormandPrince => run(
+            DormandPrince::new(n),
+            sys,
+            x0,
+            out_times,
+            breakpoints,
+            tol,
+            sample,
+        ),
+        Method::RosenbrockW => {
+            if sys.n_guards() > 0 {
+                return Err(Error::Numerical(
+                    "the Rosenbrock-W scheme does not locate switching events: integrate an unsampled switching rule with Dormand-Prince".into(),
+                ));
+            }
+            run(
+                RosenbrockW::new(n),
+                sys,
+                x0,
+                out_times,
+                breakpoints,
+                tol,
+                sample,
+            )
+        }
+    }
+}
+
+fn run<S: Switched, M: Scheme>(
+    mut st: M,
+    sys: &S,
+    x0: &[f64],
+    out_times: &[f64],
+    breakpoints: &[f64],
+    tol: &Tolerances,
     mut sample: impl FnMut(usize, f64, &[f64], &[f64]) -> bool,
 ) -> Result<SolverStats> {
     let n = sys.dim();
     assert_eq!(x0.len(), n);
     assert_eq!(tol.atol.len(), n);
     let t_end = *out_times.last().expect("at least one output time");
-    let mut stats = SolverStats::default();
+    let mut stats = SolverStats {
+        method: M::NAME,
+        ..SolverStats::default()
+    };
     let mut held = vec![0.0; sys.n_held()];
     let mut t = out_times[0];
     let mut x = x0.to_vec();
@@ -91,14 +188,14 @@ pub fn integrate<S: Switched>(
     stops.sort_by(f64::total_cmp);
     stops.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * t_end.max(1.0));
 
-    let mut st = Stepper::new(n, sys.n_guards());
+    let mut guards = Guards::new(sys.n_guards(), n);
     let mut xi = vec![0.0; n];
     let span = t_end - t;
     let mut h = tol.fixed_step_s.unwrap_or(span * 1e-4);
     let mut err_prev: f64 = 1e-4;
     for &stop in &stops {
         // Integrate to `stop` with the held values frozen, stopping early at guard crossings.
-        st.fsal_valid = false;
+        st.set_fsal(false);
         while t < stop {
             if stats.accepted_steps + stats.rejected_steps >= tol.max_steps {
                 return Err(Error::Refused(format!(
@@ -111,7 +208,9 @@ pub fn integrate<S: Switched>(
             let step = if last { stop - t } else { h };
             st.step(sys, t, &x, &held, step, &mut stats);
             let err = match tol.fixed_step_s {
-                Some(_) => 0.0,
+                // no error control, but a diverged state is still refused below
+                Some(_) if st.y_new().iter().all(|v| v.is_finite()) => 0.0,
+                Some(_) => f64::NAN,
                 None => st.error_norm(&x, tol),
             };
             if !err.is_finite() {
@@ -121,18 +220,18 @@ pub fn integrate<S: Switched>(
             }
             if err > 1.0 {
                 stats.rejected_steps += 1;
-                h = step * (0.9 * err.powf(-0.2)).max(0.2);
+                h = step * (0.9 * err.powf(-1.0 / M::ERROR_ORDER)).max(0.2);
                 if h < 1e-14 * t_end.max(1.0) {
                     return Err(Error::Numerical(format!(
                         "step size underflow at t = {t} s"
                     )));
                 }
-                st.fsal_valid = false;
+                st.set_fsal(false);
                 continue;
             }
             // A guard that changed sign inside the step: shorten the step to just past it.
             let mut t_new = if last { stop } else { t + step };
-            let crossing = st.first_crossing(sys, t, &x, &held, step);
+            let crossing = guards.first_crossing(&st, sys, t, &x, &held, step);
             let event = crossing.is_some();
             if let Some(theta) = crossing {
                 let h_event = theta * step;
@@ -148,7 +247,7 @@ pub fn integrate<S: Switched>(
                 }
                 next_out += 1;
             }
-            x.copy_from_slice(&st.y_new);
+            x.copy_from_slice(st.y_new());
             t = t_new;
             if event {
                 stats.switching_events += 1;
@@ -160,9 +259,9 @@ pub fn integrate<S: Switched>(
                     )));
                 }
                 sys.decide(t, &x, &mut held);
-                st.fsal_valid = false;
+                st.set_fsal(false);
             } else {
-                st.fsal_valid = true;
+                st.set_fsal(true);
                 if tol.fixed_step_s.is_none() {
                     // PI control (Hairer & Wanner II §IV.2, DOPRI5's β = 0.04): remembering
                     // the last accepted error damps the accept/reject cycling at a stability
@@ -170,7 +269,8 @@ pub fn integrate<S: Switched>(
                     let fac = if err == 0.0 {
                         5.0
                     } else {
-                        (0.9 * err.powf(-0.17) * err_prev.powf(0.04)).clamp(0.2, 5.0)
+                        let (alpha, beta) = M::PI_EXPONENTS;
+                        (0.9 * err.powf(-alpha) * err_prev.powf(beta)).clamp(0.2, 5.0)
                     };
                     err_prev = err.max(1e-4);
                     // a step cut short to land on a stop says nothing against the full one:
@@ -203,174 +303,29 @@ pub fn integrate<S: Switched>(
     Ok(stats)
 }
 
-// Dormand–Prince 5(4) tableau.
-const C2: f64 = 1.0 / 5.0;
-const C3: f64 = 3.0 / 10.0;
-const C4: f64 = 4.0 / 5.0;
-const C5: f64 = 8.0 / 9.0;
-const A21: f64 = 1.0 / 5.0;
-const A31: f64 = 3.0 / 40.0;
-const A32: f64 = 9.0 / 40.0;
-const A41: f64 = 44.0 / 45.0;
-const A42: f64 = -56.0 / 15.0;
-const A43: f64 = 32.0 / 9.0;
-const A51: f64 = 19372.0 / 6561.0;
-const A52: f64 = -25360.0 / 2187.0;
-const A53: f64 = 64448.0 / 6561.0;
-const A54: f64 = -212.0 / 729.0;
-const A61: f64 = 9017.0 / 3168.0;
-const A62: f64 = -355.0 / 33.0;
-const A63: f64 = 46732.0 / 5247.0;
-const A64: f64 = 49.0 / 176.0;
-const A65: f64 = -5103.0 / 18656.0;
-const A71: f64 = 35.0 / 384.0;
-const A73: f64 = 500.0 / 1113.0;
-const A74: f64 = 125.0 / 192.0;
-const A75: f64 = -2187.0 / 6784.0;
-const A76: f64 = 11.0 / 84.0;
-const E1: f64 = 71.0 / 57600.0;
-const E3: f64 = -71.0 / 16695.0;
-const E4: f64 = 71.0 / 1920.0;
-const E5: f64 = -17253.0 / 339200.0;
-const E6: f64 = 22.0 / 525.0;
-const E7: f64 = -1.0 / 40.0;
-// Dense output (Hairer's contd5).
-const D1: f64 = -12715105075.0 / 11282082432.0;
-const D3: f64 = 87487479700.0 / 32700410799.0;
-const D4: f64 = -10690763975.0 / 1880347072.0;
-const D5: f64 = 701980252875.0 / 199316789632.0;
-const D6: f64 = -1453857185.0 / 822651844.0;
-const D7: f64 = 69997945.0 / 29380423.0;
-
-struct Stepper {
-    k: [Vec<f64>; 7],
-    tmp: Vec<f64>,
-    y_new: Vec<f64>,
-    err: Vec<f64>,
-    h: f64,
-    fsal_valid: bool,
+/// Guard values at both ends of a step, and the search for the first sign change between.
+struct Guards {
     g0: Vec<f64>,
     g1: Vec<f64>,
+    g: Vec<f64>,
+    probe: Vec<f64>,
 }
 
-impl Stepper {
-    fn new(n: usize, n_guards: usize) -> Self {
-        Stepper {
-            k: std::array::from_fn(|_| vec![0.0; n]),
-            tmp: vec![0.0; n],
-            y_new: vec![0.0; n],
-            err: vec![0.0; n],
-            h: 0.0,
-            fsal_valid: false,
+impl Guards {
+    fn new(n_guards: usize, n: usize) -> Self {
+        Guards {
             g0: vec![0.0; n_guards],
             g1: vec![0.0; n_guards],
-        }
-    }
-
-    /// One step of size h from (t, y); y_new, err and the stages are left for the caller.
-    // The stage sums read seven arrays at the same index; indexing says that most plainly.
-    #[allow(clippy::needless_range_loop)]
-    fn step<S: Switched>(
-        &mut self,
-        sys: &S,
-        t: f64,
-        y: &[f64],
-        held: &[f64],
-        h: f64,
-        stats: &mut SolverStats,
-    ) {
-        let n = y.len();
-        if self.fsal_valid {
-            let (first, rest) = self.k.split_at_mut(1);
-            first[0].copy_from_slice(&rest[5]);
-        } else {
-            sys.rhs(t, y, held, &mut self.k[0]);
-            stats.rhs_evaluations += 1;
-        }
-        // k7 is overwritten below, so a retried step must evaluate k1 afresh; the caller sets
-        // the flag again once a step is accepted.
-        self.fsal_valid = false;
-        let rows: [(f64, &[f64]); 5] = [
-            (C2, &[A21]),
-            (C3, &[A31, A32]),
-            (C4, &[A41, A42, A43]),
-            (C5, &[A51, A52, A53, A54]),
-            (1.0, &[A61, A62, A63, A64, A65]),
-        ];
-        for (s, (c, a)) in rows.iter().enumerate() {
-            // Σ_j a_j k_j summed in j order for every i at once (the same rounding as a sum per
-            // i, but over whole slices: no bounds checks, and it vectorises)
-            let tmp = &mut self.tmp[..n];
-            tmp.fill(0.0);
-            for (aj, kj) in a.iter().zip(&self.k) {
-                for (t, kv) in tmp.iter_mut().zip(&kj[..n]) {
-                    *t += aj * kv;
-                }
-            }
-            for (t, yi) in tmp.iter_mut().zip(&y[..n]) {
-                *t = yi + h * *t;
-            }
-            let (_, rest) = self.k.split_at_mut(s + 1);
-            sys.rhs(t + c * h, &self.tmp, held, &mut rest[0]);
-            stats.rhs_evaluations += 1;
-        }
-        for i in 0..n {
-            self.y_new[i] = y[i]
-                + h * (A71 * self.k[0][i]
-                    + A73 * self.k[2][i]
-                    + A74 * self.k[3][i]
-                    + A75 * self.k[4][i]
-                    + A76 * self.k[5][i]);
-        }
-        let (_, rest) = self.k.split_at_mut(6);
-        sys.rhs(t + h, &self.y_new, held, &mut rest[0]);
-        stats.rhs_evaluations += 1;
-        for i in 0..n {
-            self.err[i] = h
-                * (E1 * self.k[0][i]
-                    + E3 * self.k[2][i]
-                    + E4 * self.k[3][i]
-                    + E5 * self.k[4][i]
-                    + E6 * self.k[5][i]
-                    + E7 * self.k[6][i]);
-        }
-        self.h = h;
-    }
-
-    fn error_norm(&self, y: &[f64], tol: &Tolerances) -> f64 {
-        let n = y.len();
-        let sum: f64 = (0..n)
-            .map(|i| {
-                let sc = tol.atol[i] + tol.rtol * y[i].abs().max(self.y_new[i].abs());
-                (self.err[i] / sc).powi(2)
-            })
-            .sum();
-        (sum / n as f64).sqrt()
-    }
-
-    /// The 4th-order continuous extension at θ ∈ [0, 1] of the last step from `y`.
-    fn dense(&self, y: &[f64], theta: f64, out: &mut [f64]) {
-        let h = self.h;
-        let th1 = 1.0 - theta;
-        for i in 0..y.len() {
-            let r2 = self.y_new[i] - y[i];
-            let r3 = h * self.k[0][i] - r2;
-            let r4 = r2 - h * self.k[6][i] - r3;
-            let r5 = h
-                * (D1 * self.k[0][i]
-                    + D3 * self.k[2][i]
-                    + D4 * self.k[3][i]
-                    + D5 * self.k[4][i]
-                    + D6 * self.k[5][i]
-                    + D7 * self.k[6][i]);
-            out[i] = y[i] + theta * (r2 + th1 * (r3 + theta * (r4 + th1 * r5)));
+            g: vec![0.0; n_guards],
+            probe: vec![0.0; if n_guards > 0 { n } else { 0 }],
         }
     }
 
     /// θ just past the earliest sign change of a guard inside the last step, by bisection on
     /// the dense output to 1e-10 of the step; `None` when no guard changed sign.
-    fn first_crossing<S: Switched>(
+    fn first_crossing<S: Switched, M: Scheme>(
         &mut self,
+        st: &M,
         sys: &S,
         t: f64,
         y: &[f64],
@@ -381,20 +336,18 @@ impl Stepper {
             return None;
         }
         sys.guards(t, y, held, &mut self.g0);
-        sys.guards(t + h, &self.y_new, held, &mut self.g1);
+        sys.guards(t + h, st.y_new(), held, &mut self.g1);
         let changed =
             |g0: &[f64], g1: &[f64]| g0.iter().zip(g1).any(|(a, b)| (*a > 0.0) != (*b > 0.0));
         if !changed(&self.g0, &self.g1) {
             return None;
         }
         let (mut lo, mut hi) = (0.0, 1.0);
-        let mut probe = vec![0.0; y.len()];
-        let mut g = vec![0.0; self.g0.len()];
         while hi - lo > 1e-10 {
             let mid = 0.5 * (lo + hi);
-            self.dense(y, mid, &mut probe);
-            sys.guards(t + mid * h, &probe, held, &mut g);
-            if changed(&self.g0, &g) {
+            st.dense(y, mid, &mut self.probe);
+            sys.guards(t + mid * h, &self.probe, held, &mut self.g);
+            if changed(&self.g0, &self.g) {
                 hi = mid;
             } else {
                 lo = mid;

@@ -24,6 +24,9 @@ pub struct TimeResponse {
 /// What an adaptive run cost.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
 pub struct SolverStats {
+    /// The scheme that integrated (empty for exact stepping).
+    #[serde(skip_serializing_if = "str::is_empty")]
+    pub method: &'static str,
     /// Steps kept.
     pub accepted_steps: usize,
     /// Steps retried smaller.

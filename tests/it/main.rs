@@ -36,3 +36,4 @@ mod time_controlled;
 mod time_exact;
 mod time_golden;
 mod time_linear;
+mod time_stiff;

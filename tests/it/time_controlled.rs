@@ -11,7 +11,7 @@ use ridelab::model::Vehicle;
 use ridelab::time::control::{mr_command, ControllerSpec, SemiActive, SemiActiveRule};
 use ridelab::time::controlled::ControlledVehicle;
 use ridelab::time::mr_damper::BoucWen;
-use ridelab::time::ode::{integrate, Switched, Tolerances};
+use ridelab::time::ode::{integrate, Method, Switched, Tolerances};
 use ridelab::time::{simulate_linear, time_grid, RoadSignal};
 use ridelab::Model;
 
@@ -25,6 +25,7 @@ fn tight(n: usize) -> Tolerances {
         atol: vec![1e-14; n],
         fixed_step_s: None,
         max_steps: 10_000_000,
+        method: Method::DormandPrince,
     }
 }
 
@@ -142,6 +143,7 @@ fn oscillator_error(step: f64) -> f64 {
         atol: vec![1.0; 2],
         fixed_step_s: Some(step),
         max_steps: 1_000_000,
+        method: Method::DormandPrince,
     };
     let times: Vec<f64> = (0..=20).map(|k| k as f64 * 0.1).collect();
     let mut err: f64 = 0.0;
@@ -182,6 +184,7 @@ fn adaptive_steps_meet_the_tolerance() {
         atol: vec![1e-10; 2],
         fixed_step_s: None,
         max_steps: 100_000,
+        method: Method::DormandPrince,
     };
     let stats = integrate(&Oscillator, &[1.0, 0.0], &times, &[], &tol, |_, t, x, _| {
         err = err.max((x[0] - exact(t)).abs());

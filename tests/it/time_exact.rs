@@ -10,7 +10,7 @@ use crate::common::{ok_stdout, scratch_dir};
 use ridelab::lti::discretize::{discretize, Hold};
 use ridelab::time::control::ControllerSpec;
 use ridelab::time::controlled::ControlledVehicle;
-use ridelab::time::ode::Tolerances;
+use ridelab::time::ode::{Method, Tolerances};
 use ridelab::time::scenario::{road_inputs, simulate, RearRoad, Suspension};
 use ridelab::time::{simulate_linear, time_grid, RoadSignal};
 use ridelab::Model;
@@ -137,6 +137,7 @@ fn dp(n: usize) -> Tolerances {
         atol: vec![1e-14; n],
         fixed_step_s: None,
         max_steps: 20_000_000,
+        method: Method::DormandPrince,
     }
 }
 

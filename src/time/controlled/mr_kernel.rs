@@ -117,4 +117,27 @@ impl MrKernel {
         }
         dx[..NP].copy_from_slice(&acc);
     }
+
+    /// The dampers' internal-state Jacobian diagonal (0 for the plant), for the Rosenbrock-W
+    /// scheme.
+    pub(super) fn stiff_diagonal(&self, roads: &[RoadSignal], t: f64, x: &[f64], d: &mut [f64]) {
+        let (mut u, mut rate) = ([0.0; 2], [0.0; 2]);
+        for (j, r) in roads.iter().take(2).enumerate() {
+            (u[j], rate[j]) = r.value_rate(t);
+        }
+        let xp: [f64; NP] = std::array::from_fn(|i| x[i]);
+        let dot = |c: &[f64; NP], e: &[f64; 2]| {
+            c.iter().zip(&xp).map(|(a, b)| a * b).sum::<f64>() + e[0] * u[0] + e[1] * u[1]
+        };
+        d[..NP].fill(0.0);
+        for (k, dm) in self.dampers.iter().enumerate() {
+            let stroke = dot(&dm.c_disp, &dm.d_disp) - u[dm.road];
+            let stroke_rate = dot(&dm.c_vel, &dm.d_vel) - rate[dm.road];
+            let s = NP + 3 * k;
+            let diag =
+                self.model
+                    .internal_diagonal(stroke, stroke_rate, &[x[s], x[s + 1], x[s + 2]]);
+            d[s..s + 3].copy_from_slice(&diag);
+        }
+    }
 }
