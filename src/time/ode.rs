@@ -272,10 +272,15 @@ fn run<S: Switched, M: Scheme>(
                         let (alpha, beta) = M::PI_EXPONENTS;
                         (0.9 * err.powf(-alpha) * err_prev.powf(beta)).clamp(0.2, 5.0)
                     };
-                    err_prev = err.max(1e-4);
                     // a step cut short to land on a stop says nothing against the full one:
-                    // without this a sampled controller restarts from a sliver every sample
-                    h = if last { h.max(step * fac) } else { step * fac };
+                    // without this a sampled controller restarts from a sliver every sample,
+                    // and the sliver's small error would hold the next steps back
+                    if last {
+                        h = h.max(step * fac);
+                    } else {
+                        err_prev = err.max(1e-4);
+                        h = step * fac;
+                    }
                 }
             }
         }

@@ -160,7 +160,7 @@ fn mr_car(freq_hz: f64) -> ControlledVehicle {
 
 #[test]
 fn mr_run_by_rosenbrock_w_is_the_dormand_prince_run() {
-    // 1.5 s at 3 Hz from rest: every output of the W-method at rtol 1e-9 against
+    // 1.5 s at 3 Hz from rest: every output of the W-method at rtol 1e-10 against
     // Dormand–Prince at 1e-11, within 1e-6 of each output's peak (both schemes' errors track
     // their rtol; the margin covers the clipped-optimal command's sensitivity near its switch).
     let cv = mr_car(3.0);
@@ -177,7 +177,7 @@ fn mr_run_by_rosenbrock_w_is_the_dormand_prince_run() {
         )
         .unwrap();
     let w = cv
-        .simulate_integrated(&t, cv.stiff_tolerances(1e-9))
+        .simulate_integrated(&t, cv.stiff_tolerances(1e-10))
         .unwrap();
     assert_eq!(w.stats.method, "rosenbrock-w-ros34pw2");
     assert_eq!(dp.stats.method, "dormand-prince-5(4)");
