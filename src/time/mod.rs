@@ -1,5 +1,6 @@
-//! Time responses: road signals (`road`, random profiles in `random_road`), exact linear simulation (`linear`), an adaptive
-//! Dormand–Prince integrator with switching events (`ode`), the seeds' controlled suspensions
+//! Time responses: road signals (`road`, random profiles in `random_road`), exact linear simulation (`linear`), adaptive
+//! integration with switching events (`ode`: Dormand–Prince, and a Rosenbrock-W scheme for the
+//! MR damper's stiff states), the seeds' controlled suspensions
 //! (`control`, `mr_damper`, `controlled`) and the equivalent transmissibility of nonlinear
 //! designs (`equivalent`). Frequency-domain work lives in `lti` and `analysis`.
 
