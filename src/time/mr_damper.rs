@@ -63,12 +63,21 @@ impl BoucWen {
     /// and internal state `[y, z, u]` (m, m, V). The force is Spencer's F: the force that
     /// resists the stroke, so the damper pushes on the moving end with −F.
     pub fn evaluate(&self, x: f64, xd: f64, state: &[f64; 3], command_v: f64) -> ([f64; 3], f64) {
+        let p = self.point(x, xd, state);
+        let (z, u) = (state[1], state[2]);
+        let zd = -self.gamma * p.rel.abs() * z * p.zn1 - self.beta * p.rel * p.zn + self.a * p.rel;
+        let ud = -self.eta * (u - command_v);
+        let force = p.c1 * p.yd + self.k1 * x;
+        ([p.yd, zd, ud], force)
+    }
+
+    /// What [`BoucWen::evaluate`] and [`BoucWen::internal_diagonal`] both start from.
+    fn point(&self, x: f64, xd: f64, state: &[f64; 3]) -> Point {
         let [y, z, u] = *state;
         let alpha = self.alpha_a + self.alpha_b * u;
         let c0 = self.c0a + self.c0b * u;
         let c1 = self.c1a + self.c1b * u;
         let yd = (alpha * z + c0 * xd + self.k0 * (x - y)) / (c0 + c1);
-        let rel = xd - yd;
         let za = z.abs();
         // n = 2 is the published value; powi keeps that case exact and fast.
         let (zn1, zn) = if self.n == 2.0 {
@@ -76,31 +85,38 @@ impl BoucWen {
         } else {
             (za.powf(self.n - 1.0), za.powf(self.n))
         };
-        let zd = -self.gamma * rel.abs() * z * zn1 - self.beta * rel * zn + self.a * rel;
-        let ud = -self.eta * (u - command_v);
-        let force = c1 * yd + self.k1 * x;
-        ([yd, zd, ud], force)
+        Point {
+            alpha,
+            c0,
+            c1,
+            yd,
+            rel: xd - yd,
+            za,
+            zn1,
+            zn,
+        }
     }
 
     /// The diagonal of the internal state's Jacobian, [∂ẏ/∂y, ∂ż/∂z, ∂u̇/∂u], at the same
     /// arguments as [`BoucWen::evaluate`]: ∂ż/∂z holds the stiffness (≈ −2(γ+β)|ẋ − ẏ||z| once z
     /// saturates, 10⁴ s⁻¹ and more on a rough road), including z's pull on ẏ.
     pub fn internal_diagonal(&self, x: f64, xd: f64, state: &[f64; 3]) -> [f64; 3] {
-        let [y, z, u] = *state;
-        let alpha = self.alpha_a + self.alpha_b * u;
-        let c0 = self.c0a + self.c0b * u;
-        let c1 = self.c1a + self.c1b * u;
-        let yd = (alpha * z + c0 * xd + self.k0 * (x - y)) / (c0 + c1);
-        let rel = xd - yd;
-        let za = z.abs();
-        let (zn1, zn, dzn1) = if self.n == 2.0 {
-            (za, za * za, 1.0)
+        let z = state[1];
+        let Point {
+            alpha,
+            c0,
+            c1,
+            rel,
+            za,
+            zn1,
+            zn,
+            ..
+        } = self.point(x, xd, state);
+        // d|z|^(n−1)/d|z|
+        let dzn1 = if self.n == 2.0 {
+            1.0
         } else {
-            (
-                za.powf(self.n - 1.0),
-                za.powf(self.n),
-                (self.n - 1.0) * za.powf(self.n - 2.0),
-            )
+            (self.n - 1.0) * za.powf(self.n - 2.0)
         };
         // ż = −γ|r| z|z|^(n−1) − β r |z|^n + A r, r = ẋ − ẏ(z)
         let dzd_dz_direct = -self.gamma * rel.abs() * (zn1 + za * dzn1)
@@ -124,4 +140,16 @@ impl BoucWen {
             0.0
         }
     }
+}
+
+/// The damping, the internal rate ẏ and the powers of |z| at one state.
+struct Point {
+    alpha: f64,
+    c0: f64,
+    c1: f64,
+    yd: f64,
+    rel: f64,
+    za: f64,
+    zn1: f64,
+    zn: f64,
 }

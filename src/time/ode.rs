@@ -76,8 +76,8 @@ trait Scheme {
         h: f64,
         stats: &mut SolverStats,
     );
-    /// The weighted RMS error of the last step (≤ 1: accepted).
-    fn error_norm(&self, y: &[f64], tol: &Tolerances) -> f64;
+    /// The error estimate of the last step, per state.
+    fn error(&self) -> &[f64];
     /// The state at θ ∈ [0, 1] of the last step from `y`.
     fn dense(&self, y: &[f64], theta: f64, out: &mut [f64]);
     /// The state at the end of the last step.
@@ -211,7 +211,7 @@ fn run<S: Switched, M: Scheme>(
                 // no error control, but a diverged state is still refused below
                 Some(_) if st.y_new().iter().all(|v| v.is_finite()) => 0.0,
                 Some(_) => f64::NAN,
-                None => st.error_norm(&x, tol),
+                None => weighted_rms(st.error(), &x, st.y_new(), tol),
             };
             if !err.is_finite() {
                 return Err(Error::Numerical(format!(
@@ -306,6 +306,21 @@ fn run<S: Switched, M: Scheme>(
         next_out += 1;
     }
     Ok(stats)
+}
+
+/// A step's error as `sqrt(mean((err_i / (atol_i + rtol·max(|y_i|, |y_new_i|)))²))` (≤ 1:
+/// accepted).
+fn weighted_rms(err: &[f64], y: &[f64], y_new: &[f64], tol: &Tolerances) -> f64 {
+    let sum: f64 = err
+        .iter()
+        .zip(y.iter().zip(y_new))
+        .zip(&tol.atol)
+        .map(|((e, (a, b)), atol)| {
+            let sc = atol + tol.rtol * a.abs().max(b.abs());
+            (e / sc).powi(2)
+        })
+        .sum();
+    (sum / y.len() as f64).sqrt()
 }
 
 /// Guard values at both ends of a step, and the search for the first sign change between.

@@ -1,7 +1,7 @@
 //! Dormand–Prince 5(4) (Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.4–5): the explicit scheme
 //! for everything that is not stiff. The step loop it runs in is `time::ode::integrate`.
 
-use super::{Scheme, Switched, Tolerances};
+use super::{Scheme, Switched};
 use crate::time::response::SolverStats;
 
 // Dormand–Prince 5(4) tableau.
@@ -142,15 +142,8 @@ impl Scheme for DormandPrince {
         self.h = h;
     }
 
-    fn error_norm(&self, y: &[f64], tol: &Tolerances) -> f64 {
-        let n = y.len();
-        let sum: f64 = (0..n)
-            .map(|i| {
-                let sc = tol.atol[i] + tol.rtol * y[i].abs().max(self.y_new[i].abs());
-                (self.err[i] / sc).powi(2)
-            })
-            .sum();
-        (sum / n as f64).sqrt()
+    fn error(&self) -> &[f64] {
+        &self.err
     }
 
     /// The 4th-order continuous extension at θ ∈ [0, 1] of the last step from `y`.

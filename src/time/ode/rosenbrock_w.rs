@@ -7,7 +7,7 @@
 //! explicitly (their stability is that of an explicit 4-stage scheme, ample for a vehicle's
 //! modes at the ≤ 1 ms steps a sampled controller imposes). The step loop is `time::ode`.
 
-use super::{Scheme, Switched, Tolerances};
+use super::{Scheme, Switched};
 use crate::time::response::SolverStats;
 
 const GAMMA: f64 = 0.435_866_521_508_459;
@@ -172,15 +172,8 @@ impl Scheme for RosenbrockW {
         self.h = h;
     }
 
-    fn error_norm(&self, y: &[f64], tol: &Tolerances) -> f64 {
-        let n = y.len();
-        let sum: f64 = (0..n)
-            .map(|i| {
-                let sc = tol.atol[i] + tol.rtol * y[i].abs().max(self.y_new[i].abs());
-                (self.err[i] / sc).powi(2)
-            })
-            .sum();
-        (sum / n as f64).sqrt()
+    fn error(&self) -> &[f64] {
+        &self.err
     }
 
     /// The cubic Hermite interpolant through (y, f0) and (y_new, f1): third order, as the step.
