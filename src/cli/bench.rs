@@ -11,8 +11,9 @@ use serde_json::json;
 
 use ridelab::report::render_coupling_report;
 use ridelab::studies::workloads::{
-    half_car_sweep, half_car_system, iso60_export, iso60_workload, linear_grid, quarter_car_system,
-    random800_system, simulate_workload, system_json, time_sweep, ResponseWorkload, SimulateRoute,
+    half_car_sweep, half_car_system, iso60_export, iso60_workload, linear_grid,
+    mr_equivalent_workload, quarter_car_system, random800_system, simulate_workload, system_json,
+    time_sweep, ResponseWorkload, SimulateRoute,
 };
 use ridelab::{Error, Model, Result};
 
@@ -175,6 +176,30 @@ pub fn run(a: Args) -> Result<()> {
             median_s,
             per_s: 60_001.0 / median_s,
             per: "samples",
+            runs: a.repeats,
+            note,
+        });
+    }
+    for (name, stiff_scheme) in [
+        ("halfcar_equivalent_mr_21", true),
+        ("halfcar_equivalent_mr_21_dopri5", false),
+    ] {
+        if !wanted(name) {
+            continue;
+        }
+        eprintln!("bench: {name} ...");
+        let (median_s, note) = time(a.repeats, || {
+            let s = mr_equivalent_workload(stiff_scheme)?;
+            Ok(format!(
+                "21 harmonic tests of the MR car by {} (rtol {:.0e}): {} steps, {} right-hand sides",
+                s.method, s.rtol, s.accepted_steps, s.rhs_evaluations
+            ))
+        })?;
+        results.push(Timing {
+            name,
+            median_s,
+            per_s: 21.0 / median_s,
+            per: "frequencies",
             runs: a.repeats,
             note,
         });

@@ -236,6 +236,28 @@ pub fn iso60_workload(controller: Option<&str>) -> Result<usize> {
     Ok(bytes)
 }
 
+/// `halfcar_equivalent_mr_21*`: the Zhang report's MR harmonic tests (21 frequencies, 3
+/// outputs, settled to 1e-3), by the Rosenbrock-W scheme (`stiff_scheme`) or by Dormand–Prince,
+/// the baseline timed in the same run; returns what the integrator did.
+pub fn mr_equivalent_workload(
+    stiff_scheme: bool,
+) -> Result<crate::time::equivalent::HarmonicSolver> {
+    use crate::time::equivalent::{equivalent_transmissibility, HarmonicTest};
+    let eq = equivalent_transmissibility(
+        &Model::zhang2016(),
+        &crate::time::scenario::Suspension::Controller(crate::studies::paper_runs::semi_decoupled()),
+        &["body_disp", "rear_body_disp", "front_travel"],
+        &crate::report::time_domain::equivalent_grid_hz(),
+        &HarmonicTest {
+            stiff_scheme,
+            ..HarmonicTest::default()
+        },
+    )?;
+    eq.solver.ok_or_else(|| {
+        crate::error::Error::Numerical("the MR harmonic tests were not integrated".into())
+    })
+}
+
 /// What `benches/scipy_time.py` needs to do the 60 s workloads itself: the coupled car with the
 /// 8 outputs, the road's spectrum and FFT grid, and for the sampled skyhook the actuated plant
 /// (road inputs, then one actuator per corner) with its 8 outputs and 4 velocity sensors.
