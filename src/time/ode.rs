@@ -226,7 +226,8 @@ fn run<S: Switched, M: Scheme>(
                         "step size underflow at t = {t} s"
                     )));
                 }
-                st.set_fsal(false);
+                // a retry starts where the rejected step did: each scheme keeps what it still
+                // holds of that start (the W-method its f(t, y); Dormand–Prince nothing)
                 continue;
             }
             // A guard that changed sign inside the step: shorten the step to just past it.
