@@ -20,9 +20,10 @@ use crate::channel::Channel;
 use crate::channel::Label;
 use crate::error::{Error, Result};
 use crate::lti::eigen::Eigen;
+use crate::lti::freqresp::PreparedResponse;
 use crate::lti::lyapunov::lyapunov;
 use crate::lti::scaling::coordinates_for_stiff;
-use crate::lti::{freqresp, StateSpace};
+use crate::lti::StateSpace;
 use crate::model::multibody::TrackLayout;
 use crate::model::RoadSite;
 use crate::second_order::all_finite;
@@ -805,30 +806,35 @@ fn comfort(weights: &[(&str, Weighting)], values: &[f64]) -> Option<Comfort> {
 
 /// |Σ_j H_ij e^(−jωτ_j)|² (one track) or Σ_j |H_ij|² (independent) for every output, at each f.
 fn transfer_power(
-    sys: &StateSpace,
+    resp: &PreparedResponse,
     exc: &RoadExcitation,
     freq_hz: &[f64],
 ) -> Result<Vec<Vec<f64>>> {
-    let fr = freqresp(sys, freq_hz)?;
+    let sys = resp.system();
+    let values = resp.values(freq_hz)?;
     let delays = exc.delays_s(sys.inputs.len());
     let (ny, nu) = (sys.outputs.len(), sys.inputs.len());
+    let at = |k: usize, i: usize, j: usize| values[(k * ny + i) * nu + j];
     let mut out = vec![vec![0.0; freq_hz.len()]; ny];
+    let mut phasor = vec![c64::new(1.0, 0.0); nu];
     for (k, &f) in freq_hz.iter().enumerate() {
         let w = std::f64::consts::TAU * f;
+        // the delays' phasors are the same for every output
+        for (p, &tau) in phasor.iter_mut().zip(&delays) {
+            *p = c64::from_polar(1.0, -w * tau);
+        }
         for (i, row) in out.iter_mut().enumerate() {
             row[k] = match exc.tracks {
                 Tracks::OneTrack => (0..nu)
-                    .map(|j| fr.at(k, i, j) * c64::from_polar(1.0, -w * delays[j]))
+                    .map(|j| at(k, i, j) * phasor[j])
                     .sum::<c64>()
                     .norm_sqr(),
-                Tracks::Independent => (0..nu).map(|j| fr.at(k, i, j).norm_sqr()).sum(),
+                Tracks::Independent => (0..nu).map(|j| at(k, i, j).norm_sqr()).sum(),
                 Tracks::TwoTracks(t) => {
                     // |Σ_L|² + |Σ_R|² + 2ρ Re(Σ_L conj Σ_R), Σ_side = Σ H_ij e^(−jωτ_j), written
                     let (mut left, mut right) = (c64::new(0.0, 0.0), c64::new(0.0, 0.0));
-                    for (j, (&tau, &on_right)) in
-                        delays.iter().zip(t.on_right()).enumerate().take(nu)
-                    {
-                        let h = fr.at(k, i, j) * c64::from_polar(1.0, -w * tau);
+                    for (j, &on_right) in t.on_right().iter().enumerate().take(nu) {
+                        let h = at(k, i, j) * phasor[j];
                         if on_right {
                             right += h;
                         } else {
@@ -852,7 +858,7 @@ pub fn output_psd(
     exc: &RoadExcitation,
     freq_hz: &[f64],
 ) -> Result<Vec<Vec<f64>>> {
-    let t = transfer_power(sys, exc, freq_hz)?;
+    let t = transfer_power(&PreparedResponse::new(sys)?, exc, freq_hz)?;
     Ok(t.into_iter()
         .map(|row| {
             row.iter()
@@ -966,7 +972,10 @@ pub fn rms_spectral(
     // measured ratio is snapped to an even exponent (1e-3 f_lo is low enough for the O(f/f_lo)
     // correction and high enough that H is not rounding noise on a stiff model)
     let (fa, fb) = (1e-3 * f_lo, 2e-3 * f_lo);
-    let near0 = transfer_power(sys, exc, &[fa, fb])?;
+    // The slopes and the cancellation probes judge exact zeros: the reference path keeps them.
+    // The integrand, thousands of frequencies of outputs that do not cancel, takes the fast one.
+    let exact = PreparedResponse::new(sys)?;
+    let near0 = transfer_power(&exact, exc, &[fa, fb])?;
     let weights = comfort_channels(sys);
     let filters: Vec<StateSpace> = weights
         .iter()
@@ -977,6 +986,11 @@ pub fn rms_spectral(
             )
         })
         .collect();
+    let filter_responses: Vec<PreparedResponse> = filters
+        .iter()
+        .map(PreparedResponse::hessenberg)
+        .collect::<Result<_>>()?;
+    let resp = PreparedResponse::hessenberg(sys)?;
     // An output the inputs cancel in exactly (roll of a symmetric car on one road under both
     // tracks) is rounding noise that no relative tolerance can integrate: where its coherent
     // power is below 1e-20 of the incoherent one (1e-10 in amplitude; H itself is good to about
@@ -986,9 +1000,9 @@ pub fn rms_spectral(
         let probe: Vec<f64> = (0..40)
             .map(|k| 0.1 * f_lo * (100.0 * f_hi / f_lo).powf(k as f64 / 39.0))
             .collect();
-        let coh = transfer_power(sys, exc, &probe)?;
+        let coh = transfer_power(&exact, exc, &probe)?;
         let inc = transfer_power(
-            sys,
+            &exact,
             &RoadExcitation {
                 tracks: Tracks::Independent,
                 ..*exc
@@ -1040,7 +1054,7 @@ pub fn rms_spectral(
         .collect::<Result<_>>()?;
     let n_comp = finite.len() + filters.len();
     let integrand_on = |exc: &RoadExcitation, fs: &[f64]| -> Result<Vec<Vec<f64>>> {
-        let t = transfer_power(sys, exc, fs)?;
+        let t = transfer_power(&resp, exc, fs)?;
         let g: Vec<f64> = fs
             .iter()
             .map(|&f| exc.road.temporal_psd(f, exc.speed_m_s))
@@ -1049,16 +1063,16 @@ pub fn rms_spectral(
             .iter()
             .map(|&i| t[i].iter().zip(&g).map(|(a, b)| a * b).collect())
             .collect();
-        for (f, &src) in filters.iter().zip(&filter_index) {
+        for (f, &src) in filter_responses.iter().zip(&filter_index) {
             if cancelled[src] {
                 // weighted rounding noise is still noise: exactly 0, as its source
                 out.push(vec![0.0; fs.len()]);
                 continue;
             }
-            let wf = freqresp(f, fs)?;
+            let wf = f.values(fs)?;
             out.push(
                 (0..fs.len())
-                    .map(|k| t[src][k] * g[k] * wf.at(k, 0, 0).norm_sqr())
+                    .map(|k| t[src][k] * g[k] * wf[k].norm_sqr())
                     .collect(),
             );
         }

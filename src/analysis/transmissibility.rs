@@ -1,12 +1,13 @@
 //! Transmissibility and harmonic RMS as Zhang et al. 2016 §5.2 define them, and resonance peaks
 //! located to a tolerance rather than to the grid spacing. The raw complex responses come from
-//! `lti::freqresp`.
+//! `lti::freqresp::PreparedResponse` (the reference LU path, prepared once per channel).
 
 use crate::channel::{Input, Output};
 use serde::Serialize;
 
 use crate::error::{Error, Result};
-use crate::lti::{freqresp, StateSpace};
+use crate::lti::freqresp::PreparedResponse;
+use crate::lti::StateSpace;
 
 /// |H(j2πf)| of one channel at the given frequencies.
 pub fn magnitude(
@@ -15,9 +16,8 @@ pub fn magnitude(
     Input(input): Input,
     freq_hz: &[f64],
 ) -> Result<Vec<f64>> {
-    let one = sys.select(&[input], &[output])?;
-    let fr = freqresp(&one, freq_hz)?;
-    Ok((0..freq_hz.len()).map(|k| fr.at(k, 0, 0).norm()).collect())
+    let one = PreparedResponse::new(&sys.select(&[input], &[output])?)?;
+    Ok(one.values(freq_hz)?.iter().map(|h| h.norm()).collect())
 }
 
 /// RMS of a steady harmonic response to an input of amplitude `amplitude`: |H|·X/√2.
@@ -74,12 +74,9 @@ pub fn refined_peak(
             "a peak search needs an increasing grid of at least 2 points",
         ));
     }
-    let one = sys.select(&[input], &[output])?;
-    let mag = |f: f64| -> Result<f64> { Ok(freqresp(&one, &[f])?.at(0, 0, 0).norm()) };
-    let values: Vec<f64> = {
-        let fr = freqresp(&one, freq_hz)?;
-        (0..freq_hz.len()).map(|k| fr.at(k, 0, 0).norm()).collect()
-    };
+    let one = PreparedResponse::new(&sys.select(&[input], &[output])?)?;
+    let mag = |f: f64| -> Result<f64> { Ok(one.values(&[f])?[0].norm()) };
+    let values: Vec<f64> = one.values(freq_hz)?.iter().map(|h| h.norm()).collect();
     let k = values
         .iter()
         .enumerate()

@@ -229,60 +229,178 @@ pub fn refuse_poles_on_grid(sys: &StateSpace, freq_hz: &[f64]) -> Result<()> {
 /// # Ok::<(), ridelab::Error>(())
 /// ```
 pub fn freqresp(sys: &StateSpace, freq_hz: &[f64]) -> Result<FrequencyResponse> {
-    // H is the same in any coordinates; a stiff model is evaluated in the well-scaled ones.
-    let scaled = crate::lti::scaling::coordinates_for_stiff(sys).map(|s| s.apply(sys));
-    let sys = scaled.as_ref().unwrap_or(sys);
-    let n = sys.n_states();
-    let (ny, nu) = (sys.outputs.len(), sys.inputs.len());
-    let poles = sys.poles()?;
-    let pole_tol = pole_tolerance(sys);
-    let b = Mat::<c64>::from_fn(n, nu, |i, j| c64::new(sys.b[(i, j)], 0.0));
-    let c = Mat::<c64>::from_fn(ny, n, |i, j| c64::new(sys.c[(i, j)], 0.0));
+    PreparedResponse::new(sys)?.response(freq_hz)
+}
 
-    let mut values = Vec::with_capacity(freq_hz.len() * ny * nu);
-    let mut max_relative_residual: f64 = 0.0;
-    for &f in freq_hz {
-        let w = 2.0 * std::f64::consts::PI * f;
-        let s = c64::new(0.0, w);
-        if let Some(p) = pole_near(&poles, f, pole_tol) {
-            return Err(Error::PoleOnGrid {
-                freq_hz: f,
-                pole_re: p.re,
-                pole_im: p.im,
-            });
+/// The reference path prepared once for many small grids (an adaptive quadrature's 15-point
+/// panels, a peak search's single frequencies): the well-scaled coordinates, the poles and the
+/// complex B and C are computed once, then each grid costs its LU solves. The same arithmetic
+/// as [`freqresp`], so the same numbers bit for bit, exact zeros included (a channel a design
+/// cuts off is 0, not rounding noise, which a Hessenberg or modal basis would mix in).
+/// [`PreparedResponse::hessenberg`] evaluates by the fast Hessenberg path instead (about 4×
+/// cheaper per frequency for a half car, good to about 1e-13 relative, no exact zeros).
+#[derive(Debug, Clone)]
+pub struct PreparedResponse {
+    sys: StateSpace,
+    poles: Vec<c64>,
+    pole_tol: f64,
+    b: Mat<c64>,
+    c: Mat<c64>,
+    fast: Option<crate::lti::fast_freqresp::ResponsePlan>,
+}
+
+impl PreparedResponse {
+    /// Scales `sys` ([`crate::lti::scaling::coordinates_for_stiff`]) and finds its poles.
+    pub fn new(sys: &StateSpace) -> Result<PreparedResponse> {
+        // H is the same in any coordinates; a stiff model is evaluated in the well-scaled ones.
+        let sys = match crate::lti::scaling::coordinates_for_stiff(sys) {
+            Some(s) => s.apply(sys),
+            None => sys.clone(),
+        };
+        let n = sys.n_states();
+        let (ny, nu) = (sys.outputs.len(), sys.inputs.len());
+        Ok(PreparedResponse {
+            poles: sys.poles()?,
+            pole_tol: pole_tolerance(&sys),
+            b: Mat::<c64>::from_fn(n, nu, |i, j| c64::new(sys.b[(i, j)], 0.0)),
+            c: Mat::<c64>::from_fn(ny, n, |i, j| c64::new(sys.c[(i, j)], 0.0)),
+            sys,
+            fast: None,
+        })
+    }
+
+    /// Scales `sys` and reduces it to Hessenberg form: [`PreparedResponse::values`] then takes
+    /// the fast path (one thread), which the tests hold to the reference.
+    pub fn hessenberg(sys: &StateSpace) -> Result<PreparedResponse> {
+        use crate::lti::fast_freqresp::{ResponsePath, ResponsePlan};
+        let mut prepared = PreparedResponse::new(sys)?;
+        prepared.fast = Some(ResponsePlan::new(
+            &prepared.sys,
+            ResponsePath::Hessenberg,
+            0,
+        )?);
+        Ok(prepared)
+    }
+
+    /// The system as evaluated (its channels are the original's).
+    pub fn system(&self) -> &StateSpace {
+        &self.sys
+    }
+
+    /// The reference response on `freq_hz` with its residual evidence ([`freqresp`]).
+    pub fn response(&self, freq_hz: &[f64]) -> Result<FrequencyResponse> {
+        let mut values = Vec::with_capacity(freq_hz.len() * self.b.ncols() * self.c.nrows());
+        let max_relative_residual = self.solve(freq_hz, true, &mut values)?;
+        Ok(FrequencyResponse {
+            freq_hz: freq_hz.to_vec(),
+            inputs: self.sys.inputs.clone(),
+            outputs: self.sys.outputs.clone(),
+            accuracy: ResponseAccuracy {
+                path: ResponsePath::Lu,
+                max_relative_residual,
+                eigenvector_condition: None,
+                min_relative_pivot: None,
+            },
+            values,
+        })
+    }
+
+    /// H on `freq_hz`, row-major `[frequency][output][input]`, without the residuals (on the
+    /// Hessenberg path if prepared so, else the reference's).
+    pub fn values(&self, freq_hz: &[f64]) -> Result<Vec<c64>> {
+        let m = self.b.ncols() * self.c.nrows();
+        if let Some(plan) = &self.fast {
+            let mut out = vec![c64::new(0.0, 0.0); freq_hz.len() * m];
+            let threads = crate::lti::fast_freqresp::Threads::Single;
+            plan.evaluate_into(&self.sys, freq_hz, &mut out, threads)?;
+            return Ok(out);
         }
-        let z = Mat::<c64>::from_fn(n, n, |i, j| {
-            let diag = if i == j { s } else { c64::new(0.0, 0.0) };
-            diag - c64::new(sys.a[(i, j)], 0.0)
-        });
-        let x = z.partial_piv_lu().solve(&b);
-        let res = (&z * &x - &b).norm_max()
-            / (z.norm_max() * x.norm_max() + b.norm_max()).max(f64::MIN_POSITIVE);
-        max_relative_residual = max_relative_residual.max(res);
-        let h = &c * &x;
-        for i in 0..ny {
-            for j in 0..nu {
-                let v = h[(i, j)] + sys.d[(i, j)] + s * sys.e[(i, j)];
-                if !(v.re.is_finite() && v.im.is_finite()) {
-                    return Err(Error::Numerical(format!(
-                        "non-finite response at {f} Hz from {} to {}",
-                        sys.inputs[j].name, sys.outputs[i].name
-                    )));
+        let mut values = Vec::with_capacity(freq_hz.len() * m);
+        self.solve(freq_hz, false, &mut values)?;
+        Ok(values)
+    }
+
+    /// One complex LU per frequency into `values`; the largest relative residual if asked.
+    /// The factors, permutation and solution live in buffers reused across frequencies (faer's
+    /// in-place LU and solve, the kernels `partial_piv_lu` calls, without its per-call copies).
+    fn solve(&self, freq_hz: &[f64], residual: bool, values: &mut Vec<c64>) -> Result<f64> {
+        use faer::linalg::lu::partial_pivoting::{factor, solve};
+        let (sys, b, c) = (&self.sys, &self.b, &self.c);
+        let n = sys.n_states();
+        let (ny, nu) = (sys.outputs.len(), sys.inputs.len());
+        let par = faer::Par::Seq;
+        let mut lu = Mat::<c64>::zeros(n, n);
+        let mut z = Mat::<c64>::zeros(n, n);
+        let mut x = Mat::<c64>::zeros(n, nu);
+        let mut h = Mat::<c64>::zeros(ny, nu);
+        let (mut fwd, mut bwd) = (vec![0usize; n], vec![0usize; n]);
+        let mut mem = faer::dyn_stack::MemBuffer::new(
+            factor::lu_in_place_scratch::<usize, c64>(n, n, par, Default::default())
+                .or(solve::solve_in_place_scratch::<usize, c64>(n, nu, par)),
+        );
+        let mut max_relative_residual: f64 = 0.0;
+        for &f in freq_hz {
+            let w = 2.0 * std::f64::consts::PI * f;
+            let s = c64::new(0.0, w);
+            if let Some(p) = pole_near(&self.poles, f, self.pole_tol) {
+                return Err(Error::PoleOnGrid {
+                    freq_hz: f,
+                    pole_re: p.re,
+                    pole_im: p.im,
+                });
+            }
+            for j in 0..n {
+                for i in 0..n {
+                    let diag = if i == j { s } else { c64::new(0.0, 0.0) };
+                    z[(i, j)] = diag - c64::new(sys.a[(i, j)], 0.0);
                 }
-                values.push(v);
+            }
+            lu.copy_from(&z);
+            let (_, perm) = factor::lu_in_place(
+                lu.as_mut(),
+                &mut fwd,
+                &mut bwd,
+                par,
+                faer::dyn_stack::MemStack::new(&mut mem),
+                Default::default(),
+            );
+            x.copy_from(b);
+            // the unit-lower solve reads below the diagonal, the upper one on and above it
+            solve::solve_in_place_with_conj(
+                lu.as_ref(),
+                lu.as_ref(),
+                perm,
+                faer::Conj::No,
+                x.as_mut(),
+                par,
+                faer::dyn_stack::MemStack::new(&mut mem),
+            );
+            if residual {
+                let res = (&z * &x - b).norm_max()
+                    / (z.norm_max() * x.norm_max() + b.norm_max()).max(f64::MIN_POSITIVE);
+                max_relative_residual = max_relative_residual.max(res);
+            }
+            faer::linalg::matmul::matmul(
+                h.as_mut(),
+                faer::Accum::Replace,
+                c.as_ref(),
+                x.as_ref(),
+                c64::new(1.0, 0.0),
+                par,
+            );
+            for i in 0..ny {
+                for j in 0..nu {
+                    let v = h[(i, j)] + sys.d[(i, j)] + s * sys.e[(i, j)];
+                    if !(v.re.is_finite() && v.im.is_finite()) {
+                        return Err(Error::Numerical(format!(
+                            "non-finite response at {f} Hz from {} to {}",
+                            sys.inputs[j].name, sys.outputs[i].name
+                        )));
+                    }
+                    values.push(v);
+                }
             }
         }
+        Ok(max_relative_residual)
     }
-    Ok(FrequencyResponse {
-        freq_hz: freq_hz.to_vec(),
-        inputs: sys.inputs.clone(),
-        outputs: sys.outputs.clone(),
-        accuracy: ResponseAccuracy {
-            path: ResponsePath::Lu,
-            max_relative_residual,
-            eigenvector_condition: None,
-            min_relative_pivot: None,
-        },
-        values,
-    })
 }

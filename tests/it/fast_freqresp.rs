@@ -11,6 +11,7 @@
 
 use faer::prelude::*;
 use faer::{c64, Mat};
+use ridelab::lti::freqresp::PreparedResponse;
 use ridelab::lti::random_system::random_stable;
 use ridelab::lti::{
     freqresp, freqresp_with, FrequencyResponse, ResponsePath, ResponsePlan, StateSpace,
@@ -272,5 +273,67 @@ fn conjugate_symmetry_and_dc_gain_hold_on_the_fast_paths() {
                 assert!((got - c64::new(dc, 0.0)).norm() <= 1e-12 * (1.0 + dc.abs()));
             }
         }
+    }
+}
+
+#[test]
+fn prepared_responses_equal_a_plain_lu_per_frequency_and_the_fast_path() {
+    // `PreparedResponse` (what the RMS quadrature and the peak searches call thousands of
+    // times) runs faer's in-place LU and solve on reused buffers: the kernels `partial_piv_lu`
+    // runs, so the bits must be the same as one plain LU per frequency. Reports rely on that:
+    // a channel a design cuts off (the ideal decoupled rear) stays exactly 0. Its Hessenberg
+    // variant is held to the reference by the same 1e-9 of the row's largest |H| as above.
+    let f = grid(0.0, 20.0, 201);
+    for (file, model) in data_models() {
+        for design in model.design_names() {
+            let sys = model.state_space(Some(design)).unwrap();
+            let prepared = PreparedResponse::new(&sys).unwrap();
+            let s = prepared.system();
+            let (n, ny, nu) = (s.n_states(), s.outputs().len(), s.inputs().len());
+            let exact = prepared.values(&f).unwrap();
+            let fast = PreparedResponse::hessenberg(&sys)
+                .unwrap()
+                .values(&f)
+                .unwrap();
+            let b = Mat::<c64>::from_fn(n, nu, |i, j| c64::new(s.b()[(i, j)], 0.0));
+            let c = Mat::<c64>::from_fn(ny, n, |i, j| c64::new(s.c()[(i, j)], 0.0));
+            for (k, &fk) in f.iter().enumerate() {
+                let w = c64::new(0.0, std::f64::consts::TAU * fk);
+                let z = Mat::<c64>::from_fn(n, n, |i, j| {
+                    (if i == j { w } else { c64::new(0.0, 0.0) }) - c64::new(s.a()[(i, j)], 0.0)
+                });
+                let h = &c * z.partial_piv_lu().solve(&b);
+                for i in 0..ny {
+                    for j in 0..nu {
+                        let want = h[(i, j)] + s.d()[(i, j)] + w * s.e()[(i, j)];
+                        let got = exact[(k * ny + i) * nu + j];
+                        assert_eq!(
+                            (got.re.to_bits(), got.im.to_bits()),
+                            (want.re.to_bits(), want.im.to_bits()),
+                            "{file} {design} at {fk} Hz, ({i}, {j})"
+                        );
+                    }
+                }
+            }
+            for i in 0..ny {
+                let scale = (0..f.len() * nu)
+                    .map(|kj| exact[(kj / nu * ny + i) * nu + kj % nu].norm())
+                    .fold(0.0, f64::max)
+                    .max(1e-300);
+                for kj in 0..f.len() * nu {
+                    let at = (kj / nu * ny + i) * nu + kj % nu;
+                    let err = (fast[at] - exact[at]).norm() / scale;
+                    assert!(err <= 1e-9, "{file} {design} output {i}: {err:e}");
+                }
+            }
+        }
+    }
+    let undamped = resonator(5.0, 0.0);
+    for prepared in [
+        PreparedResponse::new(&undamped).unwrap(),
+        PreparedResponse::hessenberg(&undamped).unwrap(),
+    ] {
+        let err = prepared.values(&[4.0, 5.0]).unwrap_err().to_string();
+        assert!(err.contains("5 Hz") || err.contains("pole"), "{err}");
     }
 }
