@@ -310,15 +310,14 @@ impl ControlledVehicle {
         mut internal_rate: Option<&mut [f64]>,
     ) {
         let np = self.n_plant();
-        for (k, el) in self.elements.iter().enumerate() {
-            let vw = el.wheel_vel.read(&x[..np], u);
-            // the MR law senses the wheel only (the integrator's inner loop: read what is used)
-            let vb = match self.law {
-                Law::Mr { .. } if extra.is_none() => 0.0,
-                _ => el.body_vel.read(&x[..np], u),
-            };
-            match &self.law {
-                Law::SemiActive(s) => {
+        let xp = &x[..np];
+        // One loop per law, not a match per element: with the match inside the loop the
+        // compiler hoisted the hybrid law's products out of it whatever the law, multiplying
+        // another variant's bytes, subnormal as often as not (half of an active run's time).
+        match &self.law {
+            Law::SemiActive(s) => {
+                for (k, el) in self.elements.iter().enumerate() {
+                    let (vb, vw) = (el.body_vel.read(xp, u), el.wheel_vel.read(xp, u));
                     let c = s.coefficient(vb, vw, held[k] > 0.5);
                     let f = -c * (vb - vw);
                     force[k] = f;
@@ -326,33 +325,43 @@ impl ControlledVehicle {
                         e.extend([f, c, f * (vb - vw)]);
                     }
                 }
-                Law::ActiveSkyhook(c_sky) => {
+            }
+            Law::ActiveSkyhook(c_sky) => {
+                for (k, el) in self.elements.iter().enumerate() {
+                    let vb = el.body_vel.read(xp, u);
                     let f = -c_sky * vb;
                     force[k] = f;
                     if let Some(e) = extra.as_deref_mut() {
-                        e.extend([f, f * (vb - vw)]);
+                        e.extend([f, f * (vb - el.wheel_vel.read(xp, u))]);
                     }
                 }
-                Law::StateFeedback(gains) => {
+            }
+            Law::StateFeedback(gains) => {
+                for (k, el) in self.elements.iter().enumerate() {
                     let row = &gains[k * np..(k + 1) * np];
-                    let f = -row.iter().zip(&x[..np]).map(|(g, s)| g * s).sum::<f64>();
+                    let f = -dot(row, xp);
                     force[k] = f;
                     if let Some(e) = extra.as_deref_mut() {
-                        e.extend([f, f * (vb - vw)]);
+                        let v_rel = el.body_vel.read(xp, u) - el.wheel_vel.read(xp, u);
+                        e.extend([f, f * v_rel]);
                     }
                 }
-                Law::Mr {
-                    damper,
-                    gain_kg_m,
-                    pitch_accel,
-                    ..
-                } => {
+            }
+            Law::Mr {
+                damper,
+                gain_kg_m,
+                pitch_accel,
+                ..
+            } => {
+                for (k, el) in self.elements.iter().enumerate() {
+                    // the MR law senses the wheel only (the integrator's inner loop: read what is used)
+                    let vw = el.wheel_vel.read(xp, u);
                     let j = el.road.expect("MR elements react on a road");
                     let stroke = el
                         .wheel_disp
                         .as_ref()
                         .expect("MR senses the wheel")
-                        .read(&x[..np], u)
+                        .read(xp, u)
                         - u[j];
                     let stroke_rate = vw - rate[j];
                     let s = &x[np + 3 * k..np + 3 * k + 3];
@@ -363,7 +372,7 @@ impl ControlledVehicle {
                         r[3 * k..3 * k + 3].copy_from_slice(&d);
                     }
                     if let Some(e) = extra.as_deref_mut() {
-                        let desired = el.sign * gain_kg_m * pitch_accel.read(&x[..np], u);
+                        let desired = el.sign * gain_kg_m * pitch_accel.read(xp, u);
                         e.extend([-f_resist, desired, held[k], s[2], -f_resist * stroke_rate]);
                     }
                 }
