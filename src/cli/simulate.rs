@@ -122,8 +122,11 @@ pub fn run(a: Args) -> Result<()> {
         };
         match a.format {
             DataFormat::Csv => {
+                // formatted and written on the second core while the run goes on
                 let mut csv = TimeCsv::new(&mut put);
-                simulate_into(&model, &suspension, roads, &time_s, &a.outputs, &mut csv)?;
+                ridelab::time::pipeline::pipelined(&mut csv, |sink| {
+                    simulate_into(&model, &suspension, roads, &time_s, &a.outputs, sink)
+                })?;
             }
             DataFormat::Json => {
                 let mut all = Collect::new();

@@ -2,7 +2,7 @@
 //! integration with switching events (`ode`: Dormand–Prince, and a Rosenbrock-W scheme for the
 //! MR damper's stiff states), the seeds' controlled suspensions
 //! (`control`, `mr_damper`, `controlled`) and the equivalent transmissibility of nonlinear
-//! designs (`equivalent`). Frequency-domain work lives in `lti` and `analysis`.
+//! designs (`equivalent`); a sink on a second thread (`pipeline`). Frequency-domain work lives in `lti` and `analysis`.
 
 pub mod control;
 pub mod controlled;
@@ -11,6 +11,7 @@ pub mod linear;
 pub mod metrics;
 pub mod mr_damper;
 pub mod ode;
+pub mod pipeline;
 pub mod random_road;
 pub mod response;
 pub mod road;

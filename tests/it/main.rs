@@ -19,6 +19,7 @@ mod hard_models;
 mod model_file;
 mod modes;
 mod multibody;
+mod pipeline;
 mod process_edges;
 mod properties;
 mod quarter_car;
