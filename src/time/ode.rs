@@ -192,7 +192,8 @@ fn run<S: Switched, M: Scheme>(
     let mut xi = vec![0.0; n];
     let span = t_end - t;
     let mut h = tol.fixed_step_s.unwrap_or(span * 1e-4);
-    let mut err_prev: f64 = 1e-4;
+    // the PI controller's memory, kept raised to its exponent (one powf per step, not two)
+    let mut err_prev_pow: f64 = 1e-4f64.powf(M::PI_EXPONENTS.1);
     for &stop in &stops {
         // Integrate to `stop` with the held values frozen, stopping early at guard crossings.
         st.set_fsal(false);
@@ -270,8 +271,7 @@ fn run<S: Switched, M: Scheme>(
                     let fac = if err == 0.0 {
                         5.0
                     } else {
-                        let (alpha, beta) = M::PI_EXPONENTS;
-                        (0.9 * err.powf(-alpha) * err_prev.powf(beta)).clamp(0.2, 5.0)
+                        (0.9 * err.powf(-M::PI_EXPONENTS.0) * err_prev_pow).clamp(0.2, 5.0)
                     };
                     // a step cut short to land on a stop says nothing against the full one:
                     // without this a sampled controller restarts from a sliver every sample,
@@ -279,7 +279,7 @@ fn run<S: Switched, M: Scheme>(
                     if last {
                         h = h.max(step * fac);
                     } else {
-                        err_prev = err.max(1e-4);
+                        err_prev_pow = err.max(1e-4).powf(M::PI_EXPONENTS.1);
                         h = step * fac;
                     }
                 }
