@@ -742,6 +742,26 @@ impl Switched for ControlledVehicle {
         }
     }
 
+    fn rhs_and_diagonal(
+        &self,
+        t: f64,
+        x: &[f64],
+        held: &[f64],
+        dx: &mut [f64],
+        d: &mut [f64],
+    ) -> bool {
+        match &self.mr_kernel {
+            Some(k) => {
+                k.rhs_and_diagonal(&self.roads, t, x, held, dx, Some(d));
+                true
+            }
+            None => {
+                self.general_rhs(t, x, held, dx);
+                false
+            }
+        }
+    }
+
     fn sample_period_s(&self) -> Option<f64> {
         match self.law {
             Law::Mr { period_s, .. } => Some(period_s),

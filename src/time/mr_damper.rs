@@ -63,7 +63,24 @@ impl BoucWen {
     /// and internal state `[y, z, u]` (m, m, V). The force is Spencer's F: the force that
     /// resists the stroke, so the damper pushes on the moving end with −F.
     pub fn evaluate(&self, x: f64, xd: f64, state: &[f64; 3], command_v: f64) -> ([f64; 3], f64) {
+        self.rates(&self.point(x, xd, state), x, state, command_v)
+    }
+
+    /// [`BoucWen::evaluate`] and [`BoucWen::internal_diagonal`] at the same arguments from one
+    /// evaluation of the damper's state (the W-method asks for both at each step's end).
+    pub fn evaluate_with_diagonal(
+        &self,
+        x: f64,
+        xd: f64,
+        state: &[f64; 3],
+        command_v: f64,
+    ) -> ([f64; 3], f64, [f64; 3]) {
         let p = self.point(x, xd, state);
+        let (rates, force) = self.rates(&p, x, state, command_v);
+        (rates, force, self.diagonal(&p, state[1]))
+    }
+
+    fn rates(&self, p: &Point, x: f64, state: &[f64; 3], command_v: f64) -> ([f64; 3], f64) {
         let (z, u) = (state[1], state[2]);
         let zd = -self.gamma * p.rel.abs() * z * p.zn1 - self.beta * p.rel * p.zn + self.a * p.rel;
         let ud = -self.eta * (u - command_v);
@@ -101,7 +118,10 @@ impl BoucWen {
     /// arguments as [`BoucWen::evaluate`]: ∂ż/∂z holds the stiffness (≈ −2(γ+β)|ẋ − ẏ||z| once z
     /// saturates, 10⁴ s⁻¹ and more on a rough road), including z's pull on ẏ.
     pub fn internal_diagonal(&self, x: f64, xd: f64, state: &[f64; 3]) -> [f64; 3] {
-        let z = state[1];
+        self.diagonal(&self.point(x, xd, state), state[1])
+    }
+
+    fn diagonal(&self, p: &Point, z: f64) -> [f64; 3] {
         let Point {
             alpha,
             c0,
@@ -111,7 +131,7 @@ impl BoucWen {
             zn1,
             zn,
             ..
-        } = self.point(x, xd, state);
+        } = *p;
         // d|z|^(n−1)/d|z|
         let dzn1 = if self.n == 2.0 {
             1.0
@@ -143,6 +163,7 @@ impl BoucWen {
 }
 
 /// The damping, the internal rate ẏ and the powers of |z| at one state.
+#[derive(Clone, Copy)]
 struct Point {
     alpha: f64,
     c0: f64,

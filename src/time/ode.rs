@@ -45,6 +45,19 @@ pub trait Switched {
     fn stiff_diagonal(&self, _t: f64, _x: &[f64], _held: &[f64], _d: &mut [f64]) -> bool {
         false
     }
+    /// [`Switched::rhs`] and [`Switched::stiff_diagonal`] at one point (a system that can share
+    /// the work of both overrides this).
+    fn rhs_and_diagonal(
+        &self,
+        t: f64,
+        x: &[f64],
+        held: &[f64],
+        dx: &mut [f64],
+        d: &mut [f64],
+    ) -> bool {
+        self.rhs(t, x, held, dx);
+        self.stiff_diagonal(t, x, held, d)
+    }
 }
 
 /// Which scheme integrates.

@@ -260,3 +260,38 @@ fn mr_harmonic_tests_by_both_schemes_agree() {
         assert_eq!(a.settle_s, b.settle_s);
     }
 }
+
+#[test]
+fn the_shared_rhs_and_diagonal_equal_the_separate_ones() {
+    // The W-method takes the next step's diagonal from the evaluation of f at the step's end
+    // (`rhs_and_diagonal`): it must be the very diagonal and f that the separate calls give,
+    // bit for bit, at states of both signs, saturated and not, and either command.
+    let car = mr_car(3.0);
+    let n = car.dim();
+    let z_max = {
+        let mr = BoucWen::SPENCER_1997;
+        (mr.a / (mr.gamma + mr.beta)).sqrt()
+    };
+    for k in 0..40 {
+        let s = |j: usize| ((k * 11 + j * 5) as f64 * 0.917).sin();
+        let x: Vec<f64> = (0..n)
+            .map(|i| match i.checked_sub(8).map(|j| j % 3) {
+                None => 0.03 * s(i),
+                Some(0) => 0.01 * s(i),
+                Some(1) => 1.2 * z_max * s(i),
+                _ => 2.25 * (0.5 + 0.5 * s(i)),
+            })
+            .collect();
+        let held = [2.25 * f64::from(k % 2 == 0), 2.25 * f64::from(k % 3 == 0)];
+        let t = 0.013 * k as f64;
+        let (mut f, mut d) = (vec![0.0; n], vec![0.0; n]);
+        car.rhs(t, &x, &held, &mut f);
+        assert!(car.stiff_diagonal(t, &x, &held, &mut d));
+        let (mut f2, mut d2) = (vec![f64::NAN; n], vec![f64::NAN; n]);
+        assert!(car.rhs_and_diagonal(t, &x, &held, &mut f2, &mut d2));
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&f2), bits(&f), "f at sample {k}");
+        assert_eq!(bits(&d2), bits(&d), "diagonal at sample {k}");
+        assert!(d.iter().any(|v| *v < -1.0), "a stiff entry at sample {k}");
+    }
+}

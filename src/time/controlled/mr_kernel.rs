@@ -78,6 +78,20 @@ impl MrKernel {
         held: &[f64],
         dx: &mut [f64],
     ) {
+        self.rhs_and_diagonal(roads, t, x, held, dx, None);
+    }
+
+    /// [`MrKernel::rhs`], and the stiff diagonal ([`MrKernel::stiff_diagonal`]) into `diag` if
+    /// given, from one reading of the roads and the dampers.
+    pub(super) fn rhs_and_diagonal(
+        &self,
+        roads: &[RoadSignal],
+        t: f64,
+        x: &[f64],
+        held: &[f64],
+        dx: &mut [f64],
+        mut diag: Option<&mut [f64]>,
+    ) {
         let (mut u, mut rate) = ([0.0; 2], [0.0; 2]);
         for (j, r) in roads.iter().take(2).enumerate() {
             (u[j], rate[j]) = r.value_rate(t);
@@ -107,15 +121,26 @@ impl MrKernel {
             let stroke = dot(&d.c_disp, &d.d_disp) - u[d.road];
             let stroke_rate = dot(&d.c_vel, &d.d_vel) - rate[d.road];
             let s = NP + 3 * k;
-            let (rates, f_resist) =
-                self.model
-                    .evaluate(stroke, stroke_rate, &[x[s], x[s + 1], x[s + 2]], held[k]);
+            let state = [x[s], x[s + 1], x[s + 2]];
+            let (rates, f_resist) = match diag.as_deref_mut() {
+                None => self.model.evaluate(stroke, stroke_rate, &state, held[k]),
+                Some(d) => {
+                    let (rates, f_resist, dd) =
+                        self.model
+                            .evaluate_with_diagonal(stroke, stroke_rate, &state, held[k]);
+                    d[s..s + 3].copy_from_slice(&dd);
+                    (rates, f_resist)
+                }
+            };
             dx[s..s + 3].copy_from_slice(&rates);
             for (a, c) in acc.iter_mut().zip(&d.b_force) {
                 *a -= c * f_resist;
             }
         }
         dx[..NP].copy_from_slice(&acc);
+        if let Some(d) = diag {
+            d[..NP].fill(0.0);
+        }
     }
 
     /// The dampers' internal-state Jacobian diagonal (0 for the plant), for the Rosenbrock-W

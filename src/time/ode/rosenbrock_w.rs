@@ -2,7 +2,8 @@
 //! 3 with an embedded order-2 solution, stiffly accurate and L-stable, for a system that is stiff
 //! in a few states of its own. Being a W-method it keeps its order for any matrix T standing in
 //! for the Jacobian; T here is the diagonal the system names ([`Switched::stiff_diagonal`]), so
-//! each stage's linear solve is one division per state, and the time derivative ∂f/∂t it would
+//! each stage's linear solve is one division per state (the diagonal is evaluated with f at each
+//! step's end, where the next step starts), and the time derivative ∂f/∂t it would
 //! otherwise need is dropped as a zero column of T. States with no diagonal are stepped
 //! explicitly (their stability is that of an explicit 4-stage scheme, ample for a vehicle's
 //! modes at the ≤ 1 ms steps a sampled controller imposes). The step loop is `time::ode`.
@@ -55,6 +56,14 @@ pub(super) struct RosenbrockW {
     f_stage: Vec<f64>,
     y_stage: Vec<f64>,
     diag: Vec<f64>,
+    /// The stiff diagonal at (t + h, y_new), computed with f1: the next step's, if it starts
+    /// there (`None`: the system names none).
+    diag_end: Vec<f64>,
+    diag_end_named: Option<bool>,
+    /// Where `diag` was taken: a retry of a rejected step starts there again.
+    diag_at: Option<f64>,
+    y_at: Vec<f64>,
+    t_end: f64,
     /// 1 / (1 − hγ d_i).
     inv: Vec<f64>,
     y_new: Vec<f64>,
@@ -75,6 +84,11 @@ impl RosenbrockW {
             f_stage: v(),
             y_stage: v(),
             diag: v(),
+            diag_end: v(),
+            diag_end_named: None,
+            diag_at: None,
+            y_at: v(),
+            t_end: f64::NAN,
             inv: v(),
             y_new: v(),
             err: v(),
@@ -112,14 +126,29 @@ impl Scheme for RosenbrockW {
             stats.rhs_evaluations += 1;
             self.f0_valid = true;
         }
-        if sys.stiff_diagonal(t, y, held, &mut self.diag) {
-            // a positive entry is an unstable direction: integrated explicitly
-            for d in &mut self.diag {
-                *d = d.min(0.0);
+        // T, the diagonal at (t, y): kept for a retry from the same start, taken from the last
+        // step's end when this step starts there, else evaluated
+        let same_start = self.diag_at == Some(t) && self.y_at[..n] == y[..n];
+        if !same_start {
+            let named = match self.diag_end_named {
+                Some(named) if self.t_end == t && self.y_new[..n] == y[..n] => {
+                    std::mem::swap(&mut self.diag, &mut self.diag_end);
+                    named
+                }
+                _ => sys.stiff_diagonal(t, y, held, &mut self.diag),
+            };
+            if named {
+                // a positive entry is an unstable direction: integrated explicitly
+                for d in &mut self.diag {
+                    *d = d.min(0.0);
+                }
+            } else {
+                self.diag.fill(0.0);
             }
-        } else {
-            self.diag.fill(0.0);
+            self.diag_at = Some(t);
+            self.y_at[..n].copy_from_slice(&y[..n]);
         }
+        self.diag_end_named = None;
         for (inv, d) in self.inv.iter_mut().zip(&self.diag) {
             *inv = 1.0 / (1.0 - h * GAMMA * d);
         }
@@ -167,7 +196,10 @@ impl Scheme for RosenbrockW {
                 + (B[2] - B_HAT[2]) * k[2]
                 + (B[3] - B_HAT[3]) * k[3];
         }
-        sys.rhs(t + h, &self.y_new, held, &mut self.f1);
+        let named =
+            sys.rhs_and_diagonal(t + h, &self.y_new, held, &mut self.f1, &mut self.diag_end);
+        self.diag_end_named = Some(named);
+        self.t_end = t + h;
         stats.rhs_evaluations += 1;
         self.h = h;
     }
