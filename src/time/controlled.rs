@@ -703,6 +703,7 @@ impl Switched for ControlledVehicle {
         }
     }
 
+    #[inline(always)]
     fn rhs(&self, t: f64, x: &[f64], held: &[f64], dx: &mut [f64]) {
         match &self.mr_kernel {
             Some(k) => k.rhs(&self.roads, t, x, held, dx),
@@ -742,6 +743,7 @@ impl Switched for ControlledVehicle {
         }
     }
 
+    #[inline(always)]
     fn rhs_and_diagonal(
         &self,
         t: f64,

@@ -62,12 +62,14 @@ impl BoucWen {
     /// The damper's internal state rates and its force for stroke x (m), stroke rate xd (m/s)
     /// and internal state `[y, z, u]` (m, m, V). The force is Spencer's F: the force that
     /// resists the stroke, so the damper pushes on the moving end with −F.
+    #[inline(always)]
     pub fn evaluate(&self, x: f64, xd: f64, state: &[f64; 3], command_v: f64) -> ([f64; 3], f64) {
         self.rates(&self.point(x, xd, state), x, state, command_v)
     }
 
     /// [`BoucWen::evaluate`] and [`BoucWen::internal_diagonal`] at the same arguments from one
     /// evaluation of the damper's state (the W-method asks for both at each step's end).
+    #[inline(always)]
     pub fn evaluate_with_diagonal(
         &self,
         x: f64,
@@ -80,6 +82,7 @@ impl BoucWen {
         (rates, force, self.diagonal(&p, state[1]))
     }
 
+    #[inline(always)]
     fn rates(&self, p: &Point, x: f64, state: &[f64; 3], command_v: f64) -> ([f64; 3], f64) {
         let (z, u) = (state[1], state[2]);
         let zd = -self.gamma * p.rel.abs() * z * p.zn1 - self.beta * p.rel * p.zn + self.a * p.rel;
@@ -89,6 +92,7 @@ impl BoucWen {
     }
 
     /// What [`BoucWen::evaluate`] and [`BoucWen::internal_diagonal`] both start from.
+    #[inline(always)]
     fn point(&self, x: f64, xd: f64, state: &[f64; 3]) -> Point {
         let [y, z, u] = *state;
         let alpha = self.alpha_a + self.alpha_b * u;
@@ -121,6 +125,7 @@ impl BoucWen {
         self.diagonal(&self.point(x, xd, state), state[1])
     }
 
+    #[inline(always)]
     fn diagonal(&self, p: &Point, z: f64) -> [f64; 3] {
         let Point {
             alpha,

@@ -129,6 +129,52 @@ pub fn integrate<S: Switched>(
     tol: &Tolerances,
     sample: impl FnMut(usize, f64, &[f64], &[f64]) -> bool,
 ) -> Result<SolverStats> {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: AVX2 was just detected on this CPU.
+        return unsafe { integrate_avx2(sys, x0, out_times, breakpoints, tol, sample) };
+    }
+    integrate_portable(sys, x0, out_times, breakpoints, tol, sample)
+}
+
+/// [`integrate`] as compiled for any x86-64 (or other) CPU, never the AVX2 version: the second
+/// route the tests hold the AVX2 version to, bit for bit.
+pub fn integrate_portable<S: Switched>(
+    sys: &S,
+    x0: &[f64],
+    out_times: &[f64],
+    breakpoints: &[f64],
+    tol: &Tolerances,
+    sample: impl FnMut(usize, f64, &[f64], &[f64]) -> bool,
+) -> Result<SolverStats> {
+    integrate_here(sys, x0, out_times, breakpoints, tol, sample)
+}
+
+/// [`integrate`] compiled for AVX2, the step loop and the system inlined into it (11 % off an
+/// MR run here). No FMA: the same operations in the same order, so the same bits as
+/// [`integrate_portable`] (tested on MR runs by both schemes).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn integrate_avx2<S: Switched>(
+    sys: &S,
+    x0: &[f64],
+    out_times: &[f64],
+    breakpoints: &[f64],
+    tol: &Tolerances,
+    sample: impl FnMut(usize, f64, &[f64], &[f64]) -> bool,
+) -> Result<SolverStats> {
+    integrate_here(sys, x0, out_times, breakpoints, tol, sample)
+}
+
+#[inline(always)]
+fn integrate_here<S: Switched>(
+    sys: &S,
+    x0: &[f64],
+    out_times: &[f64],
+    breakpoints: &[f64],
+    tol: &Tolerances,
+    sample: impl FnMut(usize, f64, &[f64], &[f64]) -> bool,
+) -> Result<SolverStats> {
     let n = sys.dim();
     match tol.method {
         Method::DormandPrince => run(
@@ -159,6 +205,7 @@ pub fn integrate<S: Switched>(
     }
 }
 
+#[inline(always)]
 fn run<S: Switched, M: Scheme>(
     mut st: M,
     sys: &S,
@@ -324,6 +371,7 @@ fn run<S: Switched, M: Scheme>(
 
 /// A step's error as `sqrt(mean((err_i / (atol_i + rtol·max(|y_i|, |y_new_i|)))²))` (≤ 1:
 /// accepted).
+#[inline(always)]
 fn weighted_rms(err: &[f64], y: &[f64], y_new: &[f64], tol: &Tolerances) -> f64 {
     let sum: f64 = err
         .iter()

@@ -272,6 +272,7 @@ impl RandomProfile {
     }
 
     /// (x(t), x'(t)): the table where it covers t, else the direct sum.
+    #[inline(always)]
     pub fn value_rate(&self, t: f64) -> (f64, f64) {
         let s = self.speed_m_s * t;
         if let Some(tab) = &self.table {
@@ -417,6 +418,7 @@ impl HermiteTable {
         }
     }
 
+    #[inline(always)]
     fn read(&self, s: f64) -> Option<(f64, f64)> {
         let n = self.len;
         let mut u = s * self.inv_step;

@@ -88,6 +88,7 @@ impl RoadSignal {
     }
 
     /// (x_i(t), x_i'(t)).
+    #[inline(always)]
     pub fn value_rate(&self, t: f64) -> (f64, f64) {
         match self {
             RoadSignal::Flat => (0.0, 0.0),

@@ -295,3 +295,39 @@ fn the_shared_rhs_and_diagonal_equal_the_separate_ones() {
         assert!(d.iter().any(|v| *v < -1.0), "a stiff entry at sample {k}");
     }
 }
+
+#[test]
+fn the_avx2_build_of_the_step_loop_gives_the_portable_bits() {
+    // `integrate` runs an AVX2 build of the step loop where the CPU has it; without FMA it must
+    // do the same operations in the same order as the portable build: the same bits, for both
+    // schemes, on the MR car (where the sampled decisions would amplify any difference).
+    let car = mr_car(6.0);
+    let n = car.dim();
+    let times = time_grid(0.6, 0.001).unwrap();
+    for tol in [
+        default_tolerances(n),
+        car.stiff_tolerances(1e-4)
+            .expect("the MR car names stiff states"),
+    ] {
+        let run = |portable: bool| {
+            let mut out = Vec::new();
+            let sample = |_: usize, _: f64, x: &[f64], held: &[f64]| {
+                out.extend(x.iter().chain(held).map(|v| v.to_bits()));
+                true
+            };
+            let x0 = vec![0.0; n];
+            let stats = if portable {
+                ridelab::time::ode::integrate_portable(&car, &x0, &times, &[], &tol, sample)
+            } else {
+                integrate(&car, &x0, &times, &[], &tol, sample)
+            }
+            .unwrap();
+            (out, stats)
+        };
+        let (a, sa) = run(false);
+        let (b, sb) = run(true);
+        assert!(sa.accepted_steps > 500, "{sa:?}");
+        assert_eq!(sa, sb, "{:?}", tol.method);
+        assert!(a == b, "{:?}: the two builds differ", tol.method);
+    }
+}

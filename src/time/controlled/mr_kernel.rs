@@ -70,6 +70,7 @@ impl MrKernel {
     }
 
     /// x' into `dx` (8 plant rates, then y', z', u' of each damper).
+    #[inline(always)]
     pub(super) fn rhs(
         &self,
         roads: &[RoadSignal],
@@ -83,6 +84,7 @@ impl MrKernel {
 
     /// [`MrKernel::rhs`], and the stiff diagonal ([`MrKernel::stiff_diagonal`]) into `diag` if
     /// given, from one reading of the roads and the dampers.
+    #[inline(always)]
     pub(super) fn rhs_and_diagonal(
         &self,
         roads: &[RoadSignal],

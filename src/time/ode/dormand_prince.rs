@@ -75,6 +75,7 @@ impl Scheme for DormandPrince {
     /// One step of size h from (t, y); y_new, err and the stages are left for the caller.
     // The stage sums read seven arrays at the same index; indexing says that most plainly.
     #[allow(clippy::needless_range_loop)]
+    #[inline(always)]
     fn step<S: Switched>(
         &mut self,
         sys: &S,

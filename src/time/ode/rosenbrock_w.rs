@@ -105,6 +105,7 @@ impl Scheme for RosenbrockW {
     const PI_EXPONENTS: (f64, f64) = (0.7 / 3.0, 0.4 / 3.0);
     const NAME: &'static str = "rosenbrock-w-ros34pw2";
 
+    #[inline(always)]
     fn step<S: Switched>(
         &mut self,
         sys: &S,
