@@ -24,6 +24,12 @@ pub struct BodeData {
     pub magnitude_db: Vec<f64>,
     /// Unwrapped along the grid (no jumps above 180°), on the branch [`PhaseBranch`] chose.
     pub phase_deg: Vec<f64>,
+    /// Grid points left out because the response is exactly 0 there (an acceleration at 0 Hz).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub omitted_freq_hz: Vec<f64>,
+    /// Why [`BodeData::omitted_freq_hz`] are left out.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub omitted_reason: Option<String>,
 }
 
 /// Which multiple of 360° the unwrapped phase starts on.
@@ -40,7 +46,8 @@ pub enum PhaseBranch {
 }
 
 /// Bode data of `output / input` with the phase on [`PhaseBranch::Auto`]'s branch. A magnitude
-/// that is exactly zero has no dB value: refused with the frequency named rather than written
+/// that is exactly zero has no dB value: the point is left out and listed in `omitted_freq_hz`
+/// (a channel zero at every point is refused with the frequency named) rather than written
 /// as −inf.
 ///
 /// ```
@@ -65,8 +72,18 @@ pub fn bode_with(
 ) -> Result<BodeData> {
     let one = sys.select(&[input], &[output])?;
     let fr = freqresp(&one, freq_hz)?;
-    let h: Vec<_> = (0..freq_hz.len()).map(|k| fr.at(k, 0, 0)).collect();
-    if let Some(k) = h.iter().position(|z| z.norm() == 0.0) {
+    let all: Vec<_> = (0..freq_hz.len()).map(|k| fr.at(k, 0, 0)).collect();
+    // An exact zero has no dB value (an acceleration at 0 Hz, which the second-order route
+    // gives as exactly 0): such points leave the curve and are listed; a channel that is zero
+    // at every point is refused.
+    let keep: Vec<usize> = (0..all.len()).filter(|&k| all[k].norm() != 0.0).collect();
+    let omitted_freq_hz: Vec<f64> = (0..all.len())
+        .filter(|&k| all[k].norm() == 0.0)
+        .map(|k| freq_hz[k])
+        .collect();
+    let h: Vec<_> = keep.iter().map(|&k| all[k]).collect();
+    let kept_hz: Vec<f64> = keep.iter().map(|&k| freq_hz[k]).collect();
+    if let (true, Some(k)) = (keep.is_empty(), all.iter().position(|z| z.norm() == 0.0)) {
         return Err(Error::argument(
             "channel",
             format!("{output}/{input}"),
@@ -96,10 +113,13 @@ pub fn bode_with(
         input: input.into(),
         output: output.into(),
         unit: ratio_unit(&one.outputs[0], &one.inputs[0]),
-        freq_hz: freq_hz.to_vec(),
+        freq_hz: kept_hz,
         magnitude_db: magnitude.iter().map(|m| 20.0 * m.log10()).collect(),
         magnitude,
         phase_deg,
+        omitted_reason: (!omitted_freq_hz.is_empty())
+            .then(|| "the response is exactly 0 there: no dB value or phase".to_string()),
+        omitted_freq_hz,
     })
 }
 

@@ -148,6 +148,7 @@ impl Weighting {
             e: Mat::zeros(1, 1),
             states,
             inputs: vec![input],
+            second_order: None,
             outputs: vec![output],
         }
     }

@@ -89,6 +89,35 @@ pub struct Mode {
     pub eigen_residual: f64,
 }
 
+/// How each modal coordinate reads the state: its output's row of C, or, where the model has
+/// no such output (a multibody file with `"default_outputs": false`), the state of that name
+/// (the DOFs are the first states of a realised mechanical system). The modes are the model's,
+/// whichever outputs were asked for.
+fn coordinate_rows(sys: &StateSpace, coords: &[ModalCoordinate]) -> Result<Vec<Vec<f64>>> {
+    let n = sys.n_states();
+    coords
+        .iter()
+        .map(|c| {
+            if let Ok(r) = sys.output_index(&c.output) {
+                return Ok((0..n).map(|j| sys.c[(r, j)]).collect());
+            }
+            match sys.states.iter().position(|s| s.name == c.output) {
+                Some(k) => Ok((0..n).map(|j| f64::from(u8::from(j == k))).collect()),
+                None => sys.output_index(&c.output).map(|_| Vec::new()),
+            }
+        })
+        .collect()
+}
+
+/// The unit of a modal coordinate (an output's, else the state's of that name).
+fn coordinate_unit(sys: &StateSpace, name: &str) -> String {
+    sys.outputs
+        .iter()
+        .chain(&sys.states)
+        .find(|c| c.name == name)
+        .map_or_else(String::new, |c| c.unit.to_string())
+}
+
 /// The modes of a state space, sorted by natural frequency (ties: by kind).
 pub fn modes(
     sys: &StateSpace,
@@ -108,10 +137,7 @@ pub fn modes_of(
     let n = sys.n_states();
     let lambdas = &eig.lambda;
     let u = &eig.v;
-    let rows: Vec<usize> = coords
-        .iter()
-        .map(|c| sys.output_index(&c.output))
-        .collect::<Result<_>>()?;
+    let rows = coordinate_rows(sys, coords)?;
     let a_norm = frobenius(&sys.a);
 
     let mut out = Vec::new();
@@ -140,7 +166,7 @@ pub fn modes_of(
         };
         let q: Vec<c64> = rows
             .iter()
-            .map(|&r| (0..n).map(|j| v[j] * sys.c[(r, j)]).sum())
+            .map(|r| (0..n).map(|j| v[j] * r[j]).sum())
             .collect();
         let energy: Vec<f64> = q
             .iter()
@@ -163,9 +189,7 @@ pub fn modes_of(
                 let zn = shape_value(z / scale);
                 ShapeComponent {
                     coordinate: c.output.to_string(),
-                    unit: sys.outputs[sys.output_index(&c.output).expect("checked")]
-                        .unit
-                        .to_string(),
+                    unit: coordinate_unit(sys, &c.output),
                     amplitude: zn.norm(),
                     phase_deg: zn.arg().to_degrees(),
                     re: zn.re,
@@ -544,10 +568,7 @@ pub fn undamped_modes(model: &Model, design: Option<&str>) -> Result<Vec<Undampe
         .a
         .eigen()
         .map_err(|e| Error::Numerical(format!("eigendecomposition of A: {e:?}")))?;
-    let rows: Vec<usize> = coords
-        .iter()
-        .map(|c| sys.output_index(&c.output))
-        .collect::<Result<_>>()?;
+    let rows = coordinate_rows(&sys, &coords)?;
     let n = sys.n_states();
     let mut out: Vec<UndampedMode> = Vec::new();
     for (k, lam) in evd.S().column_vector().iter().enumerate() {
@@ -556,7 +577,7 @@ pub fn undamped_modes(model: &Model, design: Option<&str>) -> Result<Vec<Undampe
         }
         let q: Vec<c64> = rows
             .iter()
-            .map(|&r| (0..n).map(|j| evd.U()[(j, k)] * sys.c[(r, j)]).sum())
+            .map(|r| (0..n).map(|j| evd.U()[(j, k)] * r[j]).sum())
             .collect();
         let energy: Vec<f64> = q
             .iter()

@@ -239,6 +239,33 @@ impl RmsResult {
     }
 }
 
+/// The system restricted to its road inputs (unit m), when it also has force inputs
+/// (actuators, N or N m): a random road drives the wheels, and an actuator that nothing
+/// commands applies no force, so its column must not be integrated against the road's PSD
+/// (it was: an actuator's m/N response counted as a road input made RMS values 27× too
+/// large). `None` when every input is a road input; an error when none is.
+pub(crate) fn road_inputs_only(sys: &StateSpace) -> Result<Option<StateSpace>> {
+    let roads: Vec<&str> = sys
+        .inputs
+        .iter()
+        .filter(|c| c.unit == "m")
+        .map(|c| &*c.name)
+        .collect();
+    if roads.len() == sys.inputs.len() {
+        return Ok(None);
+    }
+    if roads.is_empty() {
+        return Err(Error::argument(
+            "inputs",
+            crate::channel::names(&sys.inputs),
+            "a random-road RMS needs at least one road displacement input (a contact); \
+             these are all force inputs",
+        ));
+    }
+    let outputs: Vec<&str> = sys.outputs.iter().map(|c| &*c.name).collect();
+    Ok(Some(sys.select(&roads, &outputs)?))
+}
+
 /// The channels that get a comfort weighting: (output, weighting), when the model has them.
 pub fn comfort_channels(sys: &StateSpace) -> Vec<(&'static str, Weighting)> {
     [
@@ -285,6 +312,7 @@ pub fn velocity_input(sys: &StateSpace) -> Result<(StateSpace, Mat<f64>)> {
         states: sys.states.clone(),
         inputs,
         outputs: sys.outputs.clone(),
+        second_order: None,
     };
     Ok((v, dc))
 }
@@ -366,6 +394,9 @@ pub fn rms_exact(
     static_loads: &[(Label, f64)],
     eig: Option<&Eigen>,
 ) -> Result<RmsResult> {
+    let road_only = road_inputs_only(sys)?;
+    let sys = road_only.as_ref().unwrap_or(sys);
+    // the modal eigen-decomposition is of A, which the selection keeps
     if exc.road.waviness != 2.0 {
         return Err(Error::argument(
             "--waviness",
@@ -740,7 +771,9 @@ fn output_rms(
     let fraction = static_loads
         .iter()
         .find(|(o, _)| *o == ch.name)
-        .and_then(|(_, l)| rms.map(|r| r / l));
+        .filter(|(_, l)| *l > 0.0)
+        .and_then(|(_, l)| rms.map(|r| r / l))
+        .filter(|f| f.is_finite());
     OutputRms {
         output: ch.name.to_string(),
         unit: ch.unit.to_string(),
@@ -813,14 +846,71 @@ fn transfer_power(
     let sys = resp.system();
     let values = resp.values(freq_hz)?;
     let delays = exc.delays_s(sys.inputs.len());
+    transfer_power_of(&values, sys.outputs.len(), exc, &delays, freq_hz)
+}
+
+/// The transfer power averaged over the delays' interference: inputs that meet the road at
+/// different times are taken as incoherent with each other, inputs at the same delay (the left
+/// and right wheels of one axle, contacts sharing an input) keep their coherence. Far above
+/// the modes this is what the oscillating power averages to, a clean power law for the tail.
+fn transfer_power_averaged(
+    resp: &PreparedResponse,
+    exc: &RoadExcitation,
+    freq_hz: &[f64],
+) -> Result<Vec<Vec<f64>>> {
+    let sys = resp.system();
     let (ny, nu) = (sys.outputs.len(), sys.inputs.len());
+    let values = resp.values(freq_hz)?;
+    let delays = exc.delays_s(nu);
+    let mut groups: Vec<f64> = Vec::new();
+    for &d in &delays {
+        if !groups.iter().any(|&g| same_delay(g, d)) {
+            groups.push(d);
+        }
+    }
+    let mut total = vec![vec![0.0; freq_hz.len()]; ny];
+    let mut part = vec![c64::new(0.0, 0.0); values.len()];
+    for &g in &groups {
+        for (k, v) in values.iter().enumerate() {
+            let j = k % nu;
+            part[k] = if same_delay(delays[j], g) {
+                *v
+            } else {
+                c64::new(0.0, 0.0)
+            };
+        }
+        let zero = vec![0.0; nu];
+        let p = transfer_power_of(&part, ny, exc, &zero, freq_hz)?;
+        for (t, q) in total.iter_mut().zip(&p) {
+            for (a, b) in t.iter_mut().zip(q) {
+                *a += b;
+            }
+        }
+    }
+    Ok(total)
+}
+
+fn same_delay(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-12 * a.abs().max(b.abs())
+}
+
+/// The transfer power of responses `values` (row-major `[frequency][output][input]`) with the
+/// inputs delayed by `delays` s.
+fn transfer_power_of(
+    values: &[c64],
+    ny: usize,
+    exc: &RoadExcitation,
+    delays: &[f64],
+    freq_hz: &[f64],
+) -> Result<Vec<Vec<f64>>> {
+    let nu = delays.len();
     let at = |k: usize, i: usize, j: usize| values[(k * ny + i) * nu + j];
     let mut out = vec![vec![0.0; freq_hz.len()]; ny];
     let mut phasor = vec![c64::new(1.0, 0.0); nu];
     for (k, &f) in freq_hz.iter().enumerate() {
         let w = std::f64::consts::TAU * f;
         // the delays' phasors are the same for every output
-        for (p, &tau) in phasor.iter_mut().zip(&delays) {
+        for (p, &tau) in phasor.iter_mut().zip(delays) {
             *p = c64::from_polar(1.0, -w * tau);
         }
         for (i, row) in out.iter_mut().enumerate() {
@@ -961,6 +1051,8 @@ pub fn rms_spectral(
     static_loads: &[(Label, f64)],
     rel_tol: f64,
 ) -> Result<RmsResult> {
+    let road_only = road_inputs_only(sys)?;
+    let sys = road_only.as_ref().unwrap_or(sys);
     // H is the same in any coordinates; the well-scaled ones evaluate it more accurately.
     let scaled = coordinates_for_stiff(sys).map(|s| s.apply(sys));
     let sys = scaled.as_ref().unwrap_or(sys);
@@ -990,7 +1082,7 @@ pub fn rms_spectral(
         .iter()
         .map(PreparedResponse::hessenberg)
         .collect::<Result<_>>()?;
-    let resp = PreparedResponse::hessenberg(sys)?;
+    let resp = PreparedResponse::fast(sys)?;
     // An output the inputs cancel in exactly (roll of a symmetric car on one road under both
     // tracks) is rounding noise that no relative tolerance can integrate: where its coherent
     // power is below 1e-20 of the incoherent one (1e-10 in amplitude; H itself is good to about
@@ -1034,7 +1126,10 @@ pub fn rms_spectral(
         } else {
             -2.0
         };
-        let reason = if slope0 - w <= -1.0 {
+        // an output the inputs cancel in is 0, whatever its rounding noise's slope says
+        let reason = if cancelled[i] {
+            None
+        } else if slope0 - w <= -1.0 {
             Some(format!("infinite: |H|² ~ f^{slope0} at 0 Hz against the road's f^-{w}: not stationary under this road"))
         } else if slope_inf - w >= -1.0 {
             Some(format!(
@@ -1091,11 +1186,33 @@ pub fn rms_spectral(
     // On one track |Σ H_j e^(−jωτ_j)|² oscillates in f; far above the modes its average over
     // an oscillation is Σ|H_j|² (the cross terms cancel to O(1/(τ F1)) of the tail), a clean
     // power law: the high tail is taken from that.
-    let incoherent = RoadExcitation {
-        tracks: Tracks::Independent,
-        ..*exc
+    let high = {
+        let fs = [3.0 * f1, 1.5 * f1, f1];
+        let t = transfer_power_averaged(&resp, exc, &fs)?;
+        let g: Vec<f64> = fs
+            .iter()
+            .map(|&f| exc.road.temporal_psd(f, exc.speed_m_s))
+            .collect();
+        let mut out: Vec<Vec<f64>> = finite
+            .iter()
+            .map(|&i| t[i].iter().zip(&g).map(|(a, b)| a * b).collect())
+            .collect();
+        for (f, &src) in filter_responses.iter().zip(&filter_index) {
+            let wf = f.values(&fs)?;
+            out.push(
+                (0..fs.len())
+                    .map(|k| {
+                        if cancelled[src] {
+                            0.0
+                        } else {
+                            t[src][k] * g[k] * wf[k].norm_sqr()
+                        }
+                    })
+                    .collect(),
+            );
+        }
+        out
     };
-    let high = integrand_on(&incoherent, &[3.0 * f1, 1.5 * f1, f1])?;
     let mut q = integrate_log_partial(integrand, n_comp, f0, f1, rel_tol)?;
     for (((v, lo), hi), ok) in q.values.iter_mut().zip(&low).zip(&high).zip(&q.converged) {
         if !ok {

@@ -39,8 +39,10 @@ pub struct Args {
     /// Output format.
     #[arg(long, value_enum, default_value = "json")]
     format: DataFormat,
-    /// Computation path: auto (modal when the eigenvectors are well conditioned, else
-    /// Hessenberg), or force one; lu is the reference (one complex LU per frequency).
+    /// Computation path: auto (the direct second-order solve of the model's M, C, K, one
+    /// DOF-sized LU per frequency; for a system closed by feedback, modal when the
+    /// eigenvectors are well conditioned, else Hessenberg), or force one; lu is one complex
+    /// LU of jωI − A per frequency.
     #[arg(
         long = "path",
         value_name = "PATH",
@@ -236,6 +238,7 @@ pub enum PathArg {
     Modal,
     Hessenberg,
     Lu,
+    SecondOrder,
 }
 
 impl From<PathArg> for ResponsePath {
@@ -245,6 +248,7 @@ impl From<PathArg> for ResponsePath {
             PathArg::Modal => ResponsePath::Modal,
             PathArg::Hessenberg => ResponsePath::Hessenberg,
             PathArg::Lu => ResponsePath::Lu,
+            PathArg::SecondOrder => ResponsePath::SecondOrder,
         }
     }
 }

@@ -134,24 +134,43 @@ pub fn run(a: Args) -> Result<()> {
         MethodArg::Spectral => Method::Spectral,
     };
     let mut r = rms(&model, &sys, &exc, method, a.tolerance)?;
-    if matches!(a.weighting, WeightingArg::None) {
+    let comfort_reason = if matches!(a.weighting, WeightingArg::None) {
         r.comfort = None;
-    }
+        Some("not asked for (--weighting none)".to_string())
+    } else if r.comfort.is_none() {
+        Some(
+            "the model has no output named body_accel: ISO 2631-1 comfort weights the body \
+             centre's vertical acceleration (in a multibody file, an acceleration output named \
+             body_accel, and seat_accel for the seat)"
+                .to_string(),
+        )
+    } else {
+        None
+    };
     match a.format {
         Format::Json => {
-            let doc = json!({
+            let mut doc = json!({
                 "model": model.name, "design": design, "road": road, "speed_m_s": a.speed_m_s,
                 "tracks": if sys.inputs().len() > 1 { serde_json::to_value(tracks).unwrap_or_default() } else { json!("single") },
                 "method": r.method, "outputs": r.outputs, "comfort": r.comfort,
                 "accuracy": accuracy(&r),
             });
+            if let Some(why) = &comfort_reason {
+                doc["comfort_reason"] = json!(why);
+            }
             ensure_no_null(&doc, "$")?;
             say!(
                 "{}",
                 serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))?
             );
         }
-        Format::Table => say_raw!("{}", table(&model.name, &design, &exc, &r)),
+        Format::Table => {
+            let mut t = table(&model.name, &design, &exc, &r);
+            if let (Some(why), WeightingArg::Iso2631) = (&comfort_reason, a.weighting) {
+                t.push_str(&format!("ISO 2631-1 comfort: none: {why}\n"));
+            }
+            say_raw!("{}", t)
+        }
     }
     Ok(())
 }

@@ -26,8 +26,11 @@ pub enum ResponsePath {
     Modal,
     /// Upper Hessenberg A: one O(n²) solve per frequency, any A.
     Hessenberg,
-    /// The reference: a dense complex LU per frequency.
+    /// A dense complex LU of jωI − A per frequency.
     Lu,
+    /// The direct solve of the mechanical system, (K − ω²M + jωC) Q = (K_i + jωC_i) U: the
+    /// reference wherever the system came from one (`lti::direct`).
+    SecondOrder,
 }
 
 impl ResponsePath {
@@ -38,6 +41,7 @@ impl ResponsePath {
             ResponsePath::Modal => "modal",
             ResponsePath::Hessenberg => "hessenberg",
             ResponsePath::Lu => "lu",
+            ResponsePath::SecondOrder => "second_order",
         }
     }
 }
@@ -80,8 +84,8 @@ impl ResponsePlan {
         match path {
             ResponsePath::Modal => Ok(ResponsePlan::Modal(ModalForm::new(sys)?)),
             ResponsePath::Hessenberg => Ok(ResponsePlan::Hessenberg(HessenbergForm::new(sys)?)),
-            ResponsePath::Lu => Err(Error::Numerical(
-                "the LU path is evaluated by lti::freqresp, not planned".into(),
+            ResponsePath::Lu | ResponsePath::SecondOrder => Err(Error::Numerical(
+                "the LU and second-order paths are evaluated by lti::freqresp, not planned".into(),
             )),
             ResponsePath::Auto => {
                 let n = sys.n_states() as f64;
@@ -312,8 +316,8 @@ pub fn freqresp_with(
     freq_hz: &[f64],
     path: ResponsePath,
 ) -> Result<FrequencyResponse> {
-    if path == ResponsePath::Lu {
-        return crate::lti::freqresp::freqresp(sys, freq_hz);
+    if let Some(reference) = reference_route(sys, path)? {
+        return reference.response(freq_hz);
     }
     // H is the same in any coordinates; a stiff model is evaluated in the well-scaled ones.
     let scaled = crate::lti::scaling::coordinates_for_stiff(sys).map(|s| s.apply(sys));
@@ -325,6 +329,30 @@ pub fn freqresp_with(
     Ok(FrequencyResponse::from_parts(
         sys, freq_hz, accuracy, values,
     ))
+}
+
+/// The per-frequency LU route `path` asks for, prepared: `Lu` (the state-space LU),
+/// `SecondOrder` (refused for a system without a mechanical origin), and `Auto` wherever the
+/// system carries its second-order form — the direct solve is both the accurate route (no
+/// cancellation of a feedthrough against C(jωI − A)⁻¹B at low frequency, no M⁻¹) and, at a
+/// vehicle's size, a cheap one (a DOF-sized LU). `None`: a fast plan evaluates it.
+fn reference_route(
+    sys: &StateSpace,
+    path: ResponsePath,
+) -> Result<Option<crate::lti::freqresp::PreparedResponse>> {
+    use crate::lti::freqresp::PreparedResponse;
+    match path {
+        ResponsePath::Lu => Ok(Some(PreparedResponse::state_space_lu(sys)?)),
+        ResponsePath::SecondOrder if sys.second_order.is_none() => Err(Error::argument(
+            "path",
+            "second_order",
+            "needs a system realised from a mechanical model (this one was built from \
+             matrices or closed by feedback): use auto, hessenberg, modal or lu",
+        )),
+        ResponsePath::SecondOrder => Ok(Some(PreparedResponse::new(sys)?)),
+        ResponsePath::Auto if sys.second_order.is_some() => Ok(Some(PreparedResponse::new(sys)?)),
+        _ => Ok(None),
+    }
 }
 
 /// Frequencies per block of [`freqresp_blocks`]: 16 chunks, enough for every thread.
@@ -349,9 +377,10 @@ where
     let scaled = crate::lti::scaling::coordinates_for_stiff(sys).map(|s| s.apply(sys));
     let sys = scaled.as_ref().unwrap_or(sys);
     crate::lti::freqresp::refuse_poles_on_grid(sys, freq_hz)?;
-    let plan = match path {
-        ResponsePath::Lu => None,
-        _ => Some(ResponsePlan::new(sys, path, freq_hz.len())?),
+    let reference = reference_route(sys, path)?;
+    let plan = match &reference {
+        Some(_) => None,
+        None => Some(ResponsePlan::new(sys, path, freq_hz.len())?),
     };
     let (ny, nu) = ResponsePlan::shape(sys);
     let mut values = vec![c64::new(0.0, 0.0); STREAM_BLOCK.min(freq_hz.len()) * ny * nu];
@@ -361,7 +390,10 @@ where
         let accuracy = match &plan {
             Some(p) => p.evaluate_into(sys, block, out, Threads::Auto)?,
             None => {
-                let fr = crate::lti::freqresp::freqresp(sys, block)?;
+                let fr = reference
+                    .as_ref()
+                    .expect("a block without a plan has a reference route")
+                    .response(block)?;
                 out.copy_from_slice(fr.values());
                 fr.accuracy
             }

@@ -78,6 +78,11 @@ pub fn close_static_loop(
         e: sub(&sys.e, &all_outputs, &iu),
         states: sys.states.clone(),
         inputs: iu.iter().map(|&j| sys.inputs[j].clone()).collect(),
+        second_order: sys
+            .second_order
+            .as_ref()
+            .and_then(|f| f.close_static_loop(&ia, &is, &iu, gain))
+            .map(std::sync::Arc::new),
         outputs: sys.outputs.clone(),
     };
     closed.check_finite()?;

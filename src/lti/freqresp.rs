@@ -147,6 +147,19 @@ impl FrequencyResponse {
 
 /// H(s) at one complex point (`outputs × inputs`), by one LU solve; `s` must not be a pole.
 pub fn evaluate_at(sys: &StateSpace, s: c64) -> Result<Mat<c64>> {
+    if let Some(form) = &sys.second_order {
+        let mut solver = form.solver();
+        solver.solve_at(s)?;
+        let h = solver.last().0.clone();
+        let finite = (0..h.ncols())
+            .all(|j| (0..h.nrows()).all(|i| h[(i, j)].re.is_finite() && h[(i, j)].im.is_finite()));
+        if !finite {
+            return Err(Error::Numerical(format!(
+                "H(s) is not finite at s = {s} (a pole?)"
+            )));
+        }
+        return Ok(h);
+    }
     let scaled = crate::lti::scaling::coordinates_for_stiff(sys).map(|t| t.apply(sys));
     let sys = scaled.as_ref().unwrap_or(sys);
     let n = sys.n_states();
@@ -247,19 +260,24 @@ pub struct PreparedResponse {
     b: Mat<c64>,
     c: Mat<c64>,
     fast: Option<crate::lti::fast_freqresp::ResponsePlan>,
+    /// The direct second-order route, where the system came from a mechanical one.
+    direct: Option<std::sync::Arc<crate::lti::direct::SecondOrderForm>>,
 }
 
 impl PreparedResponse {
     /// Scales `sys` ([`crate::lti::scaling::coordinates_for_stiff`]) and finds its poles.
     pub fn new(sys: &StateSpace) -> Result<PreparedResponse> {
-        // H is the same in any coordinates; a stiff model is evaluated in the well-scaled ones.
+        // H is the same in any coordinates; a stiff model is evaluated in the well-scaled ones
+        // (its second-order form in the undamped modal coordinates of K and M).
         let sys = match crate::lti::scaling::coordinates_for_stiff(sys) {
             Some(s) => s.apply(sys),
             None => sys.clone(),
         };
+        let direct = sys.second_order.clone();
         let n = sys.n_states();
         let (ny, nu) = (sys.outputs.len(), sys.inputs.len());
         Ok(PreparedResponse {
+            direct,
             poles: sys.poles()?,
             pole_tol: pole_tolerance(&sys),
             b: Mat::<c64>::from_fn(n, nu, |i, j| c64::new(sys.b[(i, j)], 0.0)),
@@ -269,11 +287,43 @@ impl PreparedResponse {
         })
     }
 
+    /// As [`PreparedResponse::new`], but on the state-space LU path even where the system
+    /// carries its second-order form (the `lu` path of `freqresp --path`, and the second route
+    /// the tests compare the direct solve with).
+    pub fn state_space_lu(sys: &StateSpace) -> Result<PreparedResponse> {
+        let mut prepared = PreparedResponse::new(sys)?;
+        prepared.direct = None;
+        Ok(prepared)
+    }
+
+    /// The quickest accurate route for many frequencies (an adaptive quadrature's integrand):
+    /// the direct second-order solve where the system has one (a DOF-sized LU, no cancellation
+    /// at low frequency), else the Hessenberg path. A stiff model's form is in its undamped
+    /// modal coordinates (`lti::scaling`): in physical ones the direct solve's error, though
+    /// small, varied from point to point and kept the quadrature of a 1e12 N/m car from
+    /// converging to 1e-10.
+    pub fn fast(sys: &StateSpace) -> Result<PreparedResponse> {
+        if sys.second_order.is_some() {
+            PreparedResponse::new(sys)
+        } else {
+            PreparedResponse::hessenberg(sys)
+        }
+    }
+
+    /// The path [`PreparedResponse::response`] and [`PreparedResponse::values`] evaluate by.
+    pub fn path(&self) -> ResponsePath {
+        match (&self.fast, &self.direct) {
+            (Some(plan), _) => plan.path(),
+            (None, Some(_)) => ResponsePath::SecondOrder,
+            (None, None) => ResponsePath::Lu,
+        }
+    }
+
     /// Scales `sys` and reduces it to Hessenberg form: [`PreparedResponse::values`] then takes
     /// the fast path (one thread), which the tests hold to the reference.
     pub fn hessenberg(sys: &StateSpace) -> Result<PreparedResponse> {
         use crate::lti::fast_freqresp::{ResponsePath, ResponsePlan};
-        let mut prepared = PreparedResponse::new(sys)?;
+        let mut prepared = PreparedResponse::state_space_lu(sys)?;
         prepared.fast = Some(ResponsePlan::new(
             &prepared.sys,
             ResponsePath::Hessenberg,
@@ -296,7 +346,7 @@ impl PreparedResponse {
             inputs: self.sys.inputs.clone(),
             outputs: self.sys.outputs.clone(),
             accuracy: ResponseAccuracy {
-                path: ResponsePath::Lu,
+                path: self.path(),
                 max_relative_residual,
                 eigenvector_condition: None,
                 min_relative_pivot: None,
@@ -325,6 +375,22 @@ impl PreparedResponse {
     /// in-place LU and solve, the kernels `partial_piv_lu` calls, without its per-call copies).
     fn solve(&self, freq_hz: &[f64], residual: bool, values: &mut Vec<c64>) -> Result<f64> {
         use faer::linalg::lu::partial_pivoting::{factor, solve};
+        if let Some(form) = &self.direct {
+            let mut solver = form.solver();
+            let mut max_relative_residual: f64 = 0.0;
+            for &f in freq_hz {
+                if let Some(p) = pole_near(&self.poles, f, self.pole_tol) {
+                    return Err(Error::PoleOnGrid {
+                        freq_hz: f,
+                        pole_re: p.re,
+                        pole_im: p.im,
+                    });
+                }
+                max_relative_residual = max_relative_residual.max(solver.evaluate(f, values)?);
+            }
+            let _ = residual; // the direct solve's residual comes with its refinement
+            return Ok(max_relative_residual);
+        }
         let (sys, b, c) = (&self.sys, &self.b, &self.c);
         let n = sys.n_states();
         let (ny, nu) = (sys.outputs.len(), sys.inputs.len());

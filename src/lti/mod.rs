@@ -3,6 +3,7 @@
 
 pub mod condition;
 pub mod damp;
+pub(crate) mod direct;
 pub mod discretize;
 pub mod eigen;
 pub mod expm;

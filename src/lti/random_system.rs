@@ -92,6 +92,7 @@ pub fn random_stable(n: usize, n_in: usize, n_out: usize, seed: u64) -> StateSpa
         e: Mat::zeros(n_out, n_in),
         states: names("x", n),
         inputs: names("u", n_in),
+        second_order: None,
         outputs: names("y", n_out),
     }
 }

@@ -45,6 +45,10 @@ pub struct StateSpace {
     pub(crate) states: Vec<Channel>,
     pub(crate) inputs: Vec<Channel>,
     pub(crate) outputs: Vec<Channel>,
+    /// The mechanical system this realises, when it came from one: frequency responses are
+    /// then evaluated by the direct second-order solve (`lti::direct`). Any change to A, B, C,
+    /// D or E that is not a change of coordinates must drop it.
+    pub(crate) second_order: Option<std::sync::Arc<crate::lti::direct::SecondOrderForm>>,
 }
 
 impl StateSpace {
@@ -92,6 +96,7 @@ impl StateSpace {
             states: default_names("x", n),
             inputs: default_names("u", m),
             outputs: default_names("y", p),
+            second_order: None,
             a,
             b,
             c,
@@ -116,6 +121,7 @@ impl StateSpace {
             ));
         }
         self.e = e;
+        self.second_order = None;
         self.check_finite_entries()?;
         Ok(self)
     }
@@ -282,6 +288,9 @@ impl StateSpace {
             states,
             inputs: sys.inputs.clone(),
             outputs: sys.outputs.iter().map(|o| o.channel.clone()).collect(),
+            second_order: Some(std::sync::Arc::new(
+                crate::lti::direct::SecondOrderForm::new(sys),
+            )),
         };
         ss.check_finite()?;
         Ok(ss)
@@ -337,6 +346,10 @@ impl StateSpace {
             states: self.states.clone(),
             inputs: iu.iter().map(|&i| self.inputs[i].clone()).collect(),
             outputs: iy.iter().map(|&i| self.outputs[i].clone()).collect(),
+            second_order: self
+                .second_order
+                .as_ref()
+                .map(|f| std::sync::Arc::new(f.select(&iu, &iy))),
         })
     }
 

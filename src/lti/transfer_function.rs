@@ -136,9 +136,16 @@ impl TransferFunction {
         let ratio: c64 = poles.iter().map(|p| s0 - p).product::<c64>()
             / zeros.iter().map(|zz| s0 - zz).product::<c64>();
         let k = h0 * ratio;
-        if k.im.abs() > 1e-6 * k.norm() {
-            return Err(Error::Numerical(format!(
-                "transfer-function gain of {output}/{input} is not real ({k})"
+        if !(k.re.is_finite() && k.im.is_finite()) || k.im.abs() > 1e-6 * k.norm() {
+            // The response is exact (freqresp); what fails is its factorisation: the zeros or
+            // the products of many distant roots are not resolved in double precision.
+            return Err(Error::Refused(format!(
+                "the zero-pole-gain form of {output}/{input} cannot be resolved in double \
+                 precision: with its {} zeros and {} poles the gain comes out as {k}, which is \
+                 not real (the zeros are not known accurately enough); its frequency \
+                 response is exact: use freqresp or bode for this channel",
+                zeros.len(),
+                poles.len()
             )));
         }
         let (numerator, denominator) = if poles.len() <= MAX_POLYNOMIAL_DEGREE {

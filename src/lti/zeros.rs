@@ -149,6 +149,7 @@ fn non_square_zeros(sys: &StateSpace) -> Result<Zeros> {
     let project = |seed: u64| -> Result<StateSpace> {
         let mut rng = crate::lti::random_system::SplitMix64::new(seed);
         let mut sq = sys.clone();
+        sq.second_order = None;
         if p > m {
             let w = Mat::<f64>::from_fn(m, p, |_, _| 2.0 * rng.uniform() - 1.0);
             sq.c = &w * &sys.c;
@@ -243,6 +244,33 @@ fn relative_degree(sys: &StateSpace) -> isize {
 
 /// True when H vanishes (to 1e-13 of the system's scale) at three generic points.
 pub fn is_identically_zero(sys: &StateSpace) -> Result<bool> {
+    if let Some(form) = &sys.second_order {
+        // The model's own band, by the route freqresp takes: three points off the axis at the
+        // slowest, a middle and the fastest pole's magnitude. Far above the modes (where the
+        // state-space probes below sit for a stiff model) H ~ s^-r is small for any channel;
+        // here an entry is zero only if it is far below the terms it is made of.
+        let mut mags: Vec<f64> = sys.poles()?.iter().map(|p| p.norm()).collect();
+        mags.sort_by(f64::total_cmp);
+        let pick = |q: f64| mags.get(((mags.len() - 1) as f64 * q) as usize).copied();
+        let mut solver = form.solver();
+        for (q, dir) in [
+            (0.0, c64::new(0.37, 1.3)),
+            (0.5, c64::new(-0.21, 2.9)),
+            (1.0, c64::new(0.6, 1.1)),
+        ] {
+            let r = pick(q).unwrap_or(1.0).max(1e-6);
+            solver.solve_at(dir * r)?;
+            let (h, terms) = solver.last();
+            for j in 0..h.ncols() {
+                for i in 0..h.nrows() {
+                    if h[(i, j)].norm() > 1e-10 * terms[(i, j)] && terms[(i, j)] > 0.0 {
+                        return Ok(false);
+                    }
+                }
+            }
+        }
+        return Ok(true);
+    }
     let scale = 1.0 + sys.a.norm_max();
     let probes = [
         c64::new(0.37, 1.3),

@@ -29,9 +29,11 @@ pub fn ensure_no_null(v: &Value, path: &str) -> Result<()> {
             .enumerate()
             .try_for_each(|(i, x)| ensure_no_null(x, &format!("{path}[{i}]"))),
         Value::Object(o) => {
+            // a null is explained by a `reason` beside it, or by its own `<key>_reason`
             let explained = o.get("reason").is_some_and(Value::is_string);
+            let own_reason = |k: &str| o.get(&format!("{k}_reason")).is_some_and(Value::is_string);
             o.iter()
-                .filter(|(_, x)| !(explained && x.is_null()))
+                .filter(|(k, x)| !((explained || own_reason(k)) && x.is_null()))
                 .try_for_each(|(k, x)| ensure_no_null(x, &format!("{path}.{k}")))
         }
         _ => Ok(()),

@@ -273,7 +273,15 @@ impl RoadSignal {
     /// Times in [0, t_end] where the signal or its rate jumps or kinks; an integrator stops
     /// there so that no step straddles one.
     pub fn breakpoints(&self, t_end: f64) -> Vec<f64> {
-        let mut out = match self {
+        let mut out = self.all_breakpoints();
+        out.retain(|t| *t > 0.0 && *t < t_end);
+        out
+    }
+
+    /// Every kink and jump, at any time: a delayed road's onset at t = 0 (a sine from rest) is
+    /// a kink at its delay, inside the run, and must not be dropped with the original's t = 0.
+    fn all_breakpoints(&self) -> Vec<f64> {
+        match self {
             RoadSignal::Flat | RoadSignal::Random(_) => vec![],
             RoadSignal::Sine { start_s, .. } | RoadSignal::Pulse { start_s, .. } => vec![*start_s],
             RoadSignal::Step {
@@ -287,13 +295,11 @@ impl RoadSignal {
             } => vec![*start_s, start_s + length_m / speed_m_s],
             RoadSignal::Table { time_s, .. } => time_s.clone(),
             RoadSignal::Delayed { road, delay_s } => road
-                .breakpoints(t_end - delay_s)
+                .all_breakpoints()
                 .into_iter()
                 .map(|t| t + delay_s)
                 .collect(),
-        };
-        out.retain(|t| *t > 0.0 && *t < t_end);
-        out
+        }
     }
 
     /// Parses a `--road` SPEC: `KIND[:key=value,...]`; see [`ROAD_GRAMMAR`].

@@ -39,6 +39,8 @@ pub fn road_inputs(model: &Model, front: RoadSignal, rear: RearRoad) -> Result<V
 /// right track of a random road is its other track, [`RandomProfile::other_track`]); a contact
 /// x metres behind reads its track's road x/v later (`RearRoad::Delayed`), a road of its own
 /// or nothing, as `rear` says. A deterministic road (sine, bump) is the same on both tracks.
+/// Actuator inputs (force, after the roads) are held at zero: the passive car with its
+/// actuators idle.
 pub fn road_inputs_with(
     model: &Model,
     front: RoadSignal,
@@ -118,7 +120,13 @@ pub fn road_inputs_with(
                         (RearRoad::Delayed { .. }, None) => unreachable!("speed found above"),
                     })
                 })
-                .collect()
+                .collect::<Result<Vec<RoadSignal>>>()
+                .map(|mut roads| {
+                    // an actuator nothing commands applies no force: its input is held at 0
+                    let forces = model.assembled().map_or(0, |a| a.actuator_inputs.len());
+                    roads.extend(std::iter::repeat_n(RoadSignal::Flat, forces));
+                    roads
+                })
         }
     }
 }

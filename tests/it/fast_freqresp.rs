@@ -276,6 +276,10 @@ fn conjugate_symmetry_and_dc_gain_hold_on_the_fast_paths() {
     }
 }
 
+fn fk_of(k: usize, f: &[f64]) -> f64 {
+    f[k]
+}
+
 #[test]
 fn prepared_responses_equal_a_plain_lu_per_frequency_and_the_fast_path() {
     // `PreparedResponse` (what the RMS quadrature and the peak searches call thousands of
@@ -287,7 +291,9 @@ fn prepared_responses_equal_a_plain_lu_per_frequency_and_the_fast_path() {
     for (file, model) in data_models() {
         for design in model.design_names() {
             let sys = model.state_space(Some(design)).unwrap();
-            let prepared = PreparedResponse::new(&sys).unwrap();
+            let prepared = PreparedResponse::state_space_lu(&sys).unwrap();
+            // the direct second-order route (the default wherever a model file gives M, C, K)
+            let direct = PreparedResponse::new(&sys).unwrap().values(&f).unwrap();
             let s = prepared.system();
             let (n, ny, nu) = (s.n_states(), s.outputs().len(), s.inputs().len());
             let exact = prepared.values(&f).unwrap();
@@ -324,6 +330,15 @@ fn prepared_responses_equal_a_plain_lu_per_frequency_and_the_fast_path() {
                     let at = (kj / nu * ny + i) * nu + kj % nu;
                     let err = (fast[at] - exact[at]).norm() / scale;
                     assert!(err <= 1e-9, "{file} {design} output {i}: {err:e}");
+                    let err = (direct[at] - exact[at]).norm() / scale;
+                    assert!(err <= 1e-9, "{file} {design} output {i} direct: {err:e}");
+                    if exact[at].norm() == 0.0 && fk_of(kj / nu, &f) > 0.0 {
+                        assert_eq!(
+                            direct[at].norm(),
+                            0.0,
+                            "{file} {design} output {i}: a cut-off channel"
+                        );
+                    }
                 }
             }
         }

@@ -1,0 +1,290 @@
+//! The direct second-order route: `H(jω)` of a mechanical system from
+//! `(K − ω²M + jωC) Q = (K_i + jωC_i) U`, `y = (C_q + jωC_v − ω²C_a) Q + (D_u + jωE_u) U`,
+//! one complex LU of the DOF-sized dynamic stiffness per frequency. It never forms `M⁻¹` and
+//! never cancels a feedthrough against a state-space term, so an acceleration's response at
+//! 1e-5 Hz is −ω² times a displacement (≈ 1e-20), not the 1e-10 rounding floor of
+//! `C (jωI − A)⁻¹ B + D`. `StateSpace::from_mechanical` attaches this form to the state space it
+//! realises; `lti::freqresp` evaluates by it wherever it is attached. The state-space paths
+//! (`lti::freqresp`'s LU, `lti::modal`, `lti::hessenberg`) serve systems without one.
+
+use faer::prelude::*;
+use faer::{c64, Mat};
+
+use crate::error::{Error, Result};
+use crate::second_order::MechanicalSystem;
+
+/// A mechanical system's matrices and output rows, as the direct solve needs them.
+#[derive(Debug, Clone)]
+pub(crate) struct SecondOrderForm {
+    m: Mat<f64>,
+    c: Mat<f64>,
+    k: Mat<f64>,
+    ki: Mat<f64>,
+    ci: Mat<f64>,
+    cq: Mat<f64>,
+    cv: Mat<f64>,
+    ca: Mat<f64>,
+    du: Mat<f64>,
+    eu: Mat<f64>,
+}
+
+impl SecondOrderForm {
+    /// The form of a validated mechanical system (rows in its output order, columns in its
+    /// input order).
+    pub(crate) fn new(sys: &MechanicalSystem) -> SecondOrderForm {
+        let (n, p, ny) = (sys.n_dofs(), sys.n_inputs(), sys.outputs.len());
+        let rows = |f: &dyn Fn(usize, usize) -> f64, cols: usize| Mat::from_fn(ny, cols, f);
+        let o = &sys.outputs;
+        SecondOrderForm {
+            m: sys.mass.clone(),
+            c: sys.damping.clone(),
+            k: sys.stiffness.clone(),
+            ki: sys.input_stiffness.clone(),
+            ci: sys.input_damping.clone(),
+            cq: rows(&|i, j| o[i].disp[j], n),
+            cv: rows(&|i, j| o[i].vel[j], n),
+            ca: rows(&|i, j| o[i].accel[j], n),
+            du: rows(&|i, j| o[i].input[j], p),
+            eu: rows(&|i, j| o[i].input_rate[j], p),
+        }
+    }
+
+    /// The same form restricted to inputs `iu` and outputs `iy` (indices, in that order).
+    pub(crate) fn select(&self, iu: &[usize], iy: &[usize]) -> SecondOrderForm {
+        let cols = |m: &Mat<f64>| Mat::from_fn(m.nrows(), iu.len(), |i, j| m[(i, iu[j])]);
+        let rows = |m: &Mat<f64>| Mat::from_fn(iy.len(), m.ncols(), |i, j| m[(iy[i], j)]);
+        let both = |m: &Mat<f64>| Mat::from_fn(iy.len(), iu.len(), |i, j| m[(iy[i], iu[j])]);
+        SecondOrderForm {
+            m: self.m.clone(),
+            c: self.c.clone(),
+            k: self.k.clone(),
+            ki: cols(&self.ki),
+            ci: cols(&self.ci),
+            cq: rows(&self.cq),
+            cv: rows(&self.cv),
+            ca: rows(&self.ca),
+            du: both(&self.du),
+            eu: both(&self.eu),
+        }
+    }
+
+    /// The form of the loop `u_a = gain · y_s` closed around it (actuator inputs `ia`, sensor
+    /// outputs `is`), the actuator inputs removed, as `lti::feedback::close_static_loop` closes
+    /// the state space: with P = K_i,a G and Q = D_a G, M − P C_a,s, C − P C_v,s, K − P C_q,s,
+    /// K_i + P D_s, C_i + P E_s, and every output row plus Q times the sensors'. `None` where
+    /// the loop is not mechanical in this sense (an actuator with a rate term, a sensor that
+    /// reads an actuator directly): the state space then serves alone.
+    pub(crate) fn close_static_loop(
+        &self,
+        ia: &[usize],
+        is: &[usize],
+        iu: &[usize],
+        gain: &Mat<f64>,
+    ) -> Option<SecondOrderForm> {
+        let direct_loop = is.iter().any(|&s| {
+            ia.iter()
+                .any(|&a| self.du[(s, a)] != 0.0 || self.eu[(s, a)] != 0.0)
+        });
+        let rate_actuator = ia.iter().any(|&a| {
+            (0..self.n_dofs()).any(|i| self.ci[(i, a)] != 0.0)
+                || (0..self.n_outputs()).any(|i| self.eu[(i, a)] != 0.0)
+        });
+        if direct_loop || rate_actuator {
+            return None;
+        }
+        let (n, ny) = (self.n_dofs(), self.n_outputs());
+        let ki_a = Mat::from_fn(n, ia.len(), |i, j| self.ki[(i, ia[j])]);
+        let du_a = Mat::from_fn(ny, ia.len(), |i, j| self.du[(i, ia[j])]);
+        let p = &ki_a * gain; // n × sensors
+        let q = &du_a * gain; // outputs × sensors
+        let sensor = |m: &Mat<f64>| Mat::from_fn(is.len(), m.ncols(), |i, j| m[(is[i], j)]);
+        let road = |m: &Mat<f64>| Mat::from_fn(m.nrows(), iu.len(), |i, j| m[(i, iu[j])]);
+        let (cq_s, cv_s, ca_s) = (sensor(&self.cq), sensor(&self.cv), sensor(&self.ca));
+        let (du_s, eu_s) = (road(&sensor(&self.du)), road(&sensor(&self.eu)));
+        Some(SecondOrderForm {
+            m: &self.m - &p * &ca_s,
+            c: &self.c - &p * &cv_s,
+            k: &self.k - &p * &cq_s,
+            ki: road(&self.ki) + &p * &du_s,
+            ci: road(&self.ci) + &p * &eu_s,
+            cq: &self.cq + &q * &cq_s,
+            cv: &self.cv + &q * &cv_s,
+            ca: &self.ca + &q * &ca_s,
+            du: road(&self.du) + &q * &du_s,
+            eu: road(&self.eu) + &q * &eu_s,
+        })
+    }
+
+    /// The same system in the undamped modal coordinates of (K, M), q = Φ η with ΦᵀMΦ = I,
+    /// ΦᵀKΦ = Ω²: for a stiff model (a 1e12 N/m spring beside 1e4 N/m ones) the dynamic
+    /// stiffness then has the stiff direction as a coordinate of its own instead of a
+    /// near-null direction of a 1e12 block (κ ≈ 1e7, whose solve error varies from frequency
+    /// to frequency and keeps an adaptive quadrature from converging). `None` unless M and K
+    /// are symmetric and M positive definite (a loop closed on acceleration makes M
+    /// unsymmetric: the physical coordinates serve).
+    pub(crate) fn in_modal_coordinates(&self) -> Option<SecondOrderForm> {
+        use nalgebra::DMatrix;
+        let n = self.n_dofs();
+        let to_na = |m: &Mat<f64>| DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)]);
+        let (m, k) = (to_na(&self.m), to_na(&self.k));
+        let symmetric = |a: &DMatrix<f64>| (a - a.transpose()).amax() <= 1e-14 * a.amax();
+        if !symmetric(&m) || !symmetric(&k) {
+            return None;
+        }
+        let l = m.clone().cholesky()?.l();
+        let l_inv = l.clone().try_inverse()?;
+        let kt = &l_inv * &k * l_inv.transpose();
+        let eig = nalgebra::SymmetricEigen::new((&kt + kt.transpose()) * 0.5);
+        let phi_na = l_inv.transpose() * &eig.eigenvectors;
+        if !phi_na.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        let phi = Mat::from_fn(n, n, |i, j| phi_na[(i, j)]);
+        let pt = phi.transpose().to_owned();
+        Some(SecondOrderForm {
+            m: &pt * &self.m * &phi,
+            c: &pt * &self.c * &phi,
+            k: &pt * &self.k * &phi,
+            ki: &pt * &self.ki,
+            ci: &pt * &self.ci,
+            cq: &self.cq * &phi,
+            cv: &self.cv * &phi,
+            ca: &self.ca * &phi,
+            du: self.du.clone(),
+            eu: self.eu.clone(),
+        })
+    }
+
+    pub(crate) fn n_dofs(&self) -> usize {
+        self.m.nrows()
+    }
+
+    pub(crate) fn n_inputs(&self) -> usize {
+        self.ki.ncols()
+    }
+
+    pub(crate) fn n_outputs(&self) -> usize {
+        self.cq.nrows()
+    }
+
+    /// A solver with its buffers, for many frequencies.
+    pub(crate) fn solver(&self) -> DirectSolver<'_> {
+        let (n, p, ny) = (self.n_dofs(), self.n_inputs(), self.n_outputs());
+        DirectSolver {
+            form: self,
+            z: Mat::zeros(n, n),
+            r: Mat::zeros(n, p),
+            y: Mat::zeros(ny, n),
+            h: Mat::zeros(ny, p),
+            terms: Mat::zeros(ny, p),
+            scale: vec![1.0; n],
+        }
+    }
+}
+
+/// Reused buffers of the direct solve.
+pub(crate) struct DirectSolver<'a> {
+    form: &'a SecondOrderForm,
+    z: Mat<c64>,
+    r: Mat<c64>,
+    y: Mat<c64>,
+    h: Mat<c64>,
+    terms: Mat<f64>,
+    scale: Vec<f64>,
+}
+
+impl DirectSolver<'_> {
+    /// Appends H(j2πf) (row-major `[output][input]`) to `values`; returns the relative residual
+    /// ‖Z Q − R‖ / (‖Z‖ ‖Q‖ + ‖R‖) (max-norms) after one step of iterative refinement.
+    ///
+    /// The dynamic stiffness is equilibrated symmetrically by d_i = (K_ii + ω²M_ii + ω|C_ii|)^-½
+    /// first (a rotation in rad beside a wheel in m, a 1e12 N/m contact beside a 1e4 N/m
+    /// spring), so that partial pivoting sees comparable entries; the scaling changes no
+    /// exact zero (a decoupled channel stays 0: the factors keep the blocks apart).
+    pub(crate) fn evaluate(&mut self, freq_hz: f64, values: &mut Vec<c64>) -> Result<f64> {
+        let s = c64::new(0.0, std::f64::consts::TAU * freq_hz);
+        let residual = self.solve_at(s)?;
+        let (ny, p) = (self.form.n_outputs(), self.form.n_inputs());
+        for i in 0..ny {
+            for j in 0..p {
+                let v = self.h[(i, j)];
+                if !(v.re.is_finite() && v.im.is_finite()) {
+                    return Err(Error::Numerical(format!(
+                        "non-finite response at {freq_hz} Hz (output {i}, input {j}) of the \
+                         second-order solve"
+                    )));
+                }
+                values.push(v);
+            }
+        }
+        Ok(residual)
+    }
+
+    /// H(s) at a complex point into `self.h`, and `self.terms`: Σ_k |Y_ik||Q_kj| + |D_ij| +
+    /// |s E_ij|, the size of what each entry is made of (an exact zero is far below it).
+    /// Returns the relative residual of the refined solve.
+    pub(crate) fn solve_at(&mut self, s: c64) -> Result<f64> {
+        let f = self.form;
+        let (n, p, ny) = (f.n_dofs(), f.n_inputs(), f.n_outputs());
+        let s2 = s * s;
+        let (sa, s2a) = (s.norm(), s2.norm());
+        for i in 0..n {
+            let d = f.k[(i, i)].abs() + s2a * f.m[(i, i)].abs() + sa * f.c[(i, i)].abs();
+            self.scale[i] = if d > 0.0 && d.is_finite() {
+                1.0 / d.sqrt()
+            } else {
+                1.0
+            };
+        }
+        for j in 0..n {
+            for i in 0..n {
+                self.z[(i, j)] = s2 * f.m[(i, j)] + s * f.c[(i, j)] + f.k[(i, j)];
+            }
+        }
+        for j in 0..p {
+            for i in 0..n {
+                self.r[(i, j)] = s * f.ci[(i, j)] + f.ki[(i, j)];
+            }
+        }
+        let sc = &self.scale;
+        let zs = Mat::<c64>::from_fn(n, n, |i, j| self.z[(i, j)] * (sc[i] * sc[j]));
+        let lu = zs.partial_piv_lu();
+        let rs = Mat::<c64>::from_fn(n, p, |i, j| self.r[(i, j)] * sc[i]);
+        let ys = lu.solve(&rs);
+        let mut q = Mat::<c64>::from_fn(n, p, |i, j| ys[(i, j)] * sc[i]);
+        // one step of refinement: the residual in the original rows, solved in the scaled ones
+        let res = &self.r - &self.z * &q;
+        let rs = Mat::<c64>::from_fn(n, p, |i, j| res[(i, j)] * sc[i]);
+        let dy = lu.solve(&rs);
+        for j in 0..p {
+            for i in 0..n {
+                q[(i, j)] += dy[(i, j)] * sc[i];
+            }
+        }
+        let res = (&self.r - &self.z * &q).norm_max();
+        let denom = (self.z.norm_max() * q.norm_max() + self.r.norm_max()).max(f64::MIN_POSITIVE);
+        for j in 0..n {
+            for i in 0..ny {
+                self.y[(i, j)] = s2 * f.ca[(i, j)] + s * f.cv[(i, j)] + f.cq[(i, j)];
+            }
+        }
+        self.h = &self.y * &q;
+        for i in 0..ny {
+            for j in 0..p {
+                let feed = s * f.eu[(i, j)] + f.du[(i, j)];
+                self.h[(i, j)] += feed;
+                self.terms[(i, j)] = (0..n)
+                    .map(|k| self.y[(i, k)].norm() * q[(k, j)].norm())
+                    .sum::<f64>()
+                    + f.du[(i, j)].abs()
+                    + sa * f.eu[(i, j)].abs();
+            }
+        }
+        Ok(res / denom)
+    }
+
+    /// The last [`DirectSolver::solve_at`]'s H and term sizes.
+    pub(crate) fn last(&self) -> (&Mat<c64>, &Mat<f64>) {
+        (&self.h, &self.terms)
+    }
+}
