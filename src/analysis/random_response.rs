@@ -1082,7 +1082,14 @@ pub fn rms_spectral(
         .iter()
         .map(PreparedResponse::hessenberg)
         .collect::<Result<_>>()?;
-    let resp = PreparedResponse::fast(sys)?;
+    // A stiff model's integrand keeps the Hessenberg path in its scaled coordinates, whose
+    // error is smooth in frequency (the direct solve's varies from point to point there and
+    // kept the quadrature from converging); every other model takes the direct solve.
+    let resp = if scaled.is_some() {
+        PreparedResponse::hessenberg(sys)?
+    } else {
+        PreparedResponse::fast(sys)?
+    };
     // An output the inputs cancel in exactly (roll of a symmetric car on one road under both
     // tracks) is rounding noise that no relative tolerance can integrate: where its coherent
     // power is below 1e-20 of the incoherent one (1e-10 in amplitude; H itself is good to about
@@ -1148,32 +1155,33 @@ pub fn rms_spectral(
         .map(|(o, _)| sys.output_index(o))
         .collect::<Result<_>>()?;
     let n_comp = finite.len() + filters.len();
-    let integrand_on = |exc: &RoadExcitation, fs: &[f64]| -> Result<Vec<Vec<f64>>> {
-        let t = transfer_power(&resp, exc, fs)?;
-        let g: Vec<f64> = fs
-            .iter()
-            .map(|&f| exc.road.temporal_psd(f, exc.speed_m_s))
-            .collect();
-        let mut out: Vec<Vec<f64>> = finite
-            .iter()
-            .map(|&i| t[i].iter().zip(&g).map(|(a, b)| a * b).collect())
-            .collect();
-        for (f, &src) in filter_responses.iter().zip(&filter_index) {
-            if cancelled[src] {
-                // weighted rounding noise is still noise: exactly 0, as its source
-                out.push(vec![0.0; fs.len()]);
-                continue;
+    let integrand_by =
+        |resp: &PreparedResponse, exc: &RoadExcitation, fs: &[f64]| -> Result<Vec<Vec<f64>>> {
+            let t = transfer_power(resp, exc, fs)?;
+            let g: Vec<f64> = fs
+                .iter()
+                .map(|&f| exc.road.temporal_psd(f, exc.speed_m_s))
+                .collect();
+            let mut out: Vec<Vec<f64>> = finite
+                .iter()
+                .map(|&i| t[i].iter().zip(&g).map(|(a, b)| a * b).collect())
+                .collect();
+            for (f, &src) in filter_responses.iter().zip(&filter_index) {
+                if cancelled[src] {
+                    // weighted rounding noise is still noise: exactly 0, as its source
+                    out.push(vec![0.0; fs.len()]);
+                    continue;
+                }
+                let wf = f.values(fs)?;
+                out.push(
+                    (0..fs.len())
+                        .map(|k| t[src][k] * g[k] * wf[k].norm_sqr())
+                        .collect(),
+                );
             }
-            let wf = f.values(fs)?;
-            out.push(
-                (0..fs.len())
-                    .map(|k| t[src][k] * g[k] * wf[k].norm_sqr())
-                    .collect(),
-            );
-        }
-        Ok(out)
-    };
-    let integrand = |fs: &[f64]| integrand_on(exc, fs);
+            Ok(out)
+        };
+    let integrand = |fs: &[f64]| integrand_by(&resp, exc, fs);
     // Below f0 every integrand is c·f^p·(1 + O(f/f_lo)): integrated analytically from a
     // quadratic fit of P(f)/f^p at f0/3, 2f0/3, f0 (relative error ≈ (f0/f_lo)³ = 1e-9 of that
     // piece), so no panel ever evaluates G(f) ~ f^-w where it overflows or |H|² where it
@@ -1182,7 +1190,9 @@ pub fn rms_spectral(
     // finite component; the band between is integrated in ln f.
     let f0 = 1e-3 * f_lo;
     let f1 = 1e3 * f_hi;
-    let low = integrand(&[f0 / 3.0, 2.0 * f0 / 3.0, f0])?;
+    // the low tail's samples judge a power law far below the modes, where a state-space
+    // path's rounding floor would pass for a static response: the reference route takes them
+    let low = integrand_by(&exact, exc, &[f0 / 3.0, 2.0 * f0 / 3.0, f0])?;
     // On one track |Σ H_j e^(−jωτ_j)|² oscillates in f; far above the modes its average over
     // an oscillation is Σ|H_j|² (the cross terms cancel to O(1/(τ F1)) of the tail), a clean
     // power law: the high tail is taken from that.

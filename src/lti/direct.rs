@@ -115,46 +115,6 @@ impl SecondOrderForm {
         })
     }
 
-    /// The same system in the undamped modal coordinates of (K, M), q = Φ η with ΦᵀMΦ = I,
-    /// ΦᵀKΦ = Ω²: for a stiff model (a 1e12 N/m spring beside 1e4 N/m ones) the dynamic
-    /// stiffness then has the stiff direction as a coordinate of its own instead of a
-    /// near-null direction of a 1e12 block (κ ≈ 1e7, whose solve error varies from frequency
-    /// to frequency and keeps an adaptive quadrature from converging). `None` unless M and K
-    /// are symmetric and M positive definite (a loop closed on acceleration makes M
-    /// unsymmetric: the physical coordinates serve).
-    pub(crate) fn in_modal_coordinates(&self) -> Option<SecondOrderForm> {
-        use nalgebra::DMatrix;
-        let n = self.n_dofs();
-        let to_na = |m: &Mat<f64>| DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)]);
-        let (m, k) = (to_na(&self.m), to_na(&self.k));
-        let symmetric = |a: &DMatrix<f64>| (a - a.transpose()).amax() <= 1e-14 * a.amax();
-        if !symmetric(&m) || !symmetric(&k) {
-            return None;
-        }
-        let l = m.clone().cholesky()?.l();
-        let l_inv = l.clone().try_inverse()?;
-        let kt = &l_inv * &k * l_inv.transpose();
-        let eig = nalgebra::SymmetricEigen::new((&kt + kt.transpose()) * 0.5);
-        let phi_na = l_inv.transpose() * &eig.eigenvectors;
-        if !phi_na.iter().all(|v| v.is_finite()) {
-            return None;
-        }
-        let phi = Mat::from_fn(n, n, |i, j| phi_na[(i, j)]);
-        let pt = phi.transpose().to_owned();
-        Some(SecondOrderForm {
-            m: &pt * &self.m * &phi,
-            c: &pt * &self.c * &phi,
-            k: &pt * &self.k * &phi,
-            ki: &pt * &self.ki,
-            ci: &pt * &self.ci,
-            cq: &self.cq * &phi,
-            cv: &self.cv * &phi,
-            ca: &self.ca * &phi,
-            du: self.du.clone(),
-            eu: self.eu.clone(),
-        })
-    }
-
     pub(crate) fn n_dofs(&self) -> usize {
         self.m.nrows()
     }

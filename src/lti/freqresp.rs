@@ -267,8 +267,7 @@ pub struct PreparedResponse {
 impl PreparedResponse {
     /// Scales `sys` ([`crate::lti::scaling::coordinates_for_stiff`]) and finds its poles.
     pub fn new(sys: &StateSpace) -> Result<PreparedResponse> {
-        // H is the same in any coordinates; a stiff model is evaluated in the well-scaled ones
-        // (its second-order form in the undamped modal coordinates of K and M).
+        // H is the same in any coordinates; a stiff model is evaluated in the well-scaled ones.
         let sys = match crate::lti::scaling::coordinates_for_stiff(sys) {
             Some(s) => s.apply(sys),
             None => sys.clone(),
@@ -298,10 +297,8 @@ impl PreparedResponse {
 
     /// The quickest accurate route for many frequencies (an adaptive quadrature's integrand):
     /// the direct second-order solve where the system has one (a DOF-sized LU, no cancellation
-    /// at low frequency), else the Hessenberg path. A stiff model's form is in its undamped
-    /// modal coordinates (`lti::scaling`): in physical ones the direct solve's error, though
-    /// small, varied from point to point and kept the quadrature of a 1e12 N/m car from
-    /// converging to 1e-10.
+    /// at low frequency), else the Hessenberg path. (The RMS quadrature of a stiff model takes
+    /// the Hessenberg path in scaled coordinates instead: see `analysis::random_response`.)
     pub fn fast(sys: &StateSpace) -> Result<PreparedResponse> {
         if sys.second_order.is_some() {
             PreparedResponse::new(sys)

@@ -43,11 +43,8 @@ impl Similarity {
         z.a = &self.t_inv * &sys.a * &self.t;
         z.b = &self.t_inv * &sys.b;
         z.c = &sys.c * &self.t;
-        // the second-order form moves to the undamped modal coordinates likewise
-        z.second_order = sys.second_order.as_ref().map(|f| {
-            f.in_modal_coordinates()
-                .map_or_else(|| f.clone(), std::sync::Arc::new)
-        });
+        // the second-order form stays in physical coordinates, where a static cancellation
+        // (a deflection between bodies that both follow the road) is exact
         z
     }
 }

@@ -5,6 +5,7 @@
 mod common;
 
 mod accuracy;
+mod any_vehicle_cases;
 mod bad_inputs;
 mod claims;
 mod cli;
@@ -19,6 +20,10 @@ mod hard_models;
 mod model_file;
 mod modes;
 mod multibody;
+// the independent reference, written apart from the code under test: its style is its own
+#[allow(clippy::all)]
+mod oracle;
+mod oracle_diff;
 mod pipeline;
 mod process_edges;
 mod properties;
