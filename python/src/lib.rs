@@ -233,13 +233,15 @@ fn freqresp<'py>(
     Ok(arr.into_pyarray(py))
 }
 
-/// Every pole: natural_freq_hz, natural_freq_rad_s, damping_ratio (None at the origin),
-/// time_constant_s (None when undamped), pole (complex), kind.
+/// One entry per mode, as `ridelab modes` lists them (a conjugate pair once, by its pole with
+/// positive imaginary part; real poles each): natural_freq_hz, natural_freq_rad_s,
+/// damping_ratio (None at the origin), time_constant_s (None when undamped), pole (complex),
+/// kind.
 #[pyfunction]
 fn modes<'py>(py: Python<'py>, sys: &StateSpace) -> PyResult<Bound<'py, PyList>> {
     let poles = damp(&sys.inner).map_err(err)?;
     let out = PyList::empty(py);
-    for p in poles {
+    for p in poles.into_iter().filter(|p| p.pole.im >= 0.0) {
         let d = PyDict::new(py);
         d.set_item("natural_freq_hz", p.natural_freq_hz)?;
         d.set_item("natural_freq_rad_s", p.natural_freq_rad_s)?;
@@ -376,6 +378,10 @@ fn sweep<'py>(
             .to_vec(),
         road: RoadSpectrum::class(class).map_err(err)?,
         speed_m_s,
+        // the road model `rms` takes (one track with the rear delayed; two isotropic tracks)
+        road_model: ridelab::analysis::random_response::RoadModel::Default(
+            ridelab::analysis::road::Coherence::Isotropic,
+        ),
         time: None,
     };
     ridelab::analysis::road::check_rms_speed(speed_m_s).map_err(err)?;

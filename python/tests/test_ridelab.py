@@ -85,8 +85,10 @@ def test_any_system_and_its_modes():
     sys = ridelab.StateSpace(A, [[0.0], [1.0]], [[1, 0]], [[0.0]], inputs=["force"], outputs=["x"])
     assert sys.inputs == ["force"] and sys.outputs == ["x"] and sys.states == ["x0", "x1"]
     modes = ridelab.modes(sys)
-    assert len(modes) == 2
+    # one entry for the conjugate pair, as `ridelab modes` lists it
+    assert len(modes) == 1
     top = modes[0]
+    assert top["pole"].imag > 0
     assert abs(top["natural_freq_rad_s"] - 10.0) < 1e-12
     assert abs(top["damping_ratio"] - 0.1) < 1e-12
     assert top["kind"] == "oscillatory" and isinstance(top["pole"], complex)

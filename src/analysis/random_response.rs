@@ -114,7 +114,55 @@ pub struct RoadExcitation {
     pub wheelbase_m: Option<f64>,
 }
 
+/// Which road model a random-road result is computed on: the one every command (`rms`,
+/// `sweep`, the report's ride tables, Python) takes unless told otherwise, or every input on
+/// its own uncorrelated road.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RoadModel {
+    /// A quarter or half car on one track (the rear reads the front's road wheelbase/speed
+    /// later); a full car or multibody model on two tracks related by this left/right
+    /// coherence, rear contacts delayed.
+    Default(crate::analysis::road::Coherence),
+    /// Every road input on its own road, uncorrelated.
+    Independent,
+}
+
 impl RoadExcitation {
+    /// The excitation of `model` by `road` at `speed_m_s` under `road_model`.
+    pub fn for_model(
+        model: &crate::model::Model,
+        road: RoadSpectrum,
+        speed_m_s: f64,
+        road_model: RoadModel,
+    ) -> Result<RoadExcitation> {
+        use crate::model::Vehicle;
+        let two_tracks = matches!(model.vehicle, Vehicle::FullCar(_) | Vehicle::Multibody(_));
+        let tracks = match road_model {
+            RoadModel::Independent => Tracks::Independent,
+            RoadModel::Default(c) if two_tracks => {
+                Tracks::TwoTracks(TwoTracks::from_sites(&model.road_sites()?, c)?)
+            }
+            RoadModel::Default(_) => Tracks::OneTrack,
+        };
+        Ok(RoadExcitation {
+            road,
+            speed_m_s,
+            tracks,
+            wheelbase_m: model.axle_distances_m().map(|(a, b)| a + b),
+        })
+    }
+
+    /// The road model's name as outputs state it: `one_track`, `independent`,
+    /// `two_tracks_none`, `two_tracks_full`, `two_tracks_isotropic`.
+    pub fn road_model_name(&self) -> String {
+        match self.tracks {
+            Tracks::OneTrack => "one_track".into(),
+            Tracks::Independent => "independent".into(),
+            Tracks::TwoTracks(t) => format!("two_tracks_{}", t.coherence.name()),
+        }
+    }
+
     fn delays_s(&self, n_inputs: usize) -> Vec<f64> {
         match (self.tracks, self.wheelbase_m) {
             (Tracks::OneTrack, Some(l)) if n_inputs == 2 => vec![0.0, l / self.speed_m_s],
@@ -325,6 +373,74 @@ pub fn velocity_input(sys: &StateSpace) -> Result<(StateSpace, Mat<f64>)> {
 /// `tol` is relative: 1e-9, or more for a stiff model, whose assembled K already carries rounding
 /// of ε·k_max, i.e. a static response of ε·k_max/k_min where the exact one is 0 (a 1e12 N/m
 /// spring beside 1.7e4 N/m ones gave 6e-9 m/m of rear travel for a front offset).
+/// A static gain below this fraction of the terms it is made of is an exact zero: the model's
+/// matrices carry the rounding of their assembly, 64 ε times the stiffness ratio of the terms
+/// (a 1e12 N/m spring's rounding leaves 1e-8 of them in a travel that no static offset
+/// reaches), and never less than 1e-9 of them.
+fn static_zero(stiffness_ratio: f64) -> f64 {
+    (64.0 * f64::EPSILON * stiffness_ratio).max(1e-9)
+}
+
+/// H(0) of a system with its second-order form, by K Q = K_i U, and the normwise size of
+/// the terms each entry is made of; `None` for a system built from matrices.
+fn static_gain(sys: &StateSpace) -> Result<Option<(Mat<c64>, Mat<f64>)>> {
+    let Some(form) = &sys.second_order else {
+        return Ok(None);
+    };
+    let mut solver = form.solver();
+    solver.solve_at(c64::new(0.0, 0.0))?;
+    // componentwise terms, raised to 1e-20 of the normwise ones: a body that no static offset
+    // moves has a displacement of rounding size (1e-26 m per m), and so do its terms
+    let (h, terms, normwise) = (solver.last().0, solver.last().1, solver.normwise());
+    let finite = (0..h.ncols()).all(|j| (0..h.nrows()).all(|i| h[(i, j)].re.is_finite()));
+    let size = Mat::from_fn(h.nrows(), h.ncols(), |i, j| {
+        terms[(i, j)].max(1e-20 * normwise[(i, j)] / 1e-9)
+    });
+    Ok(finite.then(|| (h.clone(), size)))
+}
+
+/// Per output: whether the road's static offset reaches it under `exc` (the inputs' static
+/// responses combined as the tracks combine them at 0 Hz: a roll that the two tracks' equal
+/// offsets cancel is not reached); `None` without a second-order form.
+fn static_offset_reaches(
+    sys: &StateSpace,
+    exc: &RoadExcitation,
+    f_lo: f64,
+    zero: f64,
+) -> Result<Option<Vec<bool>>> {
+    let Some((h, terms)) = static_gain(sys)? else {
+        return Ok(None);
+    };
+    let (ny, nu) = (h.nrows(), h.ncols());
+    let values: Vec<c64> = (0..ny)
+        .flat_map(|i| (0..nu).map(move |j| (i, j)))
+        .map(|(i, j)| h[(i, j)])
+        .collect();
+    // at 0 Hz: the phasors are 1 and the coherence its long-wave limit, 1 for an isotropic
+    // road (evaluated, ρ(n) rounds to 1 − ε and would leave a roll ε of a static response)
+    let at_zero = match exc.tracks {
+        Tracks::TwoTracks(t) if t.coherence == crate::analysis::road::Coherence::Isotropic => {
+            RoadExcitation {
+                tracks: Tracks::TwoTracks(TwoTracks {
+                    coherence: crate::analysis::road::Coherence::Full,
+                    ..t
+                }),
+                ..*exc
+            }
+        }
+        _ => *exc,
+    };
+    let p = transfer_power_of(&values, ny, &at_zero, &vec![0.0; nu], &[1e-9 * f_lo])?;
+    Ok(Some(
+        (0..ny)
+            .map(|i| {
+                let size: f64 = (0..nu).map(|j| terms[(i, j)].powi(2)).sum();
+                p[i][0] > zero * zero * size
+            })
+            .collect(),
+    ))
+}
+
 fn nonstationary(
     c: &Mat<f64>,
     a_inv_b: &Mat<f64>,
@@ -450,10 +566,19 @@ pub fn rms_exact(
     // one-sided velocity PSD W1 (Hz) ↔ intensity W1/2 of E[w(t) w(τ)] = q δ(t − τ)
     let q = 0.5 * exc.road.white_velocity_psd(exc.speed_m_s);
     let nu = v.inputs.len();
-    let dc_tol = scaled.as_ref().map_or(1e-9, |s| {
-        (64.0 * f64::EPSILON * s.stiffness_ratio()).max(1e-9)
-    });
+    let dc_tol = static_zero(scaled.as_ref().map_or(1.0, |s| s.stiffness_ratio()));
     let (_dc, offset_responds) = nonstationary(&v.c, &v.b, &sys.d, dc_tol);
+    // where the model's M, C, K are at hand, the static response is decided from K Q = K_i U
+    // (refined in double-double), not from D − C A⁻¹ B, whose rounding passed for a response
+    let offset_responds = match static_gain(sys)? {
+        Some((h, terms)) => (0..h.nrows())
+            .map(|i| {
+                let size = (0..h.ncols()).map(|j| terms[(i, j)]).fold(0.0, f64::max);
+                (0..h.ncols()).any(|j| h[(i, j)].norm() > dc_tol * size)
+            })
+            .collect(),
+        None => offset_responds,
+    };
     let reasons: Vec<Option<String>> = (0..v.outputs.len())
         .map(|i| {
             if offset_responds[i] {
@@ -959,6 +1084,14 @@ pub fn output_psd(
         .collect())
 }
 
+/// A tail's error as the reason of one output (the message without the error kind's prefix).
+fn tail_message(e: &Error) -> String {
+    match e {
+        Error::Numerical(m) => m.clone(),
+        other => other.to_string(),
+    }
+}
+
 /// The nodes (relative to the tail's edge) at which both spectral tails are sampled.
 const TAIL_NODES: [f64; 3] = [1.0 / 3.0, 2.0 / 3.0, 1.0];
 
@@ -1054,7 +1187,9 @@ pub fn rms_spectral(
     let road_only = road_inputs_only(sys)?;
     let sys = road_only.as_ref().unwrap_or(sys);
     // H is the same in any coordinates; the well-scaled ones evaluate it more accurately.
-    let scaled = coordinates_for_stiff(sys).map(|s| s.apply(sys));
+    let similarity = coordinates_for_stiff(sys);
+    let stiffness_ratio = similarity.as_ref().map_or(1.0, |s| s.stiffness_ratio());
+    let scaled = similarity.map(|s| s.apply(sys));
     let sys = scaled.as_ref().unwrap_or(sys);
     let w = exc.road.waviness;
     let poles = sys.poles()?;
@@ -1119,12 +1254,21 @@ pub fn rms_spectral(
     };
     let mut finite = Vec::new();
     let mut reasons = Vec::new();
+    // the static response from the structure (K Q = K_i U): a measured slope near 0 Hz judges
+    // only how fast a response without one vanishes
+    let zero = static_zero(stiffness_ratio);
+    let reaches = static_offset_reaches(sys, exc, f_lo, zero)?;
     for (i, p) in near0.iter().enumerate() {
         let (p0, p1) = (p[0], p[1]);
-        let slope0 = if p0 > 0.0 && p1 > 0.0 {
+        let measured = if p0 > 0.0 && p1 > 0.0 {
             2.0 * (0.5 * (p1 / p0).log2()).round()
         } else {
             8.0
+        };
+        let slope0 = match &reaches {
+            Some(r) if r[i] => 0.0,
+            Some(_) => measured.max(2.0),
+            None => measured,
         };
         let slope_inf = if (0..sys.inputs.len()).any(|j| sys.e[(i, j)] != 0.0) {
             2.0
@@ -1224,7 +1368,16 @@ pub fn rms_spectral(
         out
     };
     let mut q = integrate_log_partial(integrand, n_comp, f0, f1, rel_tol)?;
-    for (((v, lo), hi), ok) in q.values.iter_mut().zip(&low).zip(&high).zip(&q.converged) {
+    // a tail that says the integral diverges makes that output infinite, not the command fail
+    let mut tail_reason: Vec<Option<String>> = vec![None; n_comp];
+    for (k, (((v, lo), hi), ok)) in q
+        .values
+        .iter_mut()
+        .zip(&low)
+        .zip(&high)
+        .zip(&q.converged)
+        .enumerate()
+    {
         if !ok {
             continue; // reported as not computed below
         }
@@ -1236,6 +1389,10 @@ pub fn rms_spectral(
         let low_tail = match low_frequency_tail(f0, lo, w) {
             Ok(t) => t,
             Err(_) if negligible(f0 * lo[2]) => 0.0,
+            Err(e) if k < finite.len() => {
+                tail_reason[k] = Some(format!("infinite: {}", tail_message(&e)));
+                0.0
+            }
             Err(e) => return Err(e),
         };
         let high_tail = match high_frequency_tail(f1, hi, w) {
@@ -1246,6 +1403,10 @@ pub fn rms_spectral(
             // least f^-2 beyond F1 (every finite component's), the rest is at most
             // F1·max P, which must be below a tenth of the tolerance, else an error.
             Err(_) if negligible(f1 * hi.iter().copied().fold(0.0, f64::max)) => 0.0,
+            Err(e) if k < finite.len() => {
+                tail_reason[k] = Some(format!("not computed: {}", tail_message(&e)));
+                0.0
+            }
             Err(e) => return Err(e),
         };
         *v = middle + low_tail + high_tail;
@@ -1276,13 +1437,20 @@ pub fn rms_spectral(
         )
     };
     let mut unconverged = vec![false; sys.outputs.len()];
+    let mut by_tail: Vec<Option<String>> = vec![None; sys.outputs.len()];
     for (k, &i) in finite.iter().enumerate() {
         unconverged[i] = !q.converged[k];
+        by_tail[i] = tail_reason[k].take();
     }
     for (i, ch) in sys.outputs.iter().enumerate() {
         if unconverged[i] {
             next = it.next();
             outputs.push(output_rms(ch, None, Some(unresolved(i)), static_loads));
+            continue;
+        }
+        if let Some(why) = by_tail[i].take() {
+            next = it.next();
+            outputs.push(output_rms(ch, None, Some(why), static_loads));
             continue;
         }
         let rms = match next {

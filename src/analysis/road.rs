@@ -168,6 +168,15 @@ impl Coherence {
         }
     }
 
+    /// `none`, `full` or `isotropic`, as [`Coherence::parse`] reads it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Coherence::None => "none",
+            Coherence::Full => "full",
+            Coherence::Isotropic => "isotropic",
+        }
+    }
+
     /// ρ at spatial frequency `n` (cycles/m) for tracks `track_m` apart.
     pub fn at(self, n_cycles_per_m: f64, track_m: f64) -> f64 {
         match self {

@@ -9,7 +9,9 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::analysis::modes::modes_of;
-use crate::analysis::random_response::{rms_exact, rms_spectral, RoadExcitation, Tracks};
+use crate::analysis::random_response::{
+    rms_exact, rms_spectral, RoadExcitation, RoadModel, Tracks,
+};
 use crate::analysis::ride::require_decaying;
 use crate::analysis::road::RoadSpectrum;
 use crate::channel::ratio_unit;
@@ -208,10 +210,14 @@ pub struct MetricOptions {
     pub metrics: MetricSet,
     /// Grid for the transmissibility peaks (the peak is the largest grid value).
     pub freq_hz: Vec<f64>,
-    /// Road and speed for the RMS metrics (exact Lyapunov route; half car: independent tracks).
+    /// Road for the RMS metrics.
     pub road: RoadSpectrum,
     /// Speed for the RMS metrics, m/s.
     pub speed_m_s: f64,
+    /// The road model of the RMS metrics: by default the one `rms` takes (a half car on one
+    /// track with the rear delayed, two tracks with a coherence for full cars and multibody
+    /// models), so a sweep row reproduces in `rms` and in the report.
+    pub road_model: RoadModel,
     /// Time-domain metrics (RMS and peak of simulated outputs), when asked for.
     pub time: Option<TimeMetricOptions>,
 }
@@ -340,14 +346,16 @@ pub fn evaluate_design(
         }
     }
     if opts.metrics.rms {
-        let exc = RoadExcitation {
-            road: opts.road,
-            speed_m_s: opts.speed_m_s,
-            tracks: Tracks::Independent,
-            wheelbase_m: None,
-        };
+        let exc = RoadExcitation::for_model(model, opts.road, opts.speed_m_s, opts.road_model)?;
         require_decaying(model, &full, &eig.lambda)?;
         let loads = model.static_tyre_loads_n();
+        // correlated inputs (one track with the rear delayed, two coherent tracks) have no
+        // Lyapunov route: the spectral one, as `rms` takes
+        let correlated = match exc.tracks {
+            Tracks::OneTrack => full.inputs().iter().filter(|c| c.unit == "m").count() > 1,
+            Tracks::TwoTracks(_) => true,
+            Tracks::Independent => false,
+        };
         let unsure = |r: &crate::analysis::random_response::RmsResult| {
             r.outputs.iter().any(|o| {
                 o.reason
@@ -357,7 +365,12 @@ pub fn evaluate_design(
         };
         // The safe route (spectral integration, ms instead of µs) for a design whose
         // Lyapunov forward-error estimate is over tolerance.
-        let r = match rms_exact(&full, &exc, &loads, Some(&eig)) {
+        let exact = if correlated {
+            Err(Error::Numerical("correlated inputs".into()))
+        } else {
+            rms_exact(&full, &exc, &loads, Some(&eig))
+        };
+        let r = match exact {
             Ok(r) if !unsure(&r) => r,
             Ok(_) | Err(Error::Numerical(_)) => rms_spectral(&full, &exc, &loads, 1e-8)?,
             Err(e) => return Err(e),
@@ -375,6 +388,7 @@ pub fn evaluate_design(
                 o.reason.as_deref().unwrap_or_default()
             )));
         }
+        row.push(col("rms_road_model", "", Cell::Text(exc.road_model_name())));
         for o in &r.outputs {
             if let Some(v) = o.rms {
                 row.push(col(format!("rms_{}", o.output), &o.unit, Cell::Num(v)));

@@ -91,6 +91,14 @@ pub struct Args {
         allow_negative_numbers = true
     )]
     speed_m_s: f64,
+    /// RMS metrics: every road input on its own uncorrelated road (default: the road model
+    /// `rms` takes: one track with the rear delayed, or two tracks with --coherence).
+    #[arg(long)]
+    independent_tracks: bool,
+    /// RMS metrics, full car and multibody models: left/right coherence of the two tracks —
+    /// none, full or isotropic (as `rms --coherence`).
+    #[arg(long, value_name = "MODEL", default_value = "isotropic")]
+    coherence: String,
     #[command(flatten)]
     time: TimeArgs,
     /// Run only slice K of N (1-based), e.g. 2/8; slices concatenate to the full output.
@@ -445,6 +453,13 @@ pub fn run(a: Args) -> Result<()> {
             freq_hz: grid.freq_hz().to_vec(),
             road: RoadSpectrum::class(a.road)?,
             speed_m_s: a.speed_m_s,
+            road_model: if a.independent_tracks {
+                ridelab::analysis::random_response::RoadModel::Independent
+            } else {
+                ridelab::analysis::random_response::RoadModel::Default(
+                    ridelab::analysis::road::Coherence::parse(&a.coherence)?,
+                )
+            },
             time: if time_metrics_wanted {
                 Some(a.time.options(&model, a.road, a.speed_m_s)?)
             } else {
@@ -625,7 +640,12 @@ fn canonical_args(a: &Args) -> Result<Vec<String>> {
         a.road.to_string(),
         "--speed-m-s".into(),
         a.speed_m_s.to_string(),
+        "--coherence".into(),
+        a.coherence.clone(),
     ]);
+    if a.independent_tracks {
+        w.push("--independent-tracks".into());
+    }
     let t = &a.time;
     if let Some(c) = &t.controller {
         w.extend(["--controller".into(), c.clone()]);

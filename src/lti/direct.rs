@@ -132,11 +132,13 @@ impl SecondOrderForm {
         let (n, p, ny) = (self.n_dofs(), self.n_inputs(), self.n_outputs());
         DirectSolver {
             form: self,
+            extended: true,
             z: Mat::zeros(n, n),
             r: Mat::zeros(n, p),
             y: Mat::zeros(ny, n),
             h: Mat::zeros(ny, p),
             terms: Mat::zeros(ny, p),
+            normwise: Mat::zeros(ny, p),
             scale: vec![1.0; n],
         }
     }
@@ -145,11 +147,15 @@ impl SecondOrderForm {
 /// Reused buffers of the direct solve.
 pub(crate) struct DirectSolver<'a> {
     form: &'a SecondOrderForm,
+    /// Refine with residuals and output sums in double-double arithmetic (the reference); off
+    /// for a quadrature's integrand, where a cancelled channel's rounding is integrated over.
+    pub(crate) extended: bool,
     z: Mat<c64>,
     r: Mat<c64>,
     y: Mat<c64>,
     h: Mat<c64>,
     terms: Mat<f64>,
+    normwise: Mat<f64>,
     scale: Vec<f64>,
 }
 
@@ -212,29 +218,66 @@ impl DirectSolver<'_> {
         let rs = Mat::<c64>::from_fn(n, p, |i, j| self.r[(i, j)] * sc[i]);
         let ys = lu.solve(&rs);
         let mut q = Mat::<c64>::from_fn(n, p, |i, j| ys[(i, j)] * sc[i]);
-        // one step of refinement: the residual in the original rows, solved in the scaled ones
-        let res = &self.r - &self.z * &q;
-        let rs = Mat::<c64>::from_fn(n, p, |i, j| res[(i, j)] * sc[i]);
-        let dy = lu.solve(&rs);
-        for j in 0..p {
-            for i in 0..n {
-                q[(i, j)] += dy[(i, j)] * sc[i];
+        // Q = q + q_lo: refined against residuals in the original rows, solved in the scaled
+        // ones. In double-double the residual is exact enough for Q to come out right to its
+        // last bit in every component whatever the cancellation (a 1e8 N/m mount's deflection
+        // is the difference of two nearly equal displacements), as long as κ ε ≪ 1.
+        let mut q_lo = Mat::<c64>::zeros(n, p);
+        // each step gains about -log10(κ ε) digits: up to six, until the correction is below
+        // the last bit of Q (one in double arithmetic, which cannot gain more)
+        for _ in 0..if self.extended { 6 } else { 1 } {
+            let res = if self.extended {
+                dd::residual(f, s, &q, &q_lo)
+            } else {
+                &self.r - &self.z * &q
+            };
+            let rs = Mat::<c64>::from_fn(n, p, |i, j| res[(i, j)] * sc[i]);
+            let dy = lu.solve(&rs);
+            let mut step: f64 = 0.0;
+            for j in 0..p {
+                for i in 0..n {
+                    let d = dy[(i, j)] * sc[i];
+                    step = step.max(d.norm());
+                    if self.extended {
+                        q_lo[(i, j)] += d;
+                    } else {
+                        q[(i, j)] += d;
+                    }
+                }
+            }
+            if step <= 1e-17 * q.norm_max() {
+                break;
             }
         }
-        let res = (&self.r - &self.z * &q).norm_max();
-        let denom = (self.z.norm_max() * q.norm_max() + self.r.norm_max()).max(f64::MIN_POSITIVE);
+        let q_all = &q + &q_lo;
+        let res = (&self.r - &self.z * &q_all).norm_max();
+        let denom =
+            (self.z.norm_max() * q_all.norm_max() + self.r.norm_max()).max(f64::MIN_POSITIVE);
         for j in 0..n {
             for i in 0..ny {
                 self.y[(i, j)] = s2 * f.ca[(i, j)] + s * f.cv[(i, j)] + f.cq[(i, j)];
             }
         }
-        self.h = &self.y * &q;
+        if self.extended {
+            self.h = dd::outputs(f, s, &self.y, &q, &q_lo);
+        } else {
+            self.h = &self.y * &q;
+            for i in 0..ny {
+                for j in 0..p {
+                    self.h[(i, j)] += s * f.eu[(i, j)] + f.du[(i, j)];
+                }
+            }
+        }
+        let q_size: Vec<f64> = (0..p)
+            .map(|j| (0..n).map(|k| q_all[(k, j)].norm()).fold(0.0, f64::max))
+            .collect();
         for i in 0..ny {
+            let y_size: f64 = (0..n).map(|k| self.y[(i, k)].norm()).sum();
             for j in 0..p {
-                let feed = s * f.eu[(i, j)] + f.du[(i, j)];
-                self.h[(i, j)] += feed;
+                self.normwise[(i, j)] =
+                    y_size * q_size[j] + f.du[(i, j)].abs() + sa * f.eu[(i, j)].abs();
                 self.terms[(i, j)] = (0..n)
-                    .map(|k| self.y[(i, k)].norm() * q[(k, j)].norm())
+                    .map(|k| self.y[(i, k)].norm() * q_all[(k, j)].norm())
                     .sum::<f64>()
                     + f.du[(i, j)].abs()
                     + sa * f.eu[(i, j)].abs();
@@ -246,5 +289,117 @@ impl DirectSolver<'_> {
     /// The last [`DirectSolver::solve_at`]'s H and term sizes.
     pub(crate) fn last(&self) -> (&Mat<c64>, &Mat<f64>) {
         (&self.h, &self.terms)
+    }
+
+    /// The last solve's normwise sizes Σ_k |Y_ik| · max_k |Q_kj| + |D_ij| + |s E_ij|: what an
+    /// entry's rounding is relative to when Q's own components are rounding noise (a body that
+    /// no static offset moves).
+    pub(crate) fn normwise(&self) -> &Mat<f64> {
+        &self.normwise
+    }
+}
+
+/// Double-double arithmetic (Dekker, Knuth: an unevaluated sum hi + lo of two doubles, about
+/// 32 digits) for the direct solve's residuals and output sums.
+mod dd {
+    use super::SecondOrderForm;
+    use faer::{c64, Mat};
+
+    #[derive(Clone, Copy, Default)]
+    struct Dd {
+        hi: f64,
+        lo: f64,
+    }
+
+    fn two_sum(a: f64, b: f64) -> (f64, f64) {
+        let s = a + b;
+        let v = s - a;
+        (s, (a - (s - v)) + (b - v))
+    }
+
+    impl Dd {
+        fn of(a: f64) -> Dd {
+            Dd { hi: a, lo: 0.0 }
+        }
+        /// this + a·b, the product exact by fused multiply-add
+        fn add_prod(self, a: f64, b: f64) -> Dd {
+            let p = a * b;
+            let e = a.mul_add(b, -p);
+            let (s, t) = two_sum(self.hi, p);
+            let lo = t + self.lo + e;
+            let (hi, lo) = two_sum(s, lo);
+            Dd { hi, lo }
+        }
+        /// this + a·b for a double-double a
+        fn add_prod_dd(self, a: Dd, b: f64) -> Dd {
+            self.add_prod(a.hi, b).add_prod(a.lo, b)
+        }
+        fn value(self) -> f64 {
+            self.hi + self.lo
+        }
+    }
+
+    /// s² as double-double parts (re, im) of a complex s.
+    fn square(s: c64) -> (Dd, Dd) {
+        let re = Dd::of(0.0).add_prod(s.re, s.re).add_prod(-s.im, s.im);
+        let im = Dd::of(0.0).add_prod(2.0 * s.re, s.im);
+        (re, im)
+    }
+
+    /// R − Z (q + q_lo) with Z = K + sC + s²M and R = K_i + sC_i, in double-double.
+    pub(super) fn residual(f: &SecondOrderForm, s: c64, q: &Mat<c64>, q_lo: &Mat<c64>) -> Mat<c64> {
+        let (n, p) = (f.m.nrows(), f.ki.ncols());
+        let (s2r, s2i) = square(s);
+        // Z's entries in double-double: re = K + a C + Re(s²) M, im = b C + Im(s²) M
+        let mut zr = vec![Dd::default(); n * n];
+        let mut zi = vec![Dd::default(); n * n];
+        for k in 0..n {
+            for i in 0..n {
+                let (m, c) = (f.m[(i, k)], f.c[(i, k)]);
+                zr[k * n + i] = Dd::of(f.k[(i, k)]).add_prod(s.re, c).add_prod_dd(s2r, m);
+                zi[k * n + i] = Dd::of(0.0).add_prod(s.im, c).add_prod_dd(s2i, m);
+            }
+        }
+        Mat::from_fn(n, p, |i, j| {
+            let mut re = Dd::of(f.ki[(i, j)]).add_prod(s.re, f.ci[(i, j)]);
+            let mut im = Dd::of(0.0).add_prod(s.im, f.ci[(i, j)]);
+            for k in 0..n {
+                let (a, b) = (zr[k * n + i], zi[k * n + i]);
+                for x in [q[(k, j)], q_lo[(k, j)]] {
+                    // −(a + jb)(x.re + j x.im)
+                    re = re.add_prod_dd(a, -x.re).add_prod_dd(b, x.im);
+                    im = im.add_prod_dd(a, -x.im).add_prod_dd(b, -x.re);
+                }
+            }
+            c64::new(re.value(), im.value())
+        })
+    }
+
+    /// Y (q + q_lo) + D + sE with the sums in double-double (Y in double: each entry is one
+    /// of C_q, sC_v, s²C_a in practice, so its rounding is a relative one of that entry).
+    pub(super) fn outputs(
+        f: &SecondOrderForm,
+        s: c64,
+        y: &Mat<c64>,
+        q: &Mat<c64>,
+        q_lo: &Mat<c64>,
+    ) -> Mat<c64> {
+        let (ny, n, p) = (y.nrows(), y.ncols(), q.ncols());
+        Mat::from_fn(ny, p, |i, j| {
+            let (du, eu) = (f.du[(i, j)], f.eu[(i, j)]);
+            let mut re = Dd::of(du).add_prod(s.re, eu);
+            let mut im = Dd::of(0.0).add_prod(s.im, eu);
+            for k in 0..n {
+                let a = y[(i, k)];
+                if a.re == 0.0 && a.im == 0.0 {
+                    continue;
+                }
+                for x in [q[(k, j)], q_lo[(k, j)]] {
+                    re = re.add_prod(a.re, x.re).add_prod(-a.im, x.im);
+                    im = im.add_prod(a.re, x.im).add_prod(a.im, x.re);
+                }
+            }
+            c64::new(re.value(), im.value())
+        })
     }
 }

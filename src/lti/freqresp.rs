@@ -262,6 +262,9 @@ pub struct PreparedResponse {
     fast: Option<crate::lti::fast_freqresp::ResponsePlan>,
     /// The direct second-order route, where the system came from a mechanical one.
     direct: Option<std::sync::Arc<crate::lti::direct::SecondOrderForm>>,
+    /// The direct solve refined in double-double (the reference); plain double for an
+    /// integrand ([`PreparedResponse::fast`]).
+    extended: bool,
 }
 
 impl PreparedResponse {
@@ -277,6 +280,7 @@ impl PreparedResponse {
         let (ny, nu) = (sys.outputs.len(), sys.inputs.len());
         Ok(PreparedResponse {
             direct,
+            extended: true,
             poles: sys.poles()?,
             pole_tol: pole_tolerance(&sys),
             b: Mat::<c64>::from_fn(n, nu, |i, j| c64::new(sys.b[(i, j)], 0.0)),
@@ -301,7 +305,9 @@ impl PreparedResponse {
     /// the Hessenberg path in scaled coordinates instead: see `analysis::random_response`.)
     pub fn fast(sys: &StateSpace) -> Result<PreparedResponse> {
         if sys.second_order.is_some() {
-            PreparedResponse::new(sys)
+            let mut prepared = PreparedResponse::new(sys)?;
+            prepared.extended = false;
+            Ok(prepared)
         } else {
             PreparedResponse::hessenberg(sys)
         }
@@ -374,6 +380,7 @@ impl PreparedResponse {
         use faer::linalg::lu::partial_pivoting::{factor, solve};
         if let Some(form) = &self.direct {
             let mut solver = form.solver();
+            solver.extended = self.extended;
             let mut max_relative_residual: f64 = 0.0;
             for &f in freq_hz {
                 if let Some(p) = pole_near(&self.poles, f, self.pole_tol) {

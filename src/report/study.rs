@@ -84,6 +84,9 @@ pub fn ali2023_sweep(model: &Model) -> Result<Sweep> {
             freq_hz: FrequencyGrid::linear(0.1, 20.0, 400)?.freq_hz().to_vec(),
             road: RoadSpectrum::class(STUDY_ROAD_CLASS)?,
             speed_m_s: STUDY_SPEED_M_S,
+            road_model: crate::analysis::random_response::RoadModel::Default(
+                crate::analysis::road::Coherence::Isotropic,
+            ),
             time: None,
         },
     })

@@ -131,6 +131,8 @@ pub fn half_car_sweep(designs_per_damping: usize) -> Result<Sweep> {
             freq_hz: (0..400).map(|k| 0.05 * (k + 1) as f64).collect(),
             road: RoadSpectrum::class('C')?,
             speed_m_s: 20.0,
+            // the exact (Lyapunov) route this workload has always timed
+            road_model: crate::analysis::random_response::RoadModel::Independent,
             time: None,
         },
     })
@@ -335,6 +337,9 @@ pub fn time_sweep(controller: Option<&str>, designs: usize) -> Result<Sweep> {
             freq_hz: vec![],
             road: RoadSpectrum::class('C')?,
             speed_m_s: 20.0,
+            road_model: crate::analysis::random_response::RoadModel::Default(
+                crate::analysis::road::Coherence::Isotropic,
+            ),
             time: Some(TimeMetricOptions {
                 controller: controller.map(str::to_string),
                 road,

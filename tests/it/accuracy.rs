@@ -497,6 +497,7 @@ fn a_sweep_row_of_the_naturally_decoupled_car_is_decoupled_and_symmetric() {
         freq_hz: (0..400).map(|k| 0.05 * (k + 1) as f64).collect(),
         road: RoadSpectrum::class('C').unwrap(),
         speed_m_s: 20.0,
+        road_model: ridelab::analysis::random_response::RoadModel::Independent,
         time: None,
     };
     let row = evaluate_design(&model, Some("coupled"), &opts).unwrap();

@@ -43,34 +43,69 @@ fn a_sweep_row_equals_the_single_design_commands() {
         );
         assert!((a - b).abs() <= 1e-12 * b, "mode {k}: {a} vs {b}");
     }
-    let rms: Value = serde_json::from_str(&ok(&[
-        "rms",
-        "--model",
-        m,
-        "--road",
-        "C",
-        "--speed-m-s",
-        "20",
+    // The same road model by default in both (one track, the rear delayed), and the same
+    // independent tracks when both are asked for them (a sweep's row once took independent
+    // tracks while `rms` took one track: 0.9386 against 0.988 m/s² for the same car).
+    let independent_out = dir.join("s_independent.jsonl");
+    ok(&[
+        "sweep",
+        "--vary",
+        VARY,
         "--independent-tracks",
-        "--format",
-        "json",
-    ]))
+        "--out",
+        independent_out.to_str().unwrap(),
+    ]);
+    let independent_row: Value = serde_json::from_str(
+        std::fs::read_to_string(&independent_out)
+            .unwrap()
+            .lines()
+            .nth(1)
+            .unwrap(),
+    )
     .unwrap();
-    let mut compared = 0;
-    for o in rms["outputs"].as_array().unwrap() {
-        if let Some(v) = o["rms"].as_f64() {
-            let got = row[format!("rms_{}", o["output"].as_str().unwrap())]
-                .as_f64()
-                .unwrap();
-            // The sweep solves the Lyapunov equation in modal coordinates, the command on the
-            // cascade's Schur form: two routes, equal to 1e-9 (tests/it/random_road.rs).
-            assert!((got - v).abs() <= 1e-9 * v, "{}: {got} vs {v}", o["output"]);
-            compared += 1;
+    for (row, extra, model_name) in [
+        (row, &[][..], "one_track"),
+        (
+            &independent_row,
+            &["--independent-tracks"][..],
+            "independent",
+        ),
+    ] {
+        assert_eq!(row["rms_road_model"], model_name);
+        let mut args = vec![
+            "rms",
+            "--model",
+            m,
+            "--road",
+            "C",
+            "--speed-m-s",
+            "20",
+            "--format",
+            "json",
+        ];
+        args.extend_from_slice(extra);
+        let rms: Value = serde_json::from_str(&ok(&args)).unwrap();
+        let mut compared = 0;
+        for o in rms["outputs"].as_array().unwrap() {
+            if let Some(v) = o["rms"].as_f64() {
+                let got = row[format!("rms_{}", o["output"].as_str().unwrap())]
+                    .as_f64()
+                    .unwrap();
+                // independent tracks: the sweep solves the Lyapunov equation in modal
+                // coordinates, the command on the cascade's Schur form: equal to 1e-9
+                // (tests/it/random_road.rs); one track: the same spectral route
+                assert!(
+                    (got - v).abs() <= 1e-9 * v,
+                    "{model_name} {}: {got} vs {v}",
+                    o["output"]
+                );
+                compared += 1;
+            }
         }
+        assert!(compared >= 10, "stationary outputs compared: {compared}");
+        let wk = rms["comfort"]["body_accel_wk_rms_m_s2"].as_f64().unwrap();
+        assert!((row["comfort_wk_rms_m_s2"].as_f64().unwrap() - wk).abs() <= 1e-9 * wk);
     }
-    assert!(compared >= 10, "stationary outputs compared: {compared}");
-    let wk = rms["comfort"]["body_accel_wk_rms_m_s2"].as_f64().unwrap();
-    assert!((row["comfort_wk_rms_m_s2"].as_f64().unwrap() - wk).abs() <= 1e-9 * wk);
 
     // Peaks: the largest |H| of `ridelab freqresp` on the same 400-point grid (reference LU path).
     let fr: Value = serde_json::from_str(&ok(&[
