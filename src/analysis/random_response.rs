@@ -1299,33 +1299,32 @@ pub fn rms_spectral(
         .map(|(o, _)| sys.output_index(o))
         .collect::<Result<_>>()?;
     let n_comp = finite.len() + filters.len();
-    let integrand_by =
-        |resp: &PreparedResponse, exc: &RoadExcitation, fs: &[f64]| -> Result<Vec<Vec<f64>>> {
-            let t = transfer_power(resp, exc, fs)?;
-            let g: Vec<f64> = fs
-                .iter()
-                .map(|&f| exc.road.temporal_psd(f, exc.speed_m_s))
-                .collect();
-            let mut out: Vec<Vec<f64>> = finite
-                .iter()
-                .map(|&i| t[i].iter().zip(&g).map(|(a, b)| a * b).collect())
-                .collect();
-            for (f, &src) in filter_responses.iter().zip(&filter_index) {
-                if cancelled[src] {
-                    // weighted rounding noise is still noise: exactly 0, as its source
-                    out.push(vec![0.0; fs.len()]);
-                    continue;
-                }
-                let wf = f.values(fs)?;
-                out.push(
-                    (0..fs.len())
-                        .map(|k| t[src][k] * g[k] * wf[k].norm_sqr())
-                        .collect(),
-                );
+    // every component's integrand from the outputs' transfer power `t` on `fs`
+    let integrand_of = |t: &[Vec<f64>], fs: &[f64]| -> Result<Vec<Vec<f64>>> {
+        let g: Vec<f64> = fs
+            .iter()
+            .map(|&f| exc.road.temporal_psd(f, exc.speed_m_s))
+            .collect();
+        let mut out: Vec<Vec<f64>> = finite
+            .iter()
+            .map(|&i| t[i].iter().zip(&g).map(|(a, b)| a * b).collect())
+            .collect();
+        for (f, &src) in filter_responses.iter().zip(&filter_index) {
+            if cancelled[src] {
+                // weighted rounding noise is still noise: exactly 0, as its source
+                out.push(vec![0.0; fs.len()]);
+                continue;
             }
-            Ok(out)
-        };
-    let integrand = |fs: &[f64]| integrand_by(&resp, exc, fs);
+            let wf = f.values(fs)?;
+            out.push(
+                (0..fs.len())
+                    .map(|k| t[src][k] * g[k] * wf[k].norm_sqr())
+                    .collect(),
+            );
+        }
+        Ok(out)
+    };
+    let integrand = |fs: &[f64]| integrand_of(&transfer_power(&resp, exc, fs)?, fs);
     // Below f0 every integrand is c·f^p·(1 + O(f/f_lo)): integrated analytically from a
     // quadratic fit of P(f)/f^p at f0/3, 2f0/3, f0 (relative error ≈ (f0/f_lo)³ = 1e-9 of that
     // piece), so no panel ever evaluates G(f) ~ f^-w where it overflows or |H|² where it
@@ -1336,37 +1335,13 @@ pub fn rms_spectral(
     let f1 = 1e3 * f_hi;
     // the low tail's samples judge a power law far below the modes, where a state-space
     // path's rounding floor would pass for a static response: the reference route takes them
-    let low = integrand_by(&exact, exc, &[f0 / 3.0, 2.0 * f0 / 3.0, f0])?;
-    // On one track |Σ H_j e^(−jωτ_j)|² oscillates in f; far above the modes its average over
-    // an oscillation is Σ|H_j|² (the cross terms cancel to O(1/(τ F1)) of the tail), a clean
-    // power law: the high tail is taken from that.
-    let high = {
-        let fs = [3.0 * f1, 1.5 * f1, f1];
-        let t = transfer_power_averaged(&resp, exc, &fs)?;
-        let g: Vec<f64> = fs
-            .iter()
-            .map(|&f| exc.road.temporal_psd(f, exc.speed_m_s))
-            .collect();
-        let mut out: Vec<Vec<f64>> = finite
-            .iter()
-            .map(|&i| t[i].iter().zip(&g).map(|(a, b)| a * b).collect())
-            .collect();
-        for (f, &src) in filter_responses.iter().zip(&filter_index) {
-            let wf = f.values(&fs)?;
-            out.push(
-                (0..fs.len())
-                    .map(|k| {
-                        if cancelled[src] {
-                            0.0
-                        } else {
-                            t[src][k] * g[k] * wf[k].norm_sqr()
-                        }
-                    })
-                    .collect(),
-            );
-        }
-        out
-    };
+    let low_hz = [f0 / 3.0, 2.0 * f0 / 3.0, f0];
+    let low = integrand_of(&transfer_power(&exact, exc, &low_hz)?, &low_hz)?;
+    // Far above the modes |Σ H_j e^(−jωτ_j)|² oscillates in f; its average over an oscillation
+    // keeps only the inputs at one delay coherent (the cross terms cancel to O(1/(τ F1)) of
+    // the tail), a clean power law: the high tail is taken from that.
+    let high_hz = [3.0 * f1, 1.5 * f1, f1];
+    let high = integrand_of(&transfer_power_averaged(&resp, exc, &high_hz)?, &high_hz)?;
     let mut q = integrate_log_partial(integrand, n_comp, f0, f1, rel_tol)?;
     // a tail that says the integral diverges makes that output infinite, not the command fail
     let mut tail_reason: Vec<Option<String>> = vec![None; n_comp];
