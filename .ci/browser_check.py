@@ -4,7 +4,10 @@
 For each page: every figure's SVG is in the DOM with a non-empty bounding box, the page made no
 request at all (self-contained: a Content-Security-Policy of 'none' is added to a scratch copy,
 and every violation or resource load is reported), and a screenshot goes to the scratch
-directory (a CI artefact). Exit 1 with the reasons when a page fails, 0 otherwise.
+directory (a CI artefact). No script may run but the check's own: a page that holds a script,
+an event-handler attribute or a link of a scheme other than http(s) fails, and so does one in
+which alert/confirm/prompt/eval were called (a hostile model's report is among the pages CI
+checks). Exit 1 with the reasons when a page fails, 0 otherwise.
 
 usage: browser_check.py SCRATCH_DIR REPORT_DIR...
 """
@@ -14,6 +17,14 @@ import re
 import shutil
 import subprocess
 import sys
+
+GUARD = """<script>
+window.__calls = [];
+for (const f of ['alert', 'confirm', 'prompt', 'eval', 'open']) {
+  window[f] = (...a) => { window.__calls.push(f + '(' + a.join(',') + ')'); };
+}
+</script>
+"""
 
 PROBE = """
 <script>
@@ -27,9 +38,22 @@ window.addEventListener('load', () => {
             texts: s.querySelectorAll('text').length};
   });
   const loads = performance.getEntriesByType('resource').map(e => e.name);
+  const foreign = [];
+  for (const el of document.querySelectorAll('*')) {
+    for (const a of el.attributes) {
+      if (a.name.toLowerCase().startsWith('on')) foreign.push(el.tagName + ' ' + a.name + '=' + a.value);
+    }
+    if (['IFRAME', 'OBJECT', 'EMBED', 'IMG', 'FORM'].includes(el.tagName)) foreign.push('element ' + el.tagName);
+  }
+  for (const a of document.querySelectorAll('[href]')) {
+    const h = a.getAttribute('href');
+    if (!/^(#|https?:)/i.test(h.trim())) foreign.push('link ' + h);
+  }
+  const scripts = document.scripts.length;
   const out = document.createElement('pre');
   out.id = '__ridelab_result';
-  out.textContent = JSON.stringify({figures: figs, loads, violations: window.__violations});
+  out.textContent = JSON.stringify({figures: figs, loads, violations: window.__violations,
+                                    foreign, scripts, calls: window.__calls});
   document.body.appendChild(out);
 });
 </script>
@@ -50,7 +74,9 @@ def check(browser, scratch, page):
     name = os.path.basename(os.path.dirname(os.path.abspath(page)))
     html = open(page, encoding="utf-8").read()
     expected = len(re.findall(r"<svg[\s>]", html))
-    probe = html.replace("<head>", "<head>\n" + CSP, 1).replace("</body>", PROBE + "</body>", 1)
+    own = len(re.findall(r"<script", html, re.I))
+    probe = html.replace("<head>", "<head>\n" + CSP + "\n" + GUARD, 1).replace(
+        "</body>", PROBE + "</body>", 1)
     copy = os.path.join(scratch, name + ".probe.html")
     with open(copy, "w", encoding="utf-8") as f:
         f.write(probe)
@@ -75,9 +101,18 @@ def check(browser, scratch, page):
         errors.append(f"{page}: the page loaded {url}")
     for v in result["violations"]:
         errors.append(f"{page}: the page asked for {v}")
+    if own:
+        errors.append(f"{page}: the file holds {own} <script> elements; ridelab writes none")
+    if result["scripts"] != 2:
+        errors.append(f"{page}: {result['scripts']} scripts in the DOM; only the check's 2 may be")
+    for f in result["foreign"]:
+        errors.append(f"{page}: not written by ridelab: {f}")
+    for c in result["calls"]:
+        errors.append(f"{page}: a script ran {c}")
     shot = os.path.join(scratch, name + ".png")
-    subprocess.run(flags + ["--window-size=1400,9000", "--screenshot=" + shot, "file://" +
-                            os.path.abspath(page)], capture_output=True, timeout=180)
+    # the probe copy (its guard keeps a hostile page's alert() from blocking the browser)
+    subprocess.run(flags + ["--window-size=1400,9000", "--screenshot=" + shot, "file://" + copy],
+                   capture_output=True, timeout=180)
     if not os.path.exists(shot) or os.path.getsize(shot) < 10000:
         errors.append(f"{page}: no screenshot")
     print(f"browser_check: {page}: {len(figs)} figures, {len(result['loads'])} requests, "

@@ -175,11 +175,17 @@ pub const RUN_MARKER: &str = ".ridelab-run";
 ///
 /// A directory that ridelab did not write (no [`REPORT_MARKER`], not empty) is refused unless
 /// `force`, in which case the files are written into it one by one (each atomically) and
-/// nothing is deleted. Files that someone else put into a report directory are carried over,
+/// nothing is deleted. `of` names what the report is of (a model's name); the marker records
+/// it, and a report of something else is not replaced unless `force`. Files that someone else put into a report directory are carried over,
 /// never deleted — also when a run is killed half way (the next run finishes the carry-over).
 /// Concurrent runs into the same parent directory take turns (an exclusive lock on the parent,
 /// released when a run ends or dies): the last one wins and nothing is lost.
-pub fn write_report_dir(dir: &Path, files: &[(String, Vec<u8>)], force: bool) -> Result<()> {
+pub fn write_report_dir(
+    dir: &Path,
+    files: &[(String, Vec<u8>)],
+    of: &str,
+    force: bool,
+) -> Result<()> {
     for (name, _) in files {
         if name.is_empty() || name.contains(['/', '\\']) || name.starts_with('.') {
             return Err(Error::Numerical(format!(
@@ -212,7 +218,19 @@ pub fn write_report_dir(dir: &Path, files: &[(String, Vec<u8>)], force: bool) ->
     };
     let previous: Option<Vec<String>> = if dir.exists() {
         match std::fs::read_to_string(dir.join(REPORT_MARKER)) {
-            Ok(text) => Some(marker_files(&text)),
+            Ok(text) => match marker_of(&text) {
+                Some(other) if other != of && !force => {
+                    return Err(Error::argument(
+                        "--out",
+                        dir.display(),
+                        format!(
+                            "holds the report of {other:?}, and this run's is of {of:?}: choose another directory, \
+                             or pass --force to replace that report"
+                        ),
+                    ))
+                }
+                _ => Some(marker_files(&text)),
+            },
             Err(_) if std::fs::read_dir(dir).map_err(io(dir))?.next().is_none() => Some(Vec::new()),
             Err(_) if force => None,
             Err(_) => {
@@ -227,7 +245,7 @@ pub fn write_report_dir(dir: &Path, files: &[(String, Vec<u8>)], force: bool) ->
     } else {
         Some(Vec::new())
     };
-    let marker = marker_text(files);
+    let marker = marker_text(files, of);
     if previous.is_none() {
         // --force into a foreign directory: file by file, delete nothing
         for (n, bytes) in files {
@@ -350,9 +368,18 @@ fn carry_over(old: &Path, dir: &Path) -> Result<()> {
     Ok(())
 }
 
-fn marker_text(files: &[(String, Vec<u8>)]) -> String {
+fn marker_text(files: &[(String, Vec<u8>)], of: &str) -> String {
     let names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
-    serde_json::json!({"written_by": "ridelab report", "files": names}).to_string() + "\n"
+    serde_json::json!({"written_by": "ridelab report", "of": of, "files": names}).to_string() + "\n"
+}
+
+/// What a marker's report is of (`None` for markers written before it was recorded).
+fn marker_of(text: &str) -> Option<String> {
+    serde_json::from_str::<serde_json::Value>(text)
+        .ok()?
+        .get("of")?
+        .as_str()
+        .map(String::from)
 }
 
 fn marker_files(text: &str) -> Vec<String> {

@@ -20,18 +20,31 @@ pub const MAX_CONTROLLER_SAMPLES: f64 = 1e8;
 /// 1e9 samples is tens of minutes of exact stepping and more of integration.
 pub const MAX_TOTAL_SAMPLES: f64 = 1e9;
 
-/// The memory a request may use, bytes.
+/// The memory a request may use, bytes: 3/4 of the least of what the machine has available,
+/// what this process's cgroup (v2 `memory.max`, v1 `memory.limit_in_bytes`, in every ancestor)
+/// leaves, what `ulimit -v` / `ulimit -d` (RLIMIT_AS, RLIMIT_DATA) leave, and
+/// [`DEFAULT_MEMORY_LIMIT_BYTES`]; the explicit setting ([`MEMORY_LIMIT_ENV`]) lowers it
+/// further or, where nothing can be read, sets it. A Slurm job, a container or a limited shell
+/// is refused with exit 2 instead of being killed half way.
 pub fn memory_limit_bytes() -> f64 {
-    if let Some(mb) = std::env::var(MEMORY_LIMIT_ENV)
+    let explicit = std::env::var(MEMORY_LIMIT_ENV)
         .ok()
         .and_then(|v| v.trim().parse::<f64>().ok())
         .filter(|v| v.is_finite() && *v > 0.0)
-    {
-        return mb * (1u64 << 20) as f64;
-    }
-    match available_memory_bytes() {
-        Some(avail) => (0.75 * avail).min(DEFAULT_MEMORY_LIMIT_BYTES),
-        None => DEFAULT_MEMORY_LIMIT_BYTES,
+        .map(|mb| mb * (1u64 << 20) as f64);
+    let measured = [
+        available_memory_bytes(),
+        cgroup_headroom_bytes(),
+        rlimit_headroom_bytes(),
+    ]
+    .into_iter()
+    .flatten()
+    .fold(f64::INFINITY, f64::min);
+    let derived = (0.75 * measured).min(DEFAULT_MEMORY_LIMIT_BYTES);
+    match explicit {
+        // the explicit setting may pass the default cap, never what the process can get
+        Some(e) => e.min(0.75 * measured),
+        None => derived,
     }
 }
 
@@ -41,6 +54,87 @@ fn available_memory_bytes() -> Option<f64> {
     let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
     let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kib * 1024.0)
+}
+
+/// What this process's memory cgroups still allow (limit minus usage, the least over the
+/// cgroup and its ancestors; v2 and v1); `None` when unlimited or unreadable.
+fn cgroup_headroom_bytes() -> Option<f64> {
+    let own = std::fs::read_to_string("/proc/self/cgroup").ok()?;
+    let read = |p: &std::path::Path| -> Option<f64> {
+        std::fs::read_to_string(p).ok()?.trim().parse::<f64>().ok()
+    };
+    let mut least = f64::INFINITY;
+    for line in own.lines() {
+        let mut f = line.splitn(3, ':');
+        let (_, controllers, path) = (f.next()?, f.next()?, f.next()?);
+        let (root, limit_file, usage_file) = match controllers {
+            "" => ("/sys/fs/cgroup", "memory.max", "memory.current"),
+            c if c.split(',').any(|x| x == "memory") => (
+                "/sys/fs/cgroup/memory",
+                "memory.limit_in_bytes",
+                "memory.usage_in_bytes",
+            ),
+            _ => continue,
+        };
+        let mut dir = std::path::PathBuf::from(root).join(path.trim_start_matches('/'));
+        loop {
+            // "max" (v2) does not parse and v1's "unlimited" is about 2^63: both mean no limit
+            if let Some(limit) = read(&dir.join(limit_file)).filter(|l| *l < 1e18) {
+                let used = read(&dir.join(usage_file)).unwrap_or(0.0);
+                least = least.min((limit - used).max(0.0));
+            }
+            if dir.as_os_str().len() <= root.len() || !dir.pop() {
+                break;
+            }
+        }
+    }
+    least.is_finite().then_some(least)
+}
+
+/// What `ulimit -v` and `ulimit -d` leave: each limit minus this process's current size of
+/// that kind (VmSize, VmData); `None` when unlimited.
+#[cfg(target_os = "linux")]
+fn rlimit_headroom_bytes() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    let kib = |key: &str| -> f64 {
+        status
+            .lines()
+            .find(|l| l.starts_with(key))
+            .and_then(|l| l.split_whitespace().nth(1)?.parse::<f64>().ok())
+            .map_or(0.0, |k| k * 1024.0)
+    };
+    let mut least = f64::INFINITY;
+    for (resource, key) in [(libc::RLIMIT_AS, "VmSize:"), (libc::RLIMIT_DATA, "VmData:")] {
+        let mut r = libc::rlimit {
+            rlim_cur: 0,
+            rlim_max: 0,
+        };
+        // SAFETY: getrlimit writes the struct it is given.
+        if unsafe { libc::getrlimit(resource, &mut r) } == 0 && r.rlim_cur != libc::RLIM_INFINITY {
+            least = least.min((r.rlim_cur as f64 - kib(key)).max(0.0));
+        }
+    }
+    least.is_finite().then_some(least)
+}
+
+#[cfg(not(target_os = "linux"))]
+fn rlimit_headroom_bytes() -> Option<f64> {
+    None
+}
+
+/// Refuses `bytes` of memory for `what` (an allocation about to be made, summed over every
+/// buffer it needs) when over [`memory_limit_bytes`]; `what` names the request in the
+/// caller's terms.
+pub fn check_bytes(what: &str, bytes: usize) -> Result<()> {
+    let limit = memory_limit_bytes();
+    if (bytes as f64) <= limit {
+        return Ok(());
+    }
+    Err(Error::Refused(format!(
+        "{what} needs about {} of memory, more than the {} this process may use (3/4 of the least of the memory available, the cgroup limit, ulimit -v / -d, or {MEMORY_LIMIT_ENV}); ask for fewer points or channels",
+        human_bytes(bytes as f64),
+        human_bytes(limit)
+    )))
 }
 
 /// Refuses `bytes` of working memory for `what` when it exceeds the limit, naming the option
@@ -71,8 +165,9 @@ pub fn check_memory(
         option,
         value,
         format!(
-            "{what} needs about {} of memory, more than the limit of {} (3/4 of the memory \
-             available, or {MEMORY_LIMIT_ENV}); make {option} smaller",
+            "{what} needs about {} of memory, more than the limit of {} (3/4 of the least of \
+             the memory available, the cgroup limit and ulimit -v / -d, or {MEMORY_LIMIT_ENV}); \
+             make {option} smaller",
             human_bytes(bytes),
             human_bytes(limit)
         ),

@@ -130,6 +130,24 @@ impl Error {
 /// ridelab's result type.
 pub type Result<T> = std::result::Result<T, Error>;
 
+/// `text` safe to print on one terminal line: control characters (line breaks, terminal escape
+/// sequences) appear as escapes (`\n`, `\u{1b}`), so an echoed name can neither span lines nor
+/// drive the terminal.
+pub fn printable(text: &str) -> std::borrow::Cow<'_, str> {
+    if !text.chars().any(char::is_control) {
+        return text.into();
+    }
+    let mut out = String::with_capacity(text.len() + 8);
+    for c in text.chars() {
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    out.into()
+}
+
 /// `text` with every long decimal number in short scientific form (`1e300`, not 301 digits), as
 /// messages print values that came from the user.
 pub fn short_numbers(text: &str) -> String {

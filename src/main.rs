@@ -30,7 +30,7 @@ fn main() -> ExitCode {
         Err(e) => {
             eprintln!(
                 "ridelab: {} (see '{}')",
-                one_line(&e.render().to_string()),
+                ridelab::error::printable(&one_line(&e.render().to_string())),
                 help_command()
             );
             return ExitCode::from(2);
@@ -50,7 +50,7 @@ fn main() -> ExitCode {
             };
             eprintln!(
                 "ridelab: error: {}{hint}",
-                ridelab::error::short_numbers(&e.to_string())
+                ridelab::error::printable(&ridelab::error::short_numbers(&e.to_string()))
             );
             ExitCode::from(if e.is_user_error() { 2 } else { 1 })
         }

@@ -9,6 +9,8 @@ use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 
 use ridelab::analysis::random_response::{RoadExcitation, Tracks};
 use ridelab::analysis::ride::{rms as ride_rms, Method};
@@ -26,6 +28,63 @@ create_exception!(
 
 fn err(e: ridelab::Error) -> PyErr {
     Error::new_err(e.to_string())
+}
+
+/// A computation run off the interpreter's thread: the caller waits with the GIL released and
+/// wakes every 50 ms to take pending signals, so Ctrl-C raises `KeyboardInterrupt` at once (and
+/// sets `stop`, which the sweep and frequency-response loops check between designs and blocks;
+/// a single RMS integration runs to its end in the background, its result dropped). A Rust
+/// panic becomes `ridelab.Error`, never a `PanicException`.
+fn interruptible<T: Send + 'static>(
+    py: Python<'_>,
+    f: impl FnOnce(&AtomicBool) -> ridelab::Result<T> + Send + 'static,
+) -> PyResult<T> {
+    let stop = Arc::new(AtomicBool::new(false));
+    let (tx, rx) = std::sync::mpsc::channel();
+    // a Mutex makes the receiver shareable with the GIL-free closure below
+    let rx = std::sync::Mutex::new(rx);
+    let flag = Arc::clone(&stop);
+    std::thread::Builder::new()
+        .name("ridelab".into())
+        .spawn(move || {
+            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| f(&flag)));
+            let _ = tx.send(r);
+        })
+        .map_err(|e| Error::new_err(format!("could not start a worker thread: {e}")))?;
+    loop {
+        let wait = || match rx.lock() {
+            Ok(r) => r.recv_timeout(std::time::Duration::from_millis(50)),
+            Err(_) => Err(std::sync::mpsc::RecvTimeoutError::Disconnected),
+        };
+        match py.detach(wait) {
+            Ok(Ok(r)) => return r.map_err(err),
+            Ok(Err(panic)) => {
+                let what = panic
+                    .downcast_ref::<&str>()
+                    .map(|s| s.to_string())
+                    .or_else(|| panic.downcast_ref::<String>().cloned())
+                    .unwrap_or_else(|| "a panic".into());
+                return Err(Error::new_err(format!(
+                    "internal error (a bug in ridelab; please report it with the model): {what}"
+                )));
+            }
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                if let Err(e) = py.check_signals() {
+                    stop.store(true, Ordering::Relaxed);
+                    return Err(e);
+                }
+            }
+            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                return Err(Error::new_err(
+                    "internal error: the worker thread ended without a result",
+                ))
+            }
+        }
+    }
+}
+
+fn stopped() -> ridelab::Error {
+    ridelab::Error::Refused("interrupted".into())
 }
 
 fn to_mat(a: &PyArrayLike2<'_, f64, AllowTypeChange>) -> Mat<f64> {
@@ -53,9 +112,7 @@ impl Model {
     /// Reads and validates a model file.
     #[staticmethod]
     fn from_file(py: Python<'_>, path: std::path::PathBuf) -> PyResult<Self> {
-        let inner = py
-            .detach(|| ridelab::Model::from_file(&path))
-            .map_err(err)?;
+        let inner = interruptible(py, move |_| ridelab::Model::from_file(&path))?;
         Ok(Model { inner })
     }
 
@@ -96,8 +153,9 @@ impl Model {
 
     /// The state space of a design (None: the default design).
     #[pyo3(signature = (design=None))]
-    fn state_space(&self, design: Option<&str>) -> PyResult<StateSpace> {
-        let inner = self.inner.state_space(design).map_err(err)?;
+    fn state_space(&self, py: Python<'_>, design: Option<&str>) -> PyResult<StateSpace> {
+        let (m, d) = (self.inner.clone(), design.map(String::from));
+        let inner = interruptible(py, move |_| m.state_space(d.as_deref()))?;
         Ok(StateSpace { inner })
     }
 
@@ -222,13 +280,31 @@ fn freqresp<'py>(
             &owned
         }
     };
-    let inner = &sys.inner;
+    let inner = sys.inner.clone();
     let n_f = f.len();
-    let h = py.detach(|| ridelab::freqresp(inner, f)).map_err(err)?;
     let (ny, nu) = (inner.outputs().len(), inner.inputs().len());
+    // the whole answer is allocated at once: size it against the memory there is first
+    let bytes = n_f
+        .checked_mul(ny * nu)
+        .and_then(|n| n.checked_mul(16))
+        .unwrap_or(usize::MAX);
+    ridelab::budget::check_bytes("freqresp", bytes).map_err(err)?;
+    let f = f.to_vec();
+    let values = interruptible(py, move |stop| {
+        // blocks of frequencies, so an interrupt stops the work between them
+        const BLOCK: usize = 8192;
+        let mut values = Vec::with_capacity(n_f * ny * nu);
+        for block in f.chunks(BLOCK) {
+            if stop.load(Ordering::Relaxed) {
+                return Err(stopped());
+            }
+            values.extend(ridelab::freqresp(&inner, block)?.into_values());
+        }
+        Ok(values)
+    })?;
     // the library's layout is row-major [frequency][output][input], the array's: its buffer
     // becomes the array's without a copy (faer's c64 is numpy's Complex64)
-    let arr = Array3::from_shape_vec((n_f, ny, nu), h.into_values())
+    let arr = Array3::from_shape_vec((n_f, ny, nu), values)
         .map_err(|e| Error::new_err(format!("internal: response shape: {e}")))?;
     Ok(arr.into_pyarray(py))
 }
@@ -239,7 +315,8 @@ fn freqresp<'py>(
 /// kind.
 #[pyfunction]
 fn modes<'py>(py: Python<'py>, sys: &StateSpace) -> PyResult<Bound<'py, PyList>> {
-    let poles = damp(&sys.inner).map_err(err)?;
+    let inner = sys.inner.clone();
+    let poles = interruptible(py, move |_| damp(&inner))?;
     let out = PyList::empty(py);
     for p in poles.into_iter().filter(|p| p.pole.im >= 0.0) {
         let d = PyDict::new(py);
@@ -277,37 +354,33 @@ fn rms<'py>(
     tolerance: f64,
 ) -> PyResult<Bound<'py, PyDict>> {
     let class = one_class(road)?;
-    if !(speed_m_s.is_finite() && speed_m_s > 0.0) {
-        return Err(Error::new_err(format!(
-            "speed_m_s = {speed_m_s}: must be a finite speed > 0 m/s"
-        )));
-    }
-    let m = &model.inner;
-    let result = py
-        .detach(|| {
-            let sys = m.state_space(design)?;
-            let exc = RoadExcitation {
-                road: RoadSpectrum::class(class)?,
-                speed_m_s,
-                tracks: if independent_tracks {
-                    Tracks::Independent
-                } else if matches!(
-                    m.vehicle,
-                    ridelab::Vehicle::FullCar(_) | ridelab::Vehicle::Multibody(_)
-                ) {
-                    // two tracks, Robson's isotropic coherence (the CLI's default)
-                    Tracks::TwoTracks(ridelab::analysis::random_response::TwoTracks::from_sites(
-                        &m.road_sites()?,
-                        ridelab::analysis::road::Coherence::Isotropic,
-                    )?)
-                } else {
-                    Tracks::OneTrack
-                },
-                wheelbase_m: m.axle_distances_m().map(|(a, b)| a + b),
-            };
-            ride_rms(m, &sys, &exc, Method::Auto, tolerance)
-        })
-        .map_err(err)?;
+    check_speed(speed_m_s)?;
+    let m = model.inner.clone();
+    let design = design.map(String::from);
+    let result = interruptible(py, move |_| {
+        let m = &m;
+        let sys = m.state_space(design.as_deref())?;
+        let exc = RoadExcitation {
+            road: RoadSpectrum::class(class)?,
+            speed_m_s,
+            tracks: if independent_tracks {
+                Tracks::Independent
+            } else if matches!(
+                m.vehicle,
+                ridelab::Vehicle::FullCar(_) | ridelab::Vehicle::Multibody(_)
+            ) {
+                // two tracks, Robson's isotropic coherence (the CLI's default)
+                Tracks::TwoTracks(ridelab::analysis::random_response::TwoTracks::from_sites(
+                    &m.road_sites()?,
+                    ridelab::analysis::road::Coherence::Isotropic,
+                )?)
+            } else {
+                Tracks::OneTrack
+            },
+            wheelbase_m: m.axle_distances_m().map(|(a, b)| a + b),
+        };
+        ride_rms(m, &sys, &exc, Method::Auto, tolerance)
+    })?;
     let d = PyDict::new(py);
     for o in &result.outputs {
         d.set_item(&o.output, o.rms)?;
@@ -369,7 +442,23 @@ fn sweep<'py>(
             )));
         }
     }
-    let total: usize = vary.iter().map(|(_, v)| v.len()).product();
+    let keys: Vec<&str> = vary.iter().map(|(k, _)| k.as_str()).collect();
+    ridelab::analysis::sweep::check_sweep(&model.inner, set, &keys).map_err(err)?;
+    // the product of the lengths, checked: it must not wrap past 2^64 into a small number
+    let total = vary
+        .iter()
+        .try_fold(1usize, |acc, (_, v)| acc.checked_mul(v.len()))
+        .filter(|&n| n <= ridelab::report::sweep_parts::MAX_SWEEP_DESIGNS)
+        .ok_or_else(|| {
+            Error::new_err(format!(
+                "vary: the value lists ({}) give more than {} designs; give fewer values",
+                vary.iter()
+                    .map(|(k, v)| format!("{k}: {}", v.len()))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                ridelab::report::sweep_parts::MAX_SWEEP_DESIGNS
+            ))
+        })?;
     let opts = MetricOptions {
         metrics: set,
         freq_hz: ridelab::FrequencyGrid::linear(fmin_hz, fmax_hz, points)
@@ -384,29 +473,34 @@ fn sweep<'py>(
         ),
         time: None,
     };
-    ridelab::analysis::road::check_rms_speed(speed_m_s).map_err(err)?;
-    let rows = py
-        .detach(|| {
-            use rayon::prelude::*;
-            (0..total)
-                .into_par_iter()
-                .map(|mut index| {
-                    let mut values = vec![0.0; vary.len()];
-                    for (k, (_, v)) in vary.iter().enumerate().rev() {
-                        values[k] = v[index % v.len()];
-                        index /= v.len();
-                    }
-                    let assignments: Vec<(&str, f64)> = vary
-                        .iter()
-                        .map(|(k, _)| k.as_str())
-                        .zip(values.iter().copied())
-                        .collect();
-                    let variant = template.variant(&assignments)?;
-                    Ok((values, evaluate_design(&variant, design, &opts)?))
-                })
-                .collect::<ridelab::Result<Vec<_>>>()
-        })
-        .map_err(err)?;
+    check_speed(speed_m_s)?;
+    let design = design.map(String::from);
+    let vary_owned = vary.clone();
+    let rows = interruptible(py, move |stop| {
+        use rayon::prelude::*;
+        let vary = &vary_owned;
+        (0..total)
+            .into_par_iter()
+            .map(|mut index| {
+                // checked between designs: an interrupt stops the sweep
+                if stop.load(Ordering::Relaxed) {
+                    return Err(stopped());
+                }
+                let mut values = vec![0.0; vary.len()];
+                for (k, (_, v)) in vary.iter().enumerate().rev() {
+                    values[k] = v[index % v.len()];
+                    index /= v.len();
+                }
+                let assignments: Vec<(&str, f64)> = vary
+                    .iter()
+                    .map(|(k, _)| k.as_str())
+                    .zip(values.iter().copied())
+                    .collect();
+                let variant = template.variant(&assignments)?;
+                Ok((values, evaluate_design(&variant, design.as_deref(), &opts)?))
+            })
+            .collect::<ridelab::Result<Vec<_>>>()
+    })?;
     let out = PyDict::new(py);
     for (k, (key, _)) in vary.iter().enumerate() {
         let column: Vec<f64> = rows.iter().map(|r| r.0[k]).collect();
@@ -414,32 +508,50 @@ fn sweep<'py>(
     }
     if let Some((_, first)) = rows.first() {
         for (c, col) in first.iter().enumerate() {
-            match col.value {
-                Cell::Num(_) | Cell::Int(_) => {
-                    let column: Vec<f64> = rows
-                        .iter()
-                        .map(|r| match &r.1[c].value {
-                            Cell::Num(x) => *x,
-                            Cell::Int(i) => *i as f64,
-                            Cell::Text(_) => f64::NAN,
-                        })
-                        .collect();
-                    out.set_item(&col.name, column.into_pyarray(py))?;
-                }
-                Cell::Text(_) => {
-                    let column: Vec<String> = rows
-                        .iter()
-                        .map(|r| match &r.1[c].value {
-                            Cell::Text(t) => t.clone(),
-                            other => format!("{other:?}"),
-                        })
-                        .collect();
-                    out.set_item(&col.name, column)?;
-                }
+            // every design has the same columns (analysis::sweep fixes them); a cell without a
+            // value is NaN in a number column and "" in a label column
+            let cells = || rows.iter().map(|r| r.1.get(c).map(|x| &x.value));
+            if rows
+                .iter()
+                .any(|r| r.1.get(c).map(|x| &x.name) != Some(&col.name))
+            {
+                return Err(Error::new_err(format!(
+                    "internal error: the designs' columns differ at {} (a bug; please report it)",
+                    col.name
+                )));
+            }
+            let text = cells().any(|v| matches!(v, Some(Cell::Text(_))));
+            if text {
+                let column: Vec<String> = cells()
+                    .map(|v| match v {
+                        Some(Cell::Text(t)) => t.clone(),
+                        _ => String::new(),
+                    })
+                    .collect();
+                out.set_item(&col.name, column)?;
+            } else {
+                let column: Vec<f64> = cells()
+                    .map(|v| match v {
+                        Some(Cell::Num(x)) => *x,
+                        Some(Cell::Int(i)) => *i as f64,
+                        _ => f64::NAN,
+                    })
+                    .collect();
+                out.set_item(&col.name, column.into_pyarray(py))?;
             }
         }
     }
     Ok(out)
+}
+
+/// The library's speed rule, in this module's parameter name.
+fn check_speed(speed_m_s: f64) -> PyResult<()> {
+    ridelab::analysis::road::check_rms_speed(speed_m_s).map_err(|e| match e {
+        ridelab::Error::InvalidArgument { value, rule, .. } => {
+            Error::new_err(format!("speed_m_s = {value}: {rule}"))
+        }
+        other => err(other),
+    })
 }
 
 fn one_class(road: &str) -> PyResult<char> {

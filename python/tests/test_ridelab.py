@@ -175,3 +175,60 @@ def test_sweep_equals_the_cli_sweep():
         for name in numeric:
             # the same library, the same grid: the same numbers
             assert got[name][k] == r[name], (k, name)
+
+
+def test_the_library_checks_what_the_cli_checks():
+    m = ridelab.Model.builtin("zhang2016")
+    with pytest.raises(ridelab.Error, match="0.5 <= v <= 150"):
+        ridelab.rms(m, speed_m_s=1e-300)
+    with pytest.raises(ridelab.Error, match="tolerance = 10"):
+        ridelab.rms(m, tolerance=10.0)
+    # lengths whose product passes 2^64 must not wrap into a small sweep
+    big = np.linspace(800.0, 1600.0, 10_000)
+    keys = ["half_car.front.damping_n_s_per_m", "half_car.rear.damping_n_s_per_m",
+            "half_car.front.spring_stiffness_n_per_m", "half_car.rear.spring_stiffness_n_per_m",
+            "half_car.body_mass_kg"]
+    with pytest.raises(ridelab.Error, match="more than 10000000 designs"):
+        ridelab.sweep(m, vary={k: big for k in keys})
+    with pytest.raises(ridelab.Error, match="coupling"):
+        ridelab.sweep(ridelab.Model.from_file(str(REPO / "data" / "full_car.json")),
+                      vary={"full_car.body_mass_kg": [1000.0]}, metrics=["coupling"])
+
+
+def test_a_sweep_whose_mode_count_changes_keeps_its_columns():
+    # a front damper from soft to rigid: its wheel mode goes overdamped and splits into two
+    got = ridelab.sweep(ridelab.Model.builtin("zhang2016"),
+                        vary={"half_car.front.damping_n_s_per_m": [1000.0, 1e6]},
+                        metrics=["modes"])
+    lengths = {k: len(v) for k, v in got.items()}
+    assert set(lengths.values()) == {2}, lengths
+    kinds = [k for k in got if k.endswith("_kind")]
+    filled = [sum(1 for k in kinds if got[k][d] != "") for d in range(2)]
+    assert filled[1] > filled[0], filled
+    freqs = [k for k in got if k.endswith("_freq_hz")]
+    assert np.isnan(got[freqs[-1]][0]), "an empty slot is NaN, not a number"
+
+
+def test_ctrl_c_interrupts_a_long_call_at_once():
+    # a fresh interpreter, as a user's: SIGINT one second into a long sweep
+    script = (
+        "import ridelab, numpy as np, time, sys\n"
+        "m = ridelab.Model.builtin('zhang2016')\n"
+        "t0 = time.time()\n"
+        "try:\n"
+        "    ridelab.sweep(m, vary={'half_car.front.damping_n_s_per_m': np.linspace(800, 2400, 200000)})\n"
+        "    print('finished')\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted after %.1f s' % (time.time() - t0))\n"
+    )
+    import signal
+    import sys
+    import time
+    p = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True)
+    time.sleep(3.0)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=60)
+    assert out.startswith("interrupted after"), (out, err)
+    assert "PanicException" not in err, err
+    assert float(out.split()[2]) < 10.0, out

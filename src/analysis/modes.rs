@@ -561,8 +561,22 @@ pub fn design_modes(realised: &Realised) -> Result<Vec<DesignModes>> {
 /// Undamped natural modes: the modes of the same design with every damper removed.
 /// Returns (frequency Hz, kind, real shape normalised as in [`modes`]) per mode.
 pub fn undamped_modes(model: &Model, design: Option<&str>) -> Result<Vec<UndampedMode>> {
-    let bare = model.without_damping();
-    let sys = bare.state_space(design)?;
+    let sys = match &model.vehicle {
+        // A multibody model realises straight from M, C, K with states (q, q'): the undamped
+        // system is its A with the −M⁻¹C block cleared. Taking the dampers out of the file
+        // instead would leave a pure damper (stiffness 0) as an element with nothing in it.
+        crate::model::Vehicle::Multibody(_) => {
+            let mut sys = model.state_space(design)?;
+            let n = sys.n_states() / 2;
+            for i in n..2 * n {
+                for j in n..2 * n {
+                    sys.a[(i, j)] = 0.0;
+                }
+            }
+            sys
+        }
+        _ => model.without_damping().state_space(design)?,
+    };
     let coords = model.modal_coordinates();
     let evd = sys
         .a

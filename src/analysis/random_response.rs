@@ -67,7 +67,7 @@ impl TwoTracks {
     pub fn from_sites(sites: &[RoadSite], coherence: Coherence) -> Result<TwoTracks> {
         if sites.len() > MAX_ROAD_SITES {
             return Err(Error::argument(
-                "model",
+                "road inputs",
                 sites.len(),
                 format!(
                     "a random-road RMS on two tracks takes at most {MAX_ROAD_SITES} road inputs"
@@ -520,11 +520,12 @@ pub fn rms_exact(
             "the exact (Lyapunov) route needs w = 2; use the spectral route",
         ));
     }
-    if matches!(exc.tracks, Tracks::TwoTracks(_)) {
+    // one road input has no other to be correlated with: two tracks are then one road
+    if matches!(exc.tracks, Tracks::TwoTracks(_)) && sys.inputs.len() > 1 {
         return Err(Error::argument(
             "tracks",
             "two tracks",
-            "the front/rear delays are not rational: use the spectral route, or independent roads under every contact",
+            "inputs on two correlated tracks (a left/right coherence, rear contacts delayed) have no finite-dimensional form for the exact (Lyapunov) route: use the spectral route, or independent roads under every contact",
         ));
     }
     if exc.tracks == Tracks::OneTrack && sys.inputs.len() > 1 {

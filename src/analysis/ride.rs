@@ -27,6 +27,19 @@ pub enum Method {
     Spectral,
 }
 
+/// The spectral integration's relative tolerances that mean something: 1e-12 (near double
+/// precision's limit for an integral) to 1e-2.
+pub fn check_rel_tol(rel_tol: f64) -> Result<()> {
+    if !(rel_tol.is_finite() && (1e-12..=1e-2).contains(&rel_tol)) {
+        return Err(Error::argument(
+            "tolerance",
+            rel_tol,
+            "must be a relative tolerance between 1e-12 and 1e-2",
+        ));
+    }
+    Ok(())
+}
+
 /// RMS of one design under one excitation, by the chosen route.
 ///
 /// ```
@@ -50,6 +63,9 @@ pub fn rms(
     method: Method,
     rel_tol: f64,
 ) -> Result<RmsResult> {
+    // the library's own checks: a caller that is not the CLI (Python, Rust) gets them too
+    crate::analysis::road::check_rms_speed(exc.speed_m_s)?;
+    check_rel_tol(rel_tol)?;
     require_decaying(model, sys, &sys.poles()?)?;
     if exc.tracks == Tracks::OneTrack
         && matches!(

@@ -159,6 +159,10 @@ pub enum Cell {
     Num(f64),
     /// A label (a mode kind).
     Text(String),
+    /// No value for this design: a mode slot the design does not fill (its modes are fewer
+    /// than the slots), an RMS that is infinite or has no answer. Every design has the same
+    /// columns; CSV writes an empty field, JSON `null`.
+    Empty,
 }
 
 /// One named column of a design's row.
@@ -220,6 +224,35 @@ pub struct MetricOptions {
     pub road_model: RoadModel,
     /// Time-domain metrics (RMS and peak of simulated outputs), when asked for.
     pub time: Option<TimeMetricOptions>,
+}
+
+fn coupling_needs_half_car(model: &Model) -> Error {
+    Error::argument(
+        "metrics",
+        "coupling",
+        format!(
+            "Zhang's coupling coefficient and dynamic index are defined for a half car; this model is a {} (ask for modes, peaks, rms or time)",
+            model.kind()
+        ),
+    )
+}
+
+/// Refuses, before any design runs, metric groups the model cannot give (the coupling indexes
+/// of anything but a half car) and a key varied twice (a row would claim both values).
+pub fn check_sweep(model: &Model, metrics: MetricSet, keys: &[&str]) -> Result<()> {
+    if metrics.coupling && !matches!(model.vehicle, Vehicle::HalfCar(_)) {
+        return Err(coupling_needs_half_car(model));
+    }
+    for (i, k) in keys.iter().enumerate() {
+        if keys[..i].contains(k) {
+            return Err(Error::argument(
+                "vary",
+                k,
+                "is varied twice: give each key once (a design has one value of it)",
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The (output, input) channels whose peaks a sweep reports.
@@ -294,18 +327,25 @@ pub fn evaluate_design(
             &model.modal_coordinates(),
             model.axle_distances_m(),
         )?;
-        for (i, m) in found.iter().enumerate() {
-            let k = i + 1;
-            row.push(col(format!("mode{k}_kind"), "", Cell::Text(m.kind.clone())));
+        // One slot per state, the most modes a design can have (every pole real): a damper
+        // that goes overdamped turns one mode into two, and the columns must not move.
+        let slots = full.n_states();
+        for k in 1..=slots {
+            let m = found.get(k - 1);
+            row.push(col(
+                format!("mode{k}_kind"),
+                "",
+                m.map_or(Cell::Empty, |m| Cell::Text(m.kind.clone())),
+            ));
             row.push(col(
                 format!("mode{k}_freq_hz"),
                 "Hz",
-                Cell::Num(m.natural_freq_hz),
+                m.map_or(Cell::Empty, |m| Cell::Num(m.natural_freq_hz)),
             ));
             row.push(col(
                 format!("mode{k}_damping_ratio"),
                 "1",
-                Cell::Num(m.damping_ratio),
+                m.map_or(Cell::Empty, |m| Cell::Num(m.damping_ratio)),
             ));
         }
     }
@@ -390,25 +430,26 @@ pub fn evaluate_design(
         }
         row.push(col("rms_road_model", "", Cell::Text(exc.road_model_name())));
         for o in &r.outputs {
-            if let Some(v) = o.rms {
-                row.push(col(format!("rms_{}", o.output), &o.unit, Cell::Num(v)));
-            }
+            let v = o.rms.map_or(Cell::Empty, Cell::Num);
+            row.push(col(format!("rms_{}", o.output), &o.unit, v));
         }
-        if let Some(c) = &r.comfort {
-            row.push(col(
-                "comfort_wk_rms_m_s2",
-                "m/s^2",
-                Cell::Num(c.body_accel_wk_rms_m_s2),
-            ));
-            row.push(col(
-                "comfort_combined_m_s2",
-                "m/s^2",
-                Cell::Num(c.combined_m_s2),
-            ));
-        }
+        let comfort = r.comfort.as_ref();
+        row.push(col(
+            "comfort_wk_rms_m_s2",
+            "m/s^2",
+            comfort.map_or(Cell::Empty, |c| Cell::Num(c.body_accel_wk_rms_m_s2)),
+        ));
+        row.push(col(
+            "comfort_combined_m_s2",
+            "m/s^2",
+            comfort.map_or(Cell::Empty, |c| Cell::Num(c.combined_m_s2)),
+        ));
     }
     if opts.metrics.coupling {
-        if let Vehicle::HalfCar(h) = &model.vehicle {
+        let Vehicle::HalfCar(h) = &model.vehicle else {
+            return Err(coupling_needs_half_car(model));
+        };
+        {
             row.push(col(
                 "coupling_coefficient_kg_m",
                 "kg m",

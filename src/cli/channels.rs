@@ -47,7 +47,10 @@ pub fn run(a: Args) -> Result<()> {
             );
         }
         Format::Table => {
-            say!("{} — design {design}", model.name);
+            say!(
+                "{} — design {design}",
+                ridelab::error::printable(&model.name)
+            );
             for (kind, list) in groups {
                 say!();
                 say!("{kind} ({}):", list.len());

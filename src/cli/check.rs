@@ -14,7 +14,11 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     let model = a.model.load()?;
-    say!("ok: '{}' is a valid {} model", model.name, model.kind());
+    say!(
+        "ok: '{}' is a valid {} model",
+        ridelab::error::printable(&model.name),
+        model.kind()
+    );
     if let Some(s) = &model.source {
         say!("source: {s}");
     }

@@ -59,7 +59,7 @@ pub fn run(a: Args) -> Result<()> {
             );
         }
         Format::Table => {
-            say!("model: {}", model.name);
+            say!("model: {}", ridelab::error::printable(&model.name));
             say!(
                 "coupling coefficient K_c = (a b M_g - J)/(a + b) = {:.6} kg m",
                 m.coupling_coefficient

@@ -52,7 +52,11 @@ pub fn run(a: Args) -> Result<()> {
 /// ControlSystems.jl `dampreport` columns (Hz beside rad/s), plus kind, energy and node.
 pub fn table(model: &Model, design: &str, ms: &[Mode], um: &[UndampedMode]) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "modes of '{}', design {design}", model.name);
+    let _ = writeln!(
+        s,
+        "modes of '{}', design {design}",
+        ridelab::error::printable(&model.name)
+    );
     let _ = writeln!(
         s,
         "{:<26} {:>8} {:>10} {:>10} {:>10} {:>10}  {:<20} kinetic energy share",

@@ -14,8 +14,8 @@ pub const EXAMPLES: &str = "Examples:\n  ridelab report\n  ridelab report --mode
 pub struct Args {
     #[command(flatten)]
     model: super::ModelArg,
-    /// Output directory (default: reports/zhang2016; a full car's report: reports/<model file
-    /// name>, e.g. reports/full_car).
+    /// Output directory (default: reports/zhang2016 for the built-in car; with --model,
+    /// reports/<model file name>, e.g. reports/my_car for my_car.json).
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
     /// Where the seeds' controlled suspensions (seed 003 semi-active half car, seed 002 active
@@ -23,28 +23,40 @@ pub struct Args {
     /// i.e. reports/controlled_suspensions).
     #[arg(long, value_name = "DIR")]
     controlled_out: Option<PathBuf>,
-    /// Write into an existing directory that ridelab did not create (nothing is deleted).
+    /// Write into an existing directory that ridelab did not create (nothing is deleted), or
+    /// replace a report of another model.
     #[arg(long)]
     force: bool,
 }
 
 pub fn run(a: Args) -> Result<()> {
     let model = a.model.load()?;
-    if matches!(model.vehicle, ridelab::Vehicle::FullCar(_)) {
-        let out = a.out.clone().unwrap_or_else(|| {
-            let stem = a
-                .model
-                .path
-                .as_ref()
-                .and_then(|p| p.file_stem())
-                .map_or("full_car".into(), |s| s.to_string_lossy().into_owned());
+    // The built-in car's report is the paper's reproduction, reports/zhang2016; a model file's
+    // report gets a directory of its own, named after the file (never the paper's).
+    let out = match (&a.out, &a.model.path) {
+        (Some(o), _) => o.clone(),
+        (None, None) => PathBuf::from(DEFAULT_REPORT_DIR),
+        (None, Some(p)) => {
+            let stem = p
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .filter(|s| !s.is_empty() && !s.starts_with('.'))
+                .ok_or_else(|| {
+                    ridelab::Error::argument(
+                        "--model",
+                        p.display(),
+                        "has no file name to name its report directory after: give --out DIR",
+                    )
+                })?;
             PathBuf::from("reports").join(stem)
-        });
+        }
+    };
+    if matches!(model.vehicle, ridelab::Vehicle::FullCar(_)) {
         eprintln!(
             "ridelab: computing modes, corner transmissibility and ride on two tracks at {} classes x {} speeds for '{}' ...",
             ridelab::report::full_car::RIDE_CLASSES.len(),
             ridelab::report::full_car::RIDE_SPEEDS_M_S.len(),
-            model.name
+            ridelab::error::printable(&model.name)
         );
         let files = ridelab::report::write_full_car_report(&model, &out, a.force)?;
         say!(
@@ -55,14 +67,10 @@ pub fn run(a: Args) -> Result<()> {
         );
         return Ok(());
     }
-    let out = a
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(DEFAULT_REPORT_DIR));
     if matches!(model.vehicle, ridelab::Vehicle::HalfCar(_)) {
         eprintln!(
             "ridelab: computing 3 designs x 6 indexes, modes, ride on 4 roads x 3 speeds and the time figures for '{}'{} ...",
-            model.name,
+            ridelab::error::printable(&model.name),
             if a.model.path.is_none() {
                 ", and simulating seed 003's semi-active half car and seed 002's active rig"
             } else {
@@ -79,7 +87,7 @@ pub fn run(a: Args) -> Result<()> {
     );
     let (comparison, files) = coupling?;
     let controlled = controlled.transpose()?;
-    let names = ridelab::report::write_rendered(&out, &files, a.force)?;
+    let names = ridelab::report::write_rendered(&out, &files, &model.name, a.force)?;
     let written = ridelab::report::WrittenReport {
         dir: out.clone(),
         files: names,
@@ -111,7 +119,12 @@ pub fn run(a: Args) -> Result<()> {
                 controlled_out.display()
             );
         }
-        let files = ridelab::report::write_rendered(&controlled_out, &controlled, a.force)?;
+        let files = ridelab::report::write_rendered(
+            &controlled_out,
+            &controlled,
+            ridelab::report::CONTROLLED_REPORT_OF,
+            a.force,
+        )?;
         say!(
             "wrote {} files to {}; open {}/index.html",
             files.len(),

@@ -165,7 +165,7 @@ pub fn run(a: Args) -> Result<()> {
             );
         }
         Format::Table => {
-            let mut t = table(&model.name, &design, &exc, &r);
+            let mut t = table(&ridelab::error::printable(&model.name), &design, &exc, &r);
             if let (Some(why), WeightingArg::Iso2631) = (&comfort_reason, a.weighting) {
                 t.push_str(&format!("ISO 2631-1 comfort: none: {why}\n"));
             }

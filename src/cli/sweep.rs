@@ -23,7 +23,7 @@ use ridelab::{Error, Result};
 use super::sweep_cluster::{self, ClusterArgs, LogProgress, MergeArgs, PartFormat};
 
 /// The most design points one run may hold (a guard against a typo in a count).
-const MAX_DESIGNS: usize = 10_000_000;
+const MAX_DESIGNS: usize = ridelab::report::sweep_parts::MAX_SWEEP_DESIGNS;
 
 /// Shown at the end of `ridelab sweep --help` (each is run by the tests).
 pub const EXAMPLES: &str = "Examples:\n  ridelab sweep --vary half_car.front.damping_n_s_per_m=800:2400:5 --metrics peaks,rms --out sweep.csv\n  ridelab sweep --samples 100 --vary half_car.front.spring_stiffness_n_per_m=15000:25000 --vary half_car.rear.spring_stiffness_n_per_m=15000:25000 --shard 1/4 --out part-1.csv\n  ridelab sweep --vary half_car.front.damping_n_s_per_m=800:2400:40 --emit-slurm sweep-dir --tasks 4";
@@ -381,7 +381,20 @@ pub fn run(a: Args) -> Result<()> {
         .iter()
         .map(|s| parse_variation(s))
         .collect::<Result<Vec<_>>>()?;
-    let (metrics, time_metrics_wanted) = parse_metrics(&a.metrics)?;
+    let (mut metrics, time_metrics_wanted) = parse_metrics(&a.metrics)?;
+    if a.metrics.is_empty() {
+        // the default is every group the model has: the coupling indexes are a half car's
+        metrics.coupling = matches!(model.vehicle, ridelab::Vehicle::HalfCar(_));
+    }
+    let keys: Vec<&str> = vars.iter().map(|v| v.key()).collect();
+    ridelab::analysis::sweep::check_sweep(&model, metrics, &keys).map_err(|e| match e {
+        Error::InvalidArgument { name, value, rule } => Error::InvalidArgument {
+            name: format!("--{name}"),
+            value,
+            rule,
+        },
+        other => other,
+    })?;
     for v in &vars {
         if let Some(key) = v.key().strip_prefix(CONTROLLER_KEY_PREFIX) {
             let Some(base) = a.time.controller.as_deref().filter(|_| time_metrics_wanted) else {
@@ -528,6 +541,34 @@ pub fn run(a: Args) -> Result<()> {
     // off a terminal (a scheduler's log), a line every few seconds instead of a bar
     let log = (!std::io::stderr().is_terminal() && (n > 1 || range.len() >= 200))
         .then(|| LogProgress::new(format!("sweep shard {k}/{n}"), range.len()));
+    // The rows are held until the part is written whole (its checksum covers it): sized up
+    // front from one design's columns, about 180 bytes a cell with its text.
+    let probe = if range.is_empty() {
+        Vec::new()
+    } else {
+        sweep.run(range.start..range.start + 1, &|| {})
+    };
+    if let Some(Outcome::Done { row, .. }) = probe.first() {
+        let cells = (row.len() + sweep.keys.len() + 1) as f64;
+        ridelab::budget::check_memory(
+            &format!(
+                "{} designs x {} columns held until written",
+                range.len(),
+                cells
+            ),
+            180.0 * cells * range.len() as f64,
+            "--vary / --samples",
+            format!("{} designs", range.len()),
+        )
+        .map_err(|e| match e {
+            Error::InvalidArgument { name, value, rule } => Error::InvalidArgument {
+                name,
+                value,
+                rule: rule + ", or split it with --emit-slurm / --shard K/N (each shard holds its own rows)",
+            },
+            other => other,
+        })?;
+    }
     let started = Instant::now();
     let outcomes = sweep.run(range.clone(), &|| {
         bar.inc(1);

@@ -96,7 +96,10 @@ pub fn shard_from_env(tasks: Option<usize>) -> Result<(usize, usize)> {
                 .into(),
         });
     };
-    let k = number(name, &value)? + 1 - base;
+    // 0-based indices count from 0; the largest whole number has no successor
+    let k = number(name, &value)?
+        .checked_add(1 - base)
+        .ok_or_else(|| Error::argument(name, &value, "is too large for a shard index"))?;
     let n = match tasks {
         Some(n) => n,
         None => match var("SLURM_ARRAY_TASK_COUNT").or_else(|| var("RIDELAB_SHARD_COUNT")) {
@@ -250,6 +253,22 @@ pub fn emit_slurm(dir: &Path, m: &Manifest, a: &ClusterArgs) -> Result<()> {
             rule: "must be at least 1".into(),
         });
     }
+    if let Some(p) = &a.partition {
+        // a partition name (or a comma-separated list) goes raw into an #SBATCH line
+        if p.is_empty()
+            || !p
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "_-.,".contains(c))
+        {
+            return Err(Error::argument(
+                "--partition",
+                format!("{p:?}"),
+                "must be a Slurm partition name (letters, digits, '_', '-', '.'; several separated by ',')",
+            ));
+        }
+    }
+    // checked before anything is written, and again once symlinks are resolved
+    slurm_safe_dir(&std::path::absolute(dir).map_err(|e| Error::io(dir, e))?)?;
     let m = manifest_for(dir, m.clone()).map_err(|e| match e {
         Error::InvalidArgument { value, rule, .. } => Error::InvalidArgument {
             name: "--emit-slurm".into(),
@@ -259,10 +278,12 @@ pub fn emit_slurm(dir: &Path, m: &Manifest, a: &ClusterArgs) -> Result<()> {
         other => other,
     })?;
     let dir_abs = std::fs::canonicalize(dir).map_err(|e| Error::io(dir, e))?;
+    slurm_safe_dir(&dir_abs)?;
     let exe = std::env::current_exe()
         .map_err(|e| Error::io("<ridelab executable>", e))?
         .display()
         .to_string();
+    let exe = sh_quote(&exe);
     let d = dir_abs.display().to_string();
     let logs = dir_abs.join("logs");
     std::fs::create_dir_all(&logs).map_err(|e| Error::io(&logs, e))?;
@@ -285,7 +306,8 @@ pub fn emit_slurm(dir: &Path, m: &Manifest, a: &ClusterArgs) -> Result<()> {
          # whose exact arguments are in sweep.json. Re-submitting runs only the shards whose\n\
          # parts are missing or damaged (--resume); `ridelab sweep merge` checks and joins them.\n\
          set -euo pipefail\n\
-         RIDELAB=\"${{RIDELAB:-{exe}}}\"\n\
+         RIDELAB=\"${{RIDELAB:-}}\"\n\
+         [ -n \"$RIDELAB\" ] || RIDELAB={exe}\n\
          export RAYON_NUM_THREADS=\"${{SLURM_CPUS_PER_TASK:-{c}}}\"\n\
          exec \"$RIDELAB\" sweep {args} --format {fmt} --tasks {n} --shard-from-env --part-of {dq} --resume\n",
         n = m.tasks,
@@ -306,7 +328,8 @@ pub fn emit_slurm(dir: &Path, m: &Manifest, a: &ClusterArgs) -> Result<()> {
          {partition}\
          # Written by ridelab {version}: checks every part of sweep {id} and joins them.\n\
          set -euo pipefail\n\
-         RIDELAB=\"${{RIDELAB:-{exe}}}\"\n\
+         RIDELAB=\"${{RIDELAB:-}}\"\n\
+         [ -n \"$RIDELAB\" ] || RIDELAB={exe}\n\
          exec \"$RIDELAB\" sweep merge {dq} --out {out}\n",
         id = m.sweep_id,
         dq = sh_quote(&d),
@@ -359,6 +382,26 @@ pub fn emit_slurm(dir: &Path, m: &Manifest, a: &ClusterArgs) -> Result<()> {
         m.designs
     );
     say!("submit with: {d}/submit.sh");
+    Ok(())
+}
+
+/// Refuses a directory that an `#SBATCH --output=DIR/...` line cannot carry.
+fn slurm_safe_dir(dir: &Path) -> Result<()> {
+    if let Some(c) = dir
+        .to_string_lossy()
+        .chars()
+        .find(|c| c.is_whitespace() || c.is_control() || "%\"'\\".contains(*c))
+    {
+        // `#SBATCH --output=DIR/...` is read by sbatch, not by a shell: it cannot quote, '%'
+        // starts a file-name pattern and a line break would end the directive.
+        return Err(Error::argument(
+            "--emit-slurm",
+            format!("{:?}", dir.display().to_string()),
+            format!(
+                "holds {c:?}, which an #SBATCH --output line cannot carry; choose a directory whose absolute path has no whitespace, control characters, quotes, '%' or '\\'"
+            ),
+        ));
+    }
     Ok(())
 }
 

@@ -359,7 +359,7 @@ fn reference_route(
 pub const STREAM_BLOCK: usize = 16 * CHUNK;
 
 /// The response on `freq_hz` delivered block by block (at most [`STREAM_BLOCK`] frequencies
-/// each), so that an output of any length needs memory for one block: the system is factorised
+/// each, fewer when a block would not fit the memory budget), so that an output of any length needs memory for one block: the system is factorised
 /// once and `emit(block_freq_hz, values)` receives each block's values (row-major
 /// `[frequency][output][input]`) in grid order; it returns `false` to stop early (a reader
 /// went away). Every frequency is checked against the poles before the first block, so a grid
@@ -383,9 +383,20 @@ where
         None => Some(ResponsePlan::new(sys, path, freq_hz.len())?),
     };
     let (ny, nu) = ResponsePlan::shape(sys);
-    let mut values = vec![c64::new(0.0, 0.0); STREAM_BLOCK.min(freq_hz.len()) * ny * nu];
+    // A block's values, and whatever the caller makes of them (CSV text is about three times
+    // their size), fit in the memory budget: a wide model gets shorter blocks, not an abort.
+    let per_freq = 16 * ny * nu;
+    let fits = (crate::budget::memory_limit_bytes() / (4.0 * per_freq as f64)) as usize;
+    if fits == 0 {
+        crate::budget::check_bytes(
+            &format!("one frequency of {ny} outputs x {nu} inputs (with its text)"),
+            4 * per_freq,
+        )?;
+    }
+    let block_len = STREAM_BLOCK.min(fits.max(1));
+    let mut values = vec![c64::new(0.0, 0.0); block_len.min(freq_hz.len()) * ny * nu];
     let mut worst: Option<ResponseAccuracy> = None;
-    for block in freq_hz.chunks(STREAM_BLOCK) {
+    for block in freq_hz.chunks(block_len) {
         let out = &mut values[..block.len() * ny * nu];
         let accuracy = match &plan {
             Some(p) => p.evaluate_into(sys, block, out, Threads::Auto)?,

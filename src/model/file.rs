@@ -77,43 +77,55 @@ where
 /// A rule on a numeric field: an inclusive or exclusive lower bound and an upper bound.
 pub(crate) struct Rule {
     pub(crate) positive: bool,
+    /// The smallest value taken (with `positive`; 0 means any positive value).
+    pub(crate) min: f64,
     pub(crate) max: f64,
     pub(crate) what: &'static str,
 }
 
+// A mass or inertia far below the rest of the vehicle's is a massless point, which the
+// state-space form (M^-1) cannot hold to double precision: 1e-6 kg (1e-6 kg m^2) is the
+// lightest taken, with the solvability screen refusing, with its reason, what still cannot be.
 pub(crate) const MASS: Rule = Rule {
     positive: true,
+    min: 1e-6,
     max: 1e6,
     what: "a mass in kg",
 };
 pub(crate) const INERTIA: Rule = Rule {
     positive: true,
+    min: 1e-6,
     max: 1e7,
     what: "a moment of inertia in kg m^2",
 };
 pub(crate) const LENGTH: Rule = Rule {
     positive: true,
+    min: 0.0,
     max: 100.0,
     what: "a length in m",
 };
 pub(crate) const STIFFNESS: Rule = Rule {
     positive: true,
+    min: 0.0,
     max: 1e12,
     what: "a stiffness in N/m",
 };
 const ANTI_ROLL: Rule = Rule {
     positive: false,
+    min: 0.0,
     max: 1e12,
     what: "an anti-roll bar rate in N/m",
 };
 /// Multibody values are checked by their own rules; this only keeps them finite.
 const ANY_FINITE: Rule = Rule {
     positive: false,
+    min: 0.0,
     max: 1e12,
     what: "a value of the multibody model",
 };
 pub(crate) const DAMPING: Rule = Rule {
     positive: false,
+    min: 0.0,
     max: 1e9,
     what: "a damping coefficient in N s/m",
 };
@@ -529,6 +541,17 @@ pub(crate) fn check(file: &str, path: &str, value: f64, rule: &Rule) -> Result<(
     } else {
         value < 0.0
     };
+    if rule.positive && rule.min > 0.0 && value.is_finite() && value > 0.0 && value < rule.min {
+        return Err(invalid(
+            file,
+            path,
+            value,
+            &format!(
+                "must be >= {:e} ({}; a lighter element is a massless point, which ridelab does not yet model)",
+                rule.min, rule.what
+            ),
+        ));
+    }
     if !value.is_finite() || below || value > rule.max {
         return Err(invalid(
             file,

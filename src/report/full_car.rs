@@ -3,6 +3,7 @@
 //! indices, ride on two tracks at the ISO classes and speeds, and the seat's comfort. The state
 //! space is realised once and shared by every section. The half-car report is `report::mod`.
 
+use crate::report::untrusted::{md_code, md_text};
 use std::fmt::Write;
 
 use serde_json::json;
@@ -70,14 +71,14 @@ pub fn render_full_car_report(model: &Model) -> Result<Vec<RenderedFile>> {
     let sys = model.state_space(None)?;
     let mut files: Vec<RenderedFile> = Vec::new();
     let mut md = String::new();
-    let _ = writeln!(md, "# Full-car report: {}\n", model.name);
+    let _ = writeln!(md, "# Full-car report: {}\n", md_text(&model.name));
     if let Some(src) = &model.source {
-        let _ = writeln!(md, "Source: {src}\n");
+        let _ = writeln!(md, "Source: {}\n", md_text(src));
     }
     if !model.assumptions.is_empty() {
         let _ = writeln!(md, "Assumed values:\n");
         for (k, v) in &model.assumptions {
-            let _ = writeln!(md, "- `{k}`: {v}");
+            let _ = writeln!(md, "- {}: {}", md_code(k), md_text(v));
         }
         md.push('\n');
     }

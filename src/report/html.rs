@@ -59,7 +59,9 @@ fn head(title: &str) -> String {
 
 /// A self-contained page from a report's Markdown: its tables as tables, and every image that
 /// names one of `files` (an `.svg`) replaced by that SVG inline, so the page needs nothing else.
-/// An image naming no file is refused (a page with a hole in it is not written).
+/// An image naming no file is refused (a page with a hole in it is not written). Raw HTML in
+/// the Markdown is shown as text and a link whose scheme could run code (`javascript:`,
+/// `data:` ...) is kept as its text only: the Markdown carries model-provided text.
 pub fn page_from_markdown(
     title: &str,
     markdown: &str,
@@ -68,8 +70,16 @@ pub fn page_from_markdown(
     use pulldown_cmark::{html, Event, Options, Parser, Tag, TagEnd};
     let mut events = Vec::new();
     let mut in_image = false;
+    let mut in_unsafe_link = false;
     for ev in Parser::new_ext(markdown, Options::ENABLE_TABLES) {
         match ev {
+            Event::Html(raw) | Event::InlineHtml(raw) => events.push(Event::Text(raw)),
+            Event::Start(Tag::Link { ref dest_url, .. })
+                if !crate::report::untrusted::is_safe_link(dest_url) =>
+            {
+                in_unsafe_link = true;
+            }
+            Event::End(TagEnd::Link) if in_unsafe_link => in_unsafe_link = false,
             Event::Start(Tag::Image { dest_url, .. }) => {
                 let svg = files
                     .iter()

@@ -14,6 +14,7 @@ pub mod sweep_parts;
 pub mod sweep_table;
 pub mod time_domain;
 pub mod time_table;
+pub(crate) mod untrusted;
 
 use std::path::{Path, PathBuf};
 
@@ -164,7 +165,7 @@ pub fn is_zhang_table1(model: &Model) -> bool {
 /// See [`atomic::write_report_dir`] for what happens to an existing directory (`force`).
 pub fn write_coupling_report(model: &Model, dir: &Path, force: bool) -> Result<WrittenReport> {
     let (comparison, files) = render_coupling_report(model)?;
-    atomic::write_report_dir(dir, &files, force)?;
+    atomic::write_report_dir(dir, &files, &model.name, force)?;
     Ok(WrittenReport {
         dir: dir.to_path_buf(),
         files: files.into_iter().map(|(n, _)| n).collect(),
@@ -176,23 +177,37 @@ pub fn write_coupling_report(model: &Model, dir: &Path, force: bool) -> Result<W
 /// as a whole, like [`write_coupling_report`]; returns the file names.
 pub fn write_full_car_report(model: &Model, dir: &Path, force: bool) -> Result<Vec<String>> {
     let files = full_car::render_full_car_report(model)?;
-    atomic::write_report_dir(dir, &files, force)?;
+    atomic::write_report_dir(dir, &files, &model.name, force)?;
     Ok(files.into_iter().map(|(n, _)| n).collect())
 }
 
 /// Renders seed 003's and seed 002's controlled-suspension reproductions (built-in models) and
 /// writes them into `dir` as a whole, like [`write_coupling_report`].
 pub fn write_controlled_report(dir: &Path, force: bool) -> Result<Vec<String>> {
-    write_rendered(dir, &render_controlled_report()?, force)
+    write_rendered(
+        dir,
+        &render_controlled_report()?,
+        CONTROLLED_REPORT_OF,
+        force,
+    )
 }
+
+/// What the controlled-suspension report is of (its directory's marker says so).
+pub const CONTROLLED_REPORT_OF: &str = "the seed papers' controlled suspensions";
 
 /// Seed 003's and seed 002's controlled-suspension reproductions, in memory.
 pub fn render_controlled_report() -> Result<Vec<RenderedFile>> {
     time_domain::render_controlled_report(&Model::thuan(), &Model::patil2012())
 }
 
-/// Writes rendered files into `dir` as a whole ([`atomic::write_report_dir`]); their names.
-pub fn write_rendered(dir: &Path, files: &[RenderedFile], force: bool) -> Result<Vec<String>> {
-    atomic::write_report_dir(dir, files, force)?;
+/// Writes rendered files into `dir` as a whole ([`atomic::write_report_dir`]), as the report of
+/// `of` (a model's name); their names.
+pub fn write_rendered(
+    dir: &Path,
+    files: &[RenderedFile],
+    of: &str,
+    force: bool,
+) -> Result<Vec<String>> {
+    atomic::write_report_dir(dir, files, of, force)?;
     Ok(files.iter().map(|(n, _)| n.clone()).collect())
 }

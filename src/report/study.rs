@@ -5,6 +5,7 @@
 //! itself lives in `analysis::sweep`; this module only renders it.
 
 use crate::channel::{Input, Output};
+use crate::report::untrusted::{md_code, md_text};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -288,10 +289,10 @@ fn summary(model: &Model, rows: &[StudyRow], front: &[usize]) -> String {
     let _ = writeln!(
         s,
         "Model: {} (`data/ali2023_quarter_car.json`). Assumed, not given in the paper:",
-        model.name
+        md_text(&model.name)
     );
     for (k, v) in &model.assumptions {
-        let _ = writeln!(s, "- `{k}`: {v}");
+        let _ = writeln!(s, "- {}: {}", md_code(k), md_text(v));
     }
     let _ = writeln!(
         s,
@@ -354,7 +355,8 @@ fn summary(model: &Model, rows: &[StudyRow], front: &[usize]) -> String {
 
 /// Renders and writes the study directory atomically (see `atomic::write_report_dir`).
 pub fn write_ali2023_study(dir: &Path, force: bool) -> Result<Vec<String>> {
-    let files = render_ali2023_study(&ali2023_model()?)?;
-    atomic::write_report_dir(dir, &files, force)?;
+    let model = ali2023_model()?;
+    let files = render_ali2023_study(&model)?;
+    atomic::write_report_dir(dir, &files, &model.name, force)?;
     Ok(files.into_iter().map(|f| f.0).collect())
 }

@@ -1,6 +1,7 @@
 //! `summary.md`: what the numbers say about each design's decoupling, written from the numbers
 //! (so a changed model changes the conclusions), plus the tables the HTML page repeats.
 
+use crate::report::untrusted::md_text;
 use std::fmt::Write;
 
 use crate::analysis::coupling::{DesignComparison, ZHANG_INDEXES};
@@ -195,9 +196,13 @@ pub fn peak_rows(cmp: &DesignComparison) -> Vec<[String; 5]> {
 pub fn summary_markdown(model: &Model, cmp: &DesignComparison, svg_files: &[String]) -> String {
     let m = &cmp.metrics;
     let mut s = String::new();
-    let _ = writeln!(s, "# Coupled vs decoupled half car: {}\n", model.name);
+    let _ = writeln!(
+        s,
+        "# Coupled vs decoupled half car: {}\n",
+        md_text(&model.name)
+    );
     if let Some(src) = &model.source {
-        let _ = writeln!(s, "Source: {src}\n");
+        let _ = writeln!(s, "Source: {}\n", md_text(src));
     }
     let _ = writeln!(
         s,

@@ -64,15 +64,60 @@ impl Manifest {
     pub fn read(dir: &Path) -> Result<Option<Manifest>> {
         let path = dir.join(MANIFEST);
         match std::fs::read_to_string(&path) {
-            Ok(text) => serde_json::from_str(&text)
-                .map(Some)
-                .map_err(|e| Error::Parse {
+            Ok(text) => {
+                let m: Manifest = serde_json::from_str(&text).map_err(|e| Error::Parse {
                     file: path.display().to_string(),
                     message: format!("not a ridelab sweep manifest: {e}"),
-                }),
+                })?;
+                m.check_consistent(&path)?;
+                Ok(Some(m))
+            }
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
             Err(e) => Err(Error::io(path, e)),
         }
+    }
+
+    /// A manifest read from disk is believed only if it is one ridelab could have written:
+    /// its id is the fingerprint of its fields (an edited count or argument fails here, before
+    /// anything is sized by it), 1 <= tasks <= designs <= [`MAX_SWEEP_DESIGNS`], and a known
+    /// format.
+    fn check_consistent(&self, path: &Path) -> Result<()> {
+        let bad = |message: String| Error::Parse {
+            file: path.display().to_string(),
+            message,
+        };
+        if !(1..=MAX_SWEEP_DESIGNS).contains(&self.designs) {
+            return Err(bad(format!(
+                "designs = {}: a sweep holds 1 to {MAX_SWEEP_DESIGNS} designs",
+                self.designs
+            )));
+        }
+        if !(1..=self.designs).contains(&self.tasks) {
+            return Err(bad(format!(
+                "tasks = {}: must be 1 to the {} designs",
+                self.tasks, self.designs
+            )));
+        }
+        if !matches!(self.format.as_str(), "csv" | "jsonl") {
+            return Err(bad(format!(
+                "format = {:?}: must be csv or jsonl",
+                self.format
+            )));
+        }
+        let fresh = Manifest::new(
+            self.args.clone(),
+            self.model_fingerprint.clone(),
+            self.designs,
+            self.tasks,
+            &self.format,
+        );
+        if fresh.sweep_id != self.sweep_id || fresh.ridelab_version != self.ridelab_version {
+            return Err(bad(format!(
+                "sweep_id = {}: does not match the manifest's own fields (it was edited, or written by another ridelab than {}); split the sweep again",
+                self.sweep_id, fresh.ridelab_version
+            )));
+        }
+        Ok(())
     }
 
     /// Writes it into `dir` (atomically).
@@ -86,6 +131,9 @@ impl Manifest {
         format!("part-{k}-of-{}.{}", self.tasks, self.format)
     }
 }
+
+/// The most designs a sweep holds (`ridelab sweep` refuses more).
+pub const MAX_SWEEP_DESIGNS: usize = 10_000_000;
 
 /// The sidecar written after a part is in place: a part without one, or whose bytes do not
 /// match it, is not merged.

@@ -5,11 +5,21 @@ use serde_json::{json, Map, Value};
 
 use crate::analysis::sweep::{Cell, Outcome};
 
+/// A CSV field (RFC 4180): quoted when it holds a comma, a quote or a line break.
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
 fn cell_text(c: &Cell) -> String {
     match c {
         Cell::Int(i) => i.to_string(),
         Cell::Num(v) => v.to_string(),
-        Cell::Text(s) => s.clone(),
+        Cell::Text(s) => csv_field(s),
+        Cell::Empty => String::new(),
     }
 }
 
@@ -21,10 +31,12 @@ pub fn sweep_csv(keys: &[String], outcomes: &[Outcome], header: bool) -> String 
         if let Outcome::Done { index, values, row } = o {
             if !wrote_header {
                 let mut cols = vec!["design_index".to_string()];
-                cols.extend(keys.iter().cloned());
-                cols.extend(row.iter().map(|c| match c.unit.as_str() {
-                    "" | "1" => c.name.clone(),
-                    u => format!("{} [{u}]", c.name),
+                cols.extend(keys.iter().map(|k| csv_field(k)));
+                cols.extend(row.iter().map(|c| {
+                    csv_field(&match c.unit.as_str() {
+                        "" | "1" => c.name.clone(),
+                        u => format!("{} [{u}]", c.name),
+                    })
                 }));
                 s.push_str(&cols.join(","));
                 s.push('\n');

@@ -4,6 +4,7 @@
 //! findings written from the numbers. The runs themselves come from `studies::paper_runs`.
 
 use crate::channel::{Input, Output};
+use crate::report::untrusted::md_text;
 use std::fmt::Write;
 
 use serde_json::{json, Value};
@@ -538,7 +539,7 @@ pub fn render_controlled_report(
     let _ = writeln!(
         md,
         "Model: {}.\n\nAssumed (the paper does not give them):\n",
-        thuan_model.name
+        md_text(&thuan_model.name)
     );
     for a in &sine.assumptions {
         let _ = writeln!(md, "- {a}");
@@ -572,7 +573,7 @@ pub fn render_controlled_report(
         &thuan_claims,
     ));
     md.push_str("\n## Seed 002: the lab rig, passive vs active\n\n");
-    let _ = writeln!(md, "Model: {}.\n\nAssumed:\n", patil_model.name);
+    let _ = writeln!(md, "Model: {}.\n\nAssumed:\n", md_text(&patil_model.name));
     for a in &rig.assumptions {
         let _ = writeln!(md, "- {a}");
     }

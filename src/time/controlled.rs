@@ -206,6 +206,7 @@ impl ControlledVehicle {
                         ),
                     ));
                 }
+                refuse_unstable_feedback(&plant, n_road, gains)?;
                 Law::StateFeedback(gains.clone())
             }
             ControllerSpec::MrSemiDecoupled {
@@ -771,6 +772,42 @@ impl Switched for ControlledVehicle {
             _ => None,
         }
     }
+}
+
+/// Refuses gains that make the loop unstable: A − B_a K with a pole in the right half plane
+/// grows without bound (to 1e113 and past in a second), which is not a ride to report. Judged
+/// on the continuous loop; the 1 kHz hold of a stable loop is close to it at suspension
+/// frequencies.
+fn refuse_unstable_feedback(plant: &StateSpace, n_road: usize, gains: &[f64]) -> Result<()> {
+    let n = plant.n_states();
+    let n_act = gains.len() / n.max(1);
+    let a_cl = faer::Mat::from_fn(n, n, |i, j| {
+        plant.a[(i, j)]
+            - (0..n_act)
+                .map(|k| plant.b[(i, n_road + k)] * gains[k * n + j])
+                .sum::<f64>()
+    });
+    let poles = a_cl
+        .eigenvalues()
+        .map_err(|e| Error::Numerical(format!("eigenvalues of the closed loop: {e:?}")))?;
+    let scale = poles.iter().map(|p| p.norm()).fold(1.0, f64::max);
+    if let Some(p) = poles
+        .iter()
+        .filter(|p| p.re > 1e-9 * scale)
+        .max_by(|a, b| a.re.total_cmp(&b.re))
+    {
+        return Err(Error::argument(
+            "--controller k",
+            "(the gains)",
+            format!(
+                "make the loop unstable: the closed loop has a pole at {:.4} {:+.4}j rad/s, which grows e-fold every {:.3e} s; the actuator force is u = -K x: check the gains and their signs",
+                p.re,
+                p.im,
+                1.0 / p.re
+            ),
+        ));
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -23,6 +23,9 @@ pub const ISO8608_BAND_CYCLES_PER_M: (f64, f64) = (0.011, 2.83);
 /// ≈ 1e-4 in slope (and far less for the long waves that carry the variance).
 pub const FFT_NODE_SPACING_M: f64 = 1.0 / 128.0;
 
+/// The most cosine terms (waves × profile nodes) a cosine-sum road may cost: about 20 s.
+pub const MAX_COSINE_TERMS: f64 = 1e10;
+
 /// The shortest FFT realisation: 2^16 nodes = 512 m, so the 90 m waves repeat over 5 times and
 /// the lowest line (k/L at k = 6) sits inside the band. Longer runs double it as needed.
 const MIN_FFT_NODES: usize = 1 << 16;
@@ -231,20 +234,39 @@ impl RandomProfile {
                     self.realise_fft(nodes.max(self.nodes))?;
                 }
             }
-            Synthesis::Cosines { .. } => self.tabulate_cosines(distance_m),
+            Synthesis::Cosines { .. } => self.tabulate_cosines(distance_m)?,
         }
         Ok(())
     }
 
-    fn tabulate_cosines(&mut self, distance_m: f64) {
+    fn tabulate_cosines(&mut self, distance_m: f64) -> Result<()> {
         let n_max = self.n_cycles_per_m.iter().fold(0.0f64, |m, n| m.max(*n));
         if !(distance_m > 0.0 && n_max > 0.0) {
-            return;
+            return Ok(());
         }
         let step_m = 0.1 / (TAU * n_max);
-        let nodes = (distance_m / step_m).ceil() as usize + 2;
+        let nodes = (distance_m / step_m).ceil() + 2.0;
+        // the work, said up front: every wave at every node (≈ 2 ns each); past the table's
+        // size, the direct sum costs more still
+        crate::budget::check_count(
+            "cosine terms (waves x profile nodes, about 2 ns each)",
+            self.amp_m.len() as f64 * nodes,
+            MAX_COSINE_TERMS,
+            "road waves",
+            format!("{} over {:.0} m", self.amp_m.len(), distance_m),
+        )
+        .map_err(|e| match e {
+            Error::InvalidArgument { name, value, rule } => Error::InvalidArgument {
+                name,
+                value,
+                rule: rule
+                    + " (or use synthesis=fft, which costs the same for any number of waves)",
+            },
+            other => other,
+        })?;
+        let nodes = nodes as usize;
         if nodes > MAX_COSINE_TABLE_NODES {
-            return;
+            return Ok(());
         }
         let mut value = vec![0.0; nodes];
         let mut slope = vec![0.0; nodes];
@@ -269,6 +291,7 @@ impl RandomProfile {
             }
         }
         self.table = Some(Arc::new(HermiteTable::new(step_m, &value, &slope, false)));
+        Ok(())
     }
 
     /// (x(t), x'(t)): the table where it covers t, else the direct sum.

@@ -214,12 +214,16 @@ pub fn time_grid(duration_s: f64, dt_s: f64) -> Result<Vec<f64>> {
         ));
     }
     let n = (duration_s / dt_s - 1e-9).ceil() as usize;
+    // the grid holds n + 1 samples (both ends)
     const MAX_SAMPLES: usize = 20_000_000;
     if n >= MAX_SAMPLES {
         return Err(Error::argument(
             "--dt-s",
             dt_s,
-            format!("gives {n} samples over {duration_s} s; at most {MAX_SAMPLES} are allowed"),
+            format!(
+                "gives {} samples over {duration_s} s; at most {MAX_SAMPLES} are allowed",
+                n.saturating_add(1)
+            ),
         ));
     }
     Ok((0..=n).map(|k| k as f64 * dt_s).collect())

@@ -262,9 +262,22 @@ fn unresolvable_models_are_refused_with_the_reason() {
     let mut tiny_j = zhang();
     tiny_j.pitch_inertia_kg_m2 = 1e-12;
     tiny_j.front.damping_n_s_per_m = 1e9;
-    for h in [tiny_wheel, tiny_body, tiny_j] {
+    // below 1e-6 kg (kg m^2) the element rule refuses first; at 1e-6 the solvability screen
+    let mut light_wheel = zhang();
+    light_wheel.front.unsprung_mass_kg = 1e-6;
+    for h in [tiny_wheel, tiny_body, tiny_j, light_wheel] {
         for d in ["coupled", "dual_damper", "ideal_decoupled"] {
             match model_of(&h).state_space(Some(d)) {
+                Err(e @ Error::InvalidField { .. }) => {
+                    assert!(e.is_user_error());
+                    assert!(e.to_string().contains("must be >= 1e-6"), "{e}");
+                    assert!(
+                        h.front.unsprung_mass_kg < 1e-6
+                            || h.body_mass_kg < 1e-6
+                            || h.pitch_inertia_kg_m2 < 1e-6,
+                        "{e}"
+                    );
+                }
                 Err(e @ Error::BadlyScaled(_)) => {
                     assert!(e.is_user_error());
                     let msg = e.to_string();
@@ -522,11 +535,22 @@ fn a_sweep_row_of_the_naturally_decoupled_car_is_decoupled_and_symmetric() {
 #[test]
 fn the_command_line_refuses_an_unresolvable_model_with_exit_2() {
     let dir = scratch_dir("accuracy-tiny");
-    // a 1e-12 kg wheel beside a damper; a body of 5e-324 kg (the mass matrix cannot even be
-    // inverted: it was an internal error, exit 1)
-    for (name, key, value) in [
-        ("tiny.json", ["front", "unsprung_mass_kg"], 1e-12),
-        ("denormal.json", ["body_mass_kg", ""], 5e-324),
+    // a 1e-6 kg wheel beside a damper (the lightest mass a file may give: the screen refuses
+    // it with its reason); a body of 5e-324 kg (the mass matrix cannot even be inverted: it
+    // was an internal error, exit 1), now refused by the file's mass rule
+    for (name, key, value, want) in [
+        (
+            "tiny.json",
+            ["front", "unsprung_mass_kg"],
+            1e-6,
+            "cannot be solved accurately",
+        ),
+        (
+            "denormal.json",
+            ["body_mass_kg", ""],
+            5e-324,
+            "half_car.body_mass_kg = 5e-324: must be >= 1e-6",
+        ),
     ] {
         let path = dir.join(name);
         let mut v: serde_json::Value = serde_json::from_str(
@@ -557,10 +581,7 @@ fn the_command_line_refuses_an_unresolvable_model_with_exit_2() {
             let out = run_cli(&args);
             assert_eq!(out.status.code(), Some(2), "{name} {cmd:?}");
             let err = String::from_utf8_lossy(&out.stderr);
-            assert!(
-                err.contains("cannot be solved accurately") && err.lines().count() == 1,
-                "{err}"
-            );
+            assert!(err.contains(want) && err.lines().count() == 1, "{err}");
             assert!(out.stdout.is_empty());
         }
     }

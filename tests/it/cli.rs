@@ -875,6 +875,7 @@ fn an_interrupted_report_leaves_the_previous_one_intact() {
             "data/thuan_half_car.json",
             "--out",
             out.to_str().unwrap(),
+            "--force",
         ])
         .env("RIDELAB_TEST_WRITE_DELAY_MS", "400")
         .current_dir(repo_path(""))
@@ -902,6 +903,7 @@ fn an_interrupted_report_leaves_the_previous_one_intact() {
         "data/thuan_half_car.json",
         "--out",
         out.to_str().unwrap(),
+        "--force",
     ]);
     assert_eq!(
         names_in(&dir),
@@ -1236,4 +1238,62 @@ fn errors_point_to_the_subcommands_help() {
     assert_eq!(names("outputs"), want(sys.outputs()));
     assert_eq!(names("states"), want(sys.states()));
     assert_eq!(v["outputs"][14]["unit"], "m/s^2");
+}
+
+/// A newcomer's `report --model my_half_car.json` from a checkout's root writes
+/// `reports/my_half_car/`, never into the paper's `reports/zhang2016/`; pointed there with
+/// --out it is refused (the directory holds another model's report) and only --force replaces it.
+#[test]
+fn a_model_files_report_never_replaces_another_models_report() {
+    let dir = scratch_dir("cli-report-of");
+    let paper = dir.join("reports/zhang2016");
+    std::fs::create_dir_all(&paper).unwrap();
+    for e in std::fs::read_dir(repo_path("reports/zhang2016")).unwrap() {
+        let e = e.unwrap();
+        std::fs::copy(e.path(), paper.join(e.file_name())).unwrap();
+    }
+    let before = contents(&paper);
+    std::fs::copy(
+        repo_path("data/thuan_half_car.json"),
+        dir.join("my_half_car.json"),
+    )
+    .unwrap();
+    let run = |args: &[&str]| {
+        Command::new(bin())
+            .args(args)
+            .current_dir(&dir)
+            .output()
+            .unwrap()
+    };
+    let o = run(&["report", "--model", "my_half_car.json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(dir.join("reports/my_half_car/index.html").exists());
+    assert!(
+        contents(&paper) == before,
+        "the paper's report is untouched"
+    );
+    let o = run(&[
+        "report",
+        "--model",
+        "my_half_car.json",
+        "--out",
+        "reports/zhang2016",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("holds the report of") && err.contains("--force"),
+        "{err}"
+    );
+    assert!(contents(&paper) == before, "nothing replaced on refusal");
+    let o = run(&[
+        "report",
+        "--model",
+        "my_half_car.json",
+        "--out",
+        "reports/zhang2016",
+        "--force",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(contents(&paper) != before, "--force replaces it");
 }

@@ -43,3 +43,4 @@ mod time_exact;
 mod time_golden;
 mod time_linear;
 mod time_stiff;
+mod untrusted_text;

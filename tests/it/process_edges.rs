@@ -503,3 +503,37 @@ fn a_fifo_with_no_writer_is_refused_and_a_late_writer_is_read() {
     );
     assert!(String::from_utf8_lossy(&out.stdout).starts_with("ok: 'Zhang et al. 2016"));
 }
+
+/// Memory as a cluster job or a limited shell sees it: under `ulimit -v` a request that would
+/// not fit is refused (exit 2, naming the limit), not aborted by the allocator (134) or killed
+/// (137); a request that fits still runs.
+#[test]
+fn a_ulimit_is_a_memory_limit_too() {
+    let sh = |limit_kib: u64, args: &str| {
+        Command::new("sh")
+            .arg("-c")
+            .arg(format!("ulimit -v {limit_kib} && exec \"$0\" {args}",))
+            .arg(bin())
+            .current_dir(repo_path(""))
+            .env_remove("RIDELAB_MEMORY_LIMIT_MB")
+            .output()
+            .unwrap()
+    };
+    // 7e5 points x 52 channels held as JSON values: 588 MB, under an 800 MB address space
+    // (about 500 MB of it usable): far below the machine's memory, so only the ulimit refuses
+    let o = sh(
+        800_000,
+        "freqresp --fmin-hz 0.1 --fmax-hz 20 --points 700000 --format json --out /dev/null",
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("ulimit -v") && err.contains("--format csv"),
+        "{err}"
+    );
+    let o = sh(
+        800_000,
+        "freqresp --fmin-hz 0.1 --fmax-hz 20 --points 2000 --format json --out /dev/null",
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}

@@ -365,3 +365,148 @@ fn a_shard_logs_progress_lines_for_the_scheduler() {
         "{err}"
     );
 }
+
+/// Hostile values for the scripts: a partition with a line break is refused, and so is a
+/// directory that an `#SBATCH --output` line cannot carry (whitespace, a line break); a
+/// directory full of shell syntax is allowed and stays one word when the scripts run (a fake
+/// `sbatch` records what `submit.sh` passes it, the array and merge jobs run under bash).
+#[test]
+fn hostile_partitions_and_directories_cannot_inject_into_the_scripts() {
+    let dir = scratch_dir("cluster-hostile");
+    let canary = dir.join("PWNED");
+    let partition = format!("gpu\ntouch {}", canary.display());
+    for (flag_dir, partition, want) in [
+        (dir.join("p"), Some(partition.as_str()), "--partition"),
+        (dir.join("a\nb"), None, "cannot carry"),
+        (dir.join("a b"), None, "cannot carry"),
+        (dir.join("a%j"), None, "cannot carry"),
+        (dir.join("it's"), None, "cannot carry"),
+    ] {
+        let mut extra = vec!["--emit-slurm", flag_dir.to_str().unwrap(), "--tasks", "1"];
+        if let Some(p) = partition {
+            extra.extend(["--partition", p]);
+        }
+        let o = ridelab(&sweep(&extra), &[]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{flag_dir:?}: {err}");
+        assert!(err.contains(want), "{flag_dir:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+        assert!(!flag_dir.join("array.sbatch").exists());
+    }
+    let s = dir.join(format!("q$(touch${{IFS}}{});y`id`&", canary.display()));
+    ok(ridelab(
+        &sweep(&["--emit-slurm", s.to_str().unwrap(), "--tasks", "2"]),
+        &[],
+    ));
+    let bin_dir = dir.join("fakebin");
+    std::fs::create_dir_all(&bin_dir).unwrap();
+    let log = dir.join("sbatch.log");
+    let fake = bin_dir.join("sbatch");
+    std::fs::write(
+        &fake,
+        format!(
+            "#!/bin/bash\nprintf '%s|' \"$PWD\" \"$@\" >> '{}'\necho >> '{}'\necho 42\n",
+            log.display(),
+            log.display()
+        ),
+    )
+    .unwrap();
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&fake, std::fs::Permissions::from_mode(0o755)).unwrap();
+    }
+    let path = format!("{}:{}", bin_dir.display(), std::env::var("PATH").unwrap());
+    let run = |script: &str, env: &[(&str, String)]| {
+        let mut c = Command::new("bash");
+        c.arg(s.join(script))
+            .current_dir(&dir)
+            .env("RIDELAB", bin())
+            .env("PATH", &path);
+        for v in SCHEDULER_VARS {
+            c.env_remove(v);
+        }
+        for (k, v) in env {
+            c.env(k, v);
+        }
+        let o = c.output().unwrap();
+        assert!(
+            o.status.success(),
+            "{script}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    };
+    run("submit.sh", &[]);
+    let calls = std::fs::read_to_string(&log).unwrap();
+    let sd = std::fs::canonicalize(&s).unwrap();
+    let lines: Vec<&str> = calls.lines().collect();
+    assert_eq!(lines.len(), 2, "{calls}");
+    assert!(
+        lines[0].starts_with(&format!("{}|--parsable|array.sbatch|", sd.display())),
+        "{calls}"
+    );
+    assert!(lines[1].contains("--dependency=afterok:42|"), "{calls}");
+    for k in 1..=2 {
+        run("array.sbatch", &[("SLURM_ARRAY_TASK_ID", k.to_string())]);
+    }
+    run("merge.sbatch", &[]);
+    assert!(
+        std::fs::read(s.join("all.csv")).unwrap() == reference(&dir),
+        "the hostile directory's sweep is the sweep"
+    );
+    assert!(!canary.exists(), "a value ran as a command");
+}
+
+/// A part edited in place without changing its length (one digit changed) passes the byte count
+/// and must fail the checksum; a manifest whose counts were edited is refused before anything
+/// is sized by it; a shard index past the largest number is refused, not wrapped.
+#[test]
+fn same_length_edits_and_tampered_manifests_are_refused() {
+    let dir = scratch_dir("cluster-tamper");
+    run_shards(&dir, 2, false);
+    let p2 = dir.join("part-2-of-2.csv");
+    let mut bytes = std::fs::read(&p2).unwrap();
+    let at = bytes.len() - 3;
+    let i = (0..at).rev().find(|&i| bytes[i].is_ascii_digit()).unwrap();
+    bytes[i] = if bytes[i] == b'9' { b'8' } else { bytes[i] + 1 };
+    std::fs::write(&p2, &bytes).unwrap();
+    let (code, err, out) = merge(&dir);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("part 2 of 2 (part-2-of-2.csv): damaged"),
+        "{err}"
+    );
+    assert!(!out.exists());
+    // the manifest says a trillion tasks: refused at once
+    let m = dir.join("sweep.json");
+    let text = std::fs::read_to_string(&m).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let mut edited = v.clone();
+    edited["tasks"] = serde_json::json!(1_000_000_000_000u64);
+    std::fs::write(&m, edited.to_string()).unwrap();
+    let (code, err, _) = merge(&dir);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("tasks = 1000000000000"), "{err}");
+    let mut edited = v.clone();
+    edited["designs"] = serde_json::json!(17);
+    std::fs::write(&m, edited.to_string()).unwrap();
+    let (code, err, _) = merge(&dir);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("does not match the manifest's own fields"),
+        "{err}"
+    );
+    let env_dir = dir.join("env");
+    let o = ridelab(
+        &sweep(&[
+            "--shard-from-env",
+            "--tasks",
+            "2",
+            "--part-of",
+            env_dir.to_str().unwrap(),
+        ]),
+        &[("JOB_COMPLETION_INDEX", &usize::MAX.to_string())],
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("too large for a shard index"), "{err}");
+}

@@ -550,7 +550,7 @@ pub(super) fn inertia_tensor(b: &Body) -> [[f64; 3]; 3] {
     }
 }
 
-fn contact_site(mb: &Multibody, k: usize) -> RoadSite {
+pub(super) fn contact_site(mb: &Multibody, k: usize) -> RoadSite {
     let c = &mb.contacts[k];
     let b = mb
         .bodies

@@ -53,17 +53,32 @@ fn axis(file: &str, path: &str, a: &Axis) -> Result<()> {
     Ok(())
 }
 
+/// The one rule for every name in a multibody file (bodies, elements, outputs and road inputs):
+/// letters, digits, '_' and '-', at most [`MAX_NAME_CHARS`]. Names become CSV headers, JSON keys
+/// and parts of `output:input` and `body.field=value` keys, whose separators they must not hold.
+pub(crate) fn name_rule(file: &str, path: &str, n: &str) -> Result<()> {
+    let ok = !n.is_empty()
+        && n.chars().count() <= MAX_NAME_CHARS
+        && n.chars()
+            .all(|c| c.is_alphanumeric() || c == '_' || c == '-');
+    if ok {
+        return Ok(());
+    }
+    Err(invalid(
+        file,
+        path,
+        format!("{n:?}"),
+        &format!("must be a name of 1 to {MAX_NAME_CHARS} letters, digits, '_' or '-' (no spaces or punctuation: names become CSV columns and parts of 'output:input' and 'name.field=value' keys)"),
+    ))
+}
+
+/// See [`name_rule`].
+pub const MAX_NAME_CHARS: usize = 64;
+
 fn unique<'a>(file: &str, what: &str, names: impl Iterator<Item = &'a str>) -> Result<()> {
     let mut seen = HashSet::new();
     for (i, n) in names.enumerate() {
-        if n.is_empty() || n.chars().any(|c| c.is_control() || c.is_whitespace()) {
-            return Err(invalid(
-                file,
-                &format!("{P}.{what}[{i}].name"),
-                format!("{n:?}"),
-                "must be a nonempty name without spaces",
-            ));
-        }
+        name_rule(file, &format!("{P}.{what}[{i}].name"), n)?;
         if !seen.insert(n) {
             return Err(invalid(
                 file,
@@ -159,6 +174,11 @@ pub(super) fn check(mb: &Multibody, file: &str) -> Result<()> {
                     return Err(parse(file, format!("{ipath}: give either 'tensor' or the moments 'roll', 'pitch', 'yaw', not both")));
                 }
                 check_tensor(file, &format!("{ipath}.tensor"), &t)?;
+                for (i, row) in t.iter().enumerate() {
+                    if row[i] < INERTIA.min {
+                        check_value(file, &format!("{ipath}.tensor[{i}][{i}]"), row[i], &INERTIA)?;
+                    }
+                }
             }
             for (k, v) in [("roll", inr.roll), ("pitch", inr.pitch), ("yaw", inr.yaw)] {
                 if let Some(v) = v {
@@ -271,12 +291,13 @@ pub(super) fn check(mb: &Multibody, file: &str) -> Result<()> {
                 ));
             }
         }
-        if c.input.is_empty() || actuator_names.contains(c.input.as_str()) {
+        name_rule(file, &format!("{path}.input"), &c.input)?;
+        if actuator_names.contains(c.input.as_str()) {
             return Err(invalid(
                 file,
                 &format!("{path}.input"),
                 format!("{:?}", c.input),
-                "must be a nonempty road input name that no actuator uses",
+                "must be a road input name that no actuator uses",
             ));
         }
         check_value(
@@ -309,6 +330,28 @@ pub(super) fn check(mb: &Multibody, file: &str) -> Result<()> {
             }
         }
     }
+    // A contact declared on the left track must not lie right of one declared on the right:
+    // the track width would be negative, and a coherence over it meaningless.
+    let sites: Vec<_> = (0..mb.contacts.len())
+        .map(|k| super::assemble::contact_site(mb, k))
+        .collect();
+    for (i, l) in sites.iter().enumerate().filter(|(_, s)| s.track == "left") {
+        if let Some((j, r)) = sites
+            .iter()
+            .enumerate()
+            .find(|(_, r)| r.track == "right" && r.y_m > l.y_m)
+        {
+            return Err(invalid(
+                file,
+                &format!("{P}.contacts[{i}].track"),
+                "left",
+                &format!(
+                    "puts contact '{}' (y = {} m) on the left track, right of contact '{}' (y = {} m) on the right track; y is positive to the left: swap the tracks or fix the positions",
+                    mb.contacts[i].name, l.y_m, mb.contacts[j].name, r.y_m
+                ),
+            ));
+        }
+    }
     for (i, a) in mb.actuators.iter().enumerate() {
         let path = format!("{P}.actuators[{i}]");
         let x = check_end(&format!("{path}.from"), &a.from)?;
@@ -334,6 +377,7 @@ pub(super) fn check(mb: &Multibody, file: &str) -> Result<()> {
 
 const NONNEG_STIFFNESS: crate::model::file::Rule = crate::model::file::Rule {
     positive: false,
+    min: 0.0,
     max: 1e12,
     what: "a stiffness in N/m (N m/rad when torsional)",
 };
@@ -400,8 +444,17 @@ fn check_tensor(file: &str, path: &str, t: &[[f64; 3]; 3]) -> Result<()> {
 
 fn check_outputs(mb: &Multibody, file: &str) -> Result<()> {
     use OutputKind as K;
+    if !mb.default_outputs && mb.outputs.is_empty() {
+        return Err(invalid(
+            file,
+            &format!("{P}.default_outputs"),
+            "false",
+            "leaves the model without outputs (there are no 'outputs'): list the outputs you want, or set it to true",
+        ));
+    }
     let defaults: HashSet<String> = if mb.default_outputs {
-        default_names(mb).into_iter().collect()
+        default_names_unique(mb, file)?;
+        default_names(mb).into_iter().map(|(n, ..)| n).collect()
     } else {
         HashSet::new()
     };
@@ -517,31 +570,69 @@ fn check_outputs(mb: &Multibody, file: &str) -> Result<()> {
     Ok(())
 }
 
-/// The names of the default outputs, as the assembler writes them.
-fn default_names(mb: &Multibody) -> Vec<String> {
+/// The names of the default outputs, as the assembler writes them, each with the field path
+/// and a description of the element it comes from.
+fn default_names(mb: &Multibody) -> Vec<(String, String, String, String)> {
     let mut v = Vec::new();
-    for b in &mb.bodies {
+    for (i, b) in mb.bodies.iter().enumerate() {
         for d in super::Dof::ALL.iter().filter(|d| b.dofs.contains(d)) {
             let q = format!("{}_{}", b.name, d.name());
-            v.push(format!("{q}_vel"));
-            v.push(format!("{q}_accel"));
-            v.push(q);
+            let from = (
+                format!("{P}.bodies[{i}].name"),
+                format!("body '{}' ({})", b.name, d.name()),
+            );
+            for n in [format!("{q}_vel"), format!("{q}_accel"), q] {
+                v.push((n, from.0.clone(), b.name.clone(), from.1.clone()));
+            }
         }
     }
-    for s in &mb.springs {
+    for (i, s) in mb.springs.iter().enumerate() {
         for suffix in ["deflection", "deflection_rate", "force"] {
-            v.push(format!("{}_{suffix}", s.name));
+            v.push((
+                format!("{}_{suffix}", s.name),
+                format!("{P}.springs[{i}].name"),
+                s.name.clone(),
+                format!("spring '{}'", s.name),
+            ));
         }
     }
-    for r in &mb.anti_roll_bars {
-        v.push(format!("{}_force", r.name));
+    for (i, r) in mb.anti_roll_bars.iter().enumerate() {
+        v.push((
+            format!("{}_force", r.name),
+            format!("{P}.anti_roll_bars[{i}].name"),
+            r.name.clone(),
+            format!("anti-roll bar '{}'", r.name),
+        ));
     }
-    for c in &mb.contacts {
+    for (i, c) in mb.contacts.iter().enumerate() {
         for suffix in ["deflection", "force"] {
-            v.push(format!("{}_{suffix}", c.name));
+            v.push((
+                format!("{}_{suffix}", c.name),
+                format!("{P}.contacts[{i}].name"),
+                c.name.clone(),
+                format!("contact '{}'", c.name),
+            ));
         }
     }
     v
+}
+
+/// Refuses two default outputs of one name (a contact named like a spring both give
+/// `NAME_deflection`), naming both elements.
+fn default_names_unique(mb: &Multibody, file: &str) -> Result<()> {
+    let mut seen: std::collections::HashMap<String, String> = std::collections::HashMap::new();
+    for (name, path, element, from) in default_names(mb) {
+        if let Some(first) = seen.get(&name) {
+            return Err(invalid(
+                file,
+                &path,
+                &element,
+                &format!("gives {from} the default output '{name}', which {first} already has; rename one of them (output names must be unique)"),
+            ));
+        }
+        seen.insert(name, from);
+    }
+    Ok(())
 }
 
 /// Refuses a free rigid-body mode: the holding elements' rows must span every coordinate.
