@@ -29,6 +29,7 @@ mod process_edges;
 mod properties;
 mod quarter_car;
 mod random_road;
+mod refusals_round3;
 mod reports_current;
 mod road_profile;
 mod second_order_route;
