@@ -389,6 +389,9 @@ pub fn equivalent_transmissibility(
     })
 }
 
+/// A relative block-to-block change this small is rounding, not a transient (about 500 ε).
+const ROUNDING_CHANGE: f64 = 1e-13;
+
 /// The decay estimate compares windows of blocks spanning at least this, s.
 const WINDOW_S: f64 = 1.5;
 /// A non-settling response is averaged over this many blocks (2 s of at least [`BLOCK_S`]).
@@ -512,6 +515,17 @@ impl PeriodBlocks {
                 reason: None,
             });
         }
+        // A block that repeated the one before to rounding (a quasi-static run at 1e-6 Hz,
+        // whose block is one period) has settled, however few blocks there are to judge a decay.
+        if let Some(&c) = self.changes.last().filter(|c| **c <= ROUNDING_CHANGE) {
+            return self.finish_with(Settling {
+                settle_s,
+                measured_s: block_s,
+                transient_estimate: Some(c),
+                converged: Some(true),
+                reason: None,
+            });
+        }
         // Changes that have stopped shrinking over the last blocks: not a transient any more
         // but a response that does not repeat (a sampled on–off rule beating with the forcing)
         // or a mode too lightly damped to wait for. Its mean over those blocks is measured,
@@ -585,8 +599,10 @@ impl PeriodBlocks {
     fn tail_estimate(&self) -> Option<f64> {
         let (now, before) = self.envelopes()?;
         let w = self.window();
-        if now == 0.0 {
-            return Some(0.0);
+        // Changes at rounding level (a run at 1e-6 Hz changes by 3e-16 from block to block)
+        // have nothing left to settle: they neither shrink nor mean a transient.
+        if now <= ROUNDING_CHANGE {
+            return Some(now);
         }
         let r = (now / before).powf(1.0 / w as f64).max(0.1);
         (r < 0.8).then(|| now * r / (1.0 - r))

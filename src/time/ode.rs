@@ -254,11 +254,28 @@ fn run<S: Switched, M: Scheme>(
     let mut h = tol.fixed_step_s.unwrap_or(span * 1e-4);
     // the PI controller's memory, kept raised to its exponent (one powf per step, not two)
     let mut err_prev_pow: f64 = 1e-4f64.powf(M::PI_EXPONENTS.1);
+    let t_start = t;
+    let mut projected = false;
     for &stop in &stops {
         // Integrate to `stop` with the held values frozen, stopping early at guard crossings.
         st.set_fsal(false);
         while t < stop {
-            if stats.accepted_steps + stats.rejected_steps >= tol.max_steps {
+            let steps = stats.accepted_steps + stats.rejected_steps;
+            // Said early, not after the work: once a twentieth of the step budget is spent,
+            // the rate so far projects the whole run, and one that would pass the budget is
+            // refused now rather than at the budget, minutes later.
+            if !projected && steps >= tol.max_steps / 20 && t > t_start {
+                projected = true;
+                let whole = steps as f64 * span / (t - t_start);
+                if whole > tol.max_steps as f64 {
+                    return Err(Error::Refused(format!(
+                        "the integrator took {steps} steps for the first {:.4} s of {span:.4} s; the whole run would take about {whole:.1e}, more than the {} allowed (stiff or chattering): shorten --duration-s, or give a switching controller a sample rate (sample_hz > 0)",
+                        t - t_start,
+                        tol.max_steps
+                    )));
+                }
+            }
+            if steps >= tol.max_steps {
                 return Err(Error::Refused(format!(
                     "the integrator needed more than {} steps by t = {t} s (stiff or chattering): \
                      shorten --duration-s, or give a switching controller a sample rate (sample_hz > 0)",

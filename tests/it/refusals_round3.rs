@@ -288,3 +288,42 @@ fn a_one_input_model_runs_the_exact_route_on_two_tracks() {
     let (a, b) = (get(&v, "body_heave_accel"), get(&s, "body_heave_accel"));
     assert!((a - b).abs() < 1e-6 * b, "lyapunov {a} vs spectral {b}");
 }
+
+#[test]
+fn a_quasi_static_harmonic_run_settles() {
+    // at 1e-6 Hz a block is one period and repeats the last to 3e-16: settled, not a warning
+    let v: Value = serde_json::from_str(&ok(&[
+        "equivalent",
+        "--freq-hz",
+        "1e-6",
+        "--format",
+        "json",
+    ]))
+    .unwrap();
+    assert_eq!(v["warnings"], serde_json::json!([]), "{v}");
+    let s = &v["equivalent"]["settling"][0];
+    assert_eq!(s["converged"], true, "{s}");
+    // the quasi-static ratio is the frequency response's there
+    let r = v["equivalent"]["curves"][0]["fundamental"][0]
+        .as_f64()
+        .unwrap();
+    let f: Value = serde_json::from_str(&ok(&[
+        "freqresp",
+        "--freq-hz",
+        "1e-6",
+        "--inputs",
+        "road_front",
+        "--outputs",
+        "body_disp",
+        "--format",
+        "json",
+    ]))
+    .unwrap();
+    let text = f.to_string();
+    let re = f["responses"][0]["re"][0].as_f64();
+    let im = f["responses"][0]["im"][0].as_f64();
+    let h = re
+        .zip(im)
+        .map_or_else(|| panic!("{text}"), |(a, b)| a.hypot(b));
+    assert!((r - h).abs() < 1e-3 * h, "{r} vs |H| = {h}");
+}

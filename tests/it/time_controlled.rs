@@ -531,3 +531,41 @@ fn equivalent_transmissibility_of_a_linear_run_is_the_frequency_response() {
         }
     }
 }
+
+/// A run that cannot finish inside its step budget is refused once a twentieth of the budget
+/// is spent, from the rate so far, not when the budget runs out: fixed 1 ms steps over 1000 s
+/// need 1e6 steps, the budget is 1e4, and the refusal comes at step 500 with the projection.
+#[test]
+fn a_run_past_its_step_budget_is_refused_early_by_projection() {
+    let tol = Tolerances {
+        rtol: 0.0,
+        atol: vec![1.0; 2],
+        fixed_step_s: Some(1e-3),
+        max_steps: 10_000,
+        method: Method::DormandPrince,
+    };
+    let err = integrate(
+        &Oscillator,
+        &[1.0, 0.0],
+        &[0.0, 1000.0],
+        &[],
+        &tol,
+        |_, _, _, _| true,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("took 500 steps for the first 0.5") && err.contains("about 1.0e6"),
+        "{err}"
+    );
+    // a run inside the budget is not refused by its projection
+    let ok = integrate(
+        &Oscillator,
+        &[1.0, 0.0],
+        &[0.0, 9.0],
+        &[],
+        &tol,
+        |_, _, _, _| true,
+    );
+    assert!(ok.is_ok(), "{ok:?}");
+}
