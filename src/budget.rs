@@ -60,6 +60,11 @@ fn available_memory_bytes() -> Option<f64> {
 /// cgroup and its ancestors; v2 and v1); `None` when unlimited or unreadable.
 fn cgroup_headroom_bytes() -> Option<f64> {
     let own = std::fs::read_to_string("/proc/self/cgroup").ok()?;
+    cgroup_headroom_in(&own, std::path::Path::new("/sys/fs/cgroup"))
+}
+
+/// [`cgroup_headroom_bytes`] for a `/proc/self/cgroup` text and a cgroup file-system root.
+fn cgroup_headroom_in(own: &str, fs_root: &std::path::Path) -> Option<f64> {
     let read = |p: &std::path::Path| -> Option<f64> {
         std::fs::read_to_string(p).ok()?.trim().parse::<f64>().ok()
     };
@@ -68,22 +73,22 @@ fn cgroup_headroom_bytes() -> Option<f64> {
         let mut f = line.splitn(3, ':');
         let (_, controllers, path) = (f.next()?, f.next()?, f.next()?);
         let (root, limit_file, usage_file) = match controllers {
-            "" => ("/sys/fs/cgroup", "memory.max", "memory.current"),
+            "" => (fs_root.to_path_buf(), "memory.max", "memory.current"),
             c if c.split(',').any(|x| x == "memory") => (
-                "/sys/fs/cgroup/memory",
+                fs_root.join("memory"),
                 "memory.limit_in_bytes",
                 "memory.usage_in_bytes",
             ),
             _ => continue,
         };
-        let mut dir = std::path::PathBuf::from(root).join(path.trim_start_matches('/'));
+        let mut dir = root.join(path.trim_start_matches('/'));
         loop {
             // "max" (v2) does not parse and v1's "unlimited" is about 2^63: both mean no limit
             if let Some(limit) = read(&dir.join(limit_file)).filter(|l| *l < 1e18) {
                 let used = read(&dir.join(usage_file)).unwrap_or(0.0);
                 least = least.min((limit - used).max(0.0));
             }
-            if dir.as_os_str().len() <= root.len() || !dir.pop() {
+            if dir == root || !dir.pop() {
                 break;
             }
         }
@@ -216,6 +221,33 @@ mod tests {
         assert_eq!(human_bytes(512.0), "512.0 B");
         assert_eq!(human_bytes(3.2e9), "3.2 GB");
         assert_eq!(human_bytes(2.5e16), "2.5e16 B");
+    }
+
+    #[test]
+    fn cgroup_limits_are_read_over_every_ancestor_v1_and_v2() {
+        let root = std::env::temp_dir().join(format!("ridelab-cgroup-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        let job = root.join("slurm/uid_0/job_7");
+        std::fs::create_dir_all(&job).unwrap();
+        // v2: the job allows 2 GB and uses 0.5; its parent allows 1 GB and uses 0.2: 0.8 left
+        std::fs::write(job.join("memory.max"), "2000000000\n").unwrap();
+        std::fs::write(job.join("memory.current"), "500000000\n").unwrap();
+        std::fs::write(root.join("slurm/uid_0/memory.max"), "1000000000\n").unwrap();
+        std::fs::write(root.join("slurm/uid_0/memory.current"), "200000000\n").unwrap();
+        std::fs::write(root.join("slurm/memory.max"), "max\n").unwrap();
+        let got = cgroup_headroom_in("0::/slurm/uid_0/job_7\n", &root).unwrap();
+        assert_eq!(got, 8e8);
+        // v1, in a hybrid layout: the memory controller's own hierarchy
+        let v1 = root.join("memory/docker/abc");
+        std::fs::create_dir_all(&v1).unwrap();
+        std::fs::write(v1.join("memory.limit_in_bytes"), "300000000").unwrap();
+        std::fs::write(v1.join("memory.usage_in_bytes"), "100000000").unwrap();
+        let text = "4:memory:/docker/abc\n1:cpu:/\n0::/\n";
+        assert_eq!(cgroup_headroom_in(text, &root), Some(2e8));
+        // unlimited (v1's 2^63 - page) is no limit
+        std::fs::write(v1.join("memory.limit_in_bytes"), "9223372036854771712").unwrap();
+        assert_eq!(cgroup_headroom_in("4:memory:/docker/abc\n", &root), None);
+        let _ = std::fs::remove_dir_all(&root);
     }
 
     #[test]
