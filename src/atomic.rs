@@ -216,35 +216,7 @@ pub fn write_report_dir(
         let p = p.to_path_buf();
         move |e| Error::io(p, e)
     };
-    let previous: Option<Vec<String>> = if dir.exists() {
-        match std::fs::read_to_string(dir.join(REPORT_MARKER)) {
-            Ok(text) => match marker_of(&text) {
-                Some(other) if other != of && !force => {
-                    return Err(Error::argument(
-                        "--out",
-                        dir.display(),
-                        format!(
-                            "holds the report of {other:?}, and this run's is of {of:?}: choose another directory, \
-                             or pass --force to replace that report"
-                        ),
-                    ))
-                }
-                _ => Some(marker_files(&text)),
-            },
-            Err(_) if std::fs::read_dir(dir).map_err(io(dir))?.next().is_none() => Some(Vec::new()),
-            Err(_) if force => None,
-            Err(_) => {
-                return Err(Error::argument(
-                    "--out",
-                    dir.display(),
-                    "exists and was not written by ridelab report (no .ridelab-report in it): choose another directory, \
-                     or pass --force to write the report files into it (nothing is deleted)",
-                ))
-            }
-        }
-    } else {
-        Some(Vec::new())
-    };
+    let previous = previous_report(dir, of, force)?;
     let marker = marker_text(files, of);
     if previous.is_none() {
         // --force into a foreign directory: file by file, delete nothing
@@ -302,6 +274,58 @@ pub fn write_report_dir(
     pause();
     carry_over(&old, dir)?;
     finish()
+}
+
+/// Refuses, before any work, a report directory that [`write_report_dir`] would refuse: one
+/// ridelab did not write, or that holds the report of something other than `of` (without
+/// `force`). Nothing is written.
+pub fn check_report_dir(dir: &Path, of: &str, force: bool) -> Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(Error::argument(
+            "--out",
+            dir.display(),
+            "is a file; a report needs a directory",
+        ));
+    }
+    previous_report(dir, of, force).map(|_| ())
+}
+
+/// The files of the report now in `dir` (`Some(vec![])` when there is none), `None` for a
+/// foreign directory written into under `force`; the refusals of [`write_report_dir`].
+fn previous_report(dir: &Path, of: &str, force: bool) -> Result<Option<Vec<String>>> {
+    let io = |p: &Path| {
+        let p = p.to_path_buf();
+        move |e| Error::io(p, e)
+    };
+    Ok(if dir.exists() {
+        match std::fs::read_to_string(dir.join(REPORT_MARKER)) {
+            Ok(text) => match marker_of(&text) {
+                Some(other) if other != of && !force => {
+                    return Err(Error::argument(
+                        "--out",
+                        dir.display(),
+                        format!(
+                            "holds the report of {other:?}, and this run's is of {of:?}: choose another directory, \
+                             or pass --force to replace that report"
+                        ),
+                    ))
+                }
+                _ => Some(marker_files(&text)),
+            },
+            Err(_) if std::fs::read_dir(dir).map_err(io(dir))?.next().is_none() => Some(Vec::new()),
+            Err(_) if force => None,
+            Err(_) => {
+                return Err(Error::argument(
+                    "--out",
+                    dir.display(),
+                    "exists and was not written by ridelab report (no .ridelab-report in it): choose another directory, \
+                     or pass --force to write the report files into it (nothing is deleted)",
+                ))
+            }
+        }
+    } else {
+        Some(Vec::new())
+    })
 }
 
 /// Swaps two directories atomically; `Ok(false)` where the system cannot.

@@ -51,6 +51,8 @@ pub fn run(a: Args) -> Result<()> {
             PathBuf::from("reports").join(stem)
         }
     };
+    // refused before the minutes of work, not after
+    ridelab::report::check_report_dir(&out, &model.name, a.force)?;
     if matches!(model.vehicle, ridelab::Vehicle::FullCar(_)) {
         eprintln!(
             "ridelab: computing modes, corner transmissibility and ride on two tracks at {} classes x {} speeds for '{}' ...",

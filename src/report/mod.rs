@@ -200,6 +200,12 @@ pub fn render_controlled_report() -> Result<Vec<RenderedFile>> {
     time_domain::render_controlled_report(&Model::thuan(), &Model::patil2012())
 }
 
+/// Refuses, before any work, an output directory the report could not be written into (see
+/// [`atomic::check_report_dir`]): a foreign one, or another model's report, without `force`.
+pub fn check_report_dir(dir: &Path, of: &str, force: bool) -> Result<()> {
+    atomic::check_report_dir(dir, of, force)
+}
+
 /// Writes rendered files into `dir` as a whole ([`atomic::write_report_dir`]), as the report of
 /// `of` (a model's name); their names.
 pub fn write_rendered(
