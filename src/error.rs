@@ -127,6 +127,21 @@ impl Error {
     }
 }
 
+impl Error {
+    /// A bad argument's rule with another way out appended (`", or use --format csv"`); any
+    /// other error unchanged.
+    pub fn or_else_hint(self, hint: &str) -> Self {
+        match self {
+            Error::InvalidArgument { name, value, rule } => Error::InvalidArgument {
+                name,
+                value,
+                rule: rule + hint,
+            },
+            other => other,
+        }
+    }
+}
+
 /// ridelab's result type.
 pub type Result<T> = std::result::Result<T, Error>;
 

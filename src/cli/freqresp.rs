@@ -116,13 +116,8 @@ pub fn run(a: Args) -> Result<()> {
                 "--points",
                 grid.len(),
             )
-            .map_err(|e| match e {
-                Error::InvalidArgument { name, value, rule } => Error::InvalidArgument {
-                    name,
-                    value,
-                    rule: rule + ", or use --format csv (it streams any number of points)",
-                },
-                other => other,
+            .map_err(|e| {
+                e.or_else_hint(", or use --format csv (it streams any number of points)")
             })?;
             let mut values = Vec::with_capacity(grid.len() * ny * nu);
             let accuracy = freqresp_blocks(&sys, grid.freq_hz(), path, |_, v| {

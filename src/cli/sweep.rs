@@ -560,13 +560,10 @@ pub fn run(a: Args) -> Result<()> {
             "--vary / --samples",
             format!("{} designs", range.len()),
         )
-        .map_err(|e| match e {
-            Error::InvalidArgument { name, value, rule } => Error::InvalidArgument {
-                name,
-                value,
-                rule: rule + ", or split it with --emit-slurm / --shard K/N (each shard holds its own rows)",
-            },
-            other => other,
+        .map_err(|e| {
+            e.or_else_hint(
+                ", or split it with --emit-slurm / --shard K/N (each shard holds its own rows)",
+            )
         })?;
     }
     let started = Instant::now();

@@ -255,14 +255,8 @@ impl RandomProfile {
             "road waves",
             format!("{} over {:.0} m", self.amp_m.len(), distance_m),
         )
-        .map_err(|e| match e {
-            Error::InvalidArgument { name, value, rule } => Error::InvalidArgument {
-                name,
-                value,
-                rule: rule
-                    + " (or use synthesis=fft, which costs the same for any number of waves)",
-            },
-            other => other,
+        .map_err(|e| {
+            e.or_else_hint(" (or use synthesis=fft, which costs the same for any number of waves)")
         })?;
         let nodes = nodes as usize;
         if nodes > MAX_COSINE_TABLE_NODES {
