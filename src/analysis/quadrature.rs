@@ -145,55 +145,71 @@ where
         }
         Ok(v)
     };
-    let panel = |a: f64, b: f64| -> Result<(Vec<f64>, Vec<f64>)> {
+    // Each panel's 15 Kronrod nodes in t; the panels of one round are evaluated in one batch.
+    let nodes = |a: f64, b: f64| -> [f64; 15] {
         let (c, h) = (0.5 * (a + b), 0.5 * (b - a));
-        let mut ts = Vec::with_capacity(15);
-        for &x in &XGK[..7] {
-            ts.push(c - h * x);
-            ts.push(c + h * x);
+        let mut ts = [c; 15];
+        for (i, &x) in XGK[..7].iter().enumerate() {
+            ts[2 * i] = c - h * x;
+            ts[2 * i + 1] = c + h * x;
         }
-        ts.push(c);
-        let (fs, jac): (Vec<f64>, Vec<f64>) = ts.iter().map(|&t| map(t)).unzip();
-        let vals = g(&fs)?;
-        let mut k15 = vec![0.0; n_components];
-        let mut g7 = vec![0.0; n_components];
-        for (comp, v) in vals.iter().enumerate() {
-            for i in 0..7 {
-                let pair = v[2 * i] * jac[2 * i] + v[2 * i + 1] * jac[2 * i + 1];
-                k15[comp] += WGK[i] * pair;
-                if i % 2 == 1 {
-                    g7[comp] += WG[i / 2] * pair;
-                }
+        ts
+    };
+    let panels_of = |spans: &[(f64, f64)]| -> Result<Vec<Panel>> {
+        let mut fs = Vec::with_capacity(15 * spans.len());
+        let mut jac = Vec::with_capacity(15 * spans.len());
+        for &(a, b) in spans {
+            for t in nodes(a, b) {
+                let (f, j) = map(t);
+                fs.push(f);
+                jac.push(j);
             }
-            k15[comp] += WGK[7] * v[14] * jac[14];
-            g7[comp] += WG[3] * v[14] * jac[14];
         }
-        let err = k15
+        let vals = g(&fs)?;
+        Ok(spans
             .iter()
-            .zip(&g7)
-            .map(|(k, g)| ((k - g) * h).abs())
-            .collect();
-        Ok((k15.iter().map(|k| k * h).collect(), err))
+            .enumerate()
+            .map(|(p, &(a, b))| {
+                let h = 0.5 * (b - a);
+                let mut v = vec![0.0; n_components];
+                let mut e = vec![0.0; n_components];
+                for (comp, row) in vals.iter().enumerate() {
+                    let (row, jac) = (&row[15 * p..15 * p + 15], &jac[15 * p..15 * p + 15]);
+                    let (mut k15, mut g7) = (0.0, 0.0);
+                    for i in 0..7 {
+                        let pair = row[2 * i] * jac[2 * i] + row[2 * i + 1] * jac[2 * i + 1];
+                        k15 += WGK[i] * pair;
+                        if i % 2 == 1 {
+                            g7 += WG[i / 2] * pair;
+                        }
+                    }
+                    k15 += WGK[7] * row[14] * jac[14];
+                    g7 += WG[3] * row[14] * jac[14];
+                    v[comp] = k15 * h;
+                    e[comp] = ((k15 - g7) * h).abs();
+                }
+                Panel { a, b, v, e }
+            })
+            .collect())
     };
     // Start from 8 panels; t = 1 (f = ∞) is never evaluated (Kronrod nodes are interior).
-    let mut panels: Vec<(f64, f64, Vec<f64>, Vec<f64>)> = Vec::new();
-    for i in 0..8 {
-        let step = (t1 - t0) / 8.0;
-        let (a, b) = (t0 + i as f64 * step, t0 + (i + 1) as f64 * step);
-        let (v, e) = panel(a, b)?;
-        panels.push((a, b, v, e));
-    }
+    let step = (t1 - t0) / 8.0;
+    let start: Vec<(f64, f64)> = (0..8)
+        .map(|i| (t0 + i as f64 * step, t0 + (i + 1) as f64 * step))
+        .collect();
+    let mut panels = panels_of(&start)?;
     let mut evaluations = 8 * 15;
     loop {
         let total: Vec<f64> = (0..n_components)
-            .map(|c| panels.iter().map(|p| p.2[c]).sum())
+            .map(|c| panels.iter().map(|p| p.v[c]).sum())
             .collect();
         let error: Vec<f64> = (0..n_components)
-            .map(|c| panels.iter().map(|p| p.3[c]).sum())
+            .map(|c| panels.iter().map(|p| p.e[c]).sum())
             .collect();
-        let ratio: Vec<f64> = (0..n_components)
-            .map(|c| error[c] / (rel_tol * total[c].abs()).max(1e-300))
+        let allowed: Vec<f64> = (0..n_components)
+            .map(|c| (rel_tol * total[c].abs()).max(1e-300))
             .collect();
+        let ratio: Vec<f64> = (0..n_components).map(|c| error[c] / allowed[c]).collect();
         let worst = ratio.iter().copied().fold(0.0, f64::max);
         if worst <= 1.0 || (partial && evaluations > 200_000) {
             return Ok(Quadrature {
@@ -208,21 +224,40 @@ where
                 "spectral integration did not reach relative tolerance {rel_tol:e} in {evaluations} evaluations (worst ratio {worst:.2e})"
             )));
         }
-        // split the panel with the largest error relative to its component's tolerance
-        let score = |p: &(f64, f64, Vec<f64>, Vec<f64>)| {
-            (0..n_components)
-                .map(|c| p.3[c] / (rel_tol * total[c].abs()).max(1e-300))
-                .fold(0.0, f64::max)
-        };
-        let k = (0..panels.len())
-            .max_by(|&i, &j| score(&panels[i]).total_cmp(&score(&panels[j])))
-            .expect("panels");
-        let (a, b, _, _) = panels.swap_remove(k);
-        let m = 0.5 * (a + b);
-        for (x, y) in [(a, m), (m, b)] {
-            let (v, e) = panel(x, y)?;
-            panels.push((x, y, v, e));
+        // Split the panels with the largest error relative to their component's tolerance:
+        // every panel within 1/8 of the worst score, at most 64 a round (one at a time cost
+        // O(panels × outputs) per split, seconds on a model with many outputs that do not settle).
+        let scores: Vec<f64> = panels
+            .iter()
+            .map(|p| {
+                (0..n_components)
+                    .map(|c| p.e[c] / allowed[c])
+                    .fold(0.0, f64::max)
+            })
+            .collect();
+        let top = scores.iter().copied().fold(0.0, f64::max);
+        let mut chosen: Vec<usize> = (0..panels.len())
+            .filter(|&i| scores[i] >= top / 8.0)
+            .collect();
+        chosen.sort_by(|&i, &j| scores[j].total_cmp(&scores[i]));
+        chosen.truncate(64);
+        chosen.sort_unstable_by(|a, b| b.cmp(a));
+        let mut spans = Vec::with_capacity(2 * chosen.len());
+        for k in chosen {
+            let Panel { a, b, .. } = panels.swap_remove(k);
+            let m = 0.5 * (a + b);
+            spans.push((a, m));
+            spans.push((m, b));
         }
-        evaluations += 30;
+        evaluations += 15 * spans.len();
+        panels.extend(panels_of(&spans)?);
     }
+}
+
+/// One Gauss–Kronrod panel [a, b] of the mapped variable: its K15 values and |K15 − G7| errors.
+struct Panel {
+    a: f64,
+    b: f64,
+    v: Vec<f64>,
+    e: Vec<f64>,
 }

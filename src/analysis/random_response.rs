@@ -381,22 +381,81 @@ fn static_zero(stiffness_ratio: f64) -> f64 {
     (64.0 * f64::EPSILON * stiffness_ratio).max(1e-9)
 }
 
-/// H(0) of a system with its second-order form, by K Q = K_i U, and the normwise size of
-/// the terms each entry is made of; `None` for a system built from matrices.
+/// H(0) of a system with its second-order form, by K Q = K_i U, and per entry the rounding
+/// floor below which it could as well be 0 (`DirectSolver::rounding_floor`: the data's own
+/// rounding carried through the adjoint); `None` for a system built from matrices.
 fn static_gain(sys: &StateSpace) -> Result<Option<(Mat<c64>, Mat<f64>)>> {
     let Some(form) = &sys.second_order else {
         return Ok(None);
     };
     let mut solver = form.solver();
-    solver.solve_at(c64::new(0.0, 0.0))?;
-    // componentwise terms, raised to 1e-20 of the normwise ones: a body that no static offset
-    // moves has a displacement of rounding size (1e-26 m per m), and so do its terms
-    let (h, terms, normwise) = (solver.last().0, solver.last().1, solver.normwise());
+    let zero = c64::new(0.0, 0.0);
+    solver.solve_at(zero)?;
+    let h = solver.last().0.clone();
     let finite = (0..h.ncols()).all(|j| (0..h.nrows()).all(|i| h[(i, j)].re.is_finite()));
-    let size = Mat::from_fn(h.nrows(), h.ncols(), |i, j| {
-        terms[(i, j)].max(1e-20 * normwise[(i, j)] / 1e-9)
-    });
-    Ok(finite.then(|| (h.clone(), size)))
+    let floor = solver.rounding_floor(zero);
+    Ok(finite.then_some((h, floor)))
+}
+
+/// Outputs that no road input reaches (every channel below the data's rounding floor at 40
+/// frequencies over the modes' band and 0 Hz, by the direct second-order solve) have an RMS of
+/// exactly 0: the routes' own rounding (a Lyapunov solve mixes every state) is not a response.
+/// A system without its second-order form keeps the routes' values.
+fn zero_where_unreached(sys: &StateSpace, r: &mut RmsResult) -> Result<()> {
+    let road_only = road_inputs_only(sys)?;
+    let sys = road_only.as_ref().unwrap_or(sys);
+    let Some(form) = &sys.second_order else {
+        return Ok(());
+    };
+    let poles = sys.poles()?;
+    let mags: Vec<f64> = poles
+        .iter()
+        .map(|p| p.norm())
+        .filter(|m| *m > 0.0)
+        .collect();
+    let lo = mags.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = mags.iter().copied().fold(0.0, f64::max);
+    if !(lo.is_finite() && hi > 0.0) {
+        return Ok(());
+    }
+    let mut solver = form.solver();
+    let mut unreached = vec![true; sys.outputs.len()];
+    let points = 40;
+    for k in 0..=points {
+        let s = if k == points {
+            c64::new(0.0, 0.0)
+        } else {
+            c64::new(
+                0.0,
+                0.1 * lo * (100.0 * hi / lo).powf(k as f64 / (points - 1) as f64),
+            )
+        };
+        solver.solve_at(s)?;
+        let floor = solver.rounding_floor(s);
+        let h = solver.last().0;
+        for (i, u) in unreached.iter_mut().enumerate() {
+            *u = *u && (0..h.ncols()).all(|j| h[(i, j)].norm() <= floor[(i, j)]);
+        }
+        if !unreached.iter().any(|u| *u) {
+            return Ok(());
+        }
+    }
+    let names: Vec<&str> = (0..sys.outputs.len())
+        .filter(|&i| unreached[i])
+        .map(|i| &*sys.outputs[i].name)
+        .collect();
+    for o in r
+        .outputs
+        .iter_mut()
+        .filter(|o| names.contains(&o.output.as_str()))
+    {
+        o.rms = Some(0.0);
+        o.reason = None;
+        if o.rms_fraction_of_static_load.is_some() {
+            o.rms_fraction_of_static_load = Some(0.0);
+        }
+    }
+    Ok(())
 }
 
 /// Per output: whether the road's static offset reaches it under `exc` (the inputs' static
@@ -406,9 +465,8 @@ fn static_offset_reaches(
     sys: &StateSpace,
     exc: &RoadExcitation,
     f_lo: f64,
-    zero: f64,
 ) -> Result<Option<Vec<bool>>> {
-    let Some((h, terms)) = static_gain(sys)? else {
+    let Some((h, floor)) = static_gain(sys)? else {
         return Ok(None);
     };
     let (ny, nu) = (h.nrows(), h.ncols());
@@ -434,8 +492,9 @@ fn static_offset_reaches(
     Ok(Some(
         (0..ny)
             .map(|i| {
-                let size: f64 = (0..nu).map(|j| terms[(i, j)].powi(2)).sum();
-                p[i][0] > zero * zero * size
+                // the floors add in amplitude where the inputs add coherently
+                let floor: f64 = (0..nu).map(|j| floor[(i, j)]).sum();
+                p[i][0] > floor * floor
             })
             .collect(),
     ))
@@ -510,6 +569,17 @@ pub fn rms_exact(
     static_loads: &[(Label, f64)],
     eig: Option<&Eigen>,
 ) -> Result<RmsResult> {
+    let mut r = rms_exact_of(sys, exc, static_loads, eig)?;
+    zero_where_unreached(sys, &mut r)?;
+    Ok(r)
+}
+
+fn rms_exact_of(
+    sys: &StateSpace,
+    exc: &RoadExcitation,
+    static_loads: &[(Label, f64)],
+    eig: Option<&Eigen>,
+) -> Result<RmsResult> {
     let road_only = road_inputs_only(sys)?;
     let sys = road_only.as_ref().unwrap_or(sys);
     // the modal eigen-decomposition is of A, which the selection keeps
@@ -572,11 +642,8 @@ pub fn rms_exact(
     // where the model's M, C, K are at hand, the static response is decided from K Q = K_i U
     // (refined in double-double), not from D − C A⁻¹ B, whose rounding passed for a response
     let offset_responds = match static_gain(sys)? {
-        Some((h, terms)) => (0..h.nrows())
-            .map(|i| {
-                let size = (0..h.ncols()).map(|j| terms[(i, j)]).fold(0.0, f64::max);
-                (0..h.ncols()).any(|j| h[(i, j)].norm() > dc_tol * size)
-            })
+        Some((h, floor)) => (0..h.nrows())
+            .map(|i| (0..h.ncols()).any(|j| h[(i, j)].norm() > floor[(i, j)]))
             .collect(),
         None => offset_responds,
     };
@@ -985,11 +1052,22 @@ fn transfer_power_averaged(
     freq_hz: &[f64],
 ) -> Result<Vec<Vec<f64>>> {
     let sys = resp.system();
-    let (ny, nu) = (sys.outputs.len(), sys.inputs.len());
     let values = resp.values(freq_hz)?;
-    let delays = exc.delays_s(nu);
+    let delays = exc.delays_s(sys.inputs.len());
+    averaged_power_of(&values, sys.outputs.len(), exc, &delays, freq_hz)
+}
+
+/// [`transfer_power_of`] with the interference of different delays averaged out.
+fn averaged_power_of(
+    values: &[c64],
+    ny: usize,
+    exc: &RoadExcitation,
+    delays: &[f64],
+    freq_hz: &[f64],
+) -> Result<Vec<Vec<f64>>> {
+    let nu = delays.len();
     let mut groups: Vec<f64> = Vec::new();
-    for &d in &delays {
+    for &d in delays {
         if !groups.iter().any(|&g| same_delay(g, d)) {
             groups.push(d);
         }
@@ -1018,6 +1096,24 @@ fn transfer_power_averaged(
 
 fn same_delay(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-12 * a.abs().max(b.abs())
+}
+
+/// Per output: whether a feedthrough (`D` or `E`) reaches it under `exc` far above the modes,
+/// at `f_hz`: inputs at the same delay add as the tracks' coherence says, inputs at different
+/// delays add in power (their interference averages out), and a sum that cancels to the
+/// entries' rounding does not reach.
+fn feedthrough_reaches(m: &Mat<f64>, exc: &RoadExcitation, f_hz: f64) -> Result<Vec<bool>> {
+    let (ny, nu) = (m.nrows(), m.ncols());
+    let values: Vec<c64> = (0..ny)
+        .flat_map(|i| (0..nu).map(move |j| c64::new(m[(i, j)], 0.0)))
+        .collect();
+    let power = averaged_power_of(&values, ny, exc, &exc.delays_s(nu), &[f_hz])?;
+    Ok((0..ny)
+        .map(|i| {
+            let each: f64 = (0..nu).map(|j| m[(i, j)].powi(2)).sum();
+            each > 0.0 && power[i][0] > 1e-20 * each
+        })
+        .collect())
 }
 
 /// The transfer power of responses `values` (row-major `[frequency][output][input]`) with the
@@ -1185,11 +1281,21 @@ pub fn rms_spectral(
     static_loads: &[(Label, f64)],
     rel_tol: f64,
 ) -> Result<RmsResult> {
+    let mut r = rms_spectral_of(sys, exc, static_loads, rel_tol)?;
+    zero_where_unreached(sys, &mut r)?;
+    Ok(r)
+}
+
+fn rms_spectral_of(
+    sys: &StateSpace,
+    exc: &RoadExcitation,
+    static_loads: &[(Label, f64)],
+    rel_tol: f64,
+) -> Result<RmsResult> {
     let road_only = road_inputs_only(sys)?;
     let sys = road_only.as_ref().unwrap_or(sys);
     // H is the same in any coordinates; the well-scaled ones evaluate it more accurately.
     let similarity = coordinates_for_stiff(sys);
-    let stiffness_ratio = similarity.as_ref().map_or(1.0, |s| s.stiffness_ratio());
     let scaled = similarity.map(|s| s.apply(sys));
     let sys = scaled.as_ref().unwrap_or(sys);
     let w = exc.road.waviness;
@@ -1257,8 +1363,12 @@ pub fn rms_spectral(
     let mut reasons = Vec::new();
     // the static response from the structure (K Q = K_i U): a measured slope near 0 Hz judges
     // only how fast a response without one vanishes
-    let zero = static_zero(stiffness_ratio);
-    let reaches = static_offset_reaches(sys, exc, f_lo, zero)?;
+    let reaches = static_offset_reaches(sys, exc, f_lo)?;
+    // the feedthroughs as the road combines them far above the modes (a roll acceleration's
+    // tyre-damping terms cancel between two tracks that are one road)
+    let f_far = 1e6 * f_hi.max(f_lo);
+    let rate_through = feedthrough_reaches(&sys.e, exc, f_far)?;
+    let through = feedthrough_reaches(&sys.d, exc, f_far)?;
     for (i, p) in near0.iter().enumerate() {
         let (p0, p1) = (p[0], p[1]);
         let measured = if p0 > 0.0 && p1 > 0.0 {
@@ -1271,9 +1381,9 @@ pub fn rms_spectral(
             Some(_) => measured.max(2.0),
             None => measured,
         };
-        let slope_inf = if (0..sys.inputs.len()).any(|j| sys.e[(i, j)] != 0.0) {
+        let slope_inf = if rate_through[i] {
             2.0
-        } else if (0..sys.inputs.len()).any(|j| sys.d[(i, j)] != 0.0) {
+        } else if through[i] {
             0.0
         } else {
             -2.0

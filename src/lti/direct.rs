@@ -138,8 +138,10 @@ impl SecondOrderForm {
             y: Mat::zeros(ny, n),
             h: Mat::zeros(ny, p),
             terms: Mat::zeros(ny, p),
-            normwise: Mat::zeros(ny, p),
             scale: vec![1.0; n],
+            q_abs: Mat::zeros(n, p),
+            last_step: Mat::zeros(n, p),
+            lu: None,
         }
     }
 }
@@ -155,8 +157,12 @@ pub(crate) struct DirectSolver<'a> {
     y: Mat<c64>,
     h: Mat<c64>,
     terms: Mat<f64>,
-    normwise: Mat<f64>,
     scale: Vec<f64>,
+    /// |Q| of the last solve, and |δQ| of its last refinement step (what it may still be off)
+    q_abs: Mat<f64>,
+    last_step: Mat<f64>,
+    /// the last solve's factors of the equilibrated dynamic stiffness, for the adjoint
+    lu: Option<faer::linalg::solvers::PartialPivLu<c64>>,
 }
 
 impl DirectSolver<'_> {
@@ -223,6 +229,7 @@ impl DirectSolver<'_> {
         // last bit in every component whatever the cancellation (a 1e8 N/m mount's deflection
         // is the difference of two nearly equal displacements), as long as κ ε ≪ 1.
         let mut q_lo = Mat::<c64>::zeros(n, p);
+        self.last_step.fill(0.0);
         // each step gains about -log10(κ ε) digits: up to six, until the correction is below
         // the last bit of Q (one in double arithmetic, which cannot gain more)
         for _ in 0..if self.extended { 6 } else { 1 } {
@@ -238,6 +245,7 @@ impl DirectSolver<'_> {
                 for i in 0..n {
                     let d = dy[(i, j)] * sc[i];
                     step = step.max(d.norm());
+                    self.last_step[(i, j)] = d.norm();
                     if self.extended {
                         q_lo[(i, j)] += d;
                     } else {
@@ -250,6 +258,8 @@ impl DirectSolver<'_> {
             }
         }
         let q_all = &q + &q_lo;
+        self.q_abs = Mat::from_fn(n, p, |i, j| q_all[(i, j)].norm());
+        self.lu = Some(lu);
         let res = (&self.r - &self.z * &q_all).norm_max();
         let denom =
             (self.z.norm_max() * q_all.norm_max() + self.r.norm_max()).max(f64::MIN_POSITIVE);
@@ -268,14 +278,8 @@ impl DirectSolver<'_> {
                 }
             }
         }
-        let q_size: Vec<f64> = (0..p)
-            .map(|j| (0..n).map(|k| q_all[(k, j)].norm()).fold(0.0, f64::max))
-            .collect();
         for i in 0..ny {
-            let y_size: f64 = (0..n).map(|k| self.y[(i, k)].norm()).sum();
             for j in 0..p {
-                self.normwise[(i, j)] =
-                    y_size * q_size[j] + f.du[(i, j)].abs() + sa * f.eu[(i, j)].abs();
                 self.terms[(i, j)] = (0..n)
                     .map(|k| self.y[(i, k)].norm() * q_all[(k, j)].norm())
                     .sum::<f64>()
@@ -291,11 +295,42 @@ impl DirectSolver<'_> {
         (&self.h, &self.terms)
     }
 
-    /// The last solve's normwise sizes Σ_k |Y_ik| · max_k |Q_kj| + |D_ij| + |s E_ij|: what an
-    /// entry's rounding is relative to when Q's own components are rounding noise (a body that
-    /// no static offset moves).
-    pub(crate) fn normwise(&self) -> &Mat<f64> {
-        &self.normwise
+    /// A bound on how far each entry of the last solve's H may be from the H of the model's
+    /// exact data: the matrices' own rounding (a relative ε in every entry of M, C, K, K_i,
+    /// C_i and of the output rows, which assembly leaves) carried to H through the adjoint,
+    /// ε (|W| (|Z| |Q| + |R|) + |Y| |Q| + |D| + |sE|) with W = Y Z⁻¹, plus what the last
+    /// refinement step says the solve itself may still be off. A value below it could as well
+    /// be 0: a static response there is the data's rounding, not the vehicle's.
+    pub(crate) fn rounding_floor(&self, s: c64) -> Mat<f64> {
+        let f = self.form;
+        let (n, p, ny) = (f.n_dofs(), f.n_inputs(), f.n_outputs());
+        let Some(lu) = &self.lu else {
+            return Mat::from_fn(ny, p, |_, _| f64::INFINITY);
+        };
+        let sc = &self.scale;
+        // Wᵀ = S Z_sᵀ⁻¹ S Yᵀ for the equilibrated Z_s = S Z S
+        let rhs = Mat::<c64>::from_fn(n, ny, |k, i| self.y[(i, k)] * sc[k]);
+        let x = lu.solve_transpose(&rhs);
+        let w_abs = Mat::<f64>::from_fn(ny, n, |i, k| (x[(k, i)] * sc[k]).norm());
+        let s2 = s * s;
+        let (sa, s2a) = (s.norm(), s2.norm());
+        let z_abs = Mat::<f64>::from_fn(n, n, |i, k| {
+            f.k[(i, k)].abs() + sa * f.c[(i, k)].abs() + s2a * f.m[(i, k)].abs()
+        });
+        let load = Mat::<f64>::from_fn(n, p, |k, j| {
+            (0..n)
+                .map(|l| z_abs[(k, l)] * self.q_abs[(l, j)])
+                .sum::<f64>()
+                + f.ki[(k, j)].abs()
+                + sa * f.ci[(k, j)].abs()
+        });
+        Mat::from_fn(ny, p, |i, j| {
+            let carried: f64 = (0..n).map(|k| w_abs[(i, k)] * load[(k, j)]).sum();
+            let unsettled: f64 = (0..n)
+                .map(|k| self.y[(i, k)].norm() * self.last_step[(k, j)])
+                .sum();
+            8.0 * f64::EPSILON * (carried + self.terms[(i, j)]) + 2.0 * unsettled
+        })
     }
 }
 

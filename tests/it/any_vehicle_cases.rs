@@ -354,3 +354,113 @@ fn tf_refuses_a_gain_it_cannot_resolve_instead_of_failing() {
         );
     }
 }
+
+/// The RMS of `output` under `rms --road C --speed-m-s 20` with `extra` track options, and its
+/// reason.
+fn rms_with(model: &str, extra: &[&str], output: &str) -> (Option<f64>, String) {
+    let m = case(model);
+    let mut args = vec![
+        "rms",
+        "--model",
+        &m,
+        "--road",
+        "C",
+        "--speed-m-s",
+        "20",
+        "--format",
+        "json",
+    ];
+    args.extend_from_slice(extra);
+    let doc = ok_json(&args);
+    let o = doc["outputs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|o| o["output"] == output)
+        .unwrap_or_else(|| panic!("{output} missing"))
+        .clone();
+    (
+        o["rms"].as_f64(),
+        o["reason"].as_str().unwrap_or_default().to_string(),
+    )
+}
+
+#[test]
+fn a_static_warp_of_a_badly_scaled_car_makes_its_tyre_deflections_infinite() {
+    // Oracle seed 2: four contacts on a body with a 1e8 N/m mount beside 1e2 N/m springs. One
+    // corner's static offset warps the car, 5.9e-6 m of tyre deflection per m (both the
+    // reference and ridelab's direct solve give it to 1e-15): on independent roads the
+    // deflection is not stationary. The old threshold (64 ε × the stiffness ratio, about 1e-3
+    // of the terms here) read it as 0 and printed 1.5e-3 m.
+    for out in ["tyre0_deflection", "tyre1_deflection", "tyre3_force"] {
+        let (rms, reason) = rms_with(
+            "oracle_warp_static_response",
+            &["--independent-tracks"],
+            out,
+        );
+        assert_eq!(rms, None, "{out}");
+        assert!(
+            reason.starts_with("infinite: responds to a static road offset"),
+            "{out}: {reason}"
+        );
+    }
+    // the mount's own static deflection, 2.2e-18 m per m, is below what the data resolve (the
+    // rounding of K alone moves it by 2e-16): its dynamic RMS is the answer
+    let (rms, _) = rms_with(
+        "oracle_warp_static_response",
+        &["--independent-tracks"],
+        "stiff_mount_deflection",
+    );
+    let rms = rms.expect("finite");
+    assert!((rms - 1.5029e-8).abs() < 1e-4 * rms, "{rms}");
+}
+
+#[test]
+fn tyre_damping_terms_that_the_tracks_cancel_leave_a_finite_roll_acceleration() {
+    // Oracle seed 3, a truck with dual tyres and tyre damping: each tyre's damping feeds a
+    // road velocity straight into the axle's roll acceleration (|H|² ~ f² at high frequency),
+    // but under one road on both tracks the left and right terms cancel. The reference's
+    // values (adaptive quadrature to 3e-10); before, both were infinite.
+    for (out, want) in [
+        ("steer_axle_roll_accel", 0.083_008_081_052_647_05),
+        ("drive_axle_roll_accel", 0.329_552_554_405_950_2),
+    ] {
+        let (rms, reason) = rms_with(
+            "oracle_truck_roll_feedthrough",
+            &["--coherence", "full"],
+            out,
+        );
+        let rms = rms.unwrap_or_else(|| panic!("{out}: {reason}"));
+        assert!((rms - want).abs() <= 1e-6 * want, "{out}: {rms} vs {want}");
+        // on independent tracks nothing cancels: infinite
+        let (rms, reason) = rms_with(
+            "oracle_truck_roll_feedthrough",
+            &["--coherence", "none"],
+            out,
+        );
+        assert_eq!(rms, None, "{out}");
+        assert!(reason.contains("at high frequency"), "{out}: {reason}");
+    }
+}
+
+#[test]
+fn an_output_no_input_reaches_has_an_rms_of_exactly_zero() {
+    // Oracle seed 30: a body whose pitch and yaw no contact reaches. The Lyapunov route mixes
+    // every state and left 1e-16 rad (and 4.5e-14 N m in a holder) as if it were a response.
+    for track in [
+        &["--independent-tracks"][..],
+        &["--coherence", "none"],
+        &["--coherence", "full"],
+    ] {
+        for out in [
+            "b1_pitch",
+            "b1_yaw",
+            "h5_deflection",
+            "h5_force",
+            "h6_force",
+        ] {
+            let (rms, reason) = rms_with("oracle_unreached_outputs", track, out);
+            assert_eq!(rms, Some(0.0), "{out} {track:?}: {reason}");
+        }
+    }
+}

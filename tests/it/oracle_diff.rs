@@ -6,7 +6,7 @@
 //! modes' independence of the outputs asked for, zeros of channels the reference sees as
 //! identically zero, and RMS on every track setting.
 //!
-//! `cargo test` runs a few hundred seeds; `ORACLE_SEEDS=N ORACLE_FIRST=K cargo test --release
+//! `cargo test` runs a few hundred seeds in six shards (`ORACLE_TIMING=1` prints each seed's time); `ORACLE_SEEDS=N ORACLE_FIRST=K cargo test --release
 //! --test it oracle_soak -- --ignored --nocapture` is the soak (it prints its counts).
 
 use std::collections::BTreeMap;
@@ -27,8 +27,6 @@ use crate::oracle::reference::Reference;
 struct Tally {
     counts: BTreeMap<&'static str, usize>,
     disagreements: Vec<String>,
-    /// Known open disagreements (RMS finite against infinite), listed, not failed on.
-    open: Vec<String>,
 }
 
 impl Tally {
@@ -44,7 +42,6 @@ impl Tally {
             *self.counts.entry(k).or_default() += n;
         }
         self.disagreements.extend(o.disagreements);
-        self.open.extend(o.open);
     }
 }
 
@@ -305,6 +302,7 @@ fn check_rms(v: &Vehicle, model: &Model, r: &Reference, t: &mut Tally) {
             tracks,
             wheelbase_m: None,
         };
+        let t_ridelab = std::time::Instant::now();
         let got = match rms(model, &sys, &exc, Method::Auto, 1e-8) {
             Ok(g) => g,
             Err(e) => {
@@ -313,6 +311,7 @@ fn check_rms(v: &Vehicle, model: &Model, r: &Reference, t: &mut Tally) {
             }
         };
         let names: Vec<String> = got.outputs.iter().map(|o| o.output.clone()).collect();
+        let t_reference = std::time::Instant::now();
         let reference = quadrature::rms_reference(
             r,
             &quadrature::Road {
@@ -323,6 +322,13 @@ fn check_rms(v: &Vehicle, model: &Model, r: &Reference, t: &mut Tally) {
             },
             &names,
         );
+        if std::env::var_os("ORACLE_TIMING").is_some() {
+            eprintln!(
+                "  rms {label}: ridelab {:.1} s, then reference {:.1} s",
+                t_ridelab.elapsed().as_secs_f64() - t_reference.elapsed().as_secs_f64(),
+                t_reference.elapsed().as_secs_f64()
+            );
+        }
         for (o, want) in got.outputs.iter().zip(&reference) {
             let not_computed = o
                 .reason
@@ -335,7 +341,21 @@ fn check_rms(v: &Vehicle, model: &Model, r: &Reference, t: &mut Tally) {
                 .filter(|x| x.unit == o.unit)
                 .filter_map(|x| x.rms)
                 .fold(0.0, f64::max);
+            // a static gain at the model's rounding may be read as 0 or not: both are honest
+            let (at_rounding, some_static) = static_gain_at_rounding(r, &o.output, label);
+            let static_reason = o.reason.as_deref().is_some_and(|x| {
+                x.starts_with("infinite: responds to a static")
+                    || x.starts_with("infinite: |H|² ~ f^0 at 0 Hz")
+            });
             let ok = match (o.rms, want) {
+                (Some(_), RmsRef::Infinite(_)) if at_rounding => {
+                    t.count("rms static gain at the data's rounding (read either way)");
+                    true
+                }
+                (None, RmsRef::Finite { .. }) if at_rounding && some_static && static_reason => {
+                    t.count("rms static gain at the data's rounding (read either way)");
+                    true
+                }
                 // null with its reason is an allowed answer (never a wrong number)
                 (None, _) if not_computed => {
                     t.count("rms not computed (with a reason)");
@@ -355,20 +375,8 @@ fn check_rms(v: &Vehicle, model: &Model, r: &Reference, t: &mut Tally) {
                     .is_some_and(|x| x.starts_with("infinite")),
                 _ => false,
             };
-            // everything but two finite values that differ: the open classifications
-            // (finite against infinite, a rounding-size value against an exact zero)
-            let classification = !matches!((o.rms, want), (Some(_), RmsRef::Finite { .. }));
             if ok {
                 t.count("rms output agrees");
-            } else if classification {
-                // the open cases (a static gain near the data's rounding read two ways, a
-                // feedthrough slope, rounding where the reference has an exact zero), counted
-                // and held by a ratchet below
-                t.count("rms finite/infinite differs");
-                t.open.push(format!(
-                    "seed {} ({}): rms ({label}) {}: {:?} ({:?}) vs reference {want:?}",
-                    v.seed, v.family, o.output, o.rms, o.reason
-                ));
             } else {
                 t.disagree(
                     v,
@@ -382,10 +390,43 @@ fn check_rms(v: &Vehicle, model: &Model, r: &Reference, t: &mut Tally) {
     }
 }
 
+/// Whether every static gain of `output` that the road combines under the setting `label`
+/// (each input alone, the inputs of one track, or all of them) lies within 16× the reference's
+/// rounding floor of the data, and whether any of them is non-zero.
+fn static_gain_at_rounding(r: &Reference, output: &str, label: &str) -> (bool, bool) {
+    let (Some(ri), Some(h0), Some(floor)) = (
+        r.output_index(output),
+        r.static_gain(),
+        r.static_gain_floor(),
+    ) else {
+        return (false, false);
+    };
+    let nr = r.n_road();
+    let groups: Vec<Vec<usize>> = match label {
+        "independent" => (0..nr).map(|j| vec![j]).collect(),
+        "coherence none" => [true, false]
+            .iter()
+            .map(|&side| (0..nr).filter(|&j| r.road_inputs[j].left == side).collect())
+            .collect(),
+        _ => vec![(0..nr).collect()],
+    };
+    let mut within = true;
+    let mut some = false;
+    for g in groups.iter().filter(|g| !g.is_empty()) {
+        let s: f64 = g.iter().map(|&j| h0[(ri, j)]).sum();
+        let b: f64 = g.iter().map(|&j| floor[(ri, j)]).sum();
+        within &= s.abs() <= 16.0 * b;
+        some |= s != 0.0;
+    }
+    (within, some)
+}
+
 /// Runs every check on seeds `first..first + n`.
 fn run(first: u64, n: u64, with_rms: u64) -> Tally {
     let mut total = Tally::default();
+    let timing = std::env::var_os("ORACLE_TIMING").is_some();
     for seed in first..first + n {
+        let started = std::time::Instant::now();
         let v = generate(seed);
         let mut t = Tally::default();
         t.count("vehicle");
@@ -421,6 +462,14 @@ fn run(first: u64, n: u64, with_rms: u64) -> Tally {
         }
         check_poles(&v, &model, &r, &mut t);
         check_modes_without_outputs(&v, &model, &mut t);
+        if timing {
+            eprintln!(
+                "seed {seed} ({}, {} DOFs): {:.1} s",
+                v.family,
+                r.n,
+                started.elapsed().as_secs_f64()
+            );
+        }
         total.merge(t);
     }
     total
@@ -448,25 +497,16 @@ fn report(t: &Tally) -> String {
         }
     }
     s.push_str(&format!("by family and check: {kinds:?}\n"));
-    s.push_str(&format!("open (rms finite/infinite): {}\n", t.open.len()));
-    for d in t.open.iter().take(10) {
-        s.push_str(d);
-        s.push('\n');
-    }
     s
 }
 
-#[test]
-fn random_vehicles_agree_with_the_independent_reference() {
-    let t = run(0, 300, 40);
-    assert!(t.counts.get("vehicle").copied().unwrap_or(0) >= 300);
-    // every kind of comparison actually ran on many cases
-    for (what, at_least) in [
-        ("freqresp channel agrees", 10_000),
-        ("pole agrees", 1_000),
-        ("rms output agrees", 500),
-        ("modes independent of outputs", 100),
-    ] {
+/// One shard of the differential test: seeds `first..first + n`, RMS on the first `with_rms`
+/// of them; every kind of comparison must have run at least as often as `at_least` says, and
+/// nothing may disagree. (Shards, so that the test threads share the work.)
+fn shard(first: u64, n: u64, with_rms: u64, at_least: &[(&str, usize)]) {
+    let t = run(first, n, with_rms);
+    assert!(t.counts.get("vehicle").copied().unwrap_or(0) >= n as usize);
+    for &(what, at_least) in at_least {
         assert!(
             t.counts.get(what).copied().unwrap_or(0) >= at_least,
             "{what}: too few ({})\n{}",
@@ -480,18 +520,53 @@ fn random_vehicles_agree_with_the_independent_reference() {
         t.disagreements.len(),
         report(&t)
     );
-    // The open finite/infinite classifications may shrink, never grow (measured on these
-    // seeds at the commit that added this ratchet).
-    assert!(
-        t.open.len() <= OPEN_RATCHET,
-        "{} open\n{}",
-        t.open.len(),
-        t.open.join("\n")
-    );
 }
 
-/// The RMS classifications (finite, infinite, exactly zero) still open on seeds 0..300.
-const OPEN_RATCHET: usize = 229;
+/// What a shard with RMS must have compared (10 seeds: about 30 000 channels, 150 poles,
+/// 1 500 RMS values measured).
+const WITH_RMS: [(&str, usize); 4] = [
+    ("freqresp channel agrees", 10_000),
+    ("pole agrees", 80),
+    ("rms output agrees", 800),
+    ("modes independent of outputs", 8),
+];
+
+/// What a 130-seed shard without RMS must have compared.
+const WITHOUT_RMS: [(&str, usize); 3] = [
+    ("freqresp channel agrees", 100_000),
+    ("pole agrees", 1_000),
+    ("modes independent of outputs", 100),
+];
+
+#[test]
+fn random_vehicles_agree_with_the_independent_reference_seeds_0_to_9() {
+    shard(0, 10, 10, &WITH_RMS);
+}
+
+#[test]
+fn random_vehicles_agree_with_the_independent_reference_seeds_10_to_19() {
+    shard(10, 10, 10, &WITH_RMS);
+}
+
+#[test]
+fn random_vehicles_agree_with_the_independent_reference_seeds_20_to_29() {
+    shard(20, 10, 10, &WITH_RMS);
+}
+
+#[test]
+fn random_vehicles_agree_with_the_independent_reference_seeds_30_to_39() {
+    shard(30, 10, 10, &WITH_RMS);
+}
+
+#[test]
+fn random_vehicles_agree_with_the_independent_reference_seeds_40_to_169() {
+    shard(40, 130, 0, &WITHOUT_RMS);
+}
+
+#[test]
+fn random_vehicles_agree_with_the_independent_reference_seeds_170_to_299() {
+    shard(170, 130, 0, &WITHOUT_RMS);
+}
 
 /// The soak: `ORACLE_SEEDS` vehicles from `ORACLE_FIRST` (defaults 20 000 and 1 000 000), RMS on
 /// every tenth. Prints the counts and the disagreements.
@@ -519,7 +594,6 @@ fn oracle_soak() {
         );
     }
     println!("{}", report(&total));
-    println!("open (rms finite/infinite): {}", total.open.len());
     assert!(total.disagreements.is_empty());
 }
 
@@ -559,4 +633,28 @@ fn scratch_seed() {
 fn scratch_run() {
     let seed: u64 = std::env::var("SEED").unwrap().parse().unwrap();
     println!("{}", report(&run(seed, 1, 1)));
+}
+
+#[test]
+#[ignore]
+fn scratch_range() {
+    let first: u64 = std::env::var("FIRST").map_or(0, |s| s.parse().unwrap());
+    let n: u64 = std::env::var("N").map_or(40, |s| s.parse().unwrap());
+    let with_rms: u64 = std::env::var("RMS").map_or(n, |s| s.parse().unwrap());
+    let t0 = std::time::Instant::now();
+    let t = run(first, n, with_rms);
+    eprintln!("{:.1} s", t0.elapsed().as_secs_f64());
+    println!("{}", report(&t));
+}
+
+#[test]
+#[ignore]
+fn scratch_dump() {
+    let seed: u64 = std::env::var("SEED").unwrap().parse().unwrap();
+    let out = std::env::var("OUT").unwrap();
+    std::fs::write(
+        out,
+        serde_json::to_string_pretty(&generate(seed).json).unwrap(),
+    )
+    .unwrap();
 }

@@ -1371,6 +1371,19 @@ impl Reference {
         Some(h.map(|z| z.re))
     }
 
+    /// Per static-gain entry (outputs × road inputs), how far the model's own rounding can move
+    /// it: a relative ε in every entry of K, K_i and the output rows, carried to H(0) by
+    /// W = C_q K⁻¹, 8ε (|W| (|K| |Q| + |K_i|) + |C_q| |Q| + |D_u|). A static gain below it is
+    /// the data's rounding: it may be 0 or not, and either reading is an honest answer.
+    pub fn static_gain_floor(&self) -> Option<DMatrix<f64>> {
+        let q = self.k.clone().lu().solve(&self.ki)?;
+        let wt = self.k.transpose().lu().solve(&self.cq.transpose())?;
+        let abs = |m: &DMatrix<f64>| m.map(f64::abs);
+        let carried = abs(&wt).transpose() * (abs(&self.k) * abs(&q) + abs(&self.ki));
+        let direct = abs(&self.cq) * abs(&q) + abs(&self.du);
+        Some((carried + direct) * (8.0 * f64::EPSILON))
+    }
+
     /// Undamped natural frequencies (Hz), ascending: K v = ω² M v.
     pub fn undamped_frequencies_hz(&self) -> Vec<f64> {
         let l = self.m.clone().cholesky().expect("M positive definite").l();
