@@ -15,8 +15,9 @@ use num_complex::Complex64 as C;
 use ridelab::analysis::random_response::{RoadExcitation, Tracks, TwoTracks};
 use ridelab::analysis::ride::{rms, Method};
 use ridelab::analysis::road::{Coherence, RoadSpectrum};
+use ridelab::lti::TransferFunction;
 use ridelab::lti::{freqresp_with, ResponsePath};
-use ridelab::Model;
+use ridelab::{Input, Model, Output};
 
 use crate::oracle::generate::{family_is_damped, generate, Vehicle};
 use crate::oracle::quadrature::{self, RmsRef};
@@ -216,6 +217,49 @@ fn check_poles(v: &Vehicle, model: &Model, r: &Reference, t: &mut Tally) {
             t.disagree(v, format!("pole {p} is {d:.2e} from every reference pole"));
         } else {
             t.count("pole agrees");
+        }
+    }
+}
+
+/// `tf`'s structure: a channel is identically zero in ridelab exactly when the reference's
+/// response is zero within its error bound at every probe frequency (a live channel called
+/// zero, or a dead one given zeros and a gain, is a disagreement; a refusal is counted).
+fn check_tf_structure(v: &Vehicle, model: &Model, r: &Reference, t: &mut Tally) {
+    let Ok(sys) = model.state_space(None) else {
+        return;
+    };
+    let f = probes(r);
+    let rows: Vec<_> = f
+        .iter()
+        .map(|&fk| Some((r.response(fk).ok()?, r.response_error_bounds(fk).ok()?)))
+        .collect();
+    if rows.iter().any(Option::is_none) {
+        t.count("reference failed");
+        return;
+    }
+    for o in sys.outputs() {
+        let Some(ri) = r.output_index(&o.name) else {
+            continue;
+        };
+        for u in sys.inputs() {
+            let Some(rj) = r.input_index(&u.name) else {
+                continue;
+            };
+            let zero_ref = rows.iter().flatten().all(|(h, b)| {
+                let w = h[(ri, rj)].norm();
+                w == 0.0 || w <= 4.0 * b[(ri, rj)]
+            });
+            match TransferFunction::of_channel(&sys, Output(&o.name), Input(&u.name)) {
+                Ok(tf) if tf.identically_zero == zero_ref => t.count("tf structure agrees"),
+                Ok(tf) => t.disagree(
+                    v,
+                    format!(
+                        "tf {}/{}: identically zero {} against the reference's {zero_ref}",
+                        o.name, u.name, tf.identically_zero
+                    ),
+                ),
+                Err(_) => t.count("tf refused (with a reason)"),
+            }
         }
     }
 }
@@ -461,6 +505,9 @@ fn run(first: u64, n: u64, with_rms: u64) -> Tally {
             }
         }
         check_poles(&v, &model, &r, &mut t);
+        if family_is_damped(v.family) && seed < first + with_rms {
+            check_tf_structure(&v, &model, &r, &mut t);
+        }
         check_modes_without_outputs(&v, &model, &mut t);
         if timing {
             eprintln!(
@@ -524,8 +571,9 @@ fn shard(first: u64, n: u64, with_rms: u64, at_least: &[(&str, usize)]) {
 
 /// What a shard with RMS must have compared (10 seeds: about 30 000 channels, 150 poles,
 /// 1 500 RMS values measured).
-const WITH_RMS: [(&str, usize); 4] = [
+const WITH_RMS: [(&str, usize); 5] = [
     ("freqresp channel agrees", 10_000),
+    ("tf structure agrees", 500),
     ("pole agrees", 80),
     ("rms output agrees", 800),
     ("modes independent of outputs", 8),
@@ -569,7 +617,7 @@ fn random_vehicles_agree_with_the_independent_reference_seeds_170_to_299() {
 }
 
 /// The soak: `ORACLE_SEEDS` vehicles from `ORACLE_FIRST` (defaults 20 000 and 1 000 000), RMS on
-/// every tenth. Prints the counts and the disagreements.
+/// every tenth, for at most `ORACLE_MINUTES`. Prints the counts and the disagreements.
 #[test]
 #[ignore]
 fn oracle_soak() {
@@ -581,10 +629,18 @@ fn oracle_soak() {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(1_000_000);
+    // ORACLE_MINUTES: stop after this long (at a chunk's end) and report what ran
+    let minutes: f64 = std::env::var("ORACLE_MINUTES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(f64::INFINITY);
     let mut total = Tally::default();
     let chunk = 100;
     let start = std::time::Instant::now();
     for c in 0..n.div_ceil(chunk) {
+        if start.elapsed().as_secs_f64() > 60.0 * minutes {
+            break;
+        }
         total.merge(run(first + c * chunk, chunk.min(n - c * chunk), chunk / 10));
         eprintln!(
             "{} vehicles, {:.0} s, {} disagreements",
