@@ -323,12 +323,99 @@ pub fn freqresp_with(
     let scaled = crate::lti::scaling::coordinates_for_stiff(sys).map(|s| s.apply(sys));
     let sys = scaled.as_ref().unwrap_or(sys);
     let plan = ResponsePlan::new(sys, path, freq_hz.len())?;
+    check_forced_path(sys, &plan, freq_hz)?;
     let (ny, nu) = ResponsePlan::shape(sys);
     let mut values = vec![c64::new(0.0, 0.0); freq_hz.len() * ny * nu];
     let accuracy = plan.evaluate_into(sys, freq_hz, &mut values, Threads::Auto)?;
     Ok(FrequencyResponse::from_parts(
         sys, freq_hz, accuracy, values,
     ))
+}
+
+/// What the Hessenberg path promises on a model file's vehicle: this fraction of the largest
+/// response in the output's unit.
+pub const HESSENBERG_TOLERANCE: f64 = 1e-4;
+
+/// A Hessenberg plan on a system that carries its second-order form (a model file's vehicle,
+/// where the path was asked for by name) is checked before anything is delivered: at up to 8
+/// frequencies of the grid and at the damped frequency of every mode inside it, against the
+/// direct second-order solve. Off by more than [`HESSENBERG_TOLERANCE`] of the largest response
+/// in the output's unit, the path is refused with where and by how much (random lightly damped
+/// vehicles: 6e-4 leaked into a channel no input reaches); `auto` answers such a model.
+fn check_forced_path(sys: &StateSpace, plan: &ResponsePlan, freq_hz: &[f64]) -> Result<()> {
+    let (ResponsePlan::Hessenberg(_), Some(_)) = (plan, &sys.second_order) else {
+        return Ok(());
+    };
+    if freq_hz.is_empty() {
+        return Ok(());
+    }
+    // a grid point on a pole is refused by the one pole rule, before any probing
+    crate::lti::freqresp::refuse_poles_on_grid(sys, freq_hz)?;
+    let (lo, hi) = freq_hz
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(a, b), &f| (a.min(f), b.max(f)));
+    let last = freq_hz.len() - 1;
+    let mut probes: Vec<f64> = (0..8).map(|k| freq_hz[k * last / 7]).collect();
+    probes.extend(
+        sys.poles()?
+            .iter()
+            .map(|p| p.im / std::f64::consts::TAU)
+            .filter(|&f| f > 0.0 && (lo..=hi).contains(&f))
+            // beside a mode with (almost) no damping, not on it
+            .filter(|&f| crate::lti::freqresp::refuse_poles_on_grid(sys, &[f]).is_ok()),
+    );
+    probes.sort_by(f64::total_cmp);
+    probes.dedup();
+    let (ny, nu) = ResponsePlan::shape(sys);
+    let mut got = vec![c64::new(0.0, 0.0); probes.len() * ny * nu];
+    plan.evaluate_into(sys, &probes, &mut got, Threads::Single)?;
+    let want = crate::lti::freqresp::PreparedResponse::new(sys)?.values(&probes)?;
+    let at = |v: &[c64], k: usize, i: usize, j: usize| v[(k * ny + i) * nu + j];
+    // the largest response of each unit over the probes (an output nothing reaches is judged
+    // against its unit's)
+    let unit_of = |i: usize| sys.outputs[i].unit.to_string();
+    let mut scale: Vec<(String, f64)> = Vec::new();
+    for i in 0..ny {
+        let m = (0..probes.len())
+            .flat_map(|k| (0..nu).map(move |j| (k, j)))
+            .map(|(k, j)| at(&want, k, i, j).norm())
+            .fold(0.0, f64::max);
+        match scale.iter_mut().find(|(u, _)| *u == unit_of(i)) {
+            Some((_, s)) => *s = s.max(m),
+            None => scale.push((unit_of(i), m)),
+        }
+    }
+    let any = scale.iter().map(|(_, s)| *s).fold(0.0, f64::max);
+    for (k, &f) in probes.iter().enumerate() {
+        for i in 0..ny {
+            let unit = unit_of(i);
+            let s = scale
+                .iter()
+                .find(|(u, _)| *u == unit)
+                .map_or(any, |(_, s)| if *s > 0.0 { *s } else { any });
+            for j in 0..nu {
+                let off = (at(&got, k, i, j) - at(&want, k, i, j)).norm();
+                if off > HESSENBERG_TOLERANCE * s {
+                    let how = if s > 0.0 {
+                        format!("is off by {:.1e} of the largest {unit} response", off / s)
+                    } else {
+                        format!("gives {off:.2e} {unit} where every response is 0")
+                    };
+                    return Err(Error::argument(
+                        "path",
+                        "hessenberg",
+                        format!(
+                            "{how} at {f:.4e} Hz ({} per {}) against the second-order solve, \
+                             above the {HESSENBERG_TOLERANCE:.0e} it promises: the auto path \
+                             answers this model",
+                            sys.outputs[i].name, sys.inputs[j].name,
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The per-frequency LU route `path` asks for, prepared: `Lu` (the state-space LU),
@@ -382,6 +469,9 @@ where
         Some(_) => None,
         None => Some(ResponsePlan::new(sys, path, freq_hz.len())?),
     };
+    if let Some(p) = &plan {
+        check_forced_path(sys, p, freq_hz)?;
+    }
     let (ny, nu) = ResponsePlan::shape(sys);
     // A block's values, and whatever the caller makes of them (CSV text is about three times
     // their size), fit in the memory budget: a wide model gets shorter blocks, not an abort.

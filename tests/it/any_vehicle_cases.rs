@@ -464,3 +464,31 @@ fn an_output_no_input_reaches_has_an_rms_of_exactly_zero() {
         }
     }
 }
+
+#[test]
+fn a_forced_hessenberg_path_that_leaks_is_refused_with_where_and_how_much() {
+    // Oracle soak seed 1000008: forced, the Hessenberg path put 2e-9 to 9e-9 rad per m into a
+    // pitch that no road input reaches (1e-3 of the largest pitch response, ten times its
+    // 1e-4 promise). It is now checked against the second-order solve before it answers.
+    let m = case("oracle_hessenberg_leak");
+    let args = [
+        "freqresp",
+        "--model",
+        &m,
+        "--path",
+        "hessenberg",
+        "--freq-hz",
+        "0.92081",
+    ];
+    let out = run_cli(&args);
+    assert_eq!(out.status.code(), Some(2), "{args:?}");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("against the second-order solve") && err.contains("chassis_pitch"),
+        "{err}"
+    );
+    assert_eq!(err.lines().count(), 1, "{err}");
+    // the default path answers it: the pitch is exactly 0
+    let doc = ok_json(&["freqresp", "--model", &m, "--freq-hz", "0.92081"]);
+    assert_eq!(response(&doc, "chassis_pitch", "road_0", 0), (0.0, 0.0));
+}

@@ -57,7 +57,7 @@ fn probes(r: &Reference) -> Vec<f64> {
     mags.sort_by(f64::total_cmp);
     let lo = mags.first().copied().unwrap_or(1.0);
     let hi = mags.last().copied().unwrap_or(1.0);
-    let mid = mags[mags.len() / 2.min(mags.len().saturating_sub(1))];
+    let mid = mags.get(mags.len() / 2).copied().unwrap_or(1.0);
     // off every pole by a few percent: a response there is finite and well defined
     vec![
         1e-3 * lo,
@@ -122,6 +122,15 @@ fn check_freqresp(v: &Vehicle, model: &Model, r: &Reference, t: &mut Tally) {
     ] {
         let fr = match freqresp_with(&sys, &f, path) {
             Ok(fr) => fr,
+            // the forced Hessenberg path checks itself against the second-order solve at
+            // probe frequencies and refuses where it is off: a true reason
+            Err(e)
+                if name == "hessenberg"
+                    && e.to_string().contains("against the second-order solve") =>
+            {
+                t.count("freqresp hessenberg refused (off at a probe)");
+                continue;
+            }
             Err(e) => {
                 t.count("freqresp refused");
                 t.disagree(v, format!("freqresp {name} refused: {e}"));
@@ -635,19 +644,28 @@ fn oracle_soak() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(f64::INFINITY);
     let mut total = Tally::default();
-    let chunk = 100;
     let start = std::time::Instant::now();
-    for c in 0..n.div_ceil(chunk) {
+    for seed in first..first + n {
         if start.elapsed().as_secs_f64() > 60.0 * minutes {
             break;
         }
-        total.merge(run(first + c * chunk, chunk.min(n - c * chunk), chunk / 10));
-        eprintln!(
-            "{} vehicles, {:.0} s, {} disagreements",
-            (c + 1) * chunk,
-            start.elapsed().as_secs_f64(),
-            total.disagreements.len()
-        );
+        // RMS on every tenth; a panic is a finding of its own, with its seed
+        let with_rms = u64::from((seed - first) % 10 == 0);
+        match std::panic::catch_unwind(|| run(seed, 1, with_rms)) {
+            Ok(t) => total.merge(t),
+            Err(_) => {
+                total.count("vehicle");
+                total.disagreements.push(format!("seed {seed}: panicked"));
+            }
+        }
+        if (seed - first + 1) % 100 == 0 {
+            eprintln!(
+                "{} vehicles, {:.0} s, {} disagreements",
+                seed - first + 1,
+                start.elapsed().as_secs_f64(),
+                total.disagreements.len()
+            );
+        }
     }
     println!("{}", report(&total));
     assert!(total.disagreements.is_empty());
