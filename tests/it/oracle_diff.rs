@@ -650,7 +650,7 @@ fn oracle_soak() {
             break;
         }
         // RMS on every tenth; a panic is a finding of its own, with its seed
-        let with_rms = u64::from((seed - first) % 10 == 0);
+        let with_rms = u64::from((seed - first).is_multiple_of(10));
         match std::panic::catch_unwind(|| run(seed, 1, with_rms)) {
             Ok(t) => total.merge(t),
             Err(_) => {
@@ -658,7 +658,7 @@ fn oracle_soak() {
                 total.disagreements.push(format!("seed {seed}: panicked"));
             }
         }
-        if (seed - first + 1) % 100 == 0 {
+        if (seed - first + 1).is_multiple_of(100) {
             eprintln!(
                 "{} vehicles, {:.0} s, {} disagreements",
                 seed - first + 1,
