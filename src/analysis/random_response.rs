@@ -376,7 +376,9 @@ pub fn velocity_input(sys: &StateSpace) -> Result<(StateSpace, Mat<f64>)> {
 /// A static gain below this fraction of the terms it is made of is an exact zero: the model's
 /// matrices carry the rounding of their assembly, 64 ε times the stiffness ratio of the terms
 /// (a 1e12 N/m spring's rounding leaves 1e-8 of them in a travel that no static offset
-/// reaches), and never less than 1e-9 of them.
+/// reaches), and never less than 1e-9 of them. Only for a system without its second-order
+/// form (built from matrices): a model's vehicle is judged by its direct solve's rounding floor
+/// ([`static_gain`]), which is sharper where the stiff elements do not carry the load.
 fn static_zero(stiffness_ratio: f64) -> f64 {
     (64.0 * f64::EPSILON * stiffness_ratio).max(1e-9)
 }
