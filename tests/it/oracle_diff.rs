@@ -358,6 +358,15 @@ fn check_rms(v: &Vehicle, model: &Model, r: &Reference, t: &mut Tally) {
         let t_ridelab = std::time::Instant::now();
         let got = match rms(model, &sys, &exc, Method::Auto, 1e-8) {
             Ok(g) => g,
+            // a vehicle whose only inputs are actuators has no road to be driven by
+            Err(e)
+                if r.n_road() == 0
+                    && e.to_string()
+                        .contains("needs at least one road displacement input") =>
+            {
+                t.count("rms refused: no road input");
+                continue;
+            }
             Err(e) => {
                 t.disagree(v, format!("rms ({label}) failed: {e}"));
                 continue;
