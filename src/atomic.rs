@@ -104,6 +104,7 @@ impl StreamFile {
         }
         let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
         let f = std::fs::File::create(&tmp).map_err(|e| Error::io(&target, e))?;
+        unfinished::add(&tmp);
         Ok(StreamFile {
             out: std::io::BufWriter::with_capacity(1 << 16, f),
             rename: Some((tmp, target)),
@@ -127,13 +128,62 @@ impl StreamFile {
     pub fn commit(mut self) -> Result<()> {
         self.flush_to_disk()?;
         if let Some((tmp, target)) = self.rename.take() {
-            std::fs::rename(&tmp, &target).map_err(|e| {
+            let renamed = std::fs::rename(&tmp, &target);
+            unfinished::remove(&tmp);
+            renamed.map_err(|e| {
                 let _ = std::fs::remove_file(&tmp);
                 Error::io(&target, e)
             })?;
         }
         Ok(())
     }
+}
+
+/// The temporary files of the [`StreamFile`]s not yet committed or dropped, kept so that a run
+/// ending where no destructor runs (the allocator refused memory) can still remove them.
+mod unfinished {
+    use std::path::Path;
+
+    #[cfg(unix)]
+    static OPEN: std::sync::Mutex<Vec<std::ffi::CString>> = std::sync::Mutex::new(Vec::new());
+
+    #[cfg(unix)]
+    fn c_path(p: &Path) -> Option<std::ffi::CString> {
+        use std::os::unix::ffi::OsStrExt;
+        std::ffi::CString::new(p.as_os_str().as_bytes()).ok()
+    }
+
+    pub(super) fn add(_tmp: &Path) {
+        #[cfg(unix)]
+        if let (Some(c), Ok(mut open)) = (c_path(_tmp), OPEN.lock()) {
+            open.push(c);
+        }
+    }
+
+    pub(super) fn remove(_tmp: &Path) {
+        #[cfg(unix)]
+        if let (Some(c), Ok(mut open)) = (c_path(_tmp), OPEN.lock()) {
+            open.retain(|o| *o != c);
+        }
+    }
+
+    /// See [`super::remove_unfinished`].
+    pub(super) fn remove_all() {
+        #[cfg(target_os = "linux")]
+        if let Ok(open) = OPEN.try_lock() {
+            for c in open.iter() {
+                // SAFETY: a NUL-terminated path; unlink allocates nothing
+                unsafe { libc::unlink(c.as_ptr()) };
+            }
+        }
+    }
+}
+
+/// Removes the temporary file of every output still being written, without allocating: the
+/// last act of a process that cannot go on (its allocator refused memory). A no-op while
+/// another thread is registering a file, and outside Linux.
+pub fn remove_unfinished() {
+    unfinished::remove_all();
 }
 
 impl Write for StreamFile {
@@ -154,6 +204,7 @@ impl Drop for StreamFile {
     fn drop(&mut self) {
         if let Some((tmp, _)) = &self.rename {
             let _ = std::fs::remove_file(tmp);
+            unfinished::remove(tmp);
         }
     }
 }

@@ -24,7 +24,9 @@ pub const MAX_TOTAL_SAMPLES: f64 = 1e9;
 /// what this process's cgroup (v2 `memory.max`, v1 `memory.limit_in_bytes`, in every ancestor)
 /// leaves, what `ulimit -v` / `ulimit -d` (RLIMIT_AS, RLIMIT_DATA) leave, and
 /// [`DEFAULT_MEMORY_LIMIT_BYTES`]; the explicit setting ([`MEMORY_LIMIT_ENV`]) lowers it
-/// further or, where nothing can be read, sets it. A Slurm job, a container or a limited shell
+/// further or, where nothing can be read, sets it. The explicit setting is for the whole run:
+/// what the process has grown by since its first check counts against it, so buffers that
+/// are checked one by one (a road table, then the response) add up. A Slurm job, a container or a limited shell
 /// is refused with exit 2 instead of being killed half way.
 pub fn memory_limit_bytes() -> f64 {
     let explicit = std::env::var(MEMORY_LIMIT_ENV)
@@ -42,10 +44,34 @@ pub fn memory_limit_bytes() -> f64 {
     .fold(f64::INFINITY, f64::min);
     let derived = (0.75 * measured).min(DEFAULT_MEMORY_LIMIT_BYTES);
     match explicit {
-        // the explicit setting may pass the default cap, never what the process can get
-        Some(e) => e.min(0.75 * measured),
+        // The explicit setting may pass the default cap, never what the process can get. It is
+        // a budget for the whole run, so what the process has grown by since its first check
+        // (the buffers earlier checks let through, now filled) is spent; the measured limits
+        // see that growth by themselves.
+        Some(e) => (e - grown_since_first_check_bytes())
+            .max(0.0)
+            .min(0.75 * measured),
         None => derived,
     }
+}
+
+/// How much this process's resident memory has grown since the first call (0 the first time,
+/// and where it cannot be read).
+fn grown_since_first_check_bytes() -> f64 {
+    static FIRST: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
+    let now = resident_bytes();
+    (now - *FIRST.get_or_init(|| now)).max(0.0)
+}
+
+/// This process's resident memory (VmRSS, Linux); 0 elsewhere.
+fn resident_bytes() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            let line = s.lines().find(|l| l.starts_with("VmRSS:"))?.to_owned();
+            line.split_whitespace().nth(1)?.parse::<f64>().ok()
+        })
+        .map_or(0.0, |kib| kib * 1024.0)
 }
 
 /// `MemAvailable` from /proc/meminfo (Linux); `None` elsewhere.

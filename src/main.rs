@@ -10,7 +10,7 @@ use clap::Parser;
 /// A sweep realises thousands of small models a second; glibc's malloc took about a third of
 /// that time and serialised the two threads (1 000 designs: 100 ms → 60 ms on 2 cores).
 #[global_allocator]
-static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+static ALLOCATOR: cli::alloc::Refusing = cli::alloc::Refusing;
 
 fn main() -> ExitCode {
     // Parallelism lives in ridelab's own loops (frequency chunks, sweep designs); faer's threads
@@ -36,7 +36,37 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    match cli::run(args) {
+    // A panic is a defect, but it must not hang or print a backtrace at the user: the hook
+    // says what and where in one line (capturing a backtrace allocates, and a process out of
+    // memory can deadlock in it), the unwinding drops every temporary file, and the exit
+    // code is 1.
+    std::panic::set_hook(Box::new(|info| {
+        let what = info
+            .payload()
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| info.payload().downcast_ref::<String>().cloned())
+            .unwrap_or_default();
+        let at = info
+            .location()
+            .map(|l| format!(" at {}:{}", l.file(), l.line()))
+            .unwrap_or_default();
+        let cause = if what.contains("AllocError") {
+            "out of memory: a buffer could not be allocated (make the request smaller, or give \
+             the run more memory); "
+        } else {
+            ""
+        };
+        eprintln!(
+            "ridelab: internal error: {cause}{}{at} (please report it)",
+            ridelab::error::printable(&one_line(&what))
+        );
+    }));
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| cli::run(args)));
+    let Ok(outcome) = outcome else {
+        return ExitCode::from(1);
+    };
+    match outcome {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             let hint = match &e {

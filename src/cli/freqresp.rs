@@ -89,17 +89,24 @@ pub fn run(a: Args) -> Result<()> {
             }
             head.push('\n');
             out.put(&head)?;
+            // Rows leave in pieces of about TEXT_PIECE bytes: the text held is one piece and
+            // one row, whatever the block (the library sizes blocks on that promise).
+            const TEXT_PIECE: usize = 1 << 20;
             let mut text = String::new();
             freqresp_blocks(&sys, grid.freq_hz(), path, |freq, values| {
-                text.clear();
                 for (f, row) in freq.iter().zip(values.chunks(ny * nu)) {
                     let _ = write!(text, "{f}");
                     for z in row {
                         let _ = write!(text, ",{},{}", z.re, z.im);
                     }
                     text.push('\n');
+                    if text.len() >= TEXT_PIECE {
+                        out.put(&text)?;
+                        text.clear();
+                    }
                 }
                 out.put(&text)?;
+                text.clear();
                 Ok(!out.closed())
             })?;
         }

@@ -18,6 +18,7 @@ macro_rules! say_raw {
     };
 }
 
+pub(crate) mod alloc;
 mod bench;
 mod bode;
 mod channels;
@@ -144,12 +145,8 @@ pub(crate) fn write_stdout(args: std::fmt::Arguments<'_>) -> Result<()> {
 /// Set once the reader of stdout has gone away.
 static STDOUT_CLOSED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
-/// Writes to `--out` atomically, or to stdout.
-fn emit(out: Option<&PathBuf>, text: &str) -> Result<()> {
-    emit_with(out, text, &[])
-}
-
-/// [`emit`] with side files (`--plot`): all files of the run are written or none.
+/// A command's whole text to `--out` (atomically) or stdout, with side files (`--plot`): all files of
+/// the run are written or none.
 fn emit_with(out: Option<&PathBuf>, text: &str, side: &[(&std::path::Path, &[u8])]) -> Result<()> {
     let mut files: Vec<(&std::path::Path, &[u8])> = side.to_vec();
     if let Some(p) = out {

@@ -129,7 +129,7 @@ pub fn run(a: Args) -> Result<()> {
                 })?;
             }
             DataFormat::Json => {
-                let mut all = Collect::new();
+                let mut all = Collect::with_capacity(time_s.len());
                 simulate_into(&model, &suspension, roads, &time_s, &a.outputs, &mut all)?;
                 write_time_json(&all.into_response(), &context, &mut put)?;
             }
@@ -137,7 +137,7 @@ pub fn run(a: Args) -> Result<()> {
         return out.finish();
     }
 
-    let mut all = Collect::new();
+    let mut all = Collect::with_capacity(time_s.len());
     simulate_into(&model, &suspension, roads, &time_s, &a.outputs, &mut all)?;
     let resp = all.into_response();
     // with a plot, the data file and the SVG are written together (all or none), so the text

@@ -450,6 +450,17 @@ pub fn run(a: Args) -> Result<()> {
             rule: format!("a sweep holds 1 to {MAX_DESIGNS} designs"),
         });
     }
+    // the points themselves are held for the whole run (a vector of the varied values each)
+    ridelab::budget::check_memory(
+        &format!("{predicted} design points"),
+        predicted as f64 * (48.0 + 8.0 * vars.len() as f64),
+        if a.samples.is_some() {
+            "--samples"
+        } else {
+            "--vary"
+        },
+        format!("{predicted} designs"),
+    )?;
     let points = match a.samples {
         Some(n) => latin_hypercube(&vars, n, a.seed)?,
         None => grid_points(&vars)?,
@@ -541,63 +552,82 @@ pub fn run(a: Args) -> Result<()> {
     // off a terminal (a scheduler's log), a line every few seconds instead of a bar
     let log = (!std::io::stderr().is_terminal() && (n > 1 || range.len() >= 200))
         .then(|| LogProgress::new(format!("sweep shard {k}/{n}"), range.len()));
-    // The rows are held until the part is written whole (its checksum covers it): sized up
-    // front from one design's columns, about 180 bytes a cell with its text.
+    // Rows stream to the output a block at a time (the part's checksum is kept as it goes),
+    // so a run holds one block of rows: the block is sized from one design's columns, about
+    // 180 bytes a cell with its text, to fit the memory limit.
     let probe = if range.is_empty() {
         Vec::new()
     } else {
         sweep.run(range.start..range.start + 1, &|| {})
     };
-    if let Some(Outcome::Done { row, .. }) = probe.first() {
-        let cells = (row.len() + sweep.keys.len() + 1) as f64;
-        ridelab::budget::check_memory(
-            &format!(
-                "{} designs x {} columns held until written",
-                range.len(),
-                cells
-            ),
-            180.0 * cells * range.len() as f64,
-            "--vary / --samples",
-            format!("{} designs", range.len()),
-        )
-        .map_err(|e| {
-            e.or_else_hint(
-                ", or split it with --emit-slurm / --shard K/N (each shard holds its own rows)",
-            )
-        })?;
-    }
-    let started = Instant::now();
-    let outcomes = sweep.run(range.clone(), &|| {
-        bar.inc(1);
-        if let Some(l) = &log {
-            l.inc();
+    let block = match probe.first() {
+        Some(Outcome::Done { row, .. }) => {
+            let cells = (row.len() + sweep.keys.len() + 1) as f64;
+            let fits = ridelab::budget::memory_limit_bytes() / (180.0 * cells);
+            if fits < 1.0 {
+                ridelab::budget::check_memory(
+                    &format!("one design's {cells} columns"),
+                    180.0 * cells,
+                    "--metrics",
+                    cells,
+                )?;
+            }
+            (fits as usize).clamp(1, ROWS_PER_BLOCK)
         }
-    });
+        _ => ROWS_PER_BLOCK,
+    };
+    let mut sink = match &part {
+        Some((dir, m)) => RowSink::Part(sweep_parts::PartWriter::create(dir, m, k)?),
+        None => RowSink::File(ridelab::atomic::StreamFile::create(&target)?, &target),
+    };
+    let started = Instant::now();
+    let mut header_pending = k == 1 && matches!(format, Format::Csv);
+    let header_needed = header_pending;
+    let (mut invalid, mut rows) = (0, 0);
+    let mut start = range.start;
+    while start < range.end {
+        let end = range.end.min(start + block);
+        let outcomes = sweep.run(start..end, &|| {
+            bar.inc(1);
+            if let Some(l) = &log {
+                l.inc();
+            }
+        });
+        for o in &outcomes {
+            match o {
+                Outcome::Invalid {
+                    index,
+                    values,
+                    reason,
+                } => {
+                    let at = describe(&sweep.keys, values);
+                    if !a.skip_invalid {
+                        // the unfinished output is dropped: nothing is written
+                        return Err(Error::InvalidArgument {
+                            name: format!("design {index}"),
+                            value: at,
+                            rule: format!("{reason} (--skip-invalid skips such designs)"),
+                        });
+                    }
+                    invalid += 1;
+                    eprintln!("skipped design {index} ({at}): {reason}");
+                }
+                Outcome::Done { .. } => rows += 1,
+            }
+        }
+        let text = match format {
+            Format::Csv => sweep_csv(&sweep.keys, &outcomes, header_pending),
+            Format::Jsonl => sweep_jsonl(&sweep.keys, &outcomes),
+        };
+        if rows > 0 {
+            header_pending = false;
+        }
+        sink.put(text.as_bytes())?;
+        start = end;
+    }
     bar.finish_and_clear();
     let elapsed = started.elapsed().as_secs_f64();
-
-    let mut invalid = 0;
-    for o in &outcomes {
-        if let Outcome::Invalid {
-            index,
-            values,
-            reason,
-        } = o
-        {
-            let at = describe(&sweep.keys, values);
-            if !a.skip_invalid {
-                return Err(Error::InvalidArgument {
-                    name: format!("design {index}"),
-                    value: at,
-                    rule: format!("{reason} (--skip-invalid skips such designs)"),
-                });
-            }
-            invalid += 1;
-            eprintln!("skipped design {index} ({at}): {reason}");
-        }
-    }
-    let header_needed = k == 1 && matches!(format, Format::Csv);
-    if invalid > 0 && invalid == outcomes.len() && (n == 1 || header_needed) {
+    if invalid > 0 && rows == 0 && (n == 1 || header_needed) {
         // an empty file (no header either) would pass for a result
         return Err(Error::InvalidArgument {
             name: "--skip-invalid".into(),
@@ -609,17 +639,7 @@ pub fn run(a: Args) -> Result<()> {
             ),
         });
     }
-    let text = match format {
-        Format::Csv => sweep_csv(&sweep.keys, &outcomes, k == 1),
-        Format::Jsonl => sweep_jsonl(&sweep.keys, &outcomes),
-    };
-    match &part {
-        Some((dir, m)) => {
-            let rows = outcomes.len() - invalid;
-            sweep_parts::write_part(dir, m, k, text.as_bytes(), rows)?;
-        }
-        None => super::emit(Some(&target), &text)?,
-    }
+    sink.finish(rows)?;
     eprintln!(
         "sweep: {} designs (shard {k}/{n}: {}..{}), {invalid} skipped, {:.0} designs/s, wrote {}",
         range.len(),
@@ -629,6 +649,33 @@ pub fn run(a: Args) -> Result<()> {
         target.display()
     );
     Ok(())
+}
+
+/// Designs evaluated (in parallel) and written per block: enough to keep every core busy, few
+/// enough that the rows held are small beside any memory limit.
+const ROWS_PER_BLOCK: usize = 4096;
+
+/// Where a sweep's rows go: its `--out` file or a cluster part.
+enum RowSink<'a> {
+    File(ridelab::atomic::StreamFile, &'a PathBuf),
+    Part(sweep_parts::PartWriter<'a>),
+}
+
+impl RowSink<'_> {
+    fn put(&mut self, bytes: &[u8]) -> Result<()> {
+        use std::io::Write;
+        match self {
+            RowSink::File(f, path) => f.write_all(bytes).map_err(|e| Error::io(path.as_path(), e)),
+            RowSink::Part(p) => p.put(bytes),
+        }
+    }
+
+    fn finish(self, rows: usize) -> Result<()> {
+        match self {
+            RowSink::File(f, _) => f.commit(),
+            RowSink::Part(p) => p.finish(rows).map(|_| ()),
+        }
+    }
 }
 
 fn check_tasks(tasks: usize, designs: usize) -> Result<()> {

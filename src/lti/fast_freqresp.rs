@@ -461,6 +461,15 @@ pub fn freqresp_blocks<F>(
 where
     F: FnMut(&[f64], &[c64]) -> Result<bool>,
 {
+    crate::budget::check_bytes(
+        &format!(
+            "the working copies of a system of {} states, {} outputs and {} inputs",
+            sys.n_states(),
+            sys.outputs.len(),
+            sys.inputs.len()
+        ),
+        working_set_bytes(sys),
+    )?;
     let scaled = crate::lti::scaling::coordinates_for_stiff(sys).map(|s| s.apply(sys));
     let sys = scaled.as_ref().unwrap_or(sys);
     crate::lti::freqresp::refuse_poles_on_grid(sys, freq_hz)?;
@@ -473,41 +482,65 @@ where
         check_forced_path(sys, p, freq_hz)?;
     }
     let (ny, nu) = ResponsePlan::shape(sys);
-    // A block's values, and whatever the caller makes of them (CSV text is about three times
-    // their size), fit in the memory budget: a wide model gets shorter blocks, not an abort.
+    // A block's values, and what the caller makes of one frequency at a time, fit in the
+    // memory budget: a wide model gets shorter blocks, not an abort. A frequency's CSV text is
+    // up to three times its values and a growing string holds up to twice its text: six.
     let per_freq = 16 * ny * nu;
-    let fits = (crate::budget::memory_limit_bytes() / (4.0 * per_freq as f64)) as usize;
+    let fits = (crate::budget::memory_limit_bytes() / per_freq as f64 - 6.0).max(0.0) as usize;
     if fits == 0 {
         crate::budget::check_bytes(
             &format!("one frequency of {ny} outputs x {nu} inputs (with its text)"),
-            4 * per_freq,
+            7 * per_freq,
         )?;
     }
     let block_len = STREAM_BLOCK.min(fits.max(1));
-    let mut values = vec![c64::new(0.0, 0.0); block_len.min(freq_hz.len()) * ny * nu];
+    // one buffer for every block: the plan writes into it, the reference route appends to it
+    let mut values: Vec<c64> = Vec::with_capacity(block_len.min(freq_hz.len()) * ny * nu);
     let mut worst: Option<ResponseAccuracy> = None;
     for block in freq_hz.chunks(block_len) {
-        let out = &mut values[..block.len() * ny * nu];
+        values.clear();
         let accuracy = match &plan {
-            Some(p) => p.evaluate_into(sys, block, out, Threads::Auto)?,
-            None => {
-                let fr = reference
-                    .as_ref()
-                    .expect("a block without a plan has a reference route")
-                    .response(block)?;
-                out.copy_from_slice(fr.values());
-                fr.accuracy
+            Some(p) => {
+                values.resize(block.len() * ny * nu, c64::new(0.0, 0.0));
+                p.evaluate_into(sys, block, &mut values, Threads::Auto)?
             }
+            None => reference
+                .as_ref()
+                .expect("a block without a plan has a reference route")
+                .response_into(block, &mut values)?,
         };
         worst = Some(match worst {
             None => accuracy,
             Some(w) => w.worst(accuracy),
         });
-        if !emit(block, out)? {
+        if !emit(block, &values)? {
             break;
         }
     }
     worst.ok_or_else(|| Error::argument("freq_hz", "[]", "needs at least one frequency"))
+}
+
+/// What a streamed response holds whatever its grid, over the system itself: two copies of
+/// the system (the scaled coordinates, and the prepared route's own), the route's complex
+/// input and output matrices, and its per-frequency buffers (an output row per DOF and per
+/// input, twice over for the refinement). For the widest legal model (240 states, 4096
+/// outputs, 64 inputs) about 90 MB; 70 MB measured.
+fn working_set_bytes(sys: &StateSpace) -> usize {
+    let (n, ny, nu) = (sys.n_states(), sys.outputs.len(), sys.inputs.len());
+    let state_space = 8 * (n * n + n * nu + ny * n + 2 * ny * nu);
+    let (second_order, nd) = match &sys.second_order {
+        Some(f) => {
+            let nd = f.n_dofs();
+            (
+                8 * (3 * nd * nd + 2 * nd * nu + 3 * ny * nd + 2 * ny * nu),
+                nd,
+            )
+        }
+        None => (0, n),
+    };
+    let complex_io = 16 * (n * nu + ny * n);
+    let buffers = 2 * 16 * (ny * nd + 2 * ny * nu + 3 * nd * nu);
+    2 * (state_space + second_order) + complex_io + buffers
 }
 
 /// The frequency response on the automatically chosen fast path.

@@ -358,6 +358,22 @@ impl PreparedResponse {
         })
     }
 
+    /// [`PreparedResponse::response`]'s values appended to `values` (a streamed block reuses
+    /// one buffer), with its accuracy evidence.
+    pub(crate) fn response_into(
+        &self,
+        freq_hz: &[f64],
+        values: &mut Vec<c64>,
+    ) -> Result<ResponseAccuracy> {
+        let max_relative_residual = self.solve(freq_hz, true, values)?;
+        Ok(ResponseAccuracy {
+            path: self.path(),
+            max_relative_residual,
+            eigenvector_condition: None,
+            min_relative_pivot: None,
+        })
+    }
+
     /// H on `freq_hz`, row-major `[frequency][output][input]`, without the residuals (on the
     /// Hessenberg path if prepared so, else the reference's).
     pub fn values(&self, freq_hz: &[f64]) -> Result<Vec<c64>> {

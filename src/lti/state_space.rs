@@ -221,6 +221,21 @@ impl StateSpace {
         sys.validate()?;
         let n = sys.n_dofs();
         let p = sys.n_inputs();
+        // A wide model's realisation (A, B, C, D and E, the second-order form beside them,
+        // and the products on the way) is sized first, so a limited run is refused, not
+        // aborted; the small ones a sweep realises by the thousand skip the reading.
+        let ny = sys.outputs.len();
+        let bytes = 8
+            * (3 * (4 * n * n + 2 * n * p + 2 * ny * n + 2 * ny * p)
+                + 3 * n * n
+                + 3 * ny * n
+                + 2 * ny * p);
+        if bytes > 1 << 24 {
+            crate::budget::check_bytes(
+                &format!("the state space of {n} DOFs, {ny} outputs and {p} inputs"),
+                bytes,
+            )?;
+        }
         let m = &sys.mass;
         // One factorisation of M serves all four solves.
         let lu = m.partial_piv_lu();

@@ -156,6 +156,15 @@ impl Model {
                 ),
             });
         }
+        // The read buffer (its size, or the bound where the size is unknown) is the run's
+        // first request: an explicit memory budget counts from here, so the model's parsing
+        // and assembly are spent from it too.
+        let buffer = if meta.is_file() {
+            meta.len()
+        } else {
+            MAX_MODEL_FILE_BYTES + 1
+        };
+        crate::budget::check_bytes(&format!("reading the model file {label}"), buffer as usize)?;
         // The metadata size is 0 for /dev/zero, a pipe or /dev/stdin: the read itself is
         // bounded, one byte past the limit, so an endless source is refused, not swallowed.
         let bytes = if meta.is_file() {

@@ -3,12 +3,13 @@
 //! (row count, byte count, checksum), and the checks that decide whether a part can be merged
 //! or must be run again. Running shards and writing scheduler scripts is the CLI's business.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
 use crate::analysis::sweep::shard_range;
-use crate::atomic;
+use crate::atomic::{self, StreamFile};
 use crate::error::{Error, Result};
 
 /// The manifest's file name inside a sweep directory.
@@ -173,29 +174,75 @@ pub fn write_part(
     bytes: &[u8],
     rows: usize,
 ) -> Result<PathBuf> {
-    let range = shard_range(manifest.designs, k, manifest.tasks)?;
-    let part = dir.join(manifest.part_name(k));
-    let _ = std::fs::remove_file(sidecar_path(&part)); // the old sidecar never vouches for new bytes
-    atomic::write(&part, bytes)?;
-    if let Ok(spec) = std::env::var("RIDELAB_TEST_KILL_AFTER_PART") {
-        // test hook: die between the part and its sidecar, as a preempted task would
-        if spec == k.to_string() {
-            std::process::abort();
-        }
+    let mut part = PartWriter::create(dir, manifest, k)?;
+    part.put(bytes)?;
+    part.finish(rows)
+}
+
+/// Shard `k`'s part written as its rows are computed: the bytes stream to a temporary file
+/// beside the part while their length and hash are kept, and [`PartWriter::finish`] puts the
+/// part in place and then writes the sidecar that vouches for it. Dropped unfinished (an error
+/// on the way), the temporary file goes and the directory is as it was.
+pub struct PartWriter<'m> {
+    file: StreamFile,
+    part: PathBuf,
+    manifest: &'m Manifest,
+    k: usize,
+    bytes: u64,
+    hash: u64,
+}
+
+impl<'m> PartWriter<'m> {
+    /// Starts shard `k`'s part in `dir`.
+    pub fn create(dir: &Path, manifest: &'m Manifest, k: usize) -> Result<PartWriter<'m>> {
+        shard_range(manifest.designs, k, manifest.tasks)?;
+        let part = dir.join(manifest.part_name(k));
+        Ok(PartWriter {
+            file: StreamFile::create(&part)?,
+            part,
+            manifest,
+            k,
+            bytes: 0,
+            hash: FNV1A64_START,
+        })
     }
-    let record = PartRecord {
-        sweep_id: manifest.sweep_id.clone(),
-        ridelab_version: manifest.ridelab_version.clone(),
-        shard: k,
-        of: manifest.tasks,
-        designs: [range.start, range.end],
-        rows,
-        bytes: bytes.len() as u64,
-        fnv1a64: format!("{:016x}", fnv1a64(bytes)),
-    };
-    let text = serde_json::to_string_pretty(&record).expect("a record serialises") + "\n";
-    atomic::write(&sidecar_path(&part), text.as_bytes())?;
-    Ok(part)
+
+    /// Appends `bytes` to the part.
+    pub fn put(&mut self, bytes: &[u8]) -> Result<()> {
+        self.file
+            .write_all(bytes)
+            .map_err(|e| Error::io(&self.part, e))?;
+        self.bytes += bytes.len() as u64;
+        self.hash = fnv1a64_extend(self.hash, bytes);
+        Ok(())
+    }
+
+    /// Puts the part in place, then its sidecar (`rows` data rows); returns the part's path.
+    pub fn finish(self, rows: usize) -> Result<PathBuf> {
+        let range = shard_range(self.manifest.designs, self.k, self.manifest.tasks)?;
+        // the old sidecar never vouches for new bytes
+        let _ = std::fs::remove_file(sidecar_path(&self.part));
+        self.file.commit()?;
+        if let Ok(spec) = std::env::var("RIDELAB_TEST_KILL_AFTER_PART") {
+            // test hook: die between the part and its sidecar, as a preempted task would
+            if spec == self.k.to_string() {
+                std::process::abort();
+            }
+        }
+        let record = PartRecord {
+            sweep_id: self.manifest.sweep_id.clone(),
+            ridelab_version: self.manifest.ridelab_version.clone(),
+            shard: self.k,
+            of: self.manifest.tasks,
+            designs: [range.start, range.end],
+            rows,
+            bytes: self.bytes,
+            fnv1a64: format!("{:016x}", self.hash),
+        };
+        let text = serde_json::to_string_pretty(&record).expect("a record serialises") + "\n";
+        atomic::write(&sidecar_path(&self.part), text.as_bytes())?;
+        Ok(self.part)
+    }
 }
 
 /// Why a part cannot be merged.
@@ -341,7 +388,15 @@ pub fn merge(
 
 /// FNV-1a, 64 bit: a checksum against truncation and edits (not against an adversary).
 pub fn fnv1a64(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+    fnv1a64_extend(FNV1A64_START, bytes)
+}
+
+/// FNV-1a 64's offset basis: the hash of no bytes.
+const FNV1A64_START: u64 = 0xcbf2_9ce4_8422_2325;
+
+/// The FNV-1a 64 hash of the bytes hashed to `h` followed by `bytes`.
+fn fnv1a64_extend(h: u64, bytes: &[u8]) -> u64 {
+    bytes.iter().fold(h, |h, &b| {
         (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
     })
 }

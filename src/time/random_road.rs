@@ -203,7 +203,10 @@ impl RandomProfile {
                 "an FFT road profile of {:.1} km ({nodes} nodes)",
                 nodes as f64 * FFT_NODE_SPACING_M / 1e3
             ),
-            64.0 * nodes as f64,
+            // at the peak, per node: the two half spectra (16 B), value and slope (16 B), the
+            // Hermite table (32 B), the FFT's twiddles and scratch (about 16 B), and slack
+            // for the allocator: 82 B measured at 2^20 nodes
+            96.0 * nodes as f64,
             "--duration-s (or the road's speed_m_s)",
             format!("{nodes} nodes"),
         )?;

@@ -60,12 +60,23 @@ pub trait TimeSink {
 #[derive(Debug, Default)]
 pub struct Collect {
     response: Option<TimeResponse>,
+    /// Samples to make room for up front: grown by doubling, a held response would pass
+    /// through twice its size on the way.
+    samples: usize,
 }
 
 impl Collect {
     /// An empty collector.
     pub fn new() -> Self {
         Collect::default()
+    }
+
+    /// An empty collector with room for `samples` samples of every channel.
+    pub fn with_capacity(samples: usize) -> Self {
+        Collect {
+            response: None,
+            samples,
+        }
     }
 
     /// The response (empty if the run never started).
@@ -94,9 +105,11 @@ impl TimeSink for Collect {
 
     fn start(&mut self, channels: &[Channel], method: &str) -> Result<()> {
         self.response = Some(TimeResponse {
-            time_s: vec![],
+            time_s: Vec::with_capacity(self.samples),
             channels: channels.to_vec(),
-            values: vec![vec![]; channels.len()],
+            values: (0..channels.len())
+                .map(|_| Vec::with_capacity(self.samples))
+                .collect(),
             method: method.to_string(),
             stats: SolverStats::default(),
         });

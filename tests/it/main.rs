@@ -17,6 +17,7 @@ mod freqresp_identities;
 mod fuzz_corpus;
 mod golden;
 mod hard_models;
+mod memory_budget;
 mod model_file;
 mod modes;
 mod multibody;
