@@ -280,9 +280,7 @@ pub fn write_report_dir(
     let tmp = parent.join(format!(".{name}.tmp-{pid}"));
     let _ = std::fs::remove_dir_all(&tmp);
     std::fs::create_dir(&tmp).map_err(io(&tmp))?;
-    let delay = std::env::var("RIDELAB_TEST_WRITE_DELAY_MS")
-        .ok()
-        .and_then(|v| v.parse::<u64>().ok());
+    let delay = crate::settings::get().test_write_delay_ms;
     let pause = || {
         if let Some(ms) = delay {
             std::thread::sleep(std::time::Duration::from_millis(ms)); // test hook: widen the window
@@ -310,7 +308,7 @@ pub fn write_report_dir(
         return finish();
     }
     // test hook: the two-rename swap of systems without an exchange
-    let may_exchange = std::env::var_os("RIDELAB_TEST_NO_EXCHANGE").is_none();
+    let may_exchange = !crate::settings::get().test_no_exchange;
     if may_exchange && exchange(&tmp, dir).map_err(io(dir))? {
         // `tmp` now holds the previous report (the run marker names this pid, which is how an
         // interrupted run's leftover is told apart from a half-written new one)

@@ -5,8 +5,9 @@
 
 use crate::error::{Error, Result};
 
-/// Environment variable that sets the memory limit in MiB (default: 3/4 of the memory
-/// available, at most [`DEFAULT_MEMORY_LIMIT_BYTES`]).
+/// The environment variable in which the `ridelab` binary takes an explicit memory budget, MiB
+/// (the library is given it as [`crate::settings::Settings::memory_limit_bytes`]; messages name
+/// it, since that is where a user of the command line sets it).
 pub const MEMORY_LIMIT_ENV: &str = "RIDELAB_MEMORY_LIMIT_MB";
 
 /// The limit when the machine's available memory cannot be read, and the cap otherwise.
@@ -23,17 +24,14 @@ pub const MAX_TOTAL_SAMPLES: f64 = 1e9;
 /// The memory a request may use, bytes: 3/4 of the least of what the machine has available,
 /// what this process's cgroup (v2 `memory.max`, v1 `memory.limit_in_bytes`, in every ancestor)
 /// leaves, what `ulimit -v` / `ulimit -d` (RLIMIT_AS, RLIMIT_DATA) leave, and
-/// [`DEFAULT_MEMORY_LIMIT_BYTES`]; the explicit setting ([`MEMORY_LIMIT_ENV`]) lowers it
+/// [`DEFAULT_MEMORY_LIMIT_BYTES`]; the explicit setting
+/// ([`crate::settings::Settings::memory_limit_bytes`], [`MEMORY_LIMIT_ENV`] to the binary) lowers it
 /// further or, where nothing can be read, sets it. The explicit setting is for the whole run:
 /// what the process has grown by since its first check counts against it, so buffers that
 /// are checked one by one (a road table, then the response) add up. A Slurm job, a container or a limited shell
 /// is refused with exit 2 instead of being killed half way.
 pub fn memory_limit_bytes() -> f64 {
-    let explicit = std::env::var(MEMORY_LIMIT_ENV)
-        .ok()
-        .and_then(|v| v.trim().parse::<f64>().ok())
-        .filter(|v| v.is_finite() && *v > 0.0)
-        .map(|mb| mb * (1u64 << 20) as f64);
+    let explicit = crate::settings::get().memory_limit_bytes;
     let measured = [
         available_memory_bytes(),
         cgroup_headroom_bytes(),

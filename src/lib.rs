@@ -17,6 +17,7 @@ pub mod model;
 pub mod plot;
 pub mod report;
 pub mod second_order;
+pub mod settings;
 pub mod studies;
 pub mod time;
 

@@ -86,6 +86,7 @@ enum Command {
 }
 
 pub fn run(cli: Cli) -> Result<()> {
+    ridelab::settings::set(settings_from_env()?);
     match cli.command {
         Command::Report(a) => report::run(a),
         Command::Freqresp(a) => freqresp::run(a),
@@ -140,6 +141,36 @@ pub(crate) fn write_stdout(args: std::fmt::Arguments<'_>) -> Result<()> {
         Err(e) => Err(ridelab::Error::io("<stdout>", e)),
         Ok(()) => Ok(()),
     }
+}
+
+/// The library's settings from this process's environment: the only place ridelab reads it.
+/// An explicit memory budget that is not a positive number of MiB is refused (it would
+/// otherwise be ignored without a word).
+fn settings_from_env() -> Result<ridelab::settings::Settings> {
+    use ridelab::settings::Settings;
+    let var = |k: &str| std::env::var(k).ok();
+    let memory_limit_bytes = match var(ridelab::budget::MEMORY_LIMIT_ENV) {
+        None => None,
+        Some(v) => match v.trim().parse::<f64>() {
+            Ok(mb) if mb.is_finite() && mb > 0.0 && mb <= 1e12 => Some(mb * (1u64 << 20) as f64),
+            _ => {
+                return Err(ridelab::Error::argument(
+                    ridelab::budget::MEMORY_LIMIT_ENV,
+                    ridelab::error::printable(&v),
+                    "must be a positive number of MiB (the run's memory budget)",
+                ))
+            }
+        },
+    };
+    Ok(Settings {
+        memory_limit_bytes,
+        read_timeout_s: var("RIDELAB_READ_TIMEOUT_S")
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(Settings::DEFAULT.read_timeout_s),
+        test_kill_after_part: var("RIDELAB_TEST_KILL_AFTER_PART").and_then(|v| v.parse().ok()),
+        test_write_delay_ms: var("RIDELAB_TEST_WRITE_DELAY_MS").and_then(|v| v.parse().ok()),
+        test_no_exchange: var("RIDELAB_TEST_NO_EXCHANGE").is_some(),
+    })
 }
 
 /// Set once the reader of stdout has gone away.

@@ -7,19 +7,12 @@ use std::time::{Duration, Instant};
 
 use crate::error::{Error, Result};
 
-/// How long a stream may take to deliver a model file (test hook: `RIDELAB_READ_TIMEOUT_S`).
-pub const READ_TIMEOUT_S: f64 = 60.0;
-
 fn timeout() -> Duration {
-    let s = std::env::var("RIDELAB_READ_TIMEOUT_S")
-        .ok()
-        .and_then(|v| v.parse::<f64>().ok())
-        .filter(|v| v.is_finite() && *v > 0.0)
-        .unwrap_or(READ_TIMEOUT_S);
-    Duration::from_secs_f64(s)
+    Duration::from_secs_f64(crate::settings::get().read_timeout_s)
 }
 
-/// At most `limit` bytes of `path`, refused if it has not ended within [`READ_TIMEOUT_S`].
+/// At most `limit` bytes of `path`, refused if it has not ended within
+/// [`crate::settings::Settings::read_timeout_s`].
 #[cfg(target_os = "linux")]
 pub fn read_stream(path: &Path, limit: u64) -> Result<Vec<u8>> {
     use std::io::Read;

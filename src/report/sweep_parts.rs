@@ -223,11 +223,9 @@ impl<'m> PartWriter<'m> {
         // the old sidecar never vouches for new bytes
         let _ = std::fs::remove_file(sidecar_path(&self.part));
         self.file.commit()?;
-        if let Ok(spec) = std::env::var("RIDELAB_TEST_KILL_AFTER_PART") {
+        if crate::settings::get().test_kill_after_part == Some(self.k) {
             // test hook: die between the part and its sidecar, as a preempted task would
-            if spec == self.k.to_string() {
-                std::process::abort();
-            }
+            std::process::abort();
         }
         let record = PartRecord {
             sweep_id: self.manifest.sweep_id.clone(),

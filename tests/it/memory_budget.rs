@@ -410,3 +410,23 @@ fn the_widest_legal_model_streams_or_is_refused_never_killed() {
     assert!(err.contains("--format csv"), "{err}");
     assert!(!json.exists());
 }
+
+/// An explicit budget that is not a positive number of MiB is refused, naming the variable,
+/// rather than ignored (the run would go on under the machine's limit without a word).
+#[test]
+fn a_memory_budget_that_is_not_a_number_is_refused() {
+    for bad in ["abc", "0", "-5", "nan", "1e400"] {
+        let out = Command::new(bin())
+            .args(["modes"])
+            .env("RIDELAB_MEMORY_LIMIT_MB", bad)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{bad}: {err}");
+        assert!(
+            err.contains("RIDELAB_MEMORY_LIMIT_MB") && err.contains("positive number of MiB"),
+            "{bad}: {err}"
+        );
+        assert!(out.stdout.is_empty());
+    }
+}
