@@ -3,9 +3,8 @@
 use ridelab::{freqresp, FrequencyGrid, HalfCarDesign, Input, Model, Output, Vehicle};
 
 fn main() -> Result<(), ridelab::Error> {
-    // The repository's copy of Table 1, found from any working directory.
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/zhang2016_table1.json");
-    let model = Model::from_file(&path)?;
+    // The built-in Table 1 (data/zhang2016_table1.json); your own car: Model::from_file(path)?
+    let model = Model::zhang2016();
     let Vehicle::HalfCar(car) = &model.vehicle else {
         unreachable!()
     };

@@ -31,5 +31,5 @@ pub use model::{FullCar, HalfCar, HalfCarDesign, Model, Multibody, QuarterCar, V
 
 /// The README's Rust examples, run by `cargo test` as doc-tests.
 #[cfg(doctest)]
-#[doc = include_str!("../README.md")]
+#[doc = include_str!("../../../README.md")]
 pub struct ReadmeDoctests;

@@ -54,7 +54,7 @@ pub const STUDY_SPEED_M_S: f64 = 20.0;
 /// The model the study varies: `data/ali2023_quarter_car.json`.
 pub fn ali2023_model() -> Result<Model> {
     Model::from_json_str(
-        include_str!("../../data/ali2023_quarter_car.json"),
+        include_str!("../../../../data/ali2023_quarter_car.json"),
         "data/ali2023_quarter_car.json",
     )
 }

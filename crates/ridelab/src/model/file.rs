@@ -135,7 +135,7 @@ impl Model {
     ///
     /// ```
     /// use ridelab::Model;
-    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/data/zhang2016_table1.json");
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/zhang2016_table1.json");
     /// let m = Model::from_file(path.as_ref())?;
     /// assert_eq!(m.design_names(), ["coupled", "dual_damper", "ideal_decoupled"]);
     /// let bad = r#"{"quarter_car": {"sprung_mass_kg": -1, "unsprung_mass_kg": 40,

@@ -44,7 +44,7 @@ pub fn half_car_system() -> Result<StateSpace> {
 /// The Ali 2023 quarter car (road → all outputs).
 pub fn quarter_car_system() -> Result<StateSpace> {
     let model = Model::from_json_str(
-        include_str!("../../data/ali2023_quarter_car.json"),
+        include_str!("../../../../data/ali2023_quarter_car.json"),
         "data/ali2023_quarter_car.json",
     )?;
     model.state_space(None)

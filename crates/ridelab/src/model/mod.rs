@@ -23,7 +23,7 @@ use crate::channel::Label;
 use crate::error::Result;
 
 /// The built-in default: Zhang et al. 2016, Table 1 (the same text as `data/zhang2016_table1.json`).
-pub const ZHANG2016_JSON: &str = include_str!("../../data/zhang2016_table1.json");
+pub const ZHANG2016_JSON: &str = include_str!("../../../../data/zhang2016_table1.json");
 
 /// A physical coordinate in which mode shapes are reported: an output name of the state space
 /// (a displacement), the inertia that weighs its kinetic energy (kg, or kg m² for pitch), and
@@ -69,9 +69,9 @@ pub struct Model {
 }
 
 /// Seed 003's half car (`data/thuan_half_car.json`) and seed 002's rig (`data/patil2012_lab_rig.json`).
-pub const THUAN_JSON: &str = include_str!("../../data/thuan_half_car.json");
+pub const THUAN_JSON: &str = include_str!("../../../../data/thuan_half_car.json");
 /// Seed 002's rig as JSON text.
-pub const PATIL2012_JSON: &str = include_str!("../../data/patil2012_lab_rig.json");
+pub const PATIL2012_JSON: &str = include_str!("../../../../data/patil2012_lab_rig.json");
 
 impl Model {
     /// Seed 003's passive half car (Thuan, Tables 1–3).
