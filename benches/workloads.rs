@@ -3,11 +3,11 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use ridelab::lti::{freqresp, FrequencyGrid};
-use ridelab::report::render_coupling_report;
-use ridelab::studies::workloads::{
+use ridelab::Model;
+use ridelab_studies::render_coupling_report;
+use ridelab_studies::workloads::{
     half_car_sweep, half_car_system, quarter_car_system, random800_system, ResponseWorkload,
 };
-use ridelab::Model;
 
 /// The allocator the `ridelab` binary uses, so both time the same thing.
 #[global_allocator]
@@ -49,7 +49,7 @@ fn sweeps_and_reports(c: &mut Criterion) {
 }
 
 fn time_responses(c: &mut Criterion) {
-    use ridelab::studies::workloads::{simulate_workload, SimulateRoute};
+    use ridelab_studies::workloads::{simulate_workload, SimulateRoute};
     let mut g = c.benchmark_group("simulate");
     g.sample_size(10);
     // The integrated route is the baseline: same car, same road, adaptive Dormand–Prince.

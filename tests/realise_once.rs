@@ -2,8 +2,8 @@
 //! process-wide, so no other test may run beside it).
 
 use ridelab::lti::realisations;
-use ridelab::report::render_coupling_report;
 use ridelab::Model;
+use ridelab_studies::render_coupling_report;
 
 #[test]
 fn the_half_car_report_realises_each_system_once() {

@@ -9,13 +9,13 @@ use std::time::Instant;
 use serde::Serialize;
 use serde_json::json;
 
-use ridelab::report::render_coupling_report;
-use ridelab::studies::workloads::{
+use ridelab::{Error, Model, Result};
+use ridelab_studies::render_coupling_report;
+use ridelab_studies::workloads::{
     half_car_sweep, half_car_system, iso60_export, iso60_workload, linear_grid,
     mr_equivalent_workload, quarter_car_system, random800_system, simulate_workload, system_json,
     time_sweep, ResponseWorkload, SimulateRoute,
 };
-use ridelab::{Error, Model, Result};
 
 use super::TableFormat;
 

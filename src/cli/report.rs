@@ -2,9 +2,9 @@
 
 use std::path::PathBuf;
 
-use ridelab::report::time_domain::CONTROLLED_REPORT_DIR;
-use ridelab::report::{render_coupling_report, DEFAULT_REPORT_DIR};
 use ridelab::Result;
+use ridelab_studies::time_domain::CONTROLLED_REPORT_DIR;
+use ridelab_studies::{render_coupling_report, DEFAULT_REPORT_DIR};
 
 /// Shown at the end of `ridelab report --help` (each is run by the tests).
 pub const EXAMPLES: &str = "Examples:\n  ridelab report\n  ridelab report --model data/thuan_half_car.json --out reports/thuan\n  ridelab report --model data/full_car_seat.json";
@@ -85,12 +85,12 @@ pub fn run(a: Args) -> Result<()> {
     let builtin = a.model.path.is_none();
     let (coupling, controlled) = rayon::join(
         || render_coupling_report(&model),
-        || builtin.then(ridelab::report::render_controlled_report),
+        || builtin.then(ridelab_studies::render_controlled_report),
     );
     let (comparison, files) = coupling?;
     let controlled = controlled.transpose()?;
     let names = ridelab::report::write_rendered(&out, &files, &model.name, a.force)?;
-    let written = ridelab::report::WrittenReport {
+    let written = ridelab_studies::WrittenReport {
         dir: out.clone(),
         files: names,
         comparison,
@@ -124,7 +124,7 @@ pub fn run(a: Args) -> Result<()> {
         let files = ridelab::report::write_rendered(
             &controlled_out,
             &controlled,
-            ridelab::report::CONTROLLED_REPORT_OF,
+            ridelab_studies::CONTROLLED_REPORT_OF,
             a.force,
         )?;
         say!(

@@ -2,8 +2,8 @@
 
 use std::path::PathBuf;
 
-use ridelab::report::study::{write_ali2023_study, DEFAULT_STUDY_DIR};
 use ridelab::Result;
+use ridelab_studies::ali2023::{write_ali2023_study, DEFAULT_STUDY_DIR};
 
 /// Shown at the end of `ridelab study --help` (each is run by the tests).
 pub const EXAMPLES: &str = "Examples:\n  ridelab study --out study";

@@ -4,8 +4,8 @@
 
 use std::collections::BTreeMap;
 
-use ridelab::report::render_coupling_report;
 use ridelab::Model;
+use ridelab_studies::render_coupling_report;
 use serde_json::Value;
 
 /// `id -> verdict` of one paper's ledger in a claims.json document.
@@ -99,7 +99,7 @@ fn every_zhang_verdict_is_pinned() {
 /// Patil and Joshi (2012): every verdict pinned, from the controlled-suspension report.
 #[test]
 fn every_thuan_and_patil_verdict_is_pinned() {
-    let files = ridelab::report::time_domain::render_controlled_report(
+    let files = ridelab_studies::time_domain::render_controlled_report(
         &Model::thuan(),
         &Model::patil2012(),
     )
@@ -142,8 +142,8 @@ fn every_thuan_and_patil_verdict_is_pinned() {
 /// Ali, Faraj and Mohammed (2023): every verdict pinned, from the 27-design study.
 #[test]
 fn every_ali_verdict_is_pinned() {
-    let model = ridelab::report::study::ali2023_model().unwrap();
-    let files = ridelab::report::study::render_ali2023_study(&model).unwrap();
+    let model = ridelab_studies::ali2023::ali2023_model().unwrap();
+    let files = ridelab_studies::ali2023::render_ali2023_study(&model).unwrap();
     let doc: Value = files
         .iter()
         .find(|(n, _)| n == "claims.json")

@@ -8,8 +8,8 @@
 use crate::common;
 
 use common::*;
-use ridelab::report::render_coupling_report;
 use ridelab::Model;
+use ridelab_studies::render_coupling_report;
 use serde_json::{json, Value};
 
 fn comparison() -> ridelab::analysis::DesignComparison {

@@ -6,8 +6,8 @@
 use crate::common;
 
 use common::*;
-use ridelab::report::render_coupling_report;
 use ridelab::Model;
+use ridelab_studies::render_coupling_report;
 
 #[test]
 fn committed_report_is_current() {
@@ -21,7 +21,7 @@ fn committed_report_is_current() {
 
 #[test]
 fn committed_controlled_report_is_current() {
-    let files = ridelab::report::time_domain::render_controlled_report(
+    let files = ridelab_studies::time_domain::render_controlled_report(
         &Model::thuan(),
         &Model::patil2012(),
     )

@@ -5,8 +5,8 @@
 use crate::common;
 
 use common::*;
-use ridelab::report::study::{ali2023_model, render_ali2023_study, run_ali2023, ALI2023_LEVELS};
 use ridelab::{QuarterCar, Vehicle};
+use ridelab_studies::ali2023::{ali2023_model, render_ali2023_study, run_ali2023, ALI2023_LEVELS};
 
 fn variant(values: &[f64]) -> QuarterCar {
     let Vehicle::QuarterCar(mut q) = ali2023_model().unwrap().vehicle else {

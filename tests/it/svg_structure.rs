@@ -2,8 +2,8 @@
 //! labelled series each, titles and axis labels with units, every panel inlined in the HTML.
 
 use ridelab::plot::{render_svg, LineChart, Series};
-use ridelab::report::render_coupling_report;
 use ridelab::Model;
+use ridelab_studies::render_coupling_report;
 
 use crate::common::svg_texts;
 

@@ -11,8 +11,8 @@ use crate::common;
 use ridelab::{Input, Output};
 
 use common::*;
-use ridelab::studies::paper_runs;
 use ridelab::Model;
+use ridelab_studies::paper_runs;
 use serde_json::{json, Value};
 
 fn table(set: &paper_runs::RunSet) -> Value {

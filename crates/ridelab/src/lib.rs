@@ -18,7 +18,6 @@ pub mod plot;
 pub mod report;
 pub mod second_order;
 pub mod settings;
-pub mod studies;
 pub mod time;
 
 pub use channel::{Channel, Input, Output};

@@ -105,12 +105,14 @@ pub fn page_from_markdown(
     Ok(format!("{}{body}</body>\n</html>\n", head(title)))
 }
 
-/// The page; `modes_section` is ready-made HTML from `report::modes`.
+/// The page; `modes_section` is ready-made HTML from `report::modes`; `paper` when the model is
+/// the paper's own car (as in [`summary_markdown`](crate::report::summary::summary_markdown)).
 pub fn index_html(
     model: &Model,
     cmp: &DesignComparison,
     panels: &[Panel],
     modes_section: &str,
+    paper: bool,
 ) -> String {
     let m = &cmp.metrics;
     let mut h = String::new();
@@ -127,7 +129,7 @@ pub fn index_html(
         cmp.freq_hz.last().copied().unwrap_or(0.0),
         cmp.freq_hz.len()
     );
-    for f in findings(cmp, crate::report::is_zhang_table1(model)) {
+    for f in findings(cmp, paper) {
         let _ = writeln!(h, "<li>{}</li>", inline_markdown(&f));
     }
     let _ = writeln!(
@@ -172,7 +174,7 @@ pub fn index_html(
     let _ = writeln!(
         h,
         "</table>\n<h2>{}</h2>\n<div class=\"panels\">",
-        if crate::report::is_zhang_table1(model) {
+        if paper {
             "Fig. 7 panels"
         } else {
             "Transmissibility and pitch panels"

@@ -192,8 +192,14 @@ pub fn peak_rows(cmp: &DesignComparison) -> Vec<[String; 5]> {
     rows
 }
 
-/// The whole `summary.md`.
-pub fn summary_markdown(model: &Model, cmp: &DesignComparison, svg_files: &[String]) -> String {
+/// The whole `summary.md`; `paper` when the model is the paper's own car (its findings then
+/// speak of the paper's figures).
+pub fn summary_markdown(
+    model: &Model,
+    cmp: &DesignComparison,
+    svg_files: &[String],
+    paper: bool,
+) -> String {
     let m = &cmp.metrics;
     let mut s = String::new();
     let _ = writeln!(
@@ -214,7 +220,6 @@ pub fn summary_markdown(model: &Model, cmp: &DesignComparison, svg_files: &[Stri
         crate::analysis::transmissibility::PEAK_FREQ_TOL_HZ
     );
     let _ = writeln!(s, "## Findings\n");
-    let paper = crate::report::is_zhang_table1(model);
     if !paper {
         let _ = writeln!(
             s,

@@ -6,7 +6,7 @@
 /// `s` as literal Markdown text: every ASCII punctuation mark that Markdown reads is
 /// backslash-escaped, and line breaks and other control characters become spaces (a name
 /// cannot start a new block).
-pub(crate) fn md_text(s: &str) -> String {
+pub fn md_text(s: &str) -> String {
     let mut out = String::with_capacity(s.len() + 8);
     for c in s.chars() {
         match c {
@@ -23,7 +23,7 @@ pub(crate) fn md_text(s: &str) -> String {
 }
 
 /// `s` as inline code when it can be one (no backtick, no line break), else as escaped text.
-pub(crate) fn md_code(s: &str) -> String {
+pub fn md_code(s: &str) -> String {
     if s.contains('`') || s.chars().any(char::is_control) {
         md_text(s)
     } else {

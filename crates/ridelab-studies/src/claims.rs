@@ -4,14 +4,14 @@
 //! generator as `claims.json` and a "Claims" section; the numbers come from `analysis` and
 //! `time`, the rules of each verdict live beside its claim here.
 
-use crate::plot::units::significant;
+use ridelab::plot::units::significant;
 use std::fmt::Write as _;
 
 use serde::Serialize;
 
-use crate::analysis::coupling::DesignComparison;
-use crate::analysis::modes::DesignModes;
-use crate::studies::paper_runs::RunSet;
+use crate::paper_runs::RunSet;
+use ridelab::analysis::coupling::DesignComparison;
+use ridelab::analysis::modes::DesignModes;
 
 /// Whether a claim is a number or a statement about a trend or a comparison.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -123,7 +123,7 @@ pub fn claims_markdown(paper: &str, claims: &[Claim]) -> String {
 
 /// The "Claims" section of an index.html.
 pub fn claims_html(paper: &str, claims: &[Claim]) -> String {
-    let esc = crate::report::html::escape;
+    let esc = ridelab::report::html::escape;
     let mut s = format!(
         "<h2>Claims of {}, checked</h2>\n<table class=\"claims\">\n<tr><th>verdict</th><th>claim</th><th>source</th><th>paper</th><th>ridelab</th><th>why</th></tr>\n",
         esc(paper)
@@ -570,7 +570,7 @@ pub fn zhang2016(e: &ZhangEvidence) -> Vec<Claim> {
 
 /// Every result Patil and Joshi (2012) state (Sec. IV–VII, Table 2), against ridelab's run of
 /// the rig (Table 1 masses, spring and damper; assumed tyre, cam speed and active law).
-pub fn patil2012(study: &crate::studies::paper_runs::RigStudy, freq_hz: &[f64]) -> Vec<Claim> {
+pub fn patil2012(study: &crate::paper_runs::RigStudy, freq_hz: &[f64]) -> Vec<Claim> {
     use Kind::{Qualitative, Quantitative};
     let rig = &study.runs;
     let mut out = Vec::new();
@@ -678,8 +678,8 @@ pub fn patil2012(study: &crate::studies::paper_runs::RigStudy, freq_hz: &[f64]) 
 /// Every result Ali, Faraj and Mohammed (2023) state (Simulation results, Conclusion), against
 /// ridelab's 27-design study of the same three parameters (main effects on RMS over an ISO 8608
 /// road; the paper's own road is a Signal Builder profile that is not given).
-pub fn ali2023(rows: &[crate::report::study::StudyRow]) -> Vec<Claim> {
-    use crate::report::study::main_effect;
+pub fn ali2023(rows: &[crate::ali2023::StudyRow]) -> Vec<Claim> {
+    use crate::ali2023::main_effect;
     use Kind::Qualitative;
     let mean =
         |o: usize| rows.iter().map(|r| r.objectives[o]).sum::<f64>() / rows.len().max(1) as f64;

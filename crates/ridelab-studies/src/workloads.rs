@@ -5,14 +5,14 @@
 use faer::c64;
 use serde_json::{json, Value};
 
-use crate::analysis::road::RoadSpectrum;
-use crate::analysis::sweep::{grid_points, MetricOptions, MetricSet, Sweep, Variation};
-use crate::error::Result;
-use crate::lti::fast_freqresp::{ResponsePath, ResponsePlan, Threads};
-use crate::lti::random_system::random_stable;
-use crate::lti::state_space::StateSpace;
-use crate::model::variation::ModelTemplate;
-use crate::model::Model;
+use ridelab::analysis::road::RoadSpectrum;
+use ridelab::analysis::sweep::{grid_points, MetricOptions, MetricSet, Sweep, Variation};
+use ridelab::error::Result;
+use ridelab::lti::fast_freqresp::{ResponsePath, ResponsePlan, Threads};
+use ridelab::lti::random_system::random_stable;
+use ridelab::lti::state_space::StateSpace;
+use ridelab::model::variation::ModelTemplate;
+use ridelab::model::Model;
 
 /// The 10 outputs of the half-car workloads (Zhang's indexes plus travel and tyre loads).
 pub const HALF_CAR_OUTPUTS: [&str; 10] = [
@@ -44,7 +44,7 @@ pub fn half_car_system() -> Result<StateSpace> {
 /// The Ali 2023 quarter car (road → all outputs).
 pub fn quarter_car_system() -> Result<StateSpace> {
     let model = Model::from_json_str(
-        include_str!("../../../../data/ali2023_quarter_car.json"),
+        include_str!("../../../data/ali2023_quarter_car.json"),
         "data/ali2023_quarter_car.json",
     )?;
     model.state_space(None)
@@ -67,7 +67,7 @@ pub struct ResponseWorkload {
 impl ResponseWorkload {
     /// `sys` on a linear grid of `points` to 20 Hz.
     pub fn new(sys: StateSpace, points: usize) -> ResponseWorkload {
-        let m = sys.outputs.len() * sys.inputs.len();
+        let m = sys.outputs().len() * sys.inputs().len();
         ResponseWorkload {
             sys,
             freq_hz: linear_grid(points),
@@ -132,7 +132,7 @@ pub fn half_car_sweep(designs_per_damping: usize) -> Result<Sweep> {
             road: RoadSpectrum::class('C')?,
             speed_m_s: 20.0,
             // the exact (Lyapunov) route this workload has always timed
-            road_model: crate::analysis::random_response::RoadModel::Independent,
+            road_model: ridelab::analysis::random_response::RoadModel::Independent,
             time: None,
         },
     })
@@ -145,10 +145,10 @@ pub fn system_json(sys: &StateSpace) -> Value {
             .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect::<Vec<f64>>())
             .collect::<Vec<_>>()
     };
-    json!({"a": rows(&sys.a), "b": rows(&sys.b), "c": rows(&sys.c), "d": rows(&sys.d),
-           "e": rows(&sys.e),
-           "inputs": sys.inputs.iter().map(|c| &c.name).collect::<Vec<_>>(),
-           "outputs": sys.outputs.iter().map(|c| &c.name).collect::<Vec<_>>()})
+    json!({"a": rows(&sys.a()), "b": rows(&sys.b()), "c": rows(&sys.c()), "d": rows(&sys.d()),
+           "e": rows(&sys.e()),
+           "inputs": sys.inputs().iter().map(|c| &c.name).collect::<Vec<_>>(),
+           "outputs": sys.outputs().iter().map(|c| &c.name).collect::<Vec<_>>()})
 }
 
 /// A time-domain workload: one 20 s run of Zhang's coupled half car under 2.5 cm at 1.5 Hz on
@@ -166,17 +166,17 @@ pub enum SimulateRoute {
 
 /// Runs the time-domain workload and returns the number of samples written.
 pub fn simulate_workload(route: SimulateRoute) -> Result<usize> {
-    use crate::time::control::ControllerSpec;
-    use crate::time::controlled::ControlledVehicle;
-    use crate::time::scenario::{road_inputs, simulate, RearRoad, Suspension};
-    use crate::time::{time_grid, RoadSignal};
+    use ridelab::time::control::ControllerSpec;
+    use ridelab::time::controlled::ControlledVehicle;
+    use ridelab::time::scenario::{road_inputs, simulate, RearRoad, Suspension};
+    use ridelab::time::{time_grid, RoadSignal};
     let model = Model::zhang2016();
     let road = RoadSignal::parse("sine:amp_m=0.025,freq_hz=1.5")?;
     let roads = road_inputs(&model, road, RearRoad::Flat)?;
     let time_s = time_grid(20.0, 0.001)?;
     let c = match &model.vehicle {
-        crate::model::Vehicle::HalfCar(h) => h.front.damping_n_s_per_m,
-        crate::model::Vehicle::QuarterCar(q) => q.damping_n_s_per_m,
+        ridelab::model::Vehicle::HalfCar(h) => h.front.damping_n_s_per_m,
+        ridelab::model::Vehicle::QuarterCar(q) => q.damping_n_s_per_m,
         _ => unreachable!("the workload's model is Zhang's half car"),
     };
     let r = match route {
@@ -215,10 +215,10 @@ pub const ISO60_ROAD: &str = "iso8608:class=C,speed_m_s=20,seed=1";
 /// `halfcar_simulate_iso60_*`: 60 s of [`ISO60_ROAD`] at 1 ms, the 8 outputs formatted as CSV
 /// into memory (what `ridelab simulate --out f.csv` writes); returns the bytes of CSV.
 pub fn iso60_workload(controller: Option<&str>) -> Result<usize> {
-    use crate::report::time_table::TimeCsv;
-    use crate::time::control::ControllerSpec;
-    use crate::time::scenario::{road_inputs, simulate_into, RearRoad, Suspension};
-    use crate::time::{time_grid, RoadSignal};
+    use ridelab::report::time_table::TimeCsv;
+    use ridelab::time::control::ControllerSpec;
+    use ridelab::time::scenario::{road_inputs, simulate_into, RearRoad, Suspension};
+    use ridelab::time::{time_grid, RoadSignal};
     let model = Model::zhang2016();
     let road = RoadSignal::parse(ISO60_ROAD)?;
     let roads = road_inputs(&model, road, RearRoad::Delayed { speed_m_s: None })?;
@@ -243,20 +243,20 @@ pub fn iso60_workload(controller: Option<&str>) -> Result<usize> {
 /// the baseline timed in the same run; returns what the integrator did.
 pub fn mr_equivalent_workload(
     stiff_scheme: bool,
-) -> Result<crate::time::equivalent::HarmonicSolver> {
-    use crate::time::equivalent::{equivalent_transmissibility, HarmonicTest};
+) -> Result<ridelab::time::equivalent::HarmonicSolver> {
+    use ridelab::time::equivalent::{equivalent_transmissibility, HarmonicTest};
     let eq = equivalent_transmissibility(
         &Model::zhang2016(),
-        &crate::time::scenario::Suspension::Controller(crate::studies::paper_runs::semi_decoupled()),
+        &ridelab::time::scenario::Suspension::Controller(crate::paper_runs::semi_decoupled()),
         &["body_disp", "rear_body_disp", "front_travel"],
-        &crate::report::time_domain::equivalent_grid_hz(),
+        &crate::time_domain::equivalent_grid_hz(),
         &HarmonicTest {
             stiff_scheme,
             ..HarmonicTest::default()
         },
     )?;
     eq.solver.ok_or_else(|| {
-        crate::error::Error::Numerical("the MR harmonic tests were not integrated".into())
+        ridelab::error::Error::Numerical("the MR harmonic tests were not integrated".into())
     })
 }
 
@@ -264,16 +264,16 @@ pub fn mr_equivalent_workload(
 /// 8 outputs, the road's spectrum and FFT grid, and for the sampled skyhook the actuated plant
 /// (road inputs, then one actuator per corner) with its 8 outputs and 4 velocity sensors.
 pub fn iso60_export() -> Result<Value> {
-    use crate::time::control::{ControllerSpec, DEFAULT_C_MAX, DEFAULT_C_MIN, DEFAULT_SAMPLE_HZ};
-    use crate::time::controlled::ControlledVehicle;
-    use crate::time::random_road::{FFT_NODE_SPACING_M, ISO8608_BAND_CYCLES_PER_M};
-    use crate::time::road::RoadSignal;
+    use ridelab::time::control::{ControllerSpec, DEFAULT_C_MAX, DEFAULT_C_MIN, DEFAULT_SAMPLE_HZ};
+    use ridelab::time::controlled::ControlledVehicle;
+    use ridelab::time::random_road::{FFT_NODE_SPACING_M, ISO8608_BAND_CYCLES_PER_M};
+    use ridelab::time::road::RoadSignal;
     let model = Model::zhang2016();
-    let crate::model::Vehicle::HalfCar(h) = &model.vehicle else {
+    let ridelab::model::Vehicle::HalfCar(h) = &model.vehicle else {
         unreachable!("Table 1 is a half car")
     };
     let full = model.state_space(None)?;
-    let inputs: Vec<&str> = full.inputs.iter().map(|c| &*c.name).collect();
+    let inputs: Vec<&str> = full.inputs().iter().map(|c| &*c.name).collect();
     let sys = full.select(&inputs, &ISO60_OUTPUTS)?;
     let mut road = RoadSignal::parse(ISO60_ROAD)?;
     road.prepare(60.0)?;
@@ -293,7 +293,7 @@ pub fn iso60_export() -> Result<Value> {
         "rear_wheel_vel",
     ];
     let plant_outputs: Vec<&str> = ISO60_OUTPUTS.iter().chain(&sensors).copied().collect();
-    let plant_inputs: Vec<&str> = plant.inputs.iter().map(|c| &*c.name).collect();
+    let plant_inputs: Vec<&str> = plant.inputs().iter().map(|c| &*c.name).collect();
     let plant = plant.select(&plant_inputs, &plant_outputs)?;
     Ok(json!({
         "system": system_json(&sys),
@@ -315,8 +315,8 @@ pub fn iso60_export() -> Result<Value> {
 /// steps × front spring rate 12–22 kN/m), each simulated for 2 + 20 s on [`ISO60_ROAD`] under
 /// `controller` (or the passive car), RMS and peaks of the default time outputs.
 pub fn time_sweep(controller: Option<&str>, designs: usize) -> Result<Sweep> {
-    use crate::time::metrics::TimeMetricOptions;
-    use crate::time::RoadSignal;
+    use ridelab::time::metrics::TimeMetricOptions;
+    use ridelab::time::RoadSignal;
     let model = Model::zhang2016();
     let per = designs.div_ceil(10).max(1);
     let vars = damping_spring_grid(per);
@@ -337,8 +337,8 @@ pub fn time_sweep(controller: Option<&str>, designs: usize) -> Result<Sweep> {
             freq_hz: vec![],
             road: RoadSpectrum::class('C')?,
             speed_m_s: 20.0,
-            road_model: crate::analysis::random_response::RoadModel::Default(
-                crate::analysis::road::Coherence::Isotropic,
+            road_model: ridelab::analysis::random_response::RoadModel::Default(
+                ridelab::analysis::road::Coherence::Isotropic,
             ),
             time: Some(TimeMetricOptions {
                 controller: controller.map(str::to_string),

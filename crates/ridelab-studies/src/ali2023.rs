@@ -4,25 +4,25 @@
 //! RMS, and the comfort / road-holding / travel trade-off with the Pareto front marked. The sweep
 //! itself lives in `analysis::sweep`; this module only renders it.
 
-use crate::channel::{Input, Output};
-use crate::report::untrusted::{md_code, md_text};
+use ridelab::channel::{Input, Output};
+use ridelab::report::untrusted::{md_code, md_text};
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::analysis::road::RoadSpectrum;
-use crate::analysis::sweep::{
+use ridelab::analysis::road::RoadSpectrum;
+use ridelab::analysis::sweep::{
     grid_points, pareto_front, Cell, MetricOptions, MetricSet, Outcome, Sweep, Variation,
 };
-use crate::analysis::transmissibility::magnitude;
-use crate::atomic;
-use crate::error::{Error, Result};
-use crate::lti::FrequencyGrid;
-use crate::model::variation::ModelTemplate;
-use crate::model::Model;
-use crate::plot::line_chart::{render_stacked_svg, LineChart, Series};
-use crate::plot::scatter::{render_scatter_svg, Scatter};
-use crate::report::sweep_table::sweep_csv;
-use crate::report::RenderedFile;
+use ridelab::analysis::transmissibility::magnitude;
+use ridelab::atomic;
+use ridelab::error::{Error, Result};
+use ridelab::lti::FrequencyGrid;
+use ridelab::model::variation::ModelTemplate;
+use ridelab::model::Model;
+use ridelab::plot::line_chart::{render_stacked_svg, LineChart, Series};
+use ridelab::plot::scatter::{render_scatter_svg, Scatter};
+use ridelab::report::sweep_table::sweep_csv;
+use ridelab::report::RenderedFile;
 
 /// The default output directory of `ridelab study`.
 pub const DEFAULT_STUDY_DIR: &str = "reports/ali2023_study";
@@ -54,7 +54,7 @@ pub const STUDY_SPEED_M_S: f64 = 20.0;
 /// The model the study varies: `data/ali2023_quarter_car.json`.
 pub fn ali2023_model() -> Result<Model> {
     Model::from_json_str(
-        include_str!("../../../../data/ali2023_quarter_car.json"),
+        include_str!("../../../data/ali2023_quarter_car.json"),
         "data/ali2023_quarter_car.json",
     )
 }
@@ -85,8 +85,8 @@ pub fn ali2023_sweep(model: &Model) -> Result<Sweep> {
             freq_hz: FrequencyGrid::linear(0.1, 20.0, 400)?.freq_hz().to_vec(),
             road: RoadSpectrum::class(STUDY_ROAD_CLASS)?,
             speed_m_s: STUDY_SPEED_M_S,
-            road_model: crate::analysis::random_response::RoadModel::Default(
-                crate::analysis::road::Coherence::Isotropic,
+            road_model: ridelab::analysis::random_response::RoadModel::Default(
+                ridelab::analysis::road::Coherence::Isotropic,
             ),
             time: None,
         },
@@ -94,7 +94,7 @@ pub fn ali2023_sweep(model: &Model) -> Result<Sweep> {
 }
 
 /// One design's metric by column name.
-fn metric(row: &[crate::analysis::sweep::Column], name: &str) -> Result<f64> {
+fn metric(row: &[ridelab::analysis::sweep::Column], name: &str) -> Result<f64> {
     row.iter()
         .find(|c| c.name == name)
         .and_then(|c| match c.value {
@@ -157,8 +157,8 @@ const ALI_PAPER: &str = "Ali, Faraj and Mohammed (2023)";
 pub fn render_ali2023_study(model: &Model) -> Result<Vec<RenderedFile>> {
     let (rows, front, csv) = run_ali2023(model)?;
     let mut files: Vec<RenderedFile> = vec![("study.csv".into(), csv.into_bytes())];
-    let ledger = crate::report::claims::ali2023(&rows);
-    let doc = crate::report::claims::claims_json(&[(ALI_PAPER, &ledger)]);
+    let ledger = crate::claims::ali2023(&rows);
+    let doc = crate::claims::claims_json(&[(ALI_PAPER, &ledger)]);
     files.push((
         "claims.json".into(),
         (serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))? + "\n")
@@ -255,8 +255,8 @@ pub fn render_ali2023_study(model: &Model) -> Result<Vec<RenderedFile>> {
         md.push_str(&format!("![{name}]({name})\n"));
     }
     md.push('\n');
-    md.push_str(&crate::report::claims::claims_markdown(ALI_PAPER, &ledger));
-    let page = crate::report::html::page_from_markdown(
+    md.push_str(&crate::claims::claims_markdown(ALI_PAPER, &ledger));
+    let page = ridelab::report::html::page_from_markdown(
         &format!("ridelab: quarter-car parameter study, {}", model.name),
         &md,
         &files,

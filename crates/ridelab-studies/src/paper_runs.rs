@@ -3,20 +3,20 @@
 //! and step; seed 002's rig passive vs active. Each returns plain data (runs, extremes, the values
 //! it had to assume); `report::time_domain` draws and tabulates them.
 
-use crate::channel::{Input, Output};
+use ridelab::channel::{Input, Output};
 use serde::Serialize;
 
-use crate::channel::Channel;
-use crate::error::{Error, Result};
-use crate::lti::{close_static_loop, Realised};
-use crate::model::{HalfCarDesign, Model, Vehicle};
-use crate::time::control::ControllerSpec;
-use crate::time::equivalent::{
+use ridelab::channel::Channel;
+use ridelab::error::{Error, Result};
+use ridelab::lti::{close_static_loop, Realised};
+use ridelab::model::{HalfCarDesign, Model, Vehicle};
+use ridelab::time::control::ControllerSpec;
+use ridelab::time::equivalent::{
     equivalent_transmissibility, EquivalentTransmissibility, HarmonicTest,
 };
-use crate::time::response::{time_grid, TimeResponse};
-use crate::time::road::RoadSignal;
-use crate::time::scenario::{road_inputs, simulate_realised, RearRoad, Suspension};
+use ridelab::time::response::{time_grid, TimeResponse};
+use ridelab::time::road::RoadSignal;
+use ridelab::time::scenario::{road_inputs, simulate_realised, RearRoad, Suspension};
 
 /// Several labelled runs of one scenario, compared on the same outputs.
 /// One figure's runs: several designs or controllers on one road.
@@ -124,7 +124,7 @@ fn push_channel(r: &mut TimeResponse, ch: Channel, values: Vec<f64>) {
     r.values.push(values);
 }
 
-fn half_car(model: &Model) -> Result<&crate::model::HalfCar> {
+fn half_car(model: &Model) -> Result<&ridelab::model::HalfCar> {
     match &model.vehicle {
         Vehicle::HalfCar(h) => Ok(h),
         _ => Err(Error::argument(
@@ -406,7 +406,7 @@ pub fn patil(realised: &Realised, freq_hz: &[f64]) -> Result<RigStudy> {
         1.0,
     )?;
     // Exact transmissibility of both: the active loop is linear, so close it as a state space.
-    let open = crate::lti::StateSpace::from_mechanical(&q.actuated_mechanical())?;
+    let open = ridelab::lti::StateSpace::from_mechanical(&q.actuated_mechanical())?;
     let closed = close_static_loop(
         &open,
         &["actuator_force"],
@@ -414,8 +414,8 @@ pub fn patil(realised: &Realised, freq_hz: &[f64]) -> Result<RigStudy> {
         &faer::mat![[-PATIL_C_SKY]],
     )?;
     let passive = realised.system(None)?;
-    let body = |sys: &crate::lti::StateSpace| -> Result<Vec<f64>> {
-        let fr = crate::lti::freqresp(sys, freq_hz)?;
+    let body = |sys: &ridelab::lti::StateSpace| -> Result<Vec<f64>> {
+        let fr = ridelab::lti::freqresp(sys, freq_hz)?;
         Ok(fr
             .channel(Output("body_disp"), Input("road"))?
             .iter()

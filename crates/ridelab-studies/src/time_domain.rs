@@ -3,24 +3,24 @@
 //! suspensions (in `reports/controlled_suspensions`): SVG panels, extremes tables, JSON data and
 //! findings written from the numbers. The runs themselves come from `studies::paper_runs`.
 
-use crate::channel::{Input, Output};
-use crate::report::untrusted::md_text;
+use ridelab::channel::{Input, Output};
+use ridelab::report::untrusted::md_text;
 use std::fmt::Write;
 
 use serde_json::{json, Value};
 
-use crate::analysis::coupling::DesignComparison;
-use crate::error::{Error, Result};
-use crate::lti::Realised;
-use crate::model::Model;
-use crate::plot::line_chart::{render_stacked_svg, LineChart, Mark, Series};
-use crate::plot::time_series::time_series_svg;
-use crate::plot::units::{readable, significant, typeset};
-use crate::report::data::ensure_no_null;
-use crate::report::html::escape;
-use crate::report::RenderedFile;
-use crate::studies::paper_runs::{self, Extremes, RunSet};
-use crate::time::equivalent::EquivalentTransmissibility;
+use crate::paper_runs::{self, Extremes, RunSet};
+use ridelab::analysis::coupling::DesignComparison;
+use ridelab::error::{Error, Result};
+use ridelab::lti::Realised;
+use ridelab::model::Model;
+use ridelab::plot::line_chart::{render_stacked_svg, LineChart, Mark, Series};
+use ridelab::plot::time_series::time_series_svg;
+use ridelab::plot::units::{readable, significant, typeset};
+use ridelab::report::data::ensure_no_null;
+use ridelab::report::html::escape;
+use ridelab::report::RenderedFile;
+use ridelab::time::equivalent::EquivalentTransmissibility;
 
 /// Series in the JSON data are decimated to this interval (the SVGs and extremes use every
 /// sample): enough to replot any of these figures.
@@ -40,7 +40,7 @@ pub struct Section {
 }
 
 fn svg_file(set: &RunSet) -> Result<RenderedFile> {
-    let runs: Vec<(String, &crate::time::TimeResponse)> =
+    let runs: Vec<(String, &ridelab::time::TimeResponse)> =
         set.runs.iter().map(|(l, r)| (l.clone(), r)).collect();
     Ok((
         format!("{}.svg", set.key),
@@ -270,7 +270,7 @@ pub fn equivalent_grid_hz() -> Vec<f64> {
 /// The Zhang report's time-domain section.
 pub fn zhang_section(realised: &Realised, cmp: &DesignComparison) -> Result<Section> {
     let model = realised.model;
-    let paper = crate::report::is_zhang_table1(model);
+    let paper = crate::is_zhang_table1(model);
     let mut fig6 = paper_runs::zhang_fig6(realised)?;
     let mut fig8 = paper_runs::zhang_fig8(realised)?;
     let mut fig11 = paper_runs::zhang_fig11(realised)?;
@@ -371,7 +371,7 @@ pub fn zhang_section(realised: &Realised, cmp: &DesignComparison) -> Result<Sect
             String::from_utf8_lossy(svg)
         );
     }
-    let _ = writeln!(h, "<h3>Equivalent transmissibility of the semi-decoupled design</h3>\n<p>Harmonic test at {} cm on the front tyre, one run per frequency; {}.</p>\n<figure id=\"fig_equivalent_transmissibility.svg\">\n{eq_svg}\n</figure>", 100.0 * eq.amp_m, crate::report::html::escape(&eq.protocol().replace('`', "")));
+    let _ = writeln!(h, "<h3>Equivalent transmissibility of the semi-decoupled design</h3>\n<p>Harmonic test at {} cm on the front tyre, one run per frequency; {}.</p>\n<figure id=\"fig_equivalent_transmissibility.svg\">\n{eq_svg}\n</figure>", 100.0 * eq.amp_m, ridelab::report::html::escape(&eq.protocol().replace('`', "")));
     sec.runsets = vec![fig6, fig8, fig11];
     Ok(sec)
 }
@@ -401,10 +401,10 @@ pub fn render_controlled_report(
     let sine = paper_runs::thuan(&thuan_designs, false)?;
     let step = paper_runs::thuan(&thuan_designs, true)?;
     let eq_grid = equivalent_grid_hz();
-    let thuan_eq = crate::time::equivalent::equivalent_transmissibility(
+    let thuan_eq = ridelab::time::equivalent::equivalent_transmissibility(
         thuan_model,
-        &crate::time::scenario::Suspension::Controller(
-            crate::time::control::ControllerSpec::parse(paper_runs::THUAN_CONTROLLER)?,
+        &ridelab::time::scenario::Suspension::Controller(
+            ridelab::time::control::ControllerSpec::parse(paper_runs::THUAN_CONTROLLER)?,
         ),
         &[
             "body_disp",
@@ -413,9 +413,9 @@ pub fn render_controlled_report(
             "front_travel",
         ],
         &eq_grid,
-        &crate::time::equivalent::HarmonicTest::default(),
+        &ridelab::time::equivalent::HarmonicTest::default(),
     )?;
-    let thuan_lin = crate::lti::freqresp(thuan_designs.system(None)?, &fine_grid())?;
+    let thuan_lin = ridelab::lti::freqresp(thuan_designs.system(None)?, &fine_grid())?;
     let study = paper_runs::patil(&patil_model.realise()?, &eq_grid)?;
     let (rig, rig_exact, rig_eq) = (
         &study.runs,
@@ -424,14 +424,12 @@ pub fn render_controlled_report(
     );
     let mut files = vec![svg_file(&sine)?, svg_file(&step)?, svg_file(rig)?];
     let patil_paper = "Patil and Joshi (2012)";
-    let patil_claims = crate::report::claims::patil2012(&study, &eq_grid);
+    let patil_claims = crate::claims::patil2012(&study, &eq_grid);
     let thuan_paper = "Le Minh Thuan (specialised project, semi-active half car)";
-    let thuan_modes = crate::analysis::modes::design_modes(&thuan_designs)?;
-    let thuan_claims = crate::report::claims::thuan(&sine, &thuan_modes);
-    let claims_doc = crate::report::claims::claims_json(&[
-        (thuan_paper, &thuan_claims),
-        (patil_paper, &patil_claims),
-    ]);
+    let thuan_modes = ridelab::analysis::modes::design_modes(&thuan_designs)?;
+    let thuan_claims = crate::claims::thuan(&sine, &thuan_modes);
+    let claims_doc =
+        crate::claims::claims_json(&[(thuan_paper, &thuan_claims), (patil_paper, &patil_claims)]);
     ensure_no_null(&claims_doc, "$")?;
     files.push((
         "claims.json".into(),
@@ -518,7 +516,7 @@ pub fn render_controlled_report(
     };
     files.push((
         "patil_transmissibility.svg".into(),
-        crate::plot::line_chart::render_svg(&rig_chart)?.into_bytes(),
+        ridelab::plot::line_chart::render_svg(&rig_chart)?.into_bytes(),
     ));
 
     let doc = json!({
@@ -568,10 +566,7 @@ pub fn render_controlled_report(
         100.0 * thuan_eq.amp_m,
         thuan_eq.protocol()
     );
-    md.push_str(&crate::report::claims::claims_markdown(
-        thuan_paper,
-        &thuan_claims,
-    ));
+    md.push_str(&crate::claims::claims_markdown(thuan_paper, &thuan_claims));
     md.push_str("\n## Seed 002: the lab rig, passive vs active\n\n");
     let _ = writeln!(md, "Model: {}.\n\nAssumed:\n", md_text(&patil_model.name));
     for a in &rig.assumptions {
@@ -594,11 +589,8 @@ pub fn render_controlled_report(
         worst
     );
     let _ = writeln!(md, "\nExtremes from {} s on (past the start of the cam).\n\n{}\n![patil_rig.svg](patil_rig.svg)\n\n![patil_transmissibility.svg](patil_transmissibility.svg)", rig.extremes_from_s, extremes_markdown(rig));
-    md.push_str(&crate::report::claims::claims_markdown(
-        patil_paper,
-        &patil_claims,
-    ));
-    let page = crate::report::html::page_from_markdown(
+    md.push_str(&crate::claims::claims_markdown(patil_paper, &patil_claims));
+    let page = ridelab::report::html::page_from_markdown(
         "ridelab: controlled suspensions of the seed papers",
         &md,
         &files,
