@@ -80,7 +80,9 @@ fn main() -> ExitCode {
             };
             eprintln!(
                 "ridelab: error: {}{hint}",
-                ridelab::error::printable(&ridelab::error::short_numbers(&e.to_string()))
+                ridelab::error::printable(&ridelab::error::short_numbers(&cli::flags::as_flags(
+                    &e.to_string()
+                )))
             );
             ExitCode::from(if e.is_user_error() { 2 } else { 1 })
         }

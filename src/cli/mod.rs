@@ -25,6 +25,7 @@ mod channels;
 mod check;
 mod coupling;
 mod equivalent;
+pub(crate) mod flags;
 mod freqresp;
 mod grid;
 mod modes;

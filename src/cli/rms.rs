@@ -6,6 +6,7 @@ use std::fmt::Write;
 use clap::ValueEnum;
 use serde_json::json;
 
+use super::flags::as_flags;
 use super::TableFormat as Format;
 use ridelab::analysis::random_response::{RmsResult, RoadExcitation, Tracks, TwoTracks};
 use ridelab::analysis::ride::{rms, Method};
@@ -210,8 +211,8 @@ fn table(model: &str, design: &str, exc: &RoadExcitation, r: &RmsResult) -> Stri
                     format!("{:.2} % of static load", 100.0 * f)
                 }),
             ),
-            (None, Some(why)) if why.starts_with("infinite") => ("inf".to_string(), why.clone()),
-            (None, Some(why)) => ("-".to_string(), why.clone()),
+            (None, Some(why)) if why.starts_with("infinite") => ("inf".to_string(), as_flags(why)),
+            (None, Some(why)) => ("-".to_string(), as_flags(why)),
             (None, None) => ("-".to_string(), String::new()),
         };
         let _ = writeln!(s, "{:<24} {:>14} {:<8} {}", o.output, v, o.unit, note);

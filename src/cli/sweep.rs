@@ -610,7 +610,10 @@ pub fn run(a: Args) -> Result<()> {
                         });
                     }
                     invalid += 1;
-                    eprintln!("skipped design {index} ({at}): {reason}");
+                    eprintln!(
+                        "skipped design {index} ({at}): {}",
+                        super::flags::as_flags(reason)
+                    );
                 }
                 Outcome::Done { .. } => rows += 1,
             }

@@ -83,9 +83,15 @@ fn the_library_reads_no_environment_and_imports_neither_cli_nor_studies() {
     let mut found = Vec::new();
     for file in rust_files(&repo_path("crates/ridelab/src")) {
         for (n, line) in code_lines(&file) {
-            if ["std::env::var", "env::var(", "env::vars(", "ridelab_studies", "crate::cli"]
-                .iter()
-                .any(|p| line.contains(p))
+            if [
+                "std::env::var",
+                "env::var(",
+                "env::vars(",
+                "ridelab_studies",
+                "crate::cli",
+            ]
+            .iter()
+            .any(|p| line.contains(p))
             {
                 found.push(format!("{}:{n}: {}", file.display(), line.trim()));
             }

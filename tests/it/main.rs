@@ -6,6 +6,7 @@ mod common;
 
 mod accuracy;
 mod any_vehicle_cases;
+mod architecture;
 mod bad_inputs;
 mod claims;
 mod cli;

@@ -30,7 +30,7 @@ pub use zhang2016::{
 };
 
 /// Renders seed 003's and seed 002's controlled-suspension reproductions (built-in models) and
-/// writes them into `dir` as a whole, like [`write_coupling_report`](crate::zhang2016::write_coupling_report).
+/// writes them into `dir` as a whole, like [`write_coupling_report`].
 pub fn write_controlled_report(dir: &Path, force: bool) -> Result<Vec<String>> {
     write_rendered(
         dir,

@@ -145,8 +145,8 @@ pub fn system_json(sys: &StateSpace) -> Value {
             .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect::<Vec<f64>>())
             .collect::<Vec<_>>()
     };
-    json!({"a": rows(&sys.a()), "b": rows(&sys.b()), "c": rows(&sys.c()), "d": rows(&sys.d()),
-           "e": rows(&sys.e()),
+    json!({"a": rows(sys.a()), "b": rows(sys.b()), "c": rows(sys.c()), "d": rows(sys.d()),
+           "e": rows(sys.e()),
            "inputs": sys.inputs().iter().map(|c| &c.name).collect::<Vec<_>>(),
            "outputs": sys.outputs().iter().map(|c| &c.name).collect::<Vec<_>>()})
 }

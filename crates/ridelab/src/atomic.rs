@@ -246,7 +246,7 @@ pub fn write_report_dir(
     }
     let name = dir
         .file_name()
-        .ok_or_else(|| Error::argument("--out", dir.display(), "must name a directory"))?
+        .ok_or_else(|| Error::argument("`out`", dir.display(), "must name a directory"))?
         .to_string_lossy()
         .into_owned();
     let parent = match dir.parent() {
@@ -255,7 +255,7 @@ pub fn write_report_dir(
     };
     if dir.exists() && !dir.is_dir() {
         return Err(Error::argument(
-            "--out",
+            "`out`",
             dir.display(),
             "is a file; a report needs a directory",
         ));
@@ -331,7 +331,7 @@ pub fn write_report_dir(
 pub fn check_report_dir(dir: &Path, of: &str, force: bool) -> Result<()> {
     if dir.exists() && !dir.is_dir() {
         return Err(Error::argument(
-            "--out",
+            "`out`",
             dir.display(),
             "is a file; a report needs a directory",
         ));
@@ -351,11 +351,11 @@ fn previous_report(dir: &Path, of: &str, force: bool) -> Result<Option<Vec<Strin
             Ok(text) => match marker_of(&text) {
                 Some(other) if other != of && !force => {
                     return Err(Error::argument(
-                        "--out",
+                        "`out`",
                         dir.display(),
                         format!(
                             "holds the report of {other:?}, and this run's is of {of:?}: choose another directory, \
-                             or pass --force to replace that report"
+                             or pass `force` to replace that report"
                         ),
                     ))
                 }
@@ -365,10 +365,10 @@ fn previous_report(dir: &Path, of: &str, force: bool) -> Result<Option<Vec<Strin
             Err(_) if force => None,
             Err(_) => {
                 return Err(Error::argument(
-                    "--out",
+                    "`out`",
                     dir.display(),
                     "exists and was not written by ridelab report (no .ridelab-report in it): choose another directory, \
-                     or pass --force to write the report files into it (nothing is deleted)",
+                     or pass `force` to write the report files into it (nothing is deleted)",
                 ))
             }
         }

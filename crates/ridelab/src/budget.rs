@@ -173,7 +173,7 @@ pub fn check_time_response(samples: usize, outputs: usize) -> Result<()> {
     check_memory(
         &format!("a time response of {samples} samples x {outputs} outputs"),
         8.0 * (samples * (outputs + 1)) as f64,
-        "--duration-s / --dt-s / --outputs",
+        "`duration_s` / `dt_s` / `outputs`",
         format!("{samples} samples"),
     )
 }

@@ -1,9 +1,82 @@
 //! ridelab: frequency-domain analysis of vehicle suspensions.
 //!
+//! A model (a quarter, half or full car, or any vehicle as bodies, springs and contacts) becomes
+//! M, C and K, then a state space with named inputs and outputs; from there come frequency
+//! responses and transmissibility, modes, and RMS on ISO 8608 random roads with ISO 2631-1
+//! comfort. The five things people do, each runnable as it stands:
+//!
+//! **1. Load or build a model.** A model file, or its text (the format is in the repository's
+//! `docs/model-files.md`); every value is checked, and an error names the field, the value and
+//! the rule.
+//!
+//! ```
+//! use ridelab::Model;
+//! let text = r#"{"name": "my car", "quarter_car": {"sprung_mass_kg": 300, "unsprung_mass_kg": 40,
+//!   "spring_stiffness_n_per_m": 2e4, "damping_n_s_per_m": 1500, "tyre_stiffness_n_per_m": 2e5}}"#;
+//! let model = Model::from_json_str(text, "my_car.json")?; // or Model::from_file(path)
+//! assert_eq!(model.kind(), "quarter car");
+//! let zhang = Model::zhang2016(); // the built-in Table 1 half car of Zhang et al. (2016)
+//! # Ok::<(), ridelab::Error>(())
+//! ```
+//!
+//! **2. A design's state space**, with named channels (`Model::design_names` lists them).
+//!
+//! ```
+//! let model = ridelab::Model::zhang2016();
+//! let sys = model.state_space(Some("dual_damper"))?;
+//! assert!(sys.inputs().iter().any(|c| c.name == "road_front"));
+//! # Ok::<(), ridelab::Error>(())
+//! ```
+//!
+//! **3. Frequency response and transmissibility**, complex H(j2πf) by a direct solve, never
+//! through polynomials.
+//!
+//! ```
+//! use ridelab::{freqresp, FrequencyGrid, Input, Model, Output};
+//! let sys = Model::zhang2016().state_space(Some("coupled"))?;
+//! let grid = FrequencyGrid::linear(0.0, 20.0, 401)?; // Hz
+//! let h = freqresp(&sys, grid.freq_hz())?;
+//! let t = h.channel(Output("body_disp"), Input("road_front"))?;
+//! assert!(t[0].norm() > 0.0 && t[0].norm() < 1.0); // at 0 Hz the centre rises by part of the front road
+//! # Ok::<(), ridelab::Error>(())
+//! ```
+//!
+//! **4. Modes**: natural and damped frequencies, damping ratios, named by what moves.
+//!
+//! ```
+//! use ridelab::analysis::modes::modes;
+//! let model = ridelab::Model::zhang2016();
+//! let sys = model.state_space(Some("coupled"))?;
+//! let m = modes(&sys, &model.modal_coordinates(), model.axle_distances_m())?;
+//! assert!(m.iter().any(|x| x.oscillatory && x.natural_freq_hz > 1.0 && x.natural_freq_hz < 1.5));
+//! # Ok::<(), ridelab::Error>(())
+//! ```
+//!
+//! **5. Random-road RMS and comfort** (ISO 8608 road at a speed, exact Lyapunov or spectral
+//! route, ISO 2631-1 weighting):
+//!
+//! ```
+//! use ridelab::analysis::random_response::{RoadExcitation, Tracks};
+//! use ridelab::analysis::ride::{rms, Method};
+//! use ridelab::analysis::road::RoadSpectrum;
+//! let model = ridelab::Model::zhang2016();
+//! let sys = model.state_space(Some("coupled"))?;
+//! // each wheel on its own class C road at 20 m/s (Tracks::OneTrack: the rear follows the front)
+//! let exc = RoadExcitation { road: RoadSpectrum::class('C')?, speed_m_s: 20.0,
+//!                            tracks: Tracks::Independent, wheelbase_m: None };
+//! let r = rms(&model, &sys, &exc, Method::Auto, 1e-8)?;
+//! assert!(r.rms("body_accel").is_some_and(|a| a > 0.1 && a < 10.0));
+//! assert!(r.comfort.is_some());
+//! # Ok::<(), ridelab::Error>(())
+//! ```
+//!
 //! Data flows one way: [`model`] (model file → vehicle → M, C, K) → [`lti`] (state space,
-//! frequency response) → [`analysis`] (transmissibility, peaks, design comparison) →
-//! [`plot`] and [`report`] (SVG, JSON/CSV, Markdown, HTML). The `ridelab` binary is thin glue
-//! over this library; nothing here knows about the command line.
+//! frequency response) → [`analysis`] (transmissibility, modes, random roads, comfort) →
+//! [`plot`] and [`report`] (SVG, JSON/CSV, Markdown, HTML); [`time`] (time responses,
+//! controllers, the MR damper) sits beside [`analysis`]. Errors name the library's own
+//! parameters (`` `duration_s` ``), never a command-line flag; limits such as the memory budget
+//! are [`settings`] the caller sets. The seed papers' reproductions live in the
+//! `ridelab-studies` crate and the command line in `ridelab-cli`; nothing here depends on them.
 // Every public item says what it is: a library user reads these, not the code.
 #![deny(missing_docs)]
 

@@ -587,7 +587,7 @@ fn rms_exact_of(
     // the modal eigen-decomposition is of A, which the selection keeps
     if exc.road.waviness != 2.0 {
         return Err(Error::argument(
-            "--waviness",
+            "`waviness`",
             exc.road.waviness,
             "the exact (Lyapunov) route needs w = 2; use the spectral route",
         ));
@@ -693,7 +693,7 @@ fn rms_exact_of(
         };
     let inaccurate = |est: f64| {
         format!(
-            "not computed: the Lyapunov route's error estimate {est:.1e} exceeds {LYAPUNOV_TOLERANCE:.0e} (the model's time scales are too far apart for double precision; use rms --method spectral, or make the stiffest/lightest element less extreme)"
+            "not computed: the Lyapunov route's error estimate {est:.1e} exceeds {LYAPUNOV_TOLERANCE:.0e} (the model's time scales are too far apart for double precision; use the spectral route (`method = spectral`), or make the stiffest/lightest element less extreme)"
         )
     };
     let mut outputs = Vec::new();
@@ -1513,7 +1513,7 @@ fn rms_spectral_of(
             .filter(|d| *d > 0.0)
             .fold(f64::INFINITY, f64::min);
         format!(
-            "not computed: the integrand of {} did not settle to relative tolerance {rel_tol:e} over {:.3e}–{:.3e} Hz{} (the fastest mode is at {f_hi:.3e} Hz: a very stiff contact or spring); every wheel on its own road (rms --independent-tracks), a looser --tolerance or a softer element gives it",
+            "not computed: the integrand of {} did not settle to relative tolerance {rel_tol:e} over {:.3e}–{:.3e} Hz{} (the fastest mode is at {f_hi:.3e} Hz: a very stiff contact or spring); every wheel on its own road (`independent_tracks`), a looser `tolerance` or a softer element gives it",
             sys.outputs[i].name,
             f0,
             f1,
@@ -1557,7 +1557,7 @@ fn rms_spectral_of(
         .collect();
     if q.converged[finite.len()..].iter().any(|c| !c) {
         return Err(Error::Refused(format!(
-            "the comfort-weighted accelerations did not integrate to relative tolerance {rel_tol:e} (the fastest mode is at {f_hi:.3e} Hz: a very stiff contact or spring); every wheel on its own road (rms --independent-tracks) or a softer element gives them"
+            "the comfort-weighted accelerations did not integrate to relative tolerance {rel_tol:e} (the fastest mode is at {f_hi:.3e} Hz: a very stiff contact or spring); every wheel on its own road (`independent_tracks`) or a softer element gives them"
         )));
     }
     Ok(RmsResult {

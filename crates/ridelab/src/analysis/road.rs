@@ -40,7 +40,7 @@ impl RoadSpectrum {
         let k = CLASSES
             .iter()
             .position(|&x| x == c)
-            .ok_or_else(|| Error::argument("--road", c, "must be an ISO 8608 class A to H"))?;
+            .ok_or_else(|| Error::argument("`road`", c, "must be an ISO 8608 class A to H"))?;
         Ok(RoadSpectrum {
             class: Some(c),
             gd_n0_m3: 4f64.powi(k as i32 + 2) * 1e-6,
@@ -53,7 +53,7 @@ impl RoadSpectrum {
     pub fn explicit(gd_n0_m3: f64, waviness: f64) -> Result<RoadSpectrum> {
         if !(gd_n0_m3.is_finite() && gd_n0_m3 > 0.0 && gd_n0_m3 <= 1.0) {
             return Err(Error::argument(
-                "--gd-n0",
+                "`gd_n0`",
                 gd_n0_m3,
                 "must be a PSD value in m^3 with 0 < G_d(n0) <= 1 (class H is 2.6e-1)",
             ));
@@ -71,7 +71,7 @@ impl RoadSpectrum {
     pub fn with_waviness(mut self, w: f64) -> Result<RoadSpectrum> {
         if !(w.is_finite() && (1.0..=4.0).contains(&w)) {
             return Err(Error::argument(
-                "--waviness",
+                "`waviness`",
                 w,
                 "must be between 1 and 4 (ISO 8608 roads: about 1.5 to 3.5)",
             ));
@@ -119,7 +119,7 @@ pub fn check_rms_speed(speed_m_s: f64) -> Result<()> {
     check_speed(speed_m_s)?;
     if speed_m_s < MIN_RMS_SPEED_M_S {
         return Err(Error::argument(
-            "--speed-m-s",
+            "`speed_m_s`",
             format!("{speed_m_s:e}"),
             "a random-road RMS needs 0.5 <= v <= 150 m/s (below 0.5 m/s the rear-wheel delay and the road spectrum are outside what the spectral route resolves)",
         ));
@@ -131,7 +131,7 @@ pub fn check_rms_speed(speed_m_s: f64) -> Result<()> {
 pub fn check_speed(speed_m_s: f64) -> Result<()> {
     if !(speed_m_s.is_finite() && speed_m_s > 0.0 && speed_m_s <= 150.0) {
         return Err(Error::argument(
-            "--speed-m-s",
+            "`speed_m_s`",
             speed_m_s,
             "must be a speed in m/s with 0 < v <= 150",
         ));
@@ -161,7 +161,7 @@ impl Coherence {
             "full" => Ok(Coherence::Full),
             "isotropic" => Ok(Coherence::Isotropic),
             other => Err(Error::argument(
-                "--coherence",
+                "`coherence`",
                 other,
                 "must be none, full or isotropic (Robson's isotropic surface)",
             )),

@@ -84,9 +84,9 @@ pub fn grid_points(vars: &[Variation]) -> Result<Vec<Vec<f64>>> {
             }
             Variation::Range { key, .. } => {
                 return Err(Error::argument(
-                    "--vary",
+                    "`vary`",
                     key,
-                    "a grid needs KEY=start:stop:count (KEY=lo:hi is for --samples)",
+                    "a grid needs KEY=start:stop:count (KEY=lo:hi is for `samples`)",
                 ))
             }
         }
@@ -114,9 +114,9 @@ pub fn latin_hypercube(vars: &[Variation], n: usize, seed: u64) -> Result<Vec<Ve
             Variation::Range { lo, hi, .. } => (*lo, *hi),
             Variation::Grid { key, .. } => {
                 return Err(Error::argument(
-                    "--vary",
+                    "`vary`",
                     key,
-                    "with --samples, give KEY=lo:hi (KEY=start:stop:count is a grid)",
+                    "with `samples`, give KEY=lo:hi (KEY=start:stop:count is a grid)",
                 ))
             }
         };
@@ -141,7 +141,7 @@ pub fn latin_hypercube(vars: &[Variation], n: usize, seed: u64) -> Result<Vec<Ve
 pub fn shard_range(total: usize, k: usize, n: usize) -> Result<Range<usize>> {
     if n == 0 || k == 0 || k > n {
         return Err(Error::argument(
-            "--shard",
+            "`shard`",
             format!("{k}/{n}"),
             "must be K/N with 1 <= K <= N",
         ));
@@ -581,9 +581,9 @@ impl Sweep {
             Some(t) if !controller_keys.is_empty() => {
                 let base = t.controller.as_deref().ok_or_else(|| {
                     Error::argument(
-                        "--vary",
+                        "`vary`",
                         controller_keys[0].0,
-                        "sets a controller key: give --controller SPEC",
+                        "sets a controller key: give `controller` SPEC",
                     )
                 })?;
                 let mut opts = self.options.clone();

@@ -38,7 +38,7 @@ impl ModelTemplate {
             Ok(())
         } else {
             Err(Error::InvalidArgument {
-                name: "--vary".into(),
+                name: "`vary`".into(),
                 value: key.to_string(),
                 rule: format!(
                     "is not a numeric key of {} (keys: {})",

@@ -133,7 +133,7 @@ pub const DEFAULT_C_SKY: f64 = 2500.0;
 impl ControllerSpec {
     /// Parses a `--controller` SPEC ([`CONTROLLER_GRAMMAR`]); errors name the key and the rule.
     pub fn parse(spec: &str) -> Result<ControllerSpec> {
-        let (kind, mut keys) = parse_keyed(spec, "--controller")?;
+        let (kind, mut keys) = parse_keyed(spec, "`controller`")?;
         let semi = |rule, alpha: Option<f64>, keys: &mut crate::time::road::KeyedSpec| {
             let alpha = match alpha {
                 Some(a) => a,
@@ -141,7 +141,7 @@ impl ControllerSpec {
             };
             if alpha > 1.0 {
                 return Err(Error::argument(
-                    "--controller alpha",
+                    "`controller.alpha`",
                     alpha,
                     "must lie in [0, 1]",
                 ));
@@ -160,7 +160,7 @@ impl ControllerSpec {
             let c_max = keys.take_f64("c_max", Some(DEFAULT_C_MAX), Rule::Positive)?;
             if c_min > c_max {
                 return Err(Error::argument(
-                    "--controller c_min",
+                    "`controller.c_min`",
                     c_min,
                     format!("must not exceed c_max = {c_max}"),
                 ));
@@ -190,7 +190,7 @@ impl ControllerSpec {
                     Some("on-off") => OnOff,
                     Some(other) => {
                         return Err(Error::argument(
-                            "--controller rule",
+                            "`controller.rule`",
                             other,
                             "must be continuous or on-off",
                         ))
@@ -203,7 +203,7 @@ impl ControllerSpec {
             },
             "state-feedback" => {
                 let text = keys.take_text("k").ok_or_else(|| {
-                    Error::argument("--controller", spec, "needs k=K1;K2;... (the gain row)")
+                    Error::argument("`controller`", spec, "needs k=K1;K2;... (the gain row)")
                 })?;
                 let gains = text
                     .split(';')
@@ -213,7 +213,7 @@ impl ControllerSpec {
                             .ok()
                             .filter(|v| v.is_finite())
                             .ok_or_else(|| {
-                                Error::argument("--controller k", g, "is not a finite number")
+                                Error::argument("`controller.k`", g, "is not a finite number")
                             })
                     })
                     .collect::<Result<Vec<f64>>>()?;
@@ -232,7 +232,7 @@ impl ControllerSpec {
             }
             other => {
                 return Err(Error::argument(
-                    "--controller",
+                    "`controller`",
                     spec,
                     format!("unknown controller '{other}' (available: {CONTROLLER_KINDS})"),
                 ))

@@ -90,7 +90,7 @@ impl ControlledVehicle {
         let (mech, prefixes, actuator_kind) =
             match (spec, &model.vehicle) {
                 (ControllerSpec::Passive, _) => return Err(Error::argument(
-                    "--controller",
+                    "`controller`",
                     "passive",
                     "is the linear model: simulate it without a controller (exact discretisation)",
                 )),
@@ -101,14 +101,14 @@ impl ControlledVehicle {
                 ),
                 (_, Vehicle::FullCar(_) | Vehicle::Multibody(_)) => {
                     return Err(Error::argument(
-                        "--controller",
+                        "`controller`",
                         spec.label(),
                         "is built for quarter and half cars; a full car or multibody model is simulated without a controller (its actuators are inputs)",
                     ))
                 }
                 (ControllerSpec::MrSemiDecoupled { .. }, Vehicle::QuarterCar(_)) => {
                     return Err(Error::argument(
-                        "--controller",
+                        "`controller`",
                         "mr-semi-decoupled",
                         "needs a half car (it tracks the coupled damping force K_c φ'')",
                     ))
@@ -197,7 +197,7 @@ impl ControlledVehicle {
                 let want = n_act * plant.n_states();
                 if gains.len() != want {
                     return Err(Error::argument(
-                        "--controller k",
+                        "`controller.k`",
                         gains.len(),
                         format!(
                             "needs {want} gains ({n_act} actuators x {} states: {})",
@@ -580,7 +580,7 @@ impl ControlledVehicle {
                         .position(|c| c.name == k.as_ref())
                         .ok_or_else(|| {
                             Error::argument(
-                                "--outputs",
+                                "`outputs`",
                                 k.as_ref(),
                                 format!(
                                     "is not an output of this run (there are: {})",
@@ -603,7 +603,7 @@ impl ControlledVehicle {
                 "controller samples (duration x sample_hz)",
                 (t_end - time_s[0]) / period,
                 crate::budget::MAX_CONTROLLER_SAMPLES,
-                "--controller sample_hz",
+                "`controller.sample_hz`",
                 1.0 / period,
             )?;
         }
@@ -797,7 +797,7 @@ fn refuse_unstable_feedback(plant: &StateSpace, n_road: usize, gains: &[f64]) ->
         .max_by(|a, b| a.re.total_cmp(&b.re))
     {
         return Err(Error::argument(
-            "--controller k",
+            "`controller.k`",
             "(the gains)",
             format!(
                 "make the loop unstable: the closed loop has a pole at {:.4} {:+.4}j rad/s, which grows e-fold every {:.3e} s; the actuator force is u = -K x: check the gains and their signs",

@@ -560,7 +560,7 @@ impl PeriodBlocks {
                 if stalled {
                     ""
                 } else {
-                    "; a longer --max-settle-s may settle it"
+                    "; a longer `max_settle_s` may settle it"
                 }
             );
             self.last = vec![mean];
@@ -687,8 +687,8 @@ pub fn check_size(linear: &crate::StateSpace, freq_hz: &[f64], test: &HarmonicTe
     let run_samples = |f: f64| (test.plan(f).periods() * test.samples_per_period) as f64 + 1.0;
     let total: f64 = freq_hz.iter().map(|&f| run_samples(f)).sum();
     let (option, settle_s) = match test.settle {
-        Settle::Converged { max_s, .. } => ("--max-settle-s / --freq-hz", max_s),
-        Settle::Fixed { settle_s } => ("--settle-s / --freq-hz", settle_s),
+        Settle::Converged { max_s, .. } => ("`max_settle_s` / `freq_hz`", max_s),
+        Settle::Fixed { settle_s } => ("`settle_s` / `freq_hz`", settle_s),
     };
     let value = format!(
         "{settle_s} s / up to {} Hz",

@@ -110,7 +110,7 @@ where
         "road kinks between samples (two matrix exponentials each)",
         breaks.len() as f64,
         1e6,
-        "--dt-s (or a road whose kinks fall on samples)",
+        "`dt_s` (or a road whose kinks fall on samples)",
         breaks.len(),
     )?;
     let mut next_break = 0;

@@ -149,7 +149,7 @@ pub fn controller_spec_with(base: &str, assignments: &[(&str, f64)]) -> Result<S
     if assignments.is_empty() {
         return Ok(base.to_string());
     }
-    let (kind, keyed) = parse_keyed(base, "--controller")?;
+    let (kind, keyed) = parse_keyed(base, "`controller`")?;
     let mut pairs = keyed.pairs();
     for (key, value) in assignments {
         let key = key.strip_prefix(CONTROLLER_KEY_PREFIX).unwrap_or(key);
@@ -201,7 +201,7 @@ pub fn time_metrics(
     simulate_into(model, &suspension, roads, &time_s, &outputs, &mut acc)?;
     if acc.out.samples == 0 {
         return Err(Error::argument(
-            "--settle-s",
+            "`settle_s`",
             opts.settle_s,
             "leaves no samples to measure",
         ));

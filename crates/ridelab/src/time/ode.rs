@@ -269,7 +269,7 @@ fn run<S: Switched, M: Scheme>(
                 let whole = steps as f64 * span / (t - t_start);
                 if whole > tol.max_steps as f64 {
                     return Err(Error::Refused(format!(
-                        "the integrator took {steps} steps for the first {:.4} s of {span:.4} s; the whole run would take about {whole:.1e}, more than the {} allowed (stiff or chattering): shorten --duration-s, or give a switching controller a sample rate (sample_hz > 0)",
+                        "the integrator took {steps} steps for the first {:.4} s of {span:.4} s; the whole run would take about {whole:.1e}, more than the {} allowed (stiff or chattering): shorten `duration_s`, or give a switching controller a sample rate (sample_hz > 0)",
                         t - t_start,
                         tol.max_steps
                     )));
@@ -278,7 +278,7 @@ fn run<S: Switched, M: Scheme>(
             if steps >= tol.max_steps {
                 return Err(Error::Refused(format!(
                     "the integrator needed more than {} steps by t = {t} s (stiff or chattering): \
-                     shorten --duration-s, or give a switching controller a sample rate (sample_hz > 0)",
+                     shorten `duration_s`, or give a switching controller a sample rate (sample_hz > 0)",
                     tol.max_steps
                 )));
             }

@@ -207,7 +207,7 @@ impl RandomProfile {
             // Hermite table (32 B), the FFT's twiddles and scratch (about 16 B), and slack
             // for the allocator: 82 B measured at 2^20 nodes
             96.0 * nodes as f64,
-            "--duration-s (or the road's speed_m_s)",
+            "`duration_s` (or the road's speed_m_s)",
             format!("{nodes} nodes"),
         )?;
         if nodes != self.nodes {
@@ -356,7 +356,7 @@ impl RandomProfile {
         }
         if matches!(coherence, Coherence::Isotropic) && self.spectrum.waviness != 2.0 {
             return Err(Error::argument(
-                "--coherence",
+                "`coherence`",
                 "isotropic",
                 format!(
                     "is Robson's isotropic surface for waviness 2 (this road has w = {})",

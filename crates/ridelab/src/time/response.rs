@@ -207,23 +207,23 @@ impl TimeResponse {
 pub fn time_grid(duration_s: f64, dt_s: f64) -> Result<Vec<f64>> {
     if !(duration_s.is_finite() && duration_s > 0.0) {
         return Err(Error::argument(
-            "--duration-s",
+            "`duration_s`",
             duration_s,
             "must be a positive number of seconds",
         ));
     }
     if !(dt_s.is_finite() && dt_s > 0.0) {
         return Err(Error::argument(
-            "--dt-s",
+            "`dt_s`",
             dt_s,
             "must be a positive number of seconds",
         ));
     }
     if dt_s > duration_s {
         return Err(Error::argument(
-            "--dt-s",
+            "`dt_s`",
             dt_s,
-            format!("must not exceed --duration-s ({duration_s} s)"),
+            format!("must not exceed `duration_s` ({duration_s} s)"),
         ));
     }
     let n = (duration_s / dt_s - 1e-9).ceil() as usize;
@@ -231,7 +231,7 @@ pub fn time_grid(duration_s: f64, dt_s: f64) -> Result<Vec<f64>> {
     const MAX_SAMPLES: usize = 20_000_000;
     if n >= MAX_SAMPLES {
         return Err(Error::argument(
-            "--dt-s",
+            "`dt_s`",
             dt_s,
             format!(
                 "gives {} samples over {duration_s} s; at most {MAX_SAMPLES} are allowed",

@@ -304,7 +304,7 @@ impl RoadSignal {
 
     /// Parses a `--road` SPEC: `KIND[:key=value,...]`; see [`ROAD_GRAMMAR`].
     pub fn parse(spec: &str) -> Result<RoadSignal> {
-        let (kind, mut keys) = parse_keyed(spec, "--road")?;
+        let (kind, mut keys) = parse_keyed(spec, "`road`")?;
         let road = match kind.as_str() {
             "flat" | "none" => RoadSignal::Flat,
             "sine" => RoadSignal::Sine {
@@ -336,7 +336,7 @@ impl RoadSignal {
                 let size = keys.take_f64(size_key, None, Rule::Positive)?;
                 if size > MAX_ROAD_DISPLACEMENT_M {
                     return Err(Error::argument(
-                        format!("--road {size_key}"),
+                        format!("`road.{size_key}`"),
                         size,
                         "must be a road displacement of at most 1000 m",
                     ));
@@ -357,7 +357,7 @@ impl RoadSignal {
                     .with_waviness(waviness)
                     .map_err(|_| {
                         Error::argument(
-                            "--road waviness",
+                            "`road.waviness`",
                             waviness,
                             "must be between 1 and 4 (ISO 8608 roads: about 1.5 to 3.5)",
                         )
@@ -370,14 +370,14 @@ impl RoadSignal {
                     },
                     (Some("fft"), Some(_)) => {
                         return Err(Error::argument(
-                            "--road",
+                            "`road`",
                             spec,
                             "waves= sets the number of cosines: it goes with synthesis=cosines (the FFT places a line at every k/L)",
                         ))
                     }
                     (Some(other), _) => {
                         return Err(Error::argument(
-                            "--road synthesis",
+                            "`road.synthesis`",
                             other,
                             "must be fft or cosines",
                         ))
@@ -389,7 +389,7 @@ impl RoadSignal {
             }
             other => {
                 return Err(Error::argument(
-                    "--road",
+                    "`road`",
                     spec,
                     format!("unknown road kind '{other}' (available: {ROAD_KINDS})"),
                 ))
@@ -418,7 +418,7 @@ iso8608[:class=C,speed_m_s=20,seed=1,waviness=2,synthesis=fft] (synthesis=cosine
 fn whole_waves(w: f64) -> Result<usize> {
     if w.fract() != 0.0 || !(0.0..9.0e15).contains(&w) {
         return Err(Error::argument(
-            "--road waves",
+            "`road.waves`",
             w,
             "must be a whole number >= 0",
         ));
@@ -516,7 +516,7 @@ impl KeyedSpec {
                 Error::argument(self.option, &self.spec, format!("needs {key}=..."))
             });
         };
-        let name = format!("{} {key}", self.option);
+        let name = format!("`{}.{key}`", self.option.trim_matches('`'));
         let v: f64 = text
             .parse()
             .map_err(|_| Error::argument(&name, &text, "is not a number"))?;
@@ -568,13 +568,13 @@ impl KeyedSpec {
                 .map(|_| c.to_ascii_uppercase())
                 .map_err(|_| {
                     Error::argument(
-                        format!("{} class", self.option),
+                        format!("`{}.class`", self.option.trim_matches('`')),
                         &text,
                         "must be one of A-H",
                     )
                 }),
             _ => Err(Error::argument(
-                format!("{} class", self.option),
+                format!("`{}.class`", self.option.trim_matches('`')),
                 &text,
                 "must be one of A-H",
             )),

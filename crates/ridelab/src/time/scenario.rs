@@ -36,7 +36,7 @@ pub fn road_inputs(model: &Model, front: RoadSignal, rear: RearRoad) -> Result<V
 /// [`road_inputs`] with the left/right `coherence` of a random road on a two-track vehicle.
 ///
 /// A full car or multibody model: the front-most contacts of each track read `front` (the
-/// right track of a random road is its other track, [`RandomProfile::other_track`]); a contact
+/// right track of a random road is its other track, [`RandomProfile::other_track`](crate::time::random_road::RandomProfile::other_track)); a contact
 /// x metres behind reads its track's road x/v later (`RearRoad::Delayed`), a road of its own
 /// or nothing, as `rear` says. A deterministic road (sine, bump) is the same on both tracks.
 /// Actuator inputs (force, after the roads) are held at zero: the passive car with its
@@ -51,9 +51,9 @@ pub fn road_inputs_with(
         Vehicle::QuarterCar(_) => match rear {
             RearRoad::Flat => Ok(vec![front]),
             _ => Err(Error::argument(
-                "--rear-road",
+                "`rear_road`",
                 "given",
-                "a quarter car has one wheel: drive it with --road only",
+                "a quarter car has one wheel: drive it with `road` only",
             )),
         },
         Vehicle::HalfCar(h) => {
@@ -63,9 +63,9 @@ pub fn road_inputs_with(
                 RearRoad::Delayed { speed_m_s } => {
                     let speed = speed_m_s.or_else(|| front.speed_m_s()).ok_or_else(|| {
                         Error::argument(
-                            "--rear-road",
+                            "`rear_road`",
                             "delayed",
-                            "needs a speed: the front road has none (give --speed-m-s)",
+                            "needs a speed: the front road has none (give `speed_m_s`)",
                         )
                     })?;
                     RoadSignal::Delayed {
@@ -90,9 +90,9 @@ pub fn road_inputs_with(
                 RearRoad::Delayed { speed_m_s } => {
                     Some(speed_m_s.or_else(|| front.speed_m_s()).ok_or_else(|| {
                         Error::argument(
-                            "--rear-road",
+                            "`rear_road`",
                             "delayed",
-                            "needs a speed: the front road has none (give --speed-m-s)",
+                            "needs a speed: the front road has none (give `speed_m_s`)",
                         )
                     })?)
                 }

@@ -209,7 +209,7 @@ impl ControlledVehicle {
                 "controller samples (duration x sample_hz)",
                 samples as f64,
                 crate::budget::MAX_CONTROLLER_SAMPLES,
-                "--controller sample_hz",
+                "`controller.sample_hz`",
                 1.0 / (plan.step_s * plan.decide_every as f64),
             )?;
         }
