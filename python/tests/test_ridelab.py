@@ -210,8 +210,11 @@ def test_a_sweep_whose_mode_count_changes_keeps_its_columns():
 
 
 def test_ctrl_c_interrupts_a_long_call_at_once():
-    # a fresh interpreter, as a user's: SIGINT one second into a long sweep
+    # a fresh interpreter, as a user's: SIGINT one second into a long sweep. Its handler is
+    # set first: a child inherits an ignored SIGINT from a background job (`cmd &` in a
+    # non-interactive shell), and Python then installs none, so nothing could interrupt it
     script = (
+        "import signal; signal.signal(signal.SIGINT, signal.default_int_handler)\n"
         "import ridelab, numpy as np, time, sys\n"
         "m = ridelab.Model.builtin('zhang2016')\n"
         "t0 = time.time()\n"

@@ -663,7 +663,7 @@ fn outputs_a_stiff_tyre_leaves_unresolved_are_named_and_the_rest_computed() {
             (None, Some(r)) if r.starts_with("not computed") => {
                 refused += 1;
                 assert!(
-                    r.contains(&t.output) && r.contains("--independent-tracks"),
+                    r.contains(&t.output) && r.contains("`independent_tracks`"),
                     "{r}"
                 );
                 assert!(l.rms.is_some(), "{} is computed at 1e-5", t.output);

@@ -114,3 +114,61 @@ fn the_crates_arrows_run_one_way() {
     assert_eq!(deps("python/Cargo.toml"), ["ridelab"]);
     assert_eq!(deps("Cargo.toml"), ["ridelab", "ridelab-studies"]);
 }
+
+/// The library's public items, one line each (`module: declaration's first line`), in file
+/// order: what a downstream crate can name. Lines inside `#[cfg(test)]` modules and private or
+/// `pub(crate)` items are not API.
+fn public_api() -> String {
+    let root = repo_path("crates/ridelab/src");
+    let mut out = String::new();
+    for file in rust_files(&root) {
+        let rel = file.strip_prefix(&root).unwrap().with_extension("");
+        let mut module: Vec<String> = rel
+            .iter()
+            .map(|c| c.to_string_lossy().into_owned())
+            .collect();
+        if matches!(module.last().map(String::as_str), Some("mod" | "lib")) {
+            module.pop();
+        }
+        let module = if module.is_empty() {
+            "ridelab".to_string()
+        } else {
+            format!("ridelab::{}", module.join("::"))
+        };
+        for (_, line) in code_lines(&file) {
+            let t = line.trim();
+            if t.starts_with("pub ") && !t.starts_with("pub(") {
+                let decl = t.trim_end_matches('{').trim_end();
+                out.push_str(&format!("{module}: {decl}\n"));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_public_api_is_the_committed_list() {
+    let now = public_api();
+    let path = repo_path("crates/ridelab/api.txt");
+    if std::env::var_os("RIDELAB_BLESS_API").is_some() {
+        std::fs::write(&path, &now).unwrap();
+    }
+    let committed = std::fs::read_to_string(&path).unwrap_or_default();
+    if committed != now {
+        let added: Vec<&str> = now
+            .lines()
+            .filter(|l| !committed.lines().any(|c| c == *l))
+            .collect();
+        let removed: Vec<&str> = committed
+            .lines()
+            .filter(|l| !now.lines().any(|c| c == *l))
+            .collect();
+        panic!(
+            "the library's public API changed; if that is intended, run \
+             `RIDELAB_BLESS_API=1 cargo test -p ridelab-cli --test it architecture` and commit \
+             crates/ridelab/api.txt\nadded:\n  {}\nremoved:\n  {}",
+            added.join("\n  "),
+            removed.join("\n  ")
+        );
+    }
+}

@@ -2,7 +2,8 @@
 //! figures. Nothing in the library depends on this crate; the command line's `report` and
 //! `study` commands and the benchmarks do.
 //!
-//! - [`zhang2016`]: Zhang et al. (2016), the half-car coupling study (the default report).
+//! - [`zhang2016`]: Zhang et al. (2016), the half-car coupling study (the default report), and
+//!   [`fig7`], its transmissibility panels.
 //! - [`time_domain`]: the reports' time-domain sections — Zhang's Figs. 6, 8, 11, and the
 //!   controlled suspensions of Thuan (seed 003) and Patil (seed 002); [`paper_runs`] are the
 //!   runs behind them.
@@ -13,6 +14,7 @@
 
 pub mod ali2023;
 pub mod claims;
+pub mod fig7;
 pub mod paper_runs;
 pub mod time_domain;
 pub mod workloads;

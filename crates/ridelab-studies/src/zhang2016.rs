@@ -12,12 +12,12 @@ use ridelab::analysis::modes::design_modes;
 use ridelab::analysis::ride::ride_study;
 use ridelab::lti::FrequencyGrid;
 use ridelab::model::{Model, Vehicle};
-use ridelab::plot::transmissibility::fig7_panels;
 use ridelab::report::{
     data, html, modes, ride, summary, write_rendered, RenderedFile, REPORT_FMAX_HZ, REPORT_POINTS,
 };
 use ridelab::{Error, Result};
 
+use crate::fig7::fig7_panels;
 use crate::{claims, time_domain};
 
 /// The default output directory of `ridelab report`.

@@ -3,8 +3,10 @@
 
 use std::path::PathBuf;
 
-/// Everything that can go wrong between a model file and a report.
+/// Everything that can go wrong between a model file and a report. New kinds of failure may be
+/// added: a `match` outside this crate keeps a catch-all arm.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     /// A model-file value broke a rule: names the file, the field path, the value and the rule.
     #[error("{file}: {field} = {value}: {rule}")]
