@@ -106,41 +106,6 @@ enum Integrator {
 
 pub fn run(a: Args) -> Result<()> {
     let model = a.model.load()?;
-    let bad = |name: &str, v: f64, rule: &str| Error::InvalidArgument {
-        name: name.into(),
-        value: v.to_string(),
-        rule: rule.into(),
-    };
-    if !(a.amp_m.is_finite() && a.amp_m > 0.0 && a.amp_m <= 1e3) {
-        return Err(bad(
-            "--amp-m",
-            a.amp_m,
-            "must be a positive number of metres, at most 1000",
-        ));
-    }
-    if let Some(s) = a.settle_s {
-        if !(s.is_finite() && s >= 0.0) {
-            return Err(bad(
-                "--settle-s",
-                s,
-                "must be zero or a positive number of seconds",
-            ));
-        }
-    }
-    if !(a.tolerance.is_finite() && a.tolerance > 0.0 && a.tolerance < 1.0) {
-        return Err(bad(
-            "--tolerance",
-            a.tolerance,
-            "must be a relative tolerance in (0, 1), e.g. 1e-3",
-        ));
-    }
-    if !(a.max_settle_s.is_finite() && a.max_settle_s > 0.0) {
-        return Err(bad(
-            "--max-settle-s",
-            a.max_settle_s,
-            "must be a positive number of seconds",
-        ));
-    }
     if let Some(p) = &a.plot {
         super::require_extension(p, "--plot", "svg")?;
     }

@@ -6,6 +6,7 @@
 
 /// Library parameter → the flag that sets it (every subcommand spells a parameter the same way).
 const FLAGS: &[(&str, &str)] = &[
+    ("amp_m", "--amp-m"),
     ("coherence", "--coherence"),
     ("controller", "--controller"),
     ("dt_s", "--dt-s"),
@@ -20,6 +21,9 @@ const FLAGS: &[(&str, &str)] = &[
     ("outputs", "--outputs"),
     ("rear_road", "--rear-road"),
     ("road", "--road"),
+    ("settle.max_s", "--max-settle-s"),
+    ("settle.settle_s", "--settle-s"),
+    ("settle.tolerance", "--tolerance"),
     ("samples", "--samples"),
     ("settle_s", "--settle-s"),
     ("shard", "--shard"),
@@ -32,6 +36,9 @@ const FLAGS: &[(&str, &str)] = &[
 /// `name` (a parameter, or `parameter.key` for a key of a SPEC) as its flag, if it has one:
 /// `duration_s` → `--duration-s`, `controller.c_min` → `--controller c_min`.
 fn flag(name: &str) -> Option<String> {
+    if let Some((_, f)) = FLAGS.iter().find(|(p, _)| *p == name) {
+        return Some(f.to_string());
+    }
     let (head, key) = match name.split_once('.') {
         Some((h, k)) => (h, Some(k)),
         None => (name, None),
@@ -92,6 +99,10 @@ mod tests {
             "shorten --duration-s, or use --method spectral; `x` stays"
         );
         assert_eq!(as_flags("an odd ` stays"), "an odd ` stays");
+        assert_eq!(
+            as_flags("a longer `settle.max_s`"),
+            "a longer --max-settle-s"
+        );
         assert_eq!(as_flags("`road.waviness` = 2"), "--road waviness = 2");
     }
 }

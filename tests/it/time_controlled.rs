@@ -569,3 +569,173 @@ fn a_run_past_its_step_budget_is_refused_early_by_projection() {
     );
     assert!(ok.is_ok(), "{ok:?}");
 }
+
+/// The library refuses a harmonic test it cannot run, naming its own field (a Rust or Python
+/// caller never set a flag), before any run starts; the command line says the same with its
+/// flags.
+#[test]
+fn a_harmonic_test_that_cannot_run_is_refused_by_the_library_naming_its_field() {
+    use ridelab::time::equivalent::{equivalent_transmissibility, HarmonicTest, Settle};
+    use ridelab::time::scenario::Suspension;
+    let model = Model::zhang2016();
+    let ok = HarmonicTest::default();
+    assert!(ok.check().is_ok());
+    let cases = [
+        (
+            HarmonicTest { amp_m: -0.01, ..ok },
+            "`amp_m` = -0.01: must be a positive",
+        ),
+        (
+            HarmonicTest {
+                amp_m: f64::NAN,
+                ..ok
+            },
+            "`amp_m` = NaN",
+        ),
+        (
+            HarmonicTest {
+                settle: Settle::Fixed { settle_s: -1.0 },
+                ..ok
+            },
+            "`settle.settle_s` = -1",
+        ),
+        (
+            HarmonicTest {
+                settle: Settle::Converged {
+                    tolerance: 1.5,
+                    max_s: 10.0,
+                },
+                ..ok
+            },
+            "`settle.tolerance` = 1.5: must be a relative tolerance in (0, 1)",
+        ),
+        (
+            HarmonicTest {
+                settle: Settle::Converged {
+                    tolerance: 1e-3,
+                    max_s: 0.0,
+                },
+                ..ok
+            },
+            "`settle.max_s` = 0",
+        ),
+        (HarmonicTest { periods: 0, ..ok }, "`periods` = 0"),
+        (
+            HarmonicTest {
+                samples_per_period: 2,
+                ..ok
+            },
+            "`samples_per_period` = 2",
+        ),
+    ];
+    for (test, want) in cases {
+        let e = equivalent_transmissibility(
+            &model,
+            &Suspension::Design(None),
+            &["body_disp"],
+            &[1.0],
+            &test,
+        )
+        .unwrap_err();
+        assert!(
+            e.is_user_error() && e.to_string().starts_with(want),
+            "{want}: {e}"
+        );
+        assert!(!e.to_string().contains("--"), "{e}");
+    }
+    for (args, want) in [
+        (
+            vec!["--amp-m", "-1"],
+            "--amp-m = -1: must be a positive number of metres",
+        ),
+        (
+            vec!["--settle-s", "-1"],
+            "--settle-s = -1: must be zero or a positive",
+        ),
+        (
+            vec!["--tolerance", "2"],
+            "--tolerance = 2: must be a relative tolerance",
+        ),
+        (
+            vec!["--max-settle-s", "0"],
+            "--max-settle-s = 0: must be a positive number of seconds",
+        ),
+    ] {
+        let mut all = vec!["equivalent", "--controller", "skyhook", "--freq-hz", "1"];
+        all.extend(&args);
+        let out = common::run_cli(&all);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: {err}");
+    }
+}
+
+/// A law built in Rust is the law the text names, and one that cannot run is refused by the
+/// vehicle whichever way it was built.
+#[test]
+fn typed_controller_laws_equal_their_parsed_spelling_and_are_checked_alike() {
+    use ridelab::time::control::{SemiActive, SemiActiveRule};
+    let pairs: [(ControllerSpec, &str); 6] = [
+        (SemiActive::skyhook().into(), "skyhook"),
+        (
+            SemiActive::skyhook_continuous().c_sky(2000.0).into(),
+            "skyhook-continuous:c_sky=2000",
+        ),
+        (
+            SemiActive::groundhook().c_max(2800.0).into(),
+            "groundhook:c_max=2800",
+        ),
+        (
+            SemiActive::groundhook_continuous().c_gnd(1500.0).into(),
+            "groundhook-continuous:c_gnd=1500",
+        ),
+        (
+            SemiActive::hybrid(0.3, SemiActiveRule::OnOff)
+                .sample_hz(0.0)
+                .into(),
+            "hybrid:alpha=0.3,rule=on-off,sample_hz=0",
+        ),
+        (
+            SemiActive::skyhook().c_min(100.0).c_max(4000.0).into(),
+            "skyhook:c_min=100,c_max=4000",
+        ),
+    ];
+    for (typed, text) in pairs {
+        assert_eq!(typed, ControllerSpec::parse(text).unwrap(), "{text}");
+        assert!(typed.check().is_ok(), "{text}");
+    }
+    let model = Model::thuan();
+    let n = model.state_space(None).unwrap().inputs().len();
+    for (law, want) in [
+        (
+            ControllerSpec::from(SemiActive::skyhook().c_min(5000.0)),
+            "`controller.c_min` = 5000: must not exceed c_max = 3000",
+        ),
+        (
+            SemiActive::hybrid(1.5, SemiActiveRule::Continuous).into(),
+            "`controller.alpha` = 1.5: must lie in [0, 1]",
+        ),
+        (
+            SemiActive::skyhook().sample_hz(f64::NAN).into(),
+            "`controller.sample_hz` = NaN",
+        ),
+        (
+            ControllerSpec::ActiveSkyhook {
+                c_sky_n_s_per_m: -1.0,
+            },
+            "`controller.c_sky` = -1",
+        ),
+        (
+            ControllerSpec::StateFeedback {
+                gains: vec![1.0, f64::INFINITY],
+            },
+            "`controller.k` = inf",
+        ),
+    ] {
+        let e = ControlledVehicle::new(&model, &law, vec![RoadSignal::Flat; n]).unwrap_err();
+        assert!(
+            e.is_user_error() && e.to_string().starts_with(want),
+            "{want}: {e}"
+        );
+    }
+}

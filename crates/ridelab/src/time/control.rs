@@ -76,6 +76,131 @@ impl SemiActive {
     }
 }
 
+/// Typed construction, the way a Rust caller builds a law (the `KIND:key=value` text is the
+/// command line's and the model file's; [`ControllerSpec::parse`] gives the same values):
+///
+/// ```
+/// use ridelab::time::control::{ControllerSpec, SemiActive};
+/// let law: ControllerSpec = SemiActive::skyhook().c_min(200.0).c_max(2500.0).into();
+/// assert_eq!(law, ControllerSpec::parse("skyhook:c_min=200,c_max=2500")?);
+/// law.check()?;
+/// let bad: ControllerSpec = SemiActive::skyhook().c_min(4000.0).into();
+/// assert!(bad.check().unwrap_err().to_string().contains("`controller.c_min` = 4000"));
+/// # Ok::<(), ridelab::Error>(())
+/// ```
+impl SemiActive {
+    fn law(rule: SemiActiveRule, alpha: f64) -> SemiActive {
+        SemiActive {
+            rule,
+            alpha,
+            c_sky_n_s_per_m: DEFAULT_C_SKY,
+            c_gnd_n_s_per_m: DEFAULT_C_SKY,
+            c_min_n_s_per_m: DEFAULT_C_MIN,
+            c_max_n_s_per_m: DEFAULT_C_MAX,
+            sample_hz: DEFAULT_SAMPLE_HZ,
+        }
+    }
+
+    /// On–off skyhook (α = 1): c_max while the skyhook force dissipates, else c_min; the
+    /// defaults are c_min 300 and c_max 3000 N s/m, decided at 1 kHz.
+    pub fn skyhook() -> SemiActive {
+        Self::law(SemiActiveRule::OnOff, 1.0)
+    }
+
+    /// Continuous skyhook (α = 1, c_sky 2500 N s/m by default), clipped to [c_min, c_max].
+    pub fn skyhook_continuous() -> SemiActive {
+        Self::law(SemiActiveRule::Continuous, 1.0)
+    }
+
+    /// On–off groundhook (α = 0).
+    pub fn groundhook() -> SemiActive {
+        Self::law(SemiActiveRule::OnOff, 0.0)
+    }
+
+    /// Continuous groundhook (α = 0, c_gnd 2500 N s/m by default).
+    pub fn groundhook_continuous() -> SemiActive {
+        Self::law(SemiActiveRule::Continuous, 0.0)
+    }
+
+    /// The hybrid blend with skyhook share `alpha` in [0, 1].
+    pub fn hybrid(alpha: f64, rule: SemiActiveRule) -> SemiActive {
+        Self::law(rule, alpha)
+    }
+
+    /// The damper's least coefficient, N s/m.
+    pub fn c_min(mut self, n_s_per_m: f64) -> SemiActive {
+        self.c_min_n_s_per_m = n_s_per_m;
+        self
+    }
+
+    /// The damper's largest coefficient, N s/m.
+    pub fn c_max(mut self, n_s_per_m: f64) -> SemiActive {
+        self.c_max_n_s_per_m = n_s_per_m;
+        self
+    }
+
+    /// The skyhook gain, N s/m (used by the continuous rule).
+    pub fn c_sky(mut self, n_s_per_m: f64) -> SemiActive {
+        self.c_sky_n_s_per_m = n_s_per_m;
+        self
+    }
+
+    /// The groundhook gain, N s/m (used by the continuous rule).
+    pub fn c_gnd(mut self, n_s_per_m: f64) -> SemiActive {
+        self.c_gnd_n_s_per_m = n_s_per_m;
+        self
+    }
+
+    /// The decision rate, Hz; 0 = ideal continuous-time switching.
+    pub fn sample_hz(mut self, hz: f64) -> SemiActive {
+        self.sample_hz = hz;
+        self
+    }
+
+    /// Refuses a law that cannot run, naming the key, the value and the rule (the same rules as
+    /// [`ControllerSpec::parse`]).
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] for α outside [0, 1], a negative or non-finite gain or rate,
+    /// a c_max that is not positive, or c_min above c_max.
+    pub fn check(&self) -> Result<()> {
+        let bad = |key: &str, v: f64, rule: String| {
+            Err(Error::argument(format!("`controller.{key}`"), v, rule))
+        };
+        if !(self.alpha.is_finite() && (0.0..=1.0).contains(&self.alpha)) {
+            return bad("alpha", self.alpha, "must lie in [0, 1]".into());
+        }
+        for (key, v) in [
+            ("c_sky", self.c_sky_n_s_per_m),
+            ("c_gnd", self.c_gnd_n_s_per_m),
+            ("c_min", self.c_min_n_s_per_m),
+            ("sample_hz", self.sample_hz),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return bad(key, v, "must be zero or positive".into());
+            }
+        }
+        let c_max = self.c_max_n_s_per_m;
+        if !(c_max.is_finite() && c_max > 0.0) {
+            return bad("c_max", c_max, "must be a positive finite number".into());
+        }
+        if self.c_min_n_s_per_m > c_max {
+            return bad(
+                "c_min",
+                self.c_min_n_s_per_m,
+                format!("must not exceed c_max = {c_max}"),
+            );
+        }
+        Ok(())
+    }
+}
+
+impl From<SemiActive> for ControllerSpec {
+    fn from(law: SemiActive) -> ControllerSpec {
+        ControllerSpec::SemiActive(law)
+    }
+}
+
 /// What the controller SPEC asked for.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
@@ -240,6 +365,57 @@ impl ControllerSpec {
         };
         keys.finish(&kind)?;
         Ok(c)
+    }
+
+    /// Refuses a law that cannot run, whichever way it was built (typed, or parsed), naming
+    /// the key, the value and the rule; [`ControlledVehicle::new`](crate::time::controlled::ControlledVehicle::new)
+    /// calls it first.
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`]: see [`SemiActive::check`]; a negative or non-finite c_sky of
+    /// the active skyhook; an empty or non-finite gain row; an MR law's non-positive sample
+    /// rate or v_max, or a non-finite gain.
+    pub fn check(&self) -> Result<()> {
+        let bad = |key: &str, v: f64, rule: &str| {
+            Err(Error::argument(format!("`controller.{key}`"), v, rule))
+        };
+        match self {
+            ControllerSpec::Passive => Ok(()),
+            ControllerSpec::SemiActive(s) => s.check(),
+            ControllerSpec::ActiveSkyhook { c_sky_n_s_per_m: c }
+                if !(c.is_finite() && *c >= 0.0) =>
+            {
+                bad("c_sky", *c, "must be zero or positive")
+            }
+            ControllerSpec::ActiveSkyhook { .. } => Ok(()),
+            ControllerSpec::StateFeedback { gains } if gains.is_empty() => Err(Error::argument(
+                "`controller.k`",
+                "(none)",
+                "needs the gain row K1;K2;...",
+            )),
+            ControllerSpec::StateFeedback { gains } => {
+                match gains.iter().find(|g| !g.is_finite()) {
+                    Some(g) => bad("k", *g, "is not a finite number"),
+                    None => Ok(()),
+                }
+            }
+            ControllerSpec::MrSemiDecoupled {
+                damper,
+                gain_kg_m,
+                sample_hz,
+            } => {
+                if !(sample_hz.is_finite() && *sample_hz > 0.0) {
+                    return bad("sample_hz", *sample_hz, "must be a positive finite number");
+                }
+                if !(damper.v_max.is_finite() && damper.v_max > 0.0) {
+                    return bad("v_max", damper.v_max, "must be a positive finite number");
+                }
+                match gain_kg_m {
+                    Some(g) if !g.is_finite() => bad("gain_kg_m", *g, "must be a finite number"),
+                    _ => Ok(()),
+                }
+            }
+        }
     }
 
     /// A short label for plots and tables.

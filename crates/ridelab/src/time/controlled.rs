@@ -86,6 +86,7 @@ pub struct ControlledVehicle {
 impl ControlledVehicle {
     /// The vehicle of `model` under `spec`, driven by one road per road input.
     pub fn new(model: &Model, spec: &ControllerSpec, roads: Vec<RoadSignal>) -> Result<Self> {
+        spec.check()?;
         let label = spec.label();
         let (mech, prefixes, actuator_kind) =
             match (spec, &model.vehicle) {

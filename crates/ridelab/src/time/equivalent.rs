@@ -105,6 +105,61 @@ impl Default for HarmonicTest {
 }
 
 impl HarmonicTest {
+    /// Refuses a test that cannot be run as asked, naming the field, the value and the rule
+    /// ([`equivalent_transmissibility`] and [`check_size`] call it first).
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] for an amplitude that is not a positive number of metres up
+    /// to 1000, a negative or non-finite settle, a tolerance outside (0, 1), a longest settle
+    /// that is not positive, no whole period measured, or fewer than 4 samples per period.
+    pub fn check(&self) -> Result<()> {
+        let bad = |name: &str, v: f64, rule: &str| Err(Error::argument(name, v, rule));
+        if !(self.amp_m.is_finite() && self.amp_m > 0.0 && self.amp_m <= 1e3) {
+            return bad(
+                "`amp_m`",
+                self.amp_m,
+                "must be a positive number of metres, at most 1000",
+            );
+        }
+        match self.settle {
+            Settle::Fixed { settle_s } if !(settle_s.is_finite() && settle_s >= 0.0) => {
+                return bad(
+                    "`settle.settle_s`",
+                    settle_s,
+                    "must be zero or a positive number of seconds",
+                )
+            }
+            Settle::Converged { tolerance, .. }
+                if !(tolerance.is_finite() && tolerance > 0.0 && tolerance < 1.0) =>
+            {
+                return bad(
+                    "`settle.tolerance`",
+                    tolerance,
+                    "must be a relative tolerance in (0, 1), e.g. 1e-3",
+                )
+            }
+            Settle::Converged { max_s, .. } if !(max_s.is_finite() && max_s > 0.0) => {
+                return bad(
+                    "`settle.max_s`",
+                    max_s,
+                    "must be a positive number of seconds",
+                )
+            }
+            _ => {}
+        }
+        if self.periods == 0 {
+            return bad("`periods`", 0.0, "must be at least one whole period");
+        }
+        if self.samples_per_period < 4 {
+            return bad(
+                "`samples_per_period`",
+                self.samples_per_period as f64,
+                "must be at least 4 (the fundamental below half the sampling rate)",
+            );
+        }
+        Ok(())
+    }
+
     /// The relative integration tolerance of a stiff loop's runs (the Rosenbrock-W scheme): a
     /// tenth of the settling tolerance, at most 1e-4 (the MR car's 21 report frequencies then
     /// lie within 8e-7 of Dormand–Prince at rtol 1e-10), 1e-7 under a fixed settle.
@@ -297,6 +352,7 @@ pub fn equivalent_transmissibility(
     freq_hz: &[f64],
     test: &HarmonicTest,
 ) -> Result<EquivalentTransmissibility> {
+    test.check()?;
     if let Some(f) = freq_hz.iter().find(|f| !(f.is_finite() && **f > 0.0)) {
         return Err(Error::argument(
             "freq_hz",
@@ -560,7 +616,7 @@ impl PeriodBlocks {
                 if stalled {
                     ""
                 } else {
-                    "; a longer `max_settle_s` may settle it"
+                    "; a longer `settle.max_s` may settle it"
                 }
             );
             self.last = vec![mean];
@@ -684,11 +740,12 @@ impl TimeSink for PeriodBlocks {
 /// (at most [`crate::budget::MAX_TOTAL_SAMPLES`]) and the memory of the runs held at once (one
 /// per thread). `linear` is the model's default design (its outputs size a run).
 pub fn check_size(linear: &crate::StateSpace, freq_hz: &[f64], test: &HarmonicTest) -> Result<()> {
+    test.check()?;
     let run_samples = |f: f64| (test.plan(f).periods() * test.samples_per_period) as f64 + 1.0;
     let total: f64 = freq_hz.iter().map(|&f| run_samples(f)).sum();
     let (option, settle_s) = match test.settle {
-        Settle::Converged { max_s, .. } => ("`max_settle_s` / `freq_hz`", max_s),
-        Settle::Fixed { settle_s } => ("`settle_s` / `freq_hz`", settle_s),
+        Settle::Converged { max_s, .. } => ("`settle.max_s` / `freq_hz`", max_s),
+        Settle::Fixed { settle_s } => ("`settle.settle_s` / `freq_hz`", settle_s),
     };
     let value = format!(
         "{settle_s} s / up to {} Hz",
