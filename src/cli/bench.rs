@@ -235,7 +235,7 @@ pub fn run(a: Args) -> Result<()> {
             let doc = json!({"workloads": results, "threads": rayon::current_num_threads()});
             say!(
                 "{}",
-                serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))?
+                serde_json::to_string_pretty(&doc).map_err(Error::from)?
             );
         }
         TableFormat::Table => {

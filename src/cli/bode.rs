@@ -89,8 +89,7 @@ pub fn run(a: Args) -> Result<()> {
     if let Some(p) = &a.data {
         let v = serde_json::json!({"model": model.name, "bode": data.iter().map(|(d, b)| serde_json::json!({"design": d, "data": b})).collect::<Vec<_>>()});
         ensure_no_null(&v, "$")?;
-        let text =
-            serde_json::to_string_pretty(&v).map_err(|e| Error::Numerical(e.to_string()))? + "\n";
+        let text = serde_json::to_string_pretty(&v).map_err(Error::from)? + "\n";
         files.push((p.as_path(), text.into_bytes()));
     }
     // one run's outputs are all written or none

@@ -43,7 +43,7 @@ pub fn run(a: Args) -> Result<()> {
             }
             say!(
                 "{}",
-                serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))?
+                serde_json::to_string_pretty(&doc).map_err(Error::from)?
             );
         }
         Format::Table => {

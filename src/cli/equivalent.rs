@@ -184,7 +184,7 @@ pub fn run(a: Args) -> Result<()> {
                 "linear_magnitude": outputs.iter().zip(&lin).map(|(o, v)| json!({"output": o, "values": v})).collect::<Vec<_>>(),
             });
             ridelab::report::data::ensure_no_null(&v, "$")?;
-            serde_json::to_string_pretty(&v).map_err(|e| Error::Numerical(e.to_string()))? + "\n"
+            serde_json::to_string_pretty(&v).map_err(Error::from)? + "\n"
         }
         DataFormat::Csv => {
             let mut s = String::from("freq_hz");

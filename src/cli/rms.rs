@@ -162,7 +162,7 @@ pub fn run(a: Args) -> Result<()> {
             ensure_no_null(&doc, "$")?;
             say!(
                 "{}",
-                serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))?
+                serde_json::to_string_pretty(&doc).map_err(Error::from)?
             );
         }
         Format::Table => {

@@ -44,12 +44,9 @@ pub fn run(a: Args) -> Result<()> {
     let tf = TransferFunction::of_channel(&sys, Output(&a.output), Input(&a.input))?;
     match a.format {
         Format::Json => {
-            let v = serde_json::to_value(&tf).map_err(|e| Error::Numerical(e.to_string()))?;
+            let v = serde_json::to_value(&tf).map_err(Error::from)?;
             ensure_no_null(&v, "$")?;
-            say!(
-                "{}",
-                serde_json::to_string_pretty(&v).map_err(|e| Error::Numerical(e.to_string()))?
-            );
+            say!("{}", serde_json::to_string_pretty(&v).map_err(Error::from)?);
         }
         Format::Text => say_raw!("{}", text(&tf)),
     }

@@ -161,8 +161,7 @@ pub fn render_ali2023_study(model: &Model) -> Result<Vec<RenderedFile>> {
     let doc = crate::claims::claims_json(&[(ALI_PAPER, &ledger)]);
     files.push((
         "claims.json".into(),
-        (serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))? + "\n")
-            .into_bytes(),
+        (serde_json::to_string_pretty(&doc).map_err(Error::from)? + "\n").into_bytes(),
     ));
     let template = ModelTemplate::new(model, "data/ali2023_quarter_car.json");
     let grid = FrequencyGrid::linear(0.1, 20.0, 400)?;

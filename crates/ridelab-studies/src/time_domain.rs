@@ -124,7 +124,7 @@ pub fn runset_json(set: &RunSet) -> Result<Value> {
             json!({"method": r.method, "solver_stats": r.stats, "outputs": outs}),
         );
     }
-    let mut v = serde_json::to_value(set).map_err(|e| Error::Numerical(e.to_string()))?;
+    let mut v = serde_json::to_value(set).map_err(Error::from)?;
     v["time_s"] = json!(time_s);
     v["runs"] = Value::Object(runs);
     Ok(v)
@@ -301,8 +301,7 @@ pub fn zhang_section(realised: &Realised, cmp: &DesignComparison) -> Result<Sect
     ensure_no_null(&doc, "$")?;
     sec.files.push((
         "time.json".into(),
-        (serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))? + "\n")
-            .into_bytes(),
+        (serde_json::to_string_pretty(&doc).map_err(Error::from)? + "\n").into_bytes(),
     ));
 
     let findings = zhang_time_findings(&fig8, &fig11, paper);
@@ -433,9 +432,7 @@ pub fn render_controlled_report(
     ensure_no_null(&claims_doc, "$")?;
     files.push((
         "claims.json".into(),
-        (serde_json::to_string_pretty(&claims_doc).map_err(|e| Error::Numerical(e.to_string()))?
-            + "\n")
-            .into_bytes(),
+        (serde_json::to_string_pretty(&claims_doc).map_err(Error::from)? + "\n").into_bytes(),
     ));
 
     // Semi-active vs passive transmissibility (front input), and the rig's.
@@ -529,8 +526,7 @@ pub fn render_controlled_report(
     ensure_no_null(&doc, "$")?;
     files.push((
         "data.json".into(),
-        (serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))? + "\n")
-            .into_bytes(),
+        (serde_json::to_string_pretty(&doc).map_err(Error::from)? + "\n").into_bytes(),
     ));
 
     let mut md = String::from("# Controlled suspensions of the seed papers\n\nWritten by `ridelab report`. Linear runs, and controlled runs that are linear between controller samples (on–off rules decided at 1 kHz), by exact discretisation (cubic hold of the road); the rest by adaptive Dormand–Prince (rtol 1e-7), controllers decided at 1 kHz; the rig's active-skyhook harmonic test by the integrator on purpose, as a second route.\n\n## Seed 003: passive vs semi-active half car\n\n");

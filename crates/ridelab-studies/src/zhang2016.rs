@@ -71,23 +71,18 @@ pub fn render_coupling_report(model: &Model) -> Result<(DesignComparison, Vec<Re
         files.push((name.clone(), svg.clone().into_bytes()));
     }
     let ride_svg_names: Vec<String> = ride_svgs.iter().map(|(n, _)| n.clone()).collect();
-    let ride_doc = serde_json::to_value(&study).map_err(|e| Error::Numerical(e.to_string()))?;
+    let ride_doc = serde_json::to_value(&study).map_err(Error::from)?;
     data::ensure_no_null(&ride_doc, "$")?;
     files.push((
         "ride.json".into(),
-        (serde_json::to_string_pretty(&ride_doc).map_err(|e| Error::Numerical(e.to_string()))?
-            + "\n")
-            .into_bytes(),
+        (serde_json::to_string_pretty(&ride_doc).map_err(Error::from)? + "\n").into_bytes(),
     ));
     let doc = data::comparison_json(model, &cmp)?;
-    let json =
-        serde_json::to_string_pretty(&doc).map_err(|e| Error::Numerical(e.to_string()))? + "\n";
+    let json = serde_json::to_string_pretty(&doc).map_err(Error::from)? + "\n";
     files.push(("data.json".into(), json.into_bytes()));
     let modes_doc = serde_json::json!({"model": model.name, "designs": all_modes});
     data::ensure_no_null(&modes_doc, "$")?;
-    let modes_json = serde_json::to_string_pretty(&modes_doc)
-        .map_err(|e| Error::Numerical(e.to_string()))?
-        + "\n";
+    let modes_json = serde_json::to_string_pretty(&modes_doc).map_err(Error::from)? + "\n";
     files.push(("modes.json".into(), modes_json.into_bytes()));
     files.push((
         "indexes.csv".into(),
@@ -110,10 +105,7 @@ pub fn render_coupling_report(model: &Model) -> Result<(DesignComparison, Vec<Re
             data::ensure_no_null(&doc, "$")?;
             files.push((
                 "claims.json".into(),
-                (serde_json::to_string_pretty(&doc)
-                    .map_err(|e| Error::Numerical(e.to_string()))?
-                    + "\n")
-                    .into_bytes(),
+                (serde_json::to_string_pretty(&doc).map_err(Error::from)? + "\n").into_bytes(),
             ));
             (
                 claims::claims_markdown(paper, &ledger),

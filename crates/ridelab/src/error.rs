@@ -79,6 +79,9 @@ pub enum Error {
     /// that leaves the range of doubles); the message says what to change. A user error.
     #[error("{0}")]
     Refused(String),
+    /// A result could not be written as JSON (a bug: every result is plain data).
+    #[error("writing JSON failed: {0}")]
+    Json(#[from] serde_json::Error),
     /// A numerical step failed or produced a non-finite number.
     #[error("numerical failure: {0}")]
     Numerical(String),
@@ -104,7 +107,10 @@ pub enum Error {
 impl Error {
     /// True when the error comes from the user's input (model file, arguments), not from the tool.
     pub fn is_user_error(&self) -> bool {
-        !matches!(self, Error::Numerical(_) | Error::Plot { .. })
+        !matches!(
+            self,
+            Error::Numerical(_) | Error::Json(_) | Error::Plot { .. }
+        )
     }
 
     /// A failed read or write of `path`.
@@ -196,6 +202,15 @@ pub fn short_numbers(text: &str) -> String {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_json_failure_keeps_its_source_and_is_not_the_users() {
+        let bad = serde_json::from_str::<f64>("x").unwrap_err();
+        let e = super::Error::from(bad);
+        assert!(std::error::Error::source(&e).is_some());
+        assert!(!e.is_user_error());
+        assert!(e.to_string().starts_with("writing JSON failed: "), "{e}");
+    }
+
     #[test]
     fn long_numbers_are_shortened_and_short_ones_kept() {
         let long = format!("{} Hz", 1e300);

@@ -24,25 +24,40 @@ pub struct ZhangEvidence<'a> {
 /// Every result Zhang et al. (2016) state in §5 and the conclusions, against ridelab's runs of
 /// the same car (Table 1) and excitations.
 pub fn zhang2016(e: &ZhangEvidence) -> Vec<Claim> {
-    use Kind::{Qualitative, Quantitative};
-    let cmp = e.comparison;
-    let design = |name: &str| {
-        cmp.designs
-            .iter()
-            .find(|d| d.design.name() == name)
-            .expect("every design is compared")
-    };
-    let pk = |d: &str, key: &str| design(d).curve(key).peak;
-    let at_hz = |d: &str, key: &str, f: f64| {
-        let k = cmp
-            .freq_hz
-            .iter()
-            .position(|&x| (x - f).abs() < 1e-9)
-            .expect("the report grid holds the frequency");
-        design(d).curve(key).values[k]
-    };
     let mut out = Vec::new();
+    coupling_and_resonance(e, &mut out);
+    fig6_forces(e, &mut out);
+    fig7_indexes(e, &mut out);
+    fig8_fig11_runs(e, &mut out);
+    out
+}
 
+/// The design of that name in the comparison.
+fn design<'c>(
+    cmp: &'c DesignComparison,
+    name: &str,
+) -> &'c ridelab::analysis::coupling::DesignIndexes {
+    cmp.designs
+        .iter()
+        .find(|d| d.design.name() == name)
+        .expect("every design is compared")
+}
+
+/// A design's index at exactly `f` Hz of the report grid.
+fn at_hz_of(cmp: &DesignComparison, d: &str, key: &str, f: f64) -> f64 {
+    let k = cmp
+        .freq_hz
+        .iter()
+        .position(|&x| (x - f).abs() < 1e-9)
+        .expect("the report grid holds the frequency");
+    design(cmp, d).curve(key).values[k]
+}
+
+/// K_c and where the body resonates (§5, the coupling coefficient and the 1.5 Hz statement).
+fn coupling_and_resonance(e: &ZhangEvidence, out: &mut Vec<Claim>) {
+    use Kind::Quantitative;
+    let cmp = e.comparison;
+    let pk = |d: &str, key: &str| design(cmp, d).curve(key).peak;
     let kc = cmp.metrics.coupling_coefficient;
     out.push(Claim {
         id: "zhang.kc_value",
@@ -82,7 +97,11 @@ pub fn zhang2016(e: &ZhangEvidence) -> Vec<Claim> {
         verdict: Verdict::of(near),
         explanation: "no body mode of the Table 1 car lies within 5 % of 1.5 Hz: bounce is lower and pitch is the nearest; 1.5 Hz is between the two body modes, not a resonance".into(),
     });
+}
 
+/// Fig. 6: the suspension forces under the 1.5 Hz sine.
+fn fig6_forces(e: &ZhangEvidence, out: &mut Vec<Claim>) {
+    use Kind::Qualitative;
     let amp = |out_name: &str| peak(e.fig6, "coupled", out_name);
     let (fsf, fsr, fdf, fdr) = (amp("f_sf"), amp("f_sr"), amp("f_df"), amp("f_dr"));
     out.push(Claim {
@@ -115,7 +134,15 @@ pub fn zhang2016(e: &ZhangEvidence) -> Vec<Claim> {
         verdict: Verdict::of(fsr < fdr),
         explanation: "F_sr = F_dr − K_c φ'' is lower only if φ'' is in phase with the rear damper force; at 1.5 Hz it is not, so subtracting it raises the amplitude".into(),
     });
+}
 
+/// Fig. 7 and its discussion: the transmissibility and pitch indexes of the three designs.
+fn fig7_indexes(e: &ZhangEvidence, out: &mut Vec<Claim>) {
+    use Kind::Qualitative;
+    let cmp = e.comparison;
+    let pk = |d: &str, key: &str| design(cmp, d).curve(key).peak;
+    let at_hz = |d: &str, key: &str, f: f64| at_hz_of(cmp, d, key, f);
+    let kc = cmp.metrics.coupling_coefficient;
     let tsr = pk("coupled", "t_sr");
     let tsf = pk("coupled", "t_sf");
     let di = cmp.metrics.dynamic_index;
@@ -318,6 +345,11 @@ pub fn zhang2016(e: &ZhangEvidence) -> Vec<Claim> {
         verdict: Verdict::of(dr_d <= 0.05 * dr_c),
         explanation: "zero for the idealised model (18) only; the dual-damper car, as in Fig. 7, keeps most of the rear motion".into(),
     });
+}
+
+/// Figs. 8 and 11: the pulse runs and the MR run.
+fn fig8_fig11_runs(e: &ZhangEvidence, out: &mut Vec<Claim>) {
+    use Kind::{Qualitative, Quantitative};
     let (lo8, hi8) = range(e.fig8, "coupled", "body_accel");
     out.push(Claim {
         id: "zhang.fig8_body_accel_axis",
@@ -400,5 +432,4 @@ pub fn zhang2016(e: &ZhangEvidence) -> Vec<Claim> {
         verdict: Verdict::CannotCheck,
         explanation: "the measured signals are not published, and the damper's parameters are not given; ridelab's Fig. 11 is labelled a simulation of the setting, not a reproduction".into(),
     });
-    out
 }

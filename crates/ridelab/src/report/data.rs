@@ -9,7 +9,7 @@ use crate::model::Model;
 
 /// `data.json`: the model as understood, the metrics, and every curve of every design.
 pub fn comparison_json(model: &Model, cmp: &DesignComparison) -> Result<Value> {
-    let comparison = serde_json::to_value(cmp).map_err(|e| Error::Numerical(e.to_string()))?;
+    let comparison = serde_json::to_value(cmp).map_err(Error::from)?;
     let doc = json!({
         "model": model.to_json(),
         "index_definitions": ZHANG_INDEXES,

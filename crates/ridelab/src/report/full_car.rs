@@ -29,7 +29,7 @@ pub const RIDE_SPEEDS_M_S: [f64; 3] = [10.0, 20.0, 30.0];
 const RIDE_TOL: f64 = 1e-8;
 
 fn json_err(e: serde_json::Error) -> Error {
-    Error::Numerical(e.to_string())
+    Error::from(e)
 }
 
 /// Peak |H| over the grid and where: (value, Hz).
