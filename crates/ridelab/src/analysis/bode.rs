@@ -9,6 +9,7 @@ use crate::lti::{freqresp, StateSpace};
 
 /// Bode data of one channel on a Hz grid.
 #[derive(Debug, Clone, Serialize)]
+#[non_exhaustive]
 pub struct BodeData {
     /// The input's name.
     pub input: String,

@@ -113,6 +113,7 @@ impl DesignIndexes {
 
 /// The scalar coupling metrics of a half car.
 #[derive(Debug, Clone, Serialize)]
+#[non_exhaustive]
 pub struct CouplingMetrics {
     /// K_c = (a b M_g − J_φ)/(a + b), kg m.
     pub coupling_coefficient: f64,
@@ -161,6 +162,7 @@ pub struct RearLeakage {
 
 /// Everything the report shows: the three designs' indexes on one grid plus the metrics.
 #[derive(Debug, Clone, Serialize)]
+#[non_exhaustive]
 pub struct DesignComparison {
     /// The road input excited (the front tyre).
     pub excited_input: &'static str,

@@ -53,6 +53,7 @@ pub struct PitchCentre {
 
 /// One mode: a conjugate pair of eigenvalues (or a real pole) with its shape.
 #[derive(Debug, Clone, Serialize)]
+#[non_exhaustive]
 pub struct Mode {
     /// |λ| / 2π.
     pub natural_freq_hz: f64,
@@ -534,6 +535,7 @@ fn permutations(n: usize) -> Vec<Vec<usize>> {
 
 /// The damped and undamped modes of one design.
 #[derive(Debug, Clone, Serialize)]
+#[non_exhaustive]
 pub struct DesignModes {
     /// The design's name.
     pub design: String,

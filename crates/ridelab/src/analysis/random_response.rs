@@ -174,6 +174,7 @@ impl RoadExcitation {
 
 /// RMS of one output (`rms` is absent with a `reason` when it is infinite).
 #[derive(Debug, Clone, Serialize)]
+#[non_exhaustive]
 pub struct OutputRms {
     /// The output's name.
     pub output: String,
@@ -191,6 +192,7 @@ pub struct OutputRms {
 
 /// ISO 2631-1 weighted values and the comfort label.
 #[derive(Debug, Clone, Serialize)]
+#[non_exhaustive]
 pub struct Comfort {
     /// "iso2631" or "none".
     pub weighting: &'static str,
@@ -238,6 +240,7 @@ pub struct ComfortAxis {
 
 /// Everything an RMS run produces.
 #[derive(Debug, Clone, Serialize)]
+#[non_exhaustive]
 pub struct RmsResult {
     /// The route: "lyapunov" or "spectral".
     pub method: &'static str,

@@ -162,6 +162,7 @@ pub struct PsdCurves {
 
 /// The ride study of a model: RMS and comfort over roads A–D and three speeds, and PSDs.
 #[derive(Debug, Clone, Serialize)]
+#[non_exhaustive]
 pub struct RideStudy {
     /// How the road reaches the wheels.
     pub tracks: Tracks,

@@ -30,6 +30,7 @@ pub fn harmonic_rms(magnitude: &[f64], amplitude: f64) -> Vec<f64> {
 
 /// The largest value of a curve and where it occurs.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct Peak {
     /// The largest value.
     pub value: f64,

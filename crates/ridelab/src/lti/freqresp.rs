@@ -18,6 +18,7 @@ use crate::lti::state_space::StateSpace;
 /// im}]}`, one entry per channel (outputs outer, inputs inner): the layout of
 /// `ridelab freqresp --format json`.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct FrequencyResponse {
     /// The grid, Hz.
     pub freq_hz: Vec<f64>,

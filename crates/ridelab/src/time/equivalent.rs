@@ -221,6 +221,7 @@ pub struct EquivalentCurve {
 
 /// The harmonic tests of a (nonlinear) controlled car on a grid: its equivalent |H|.
 #[derive(Debug, Clone, Serialize)]
+#[non_exhaustive]
 pub struct EquivalentTransmissibility {
     /// The test frequencies, Hz.
     pub freq_hz: Vec<f64>,
@@ -258,6 +259,7 @@ pub struct HarmonicSolver {
 
 /// How one frequency's run settled and what was measured.
 #[derive(Debug, Clone, Serialize)]
+#[non_exhaustive]
 pub struct Settling {
     /// When the measured periods began, s.
     pub settle_s: f64,

@@ -8,6 +8,7 @@ use crate::error::{Error, Result};
 
 /// Output samples on a uniform time grid `t_k = k·dt`.
 #[derive(Debug, Clone, Serialize)]
+#[non_exhaustive]
 pub struct TimeResponse {
     /// The sample times, s.
     pub time_s: Vec<f64>,
