@@ -3,9 +3,9 @@
 //! Each weighting is the product of the standard's band-limiting high- and low-pass, the
 //! acceleration–velocity transition and (Wk) the upward step, realised section by section as
 //! second-order state-space blocks (never as one high-order polynomial). Parameters from
-//! janiex/SimulinkMatlab `ISO2631.m` as tabulated in `../shared/notes/anchors.md` §2.3,
-//! checked there numerically (Wk(6.3 Hz) = 1.054 matches ISO 8041-1 Annex B). The multiplying
-//! factors and the comfort scale (§2.4) are from secondary sources and memory, UNVERIFIED
+//! the public MATLAB implementation janiex/SimulinkMatlab `ISO2631.m`, checked
+//! numerically (Wk(6.3 Hz) = 1.054 matches ISO 8041-1 Annex B). The multiplying
+//! factors and the comfort scale are from secondary sources and memory, UNVERIFIED
 //! against the standard's text.
 
 use faer::Mat;

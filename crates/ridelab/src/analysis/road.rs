@@ -4,8 +4,8 @@
 //! with n0 = 0.1 cycles/m, in m³ (= m²/(cycles/m)). At speed v the temporal one-sided PSD in Hz
 //! is G(f) = G_d(f/v)/v (m²/Hz), so a w = 2 road has a white velocity with one-sided PSD
 //! (2π)²·G_d(n0)·n0²·v ((m/s)²/Hz). Class values are the geometric means of ISO 8608's class
-//! bands (A = 16e-6 … H = 262144e-6 m³, 4^(k+1)·1e-6), as tabulated in
-//! `../shared/notes/anchors.md` §2.2 — from public implementations, not from the standard's text.
+//! bands (A = 16e-6 … H = 262144e-6 m³, 4^(k+1)·1e-6), as public implementations tabulate them
+//! (not taken from the standard's text); docs/random-roads.md has the conventions.
 
 use serde::Serialize;
 

@@ -1,6 +1,6 @@
 //! The half car (4 DOF: bounce x_g, pitch φ, front and rear wheel hop) and the three designs of
 //! Zhang et al. 2016: `coupled` (eqs. 2–5), `dual_damper` (eq. 16 with controller eq. 19) and
-//! `ideal_decoupled` (eq. 18). Equations in `../shared/notes/models.md` §2–3.
+//! `ideal_decoupled` (eq. 18); docs/model-files.md says how each design is built.
 //!
 //! Conventions: upward positive, pitch positive nose-down, so the body points above the axles are
 //! x_sf = x_g − aφ and x_sr = x_g + bφ; travel = body point − wheel; tyre deflection = wheel − road.

@@ -1,5 +1,5 @@
 //! The quarter car (2 DOF: body x_s, wheel x_u; road x_i), optionally with tyre damping.
-//! Equations in `../shared/notes/models.md` §1; file format in `model::file`.
+//! The classic 2-DOF quarter car; file format in `model::file`.
 
 use serde::{Deserialize, Serialize};
 
