@@ -117,7 +117,8 @@ fn the_crates_arrows_run_one_way() {
 
 /// The library's public items, one line each (`module: declaration's first line`), in file
 /// order: what a downstream crate can name. Lines inside `#[cfg(test)]` modules and private or
-/// `pub(crate)` items are not API.
+/// `pub(crate)` items are not API. A `pub` item of a private module is listed too (it may be
+/// re-exported, as `lti::FrequencyGrid` is): the list errs towards showing a change.
 fn public_api() -> String {
     let root = repo_path("crates/ridelab/src");
     let mut out = String::new();

@@ -8,8 +8,8 @@ use faer::Mat;
 use nalgebra::DMatrix;
 use num_complex::Complex64 as C;
 use ridelab::lti::freqresp;
-use ridelab::model::mechanical::MechanicalSystem;
 use ridelab::model::multibody::{Axis, End, Multibody};
+use ridelab::second_order::MechanicalSystem;
 use ridelab::{FullCar, Model, StateSpace, Vehicle};
 
 use crate::common::{repo_path, run_cli, zhang};

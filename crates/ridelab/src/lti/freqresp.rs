@@ -269,7 +269,7 @@ pub struct PreparedResponse {
 }
 
 impl PreparedResponse {
-    /// Scales `sys` ([`crate::lti::scaling::coordinates_for_stiff`]) and finds its poles.
+    /// Scales `sys` (`lti::scaling::coordinates_for_stiff`) and finds its poles.
     pub fn new(sys: &StateSpace) -> Result<PreparedResponse> {
         // H is the same in any coordinates; a stiff model is evaluated in the well-scaled ones.
         let sys = match crate::lti::scaling::coordinates_for_stiff(sys) {

@@ -1,27 +1,27 @@
 //! Linear time-invariant systems: state space with named channels, feedback, frequency grids and
 //! frequency responses. Physical models come from `model`; interpretation lives in `analysis`.
 
-pub mod condition;
-pub mod damp;
+pub(crate) mod condition;
+pub(crate) mod damp;
 pub(crate) mod direct;
 pub mod discretize;
 pub mod eigen;
 pub mod expm;
 pub mod fast_freqresp;
-pub mod feedback;
+pub(crate) mod feedback;
 pub mod freqresp;
-pub mod grid;
+pub(crate) mod grid;
 pub mod hessenberg;
 pub mod lyapunov;
 pub mod modal;
 pub mod random_system;
 mod realize;
 pub use realize::Realised;
-pub mod scaling;
-pub mod sigma;
+pub(crate) mod scaling;
+pub(crate) mod sigma;
 pub mod state_space;
-pub mod transfer_function;
-pub mod zeros;
+pub(crate) mod transfer_function;
+pub(crate) mod zeros;
 
 use faer::c64;
 use serde::Serialize;

@@ -39,7 +39,7 @@ pub struct TransferFunction {
     pub poles: Vec<ComplexValue>,
     /// Pole-zero pairs removed as cancelling (uncontrollable or unobservable modes).
     pub cancelled_pairs: usize,
-    /// Coefficients in descending powers of s (absent above [`MAX_POLYNOMIAL_DEGREE`]).
+    /// Coefficients in descending powers of s (absent above `MAX_POLYNOMIAL_DEGREE`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub numerator: Option<Vec<f64>>,
     /// Denominator coefficients in descending powers of s (monic).

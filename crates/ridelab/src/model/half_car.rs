@@ -13,8 +13,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::channel::Channel;
 use crate::error::{Error, Result};
-use crate::model::mechanical::{actuator_channel, MechanicalSystem, OutputDef};
 use crate::model::multibody::{Body, Contact, Dof, End, Multibody, Spring};
+use crate::second_order::{actuator_channel, MechanicalSystem, OutputDef};
 
 /// One axle's suspension and tyre, SI units.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -4,8 +4,6 @@
 pub mod file;
 pub mod full_car;
 pub mod half_car;
-/// The second-order form, which lives beside `model` and `lti` (both use it).
-pub use crate::second_order as mechanical;
 pub mod multibody;
 pub mod quarter_car;
 mod stream_read;
@@ -15,12 +13,12 @@ use std::collections::BTreeMap;
 
 pub use full_car::{FullCar, Seat};
 pub use half_car::{Corner, HalfCar, HalfCarDesign};
-pub use mechanical::{MechanicalSystem, OutputDef};
 pub use multibody::{Multibody, RoadSite};
 pub use quarter_car::{QuarterCar, QUARTER_CAR_DESIGNS};
 
 use crate::channel::Label;
 use crate::error::Result;
+use crate::second_order::MechanicalSystem;
 
 /// The built-in default: Zhang et al. 2016, Table 1 (the same text as `data/zhang2016_table1.json`).
 pub const ZHANG2016_JSON: &str = include_str!("../../../../data/zhang2016_table1.json");

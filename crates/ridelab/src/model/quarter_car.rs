@@ -4,8 +4,8 @@
 use serde::{Deserialize, Serialize};
 
 use crate::error::Result;
-use crate::model::mechanical::{actuator_channel, MechanicalSystem};
 use crate::model::multibody::{Body, Contact, Dof, End, Multibody, OutputKind, OutputSpec, Spring};
+use crate::second_order::{actuator_channel, MechanicalSystem};
 
 /// Physical parameters of a quarter car, SI units.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

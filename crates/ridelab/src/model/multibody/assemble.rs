@@ -8,7 +8,7 @@ use faer::Mat;
 use super::{Axis, Body, End, Multibody, OutputKind, OutputSpec, Track};
 use crate::channel::Channel;
 use crate::error::{Error, Result};
-use crate::model::mechanical::{MechanicalSystem, OutputDef};
+use crate::second_order::{MechanicalSystem, OutputDef};
 
 /// Where a road input is sampled: the position of (the first) contact that reads it.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
