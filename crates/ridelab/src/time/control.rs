@@ -264,13 +264,6 @@ impl ControllerSpec {
                 Some(a) => a,
                 None => keys.take_f64("alpha", Some(0.5), Rule::NonNegative)?,
             };
-            if alpha > 1.0 {
-                return Err(Error::argument(
-                    "`controller.alpha`",
-                    alpha,
-                    "must lie in [0, 1]",
-                ));
-            }
             let c_sky = if alpha > 0.0 && rule == SemiActiveRule::Continuous {
                 keys.take_f64("c_sky", Some(DEFAULT_C_SKY), Rule::NonNegative)?
             } else {
@@ -283,16 +276,11 @@ impl ControllerSpec {
             };
             let c_min = keys.take_f64("c_min", Some(DEFAULT_C_MIN), Rule::NonNegative)?;
             let c_max = keys.take_f64("c_max", Some(DEFAULT_C_MAX), Rule::Positive)?;
-            if c_min > c_max {
-                return Err(Error::argument(
-                    "`controller.c_min`",
-                    c_min,
-                    format!("must not exceed c_max = {c_max}"),
-                ));
-            }
             let sample_hz =
                 keys.take_f64("sample_hz", Some(DEFAULT_SAMPLE_HZ), Rule::NonNegative)?;
-            Ok(ControllerSpec::SemiActive(SemiActive {
+            // the ranges the keys alone cannot judge (alpha <= 1, c_min <= c_max) are the
+            // typed law's own check
+            let law = SemiActive {
                 sample_hz,
                 rule,
                 alpha,
@@ -300,7 +288,9 @@ impl ControllerSpec {
                 c_gnd_n_s_per_m: c_gnd,
                 c_min_n_s_per_m: c_min,
                 c_max_n_s_per_m: c_max,
-            }))
+            };
+            law.check()?;
+            Ok::<_, Error>(ControllerSpec::SemiActive(law))
         };
         use SemiActiveRule::{Continuous, OnOff};
         let c = match kind.as_str() {
