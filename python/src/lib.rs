@@ -12,11 +12,11 @@ use pyo3::types::{PyDict, PyList};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-use ridelab::analysis::random_response::{RoadExcitation, Tracks};
+use ridelab::analysis::random_response::{RoadExcitation, RoadModel};
 use ridelab::analysis::ride::{rms as ride_rms, Method};
-use ridelab::analysis::road::RoadSpectrum;
 use ridelab::faer::Mat;
 use ridelab::lti::damp;
+use ridelab::road::RoadSpectrum;
 
 create_exception!(
     _ridelab,
@@ -360,25 +360,13 @@ fn rms<'py>(
     let result = interruptible(py, move |_| {
         let m = &m;
         let sys = m.state_space(design.as_deref())?;
-        let exc = RoadExcitation {
-            road: RoadSpectrum::class(class)?,
-            speed_m_s,
-            tracks: if independent_tracks {
-                Tracks::Independent
-            } else if matches!(
-                m.vehicle,
-                ridelab::Vehicle::FullCar(_) | ridelab::Vehicle::Multibody(_)
-            ) {
-                // two tracks, Robson's isotropic coherence (the CLI's default)
-                Tracks::TwoTracks(ridelab::analysis::random_response::TwoTracks::from_sites(
-                    &m.road_sites()?,
-                    ridelab::analysis::road::Coherence::Isotropic,
-                )?)
-            } else {
-                Tracks::OneTrack
-            },
-            wheelbase_m: m.axle_distances_m().map(|(a, b)| a + b),
+        // the CLI's road model: one track, or two on Robson's isotropic surface
+        let road_model = if independent_tracks {
+            RoadModel::Independent
+        } else {
+            RoadModel::default()
         };
+        let exc = RoadExcitation::for_model(m, RoadSpectrum::class(class)?, speed_m_s, road_model)?;
         ride_rms(m, &sys, &exc, Method::Auto, tolerance)
     })?;
     let d = PyDict::new(py);
@@ -406,8 +394,8 @@ fn sweep<'py>(
     fmax_hz: f64,
     points: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
-    use ridelab::analysis::sweep::{evaluate_design, Cell, MetricOptions, MetricSet};
     use ridelab::model::variation::ModelTemplate;
+    use ridelab::sweep::{evaluate_design, Cell, MetricOptions, MetricSet};
     let mut set = MetricSet {
         modes: false,
         peaks: false,
@@ -443,12 +431,12 @@ fn sweep<'py>(
         }
     }
     let keys: Vec<&str> = vary.iter().map(|(k, _)| k.as_str()).collect();
-    ridelab::analysis::sweep::check_sweep(&model.inner, set, &keys).map_err(err)?;
+    ridelab::sweep::check_sweep(&model.inner, set, &keys).map_err(err)?;
     // the product of the lengths, checked: it must not wrap past 2^64 into a small number
     let total = vary
         .iter()
         .try_fold(1usize, |acc, (_, v)| acc.checked_mul(v.len()))
-        .filter(|&n| n <= ridelab::report::sweep_parts::MAX_SWEEP_DESIGNS)
+        .filter(|&n| n <= ridelab::sweep::MAX_SWEEP_DESIGNS)
         .ok_or_else(|| {
             Error::new_err(format!(
                 "vary: the value lists ({}) give more than {} designs; give fewer values",
@@ -456,7 +444,7 @@ fn sweep<'py>(
                     .map(|(k, v)| format!("{k}: {}", v.len()))
                     .collect::<Vec<_>>()
                     .join(", "),
-                ridelab::report::sweep_parts::MAX_SWEEP_DESIGNS
+                ridelab::sweep::MAX_SWEEP_DESIGNS
             ))
         })?;
     let opts = MetricOptions {
@@ -468,9 +456,7 @@ fn sweep<'py>(
         road: RoadSpectrum::class(class).map_err(err)?,
         speed_m_s,
         // the road model `rms` takes (one track with the rear delayed; two isotropic tracks)
-        road_model: ridelab::analysis::random_response::RoadModel::Default(
-            ridelab::analysis::road::Coherence::Isotropic,
-        ),
+        road_model: RoadModel::default(),
         time: None,
     };
     check_speed(speed_m_s)?;
@@ -508,7 +494,7 @@ fn sweep<'py>(
     }
     if let Some((_, first)) = rows.first() {
         for (c, col) in first.iter().enumerate() {
-            // every design has the same columns (analysis::sweep fixes them); a cell without a
+            // every design has the same columns (sweep fixes them); a cell without a
             // value is NaN in a number column and "" in a label column
             let cells = || rows.iter().map(|r| r.1.get(c).map(|x| &x.value));
             if rows
@@ -546,7 +532,7 @@ fn sweep<'py>(
 
 /// The library's speed rule, in this module's parameter name.
 fn check_speed(speed_m_s: f64) -> PyResult<()> {
-    ridelab::analysis::road::check_rms_speed(speed_m_s).map_err(|e| match e {
+    ridelab::road::check_rms_speed(speed_m_s).map_err(|e| match e {
         ridelab::Error::InvalidArgument { value, rule, .. } => {
             Error::new_err(format!("speed_m_s = {value}: {rule}"))
         }

@@ -65,7 +65,7 @@ fn time<F: FnMut() -> Result<String>>(repeats: usize, mut f: F) -> Result<(f64, 
 /// Times a sweep (every design must succeed), in designs per second.
 fn time_sweep_run(
     name: &'static str,
-    sweep: &ridelab::analysis::sweep::Sweep,
+    sweep: &ridelab::sweep::Sweep,
     repeats: usize,
     what: &str,
 ) -> Result<Timing> {
@@ -74,7 +74,7 @@ fn time_sweep_run(
         let out = sweep.run(0..n, &|| {});
         let bad = out
             .iter()
-            .filter(|o| matches!(o, ridelab::analysis::sweep::Outcome::Invalid { .. }))
+            .filter(|o| matches!(o, ridelab::sweep::Outcome::Invalid { .. }))
             .count();
         if bad > 0 {
             return Err(Error::Numerical(format!("{bad} sweep designs failed")));

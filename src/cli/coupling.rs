@@ -4,7 +4,7 @@ use serde_json::json;
 
 use super::TableFormat as Format;
 use ridelab::analysis::compare_designs;
-use ridelab::analysis::coupling::ZHANG_AMPLITUDE_M;
+use ridelab::analysis::coupling::COUPLING_AMPLITUDE_M;
 use ridelab::report::data::ensure_no_null;
 use ridelab::report::{REPORT_FMAX_HZ, REPORT_POINTS};
 use ridelab::{Error, FrequencyGrid, Result, Vehicle};
@@ -35,7 +35,7 @@ pub fn run(a: Args) -> Result<()> {
         });
     };
     let grid = FrequencyGrid::linear(0.0, REPORT_FMAX_HZ, REPORT_POINTS)?;
-    let cmp = compare_designs(&model.realise()?, &grid, ZHANG_AMPLITUDE_M)?;
+    let cmp = compare_designs(&model.realise()?, &grid, COUPLING_AMPLITUDE_M)?;
     let m = &cmp.metrics;
     match a.format {
         Format::Json => {

@@ -8,11 +8,11 @@ use serde_json::json;
 
 use super::flags::as_flags;
 use super::TableFormat as Format;
-use ridelab::analysis::random_response::{RmsResult, RoadExcitation, Tracks, TwoTracks};
+use ridelab::analysis::random_response::{RmsResult, RoadExcitation, RoadModel};
 use ridelab::analysis::ride::{rms, Method};
-use ridelab::analysis::road::{check_rms_speed, Coherence, RoadSpectrum};
 use ridelab::report::data::ensure_no_null;
-use ridelab::{Error, Result, Vehicle};
+use ridelab::road::{check_rms_speed, Coherence, RoadSpectrum};
+use ridelab::{Error, Result};
 
 /// Shown at the end of `ridelab rms --help` (each is run by the tests).
 pub const EXAMPLES: &str = "Examples:\n  ridelab rms --road C --speed-m-s 20\n  ridelab rms --model data/ali2023_quarter_car.json --road B --speed-m-s 25 --format json";
@@ -105,25 +105,12 @@ pub fn run(a: Args) -> Result<()> {
         (None, Some(g)) => RoadSpectrum::explicit(g, a.waviness)?,
         (None, None) => unreachable!("clap requires one of --road, --gd-n0"),
     };
-    let wheelbase_m = match &model.vehicle {
-        Vehicle::HalfCar(h) => Some(h.wheelbase_m()),
-        _ => None,
-    };
-    let two_tracks = matches!(model.vehicle, Vehicle::FullCar(_) | Vehicle::Multibody(_));
-    let coherence = Coherence::parse(&a.coherence)?;
-    let tracks = if a.independent_tracks {
-        Tracks::Independent
-    } else if two_tracks {
-        Tracks::TwoTracks(TwoTracks::from_sites(&model.road_sites()?, coherence)?)
+    let road_model = if a.independent_tracks {
+        RoadModel::Independent
     } else {
-        Tracks::OneTrack
+        RoadModel::Default(Coherence::parse(&a.coherence)?)
     };
-    let exc = RoadExcitation {
-        road,
-        speed_m_s: a.speed_m_s,
-        tracks,
-        wheelbase_m,
-    };
+    let exc = RoadExcitation::for_model(&model, road, a.speed_m_s, road_model)?;
     let design = a
         .design
         .clone()
@@ -152,7 +139,7 @@ pub fn run(a: Args) -> Result<()> {
         Format::Json => {
             let mut doc = json!({
                 "model": model.name, "design": design, "road": road, "speed_m_s": a.speed_m_s,
-                "tracks": if sys.inputs().len() > 1 { serde_json::to_value(tracks).unwrap_or_default() } else { json!("single") },
+                "tracks": if sys.inputs().len() > 1 { serde_json::to_value(exc.tracks).unwrap_or_default() } else { json!("single") },
                 "method": r.method, "outputs": r.outputs, "comfort": r.comfort,
                 "accuracy": accuracy(&r),
             });

@@ -77,13 +77,13 @@ pub fn run(a: Args) -> Result<()> {
         Some(spec) => RearRoad::Signal(RoadSignal::parse(spec)?),
     };
     if let Some(v) = a.speed_m_s {
-        ridelab::analysis::road::check_speed(v)?;
+        ridelab::road::check_speed(v)?;
     }
     if let Some(p) = &a.plot {
         super::require_extension(p, "--plot", "svg")?;
     }
     let suspension = a.suspension.suspension()?;
-    let coherence = ridelab::analysis::road::Coherence::parse(&a.coherence)?;
+    let coherence = ridelab::road::Coherence::parse(&a.coherence)?;
     let roads = road_inputs_with(&model, front, rear, coherence)?;
     let time_s = time_grid(a.duration_s, a.dt_s)?;
     let mut context = Map::new();
@@ -101,10 +101,7 @@ pub fn run(a: Args) -> Result<()> {
         }
     }
     context.insert("road".into(), json!(a.road));
-    if matches!(
-        model.vehicle,
-        ridelab::Vehicle::FullCar(_) | ridelab::Vehicle::Multibody(_)
-    ) {
+    if model.on_two_tracks() {
         context.insert("coherence".into(), json!(a.coherence));
     }
     context.insert(

@@ -7,23 +7,22 @@ use std::time::Instant;
 
 use indicatif::{ProgressBar, ProgressStyle};
 
-use ridelab::analysis::road::RoadSpectrum;
-use ridelab::analysis::sweep::{
-    grid_points, latin_hypercube, shard_range, MetricOptions, MetricSet, Outcome, Sweep, Variation,
-};
 use ridelab::lti::FrequencyGrid;
 use ridelab::model::variation::ModelTemplate;
 use ridelab::report::sweep_parts::{self, Manifest};
 use ridelab::report::sweep_table::{sweep_csv, sweep_jsonl};
-use ridelab::time::metrics::{
-    controller_spec_with, time_metrics, TimeMetricOptions, CONTROLLER_KEY_PREFIX,
+use ridelab::road::RoadSpectrum;
+use ridelab::sweep::{
+    grid_points, latin_hypercube, shard_range, MetricOptions, MetricSet, Outcome, Sweep, Variation,
 };
+use ridelab::time::control::ControllerSpec;
+use ridelab::time::metrics::{time_metrics, TimeMetricOptions, CONTROLLER_KEY_PREFIX};
 use ridelab::{Error, Result};
 
 use super::sweep_cluster::{self, ClusterArgs, LogProgress, MergeArgs, PartFormat};
 
 /// The most design points one run may hold (a guard against a typo in a count).
-const MAX_DESIGNS: usize = ridelab::report::sweep_parts::MAX_SWEEP_DESIGNS;
+const MAX_DESIGNS: usize = ridelab::sweep::MAX_SWEEP_DESIGNS;
 
 /// Shown at the end of `ridelab sweep --help` (each is run by the tests).
 pub const EXAMPLES: &str = "Examples:\n  ridelab sweep --vary half_car.front.damping_n_s_per_m=800:2400:5 --metrics peaks,rms --out sweep.csv\n  ridelab sweep --samples 100 --vary half_car.front.spring_stiffness_n_per_m=15000:25000 --vary half_car.rear.spring_stiffness_n_per_m=15000:25000 --shard 1/4 --out part-1.csv\n  ridelab sweep --vary half_car.front.damping_n_s_per_m=800:2400:40 --emit-slurm sweep-dir --tasks 4";
@@ -205,7 +204,12 @@ impl TimeArgs {
         // one realisation for every design (shared, not rebuilt per design)
         road.prepare(self.settle_s + self.duration_s)?;
         let opts = TimeMetricOptions {
-            controller: self.controller.clone(),
+            // the SPEC grammar is read here, once; designs get typed copies
+            controller: self
+                .controller
+                .as_deref()
+                .map(ControllerSpec::parse)
+                .transpose()?,
             road,
             rear_delayed,
             settle_s: self.settle_s,
@@ -221,7 +225,7 @@ impl TimeArgs {
                 .max(self.dt_s),
             ..opts.clone()
         };
-        time_metrics(model, None, probe.controller.as_deref(), &probe)?;
+        time_metrics(model, None, probe.controller.as_ref(), &probe)?;
         Ok(opts)
     }
 }
@@ -335,6 +339,7 @@ fn parse_shard(spec: &str) -> Result<(usize, usize)> {
     Ok((k, n))
 }
 
+#[derive(Debug, Clone, Copy)]
 enum Format {
     Csv,
     Jsonl,
@@ -344,30 +349,48 @@ pub fn run(a: Args) -> Result<()> {
     if let Some(Action::Merge(m)) = a.action {
         return sweep_cluster::merge(m);
     }
-    let format = match a
-        .out
-        .as_ref()
-        .map(|o| o.extension().and_then(|e| e.to_str()))
-    {
-        Some(Some("csv")) => Format::Csv,
-        Some(Some("jsonl")) => Format::Jsonl,
-        Some(_) => {
-            return Err(Error::InvalidArgument {
-                name: "--out".into(),
-                value: a
-                    .out
-                    .as_ref()
-                    .map(|o| o.display().to_string())
-                    .unwrap_or_default(),
-                rule: "must end in .csv or .jsonl".into(),
-            })
-        }
-        None => match a.cluster.format {
-            PartFormat::Csv => Format::Csv,
-            PartFormat::Jsonl => Format::Jsonl,
-        },
-    };
+    // arguments -> checked plan -> where it goes -> rows written
+    let format = output_format(&a)?;
     let model = a.model.load()?;
+    let sweep = plan(&a, &model)?;
+    match destination(&a, &model, sweep.points.len(), format)? {
+        Some(dest) => write_rows(&a, &sweep, &dest, format),
+        None => Ok(()), // Slurm files emitted, or a finished part skipped
+    }
+}
+
+/// CSV or JSON lines: from `--out`'s extension, else (cluster parts) `--format`.
+fn output_format(a: &Args) -> Result<Format> {
+    Ok(
+        match a
+            .out
+            .as_ref()
+            .map(|o| o.extension().and_then(|e| e.to_str()))
+        {
+            Some(Some("csv")) => Format::Csv,
+            Some(Some("jsonl")) => Format::Jsonl,
+            Some(_) => {
+                return Err(Error::InvalidArgument {
+                    name: "--out".into(),
+                    value: a
+                        .out
+                        .as_ref()
+                        .map(|o| o.display().to_string())
+                        .unwrap_or_default(),
+                    rule: "must end in .csv or .jsonl".into(),
+                })
+            }
+            None => match a.cluster.format {
+                PartFormat::Csv => Format::Csv,
+                PartFormat::Jsonl => Format::Jsonl,
+            },
+        },
+    )
+}
+
+/// The sweep the arguments describe, every key, metric, count and option checked before any
+/// design is evaluated.
+fn plan(a: &Args, model: &ridelab::Model) -> Result<Sweep> {
     let label = a
         .model
         .path
@@ -375,7 +398,7 @@ pub fn run(a: Args) -> Result<()> {
         .map_or("built-in Zhang 2016 model".to_string(), |p| {
             p.display().to_string()
         });
-    let template = ModelTemplate::new(&model, &label);
+    let template = ModelTemplate::new(model, &label);
     let vars = a
         .vary
         .iter()
@@ -387,7 +410,7 @@ pub fn run(a: Args) -> Result<()> {
         metrics.coupling = matches!(model.vehicle, ridelab::Vehicle::HalfCar(_));
     }
     let keys: Vec<&str> = vars.iter().map(|v| v.key()).collect();
-    ridelab::analysis::sweep::check_sweep(&model, metrics, &keys).map_err(|e| match e {
+    ridelab::sweep::check_sweep(model, metrics, &keys).map_err(|e| match e {
         Error::InvalidArgument { name, value, rule } => Error::InvalidArgument {
             name: format!("--{name}"),
             value,
@@ -409,10 +432,7 @@ pub fn run(a: Args) -> Result<()> {
                 Variation::Range { lo, .. } => *lo,
             };
             // the key must be one the controller takes
-            ridelab::time::control::ControllerSpec::parse(&controller_spec_with(
-                base,
-                &[(key, lo)],
-            )?)?;
+            ControllerSpec::parse(base)?.with_parameters(&[(key, lo)])?;
         } else {
             template.check_key(v.key())?;
         }
@@ -466,8 +486,8 @@ pub fn run(a: Args) -> Result<()> {
         None => grid_points(&vars)?,
     };
     let grid = FrequencyGrid::linear(a.fmin_hz, a.fmax_hz, a.points)?;
-    ridelab::analysis::road::check_rms_speed(a.speed_m_s)?;
-    let sweep = Sweep {
+    ridelab::road::check_rms_speed(a.speed_m_s)?;
+    Ok(Sweep {
         template,
         keys: vars.iter().map(|v| v.key().to_string()).collect(),
         points,
@@ -481,16 +501,27 @@ pub fn run(a: Args) -> Result<()> {
                 ridelab::analysis::random_response::RoadModel::Independent
             } else {
                 ridelab::analysis::random_response::RoadModel::Default(
-                    ridelab::analysis::road::Coherence::parse(&a.coherence)?,
+                    ridelab::road::Coherence::parse(&a.coherence)?,
                 )
             },
             time: if time_metrics_wanted {
-                Some(a.time.options(&model, a.road, a.speed_m_s)?)
+                Some(a.time.options(model, a.road, a.speed_m_s)?)
             } else {
                 None
             },
         },
-    };
+    })
+}
+
+/// Where this run's rows go: the shard it runs and its file (`--out`, or a part of a
+/// `--part-of` directory). `None` when there is nothing to evaluate here: Slurm files emitted
+/// (`--emit-slurm`), or a part already complete (`--resume`).
+fn destination(
+    a: &Args,
+    model: &ridelab::Model,
+    total: usize,
+    format: Format,
+) -> Result<Option<Destination>> {
     if a.cluster.resume && a.cluster.part_of.is_none() {
         return Err(Error::InvalidArgument {
             name: "--resume".into(),
@@ -498,7 +529,6 @@ pub fn run(a: Args) -> Result<()> {
             rule: "needs --part-of DIR (it skips a shard whose part there is complete)".into(),
         });
     }
-    let total = sweep.points.len();
     let ext = match format {
         Format::Csv => "csv",
         Format::Jsonl => "jsonl",
@@ -506,8 +536,9 @@ pub fn run(a: Args) -> Result<()> {
     if let Some(dir) = &a.cluster.emit_slurm {
         let tasks = a.cluster.tasks.unwrap_or(4);
         check_tasks(tasks, total)?;
-        let m = Manifest::new(canonical_args(&a)?, fingerprint(&model), total, tasks, ext);
-        return sweep_cluster::emit_slurm(dir, &m, &a.cluster);
+        let m = Manifest::new(canonical_args(a)?, fingerprint(model), total, tasks, ext);
+        sweep_cluster::emit_slurm(dir, &m, &a.cluster)?;
+        return Ok(None);
     }
     let (k, n) = match (&a.shard, a.cluster.shard_from_env) {
         (Some(s), _) => parse_shard(s)?,
@@ -518,7 +549,7 @@ pub fn run(a: Args) -> Result<()> {
     let part = match &a.cluster.part_of {
         Some(dir) => {
             check_tasks(n, total)?;
-            let m = Manifest::new(canonical_args(&a)?, fingerprint(&model), total, n, ext);
+            let m = Manifest::new(canonical_args(a)?, fingerprint(model), total, n, ext);
             let m = sweep_cluster::manifest_for(dir, m)?;
             if a.cluster.resume {
                 if let Some(rows) = sweep_cluster::already_done(dir, &m, k) {
@@ -526,7 +557,7 @@ pub fn run(a: Args) -> Result<()> {
                         "sweep: part {k} of {n} in {} is complete ({rows} rows), skipped (--resume)",
                         dir.display()
                     );
-                    return Ok(());
+                    return Ok(None);
                 }
             }
             Some((dir.clone(), m))
@@ -539,6 +570,39 @@ pub fn run(a: Args) -> Result<()> {
         (None, None) => unreachable!("clap requires --out without --part-of"),
     };
 
+    Ok(Some(Destination {
+        k,
+        n,
+        range,
+        part,
+        target,
+    }))
+}
+
+/// One run's share of a sweep and its file.
+struct Destination {
+    /// This shard, 1-based, of `n`.
+    k: usize,
+    n: usize,
+    /// The designs it evaluates.
+    range: std::ops::Range<usize>,
+    /// The cluster part directory and its manifest, when writing a part.
+    part: Option<(PathBuf, Manifest)>,
+    /// The file written.
+    target: PathBuf,
+}
+
+/// Evaluates the destination's designs a block at a time and streams their rows out, with
+/// progress; the file appears only when complete.
+fn write_rows(a: &Args, sweep: &Sweep, dest: &Destination, format: Format) -> Result<()> {
+    let Destination {
+        k,
+        n,
+        range,
+        part,
+        target,
+    } = dest;
+    let (k, n, range, target) = (*k, *n, range.clone(), target.clone());
     let bar = if std::io::stderr().is_terminal() && range.len() >= 200 {
         let b = ProgressBar::new(range.len() as u64);
         b.set_style(

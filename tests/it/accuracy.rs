@@ -15,10 +15,10 @@ use num_complex::Complex64 as C;
 use ridelab::analysis::random_response::{
     output_psd, rms_exact, rms_lyapunov, rms_spectral, RoadExcitation, Tracks,
 };
-use ridelab::analysis::road::RoadSpectrum;
 use ridelab::lti::eigen::Eigen;
 use ridelab::lti::fast_freqresp::{freqresp_with, ResponsePath};
 use ridelab::lti::modal::ModalForm;
+use ridelab::road::RoadSpectrum;
 use ridelab::{Error, HalfCar, HalfCarDesign, Model, StateSpace, Vehicle};
 
 use common::half_car_model as model_of;
@@ -503,7 +503,7 @@ fn the_delayed_rear_road_is_the_front_road_shifted_by_wheelbase_over_speed() {
 /// differed). Tolerances: 1e-9 of the front peak; 1e-9 relative between the RMS values.
 #[test]
 fn a_sweep_row_of_the_naturally_decoupled_car_is_decoupled_and_symmetric() {
-    use ridelab::analysis::sweep::{evaluate_design, Cell, MetricOptions, MetricSet};
+    use ridelab::sweep::{evaluate_design, Cell, MetricOptions, MetricSet};
     let model = model_of(&di1(1.37, 1.37));
     let opts = MetricOptions {
         metrics: MetricSet::ALL,

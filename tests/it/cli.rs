@@ -691,7 +691,7 @@ fn rms_json_contract_and_errors() {
     // the values, not just their types: the CLI prints what the library's spectral route
     // computes for the same road (independently checked against Lyapunov and quadrature)
     let exc = ridelab::analysis::random_response::RoadExcitation {
-        road: ridelab::analysis::road::RoadSpectrum::class('C').unwrap(),
+        road: ridelab::road::RoadSpectrum::class('C').unwrap(),
         speed_m_s: 20.0,
         tracks: ridelab::analysis::random_response::Tracks::OneTrack,
         wheelbase_m: Some(h_wheelbase()),

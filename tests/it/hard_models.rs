@@ -10,8 +10,8 @@ use common::*;
 use num_complex::Complex64 as C;
 use ridelab::analysis::modes::modes;
 use ridelab::analysis::random_response::{rms_lyapunov, RoadExcitation, Tracks};
-use ridelab::analysis::road::RoadSpectrum;
 use ridelab::lti::freqresp;
+use ridelab::road::RoadSpectrum;
 use ridelab::{Error, HalfCar, HalfCarDesign};
 
 use common::half_car_model as model_of;

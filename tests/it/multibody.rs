@@ -492,7 +492,7 @@ fn the_seat_transmits_as_a_base_excited_single_dof() {
 #[test]
 fn two_tracks_with_full_coherence_give_the_half_cars_ride() {
     use ridelab::analysis::random_response::{rms_spectral, RoadExcitation, Tracks, TwoTracks};
-    use ridelab::analysis::road::{Coherence, RoadSpectrum};
+    use ridelab::road::{Coherence, RoadSpectrum};
     let full = Model::from_file(&repo_path("data/full_car.json")).unwrap();
     let half = Model::zhang2016();
     let road = RoadSpectrum::class('C').unwrap();
@@ -672,7 +672,7 @@ fn the_full_car_report_is_symmetric_where_the_car_is() {
 #[test]
 fn comfort_on_a_full_car_combines_the_seat_and_rotations_by_both_routes() {
     use ridelab::analysis::random_response::{rms_lyapunov, rms_spectral, RoadExcitation, Tracks};
-    use ridelab::analysis::road::RoadSpectrum;
+    use ridelab::road::RoadSpectrum;
     let model = Model::from_file(&repo_path("data/full_car_seat.json")).unwrap();
     let sys = model.state_space(None).unwrap();
     // four independent roads: the one excitation both the Lyapunov and the spectral route take
@@ -779,7 +779,7 @@ fn a_full_car_runs_end_to_end_from_the_command_line() {
         &model,
         road.clone(),
         RearRoad::Delayed { speed_m_s: None },
-        ridelab::analysis::road::Coherence::Isotropic,
+        ridelab::road::Coherence::Isotropic,
     )
     .unwrap();
     assert_eq!(roads.len(), 4);

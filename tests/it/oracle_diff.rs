@@ -14,9 +14,9 @@ use std::collections::BTreeMap;
 use num_complex::Complex64 as C;
 use ridelab::analysis::random_response::{RoadExcitation, Tracks, TwoTracks};
 use ridelab::analysis::ride::{rms, Method};
-use ridelab::analysis::road::{Coherence, RoadSpectrum};
 use ridelab::lti::TransferFunction;
 use ridelab::lti::{freqresp_with, ResponsePath};
+use ridelab::road::{Coherence, RoadSpectrum};
 use ridelab::{Input, Model, Output};
 
 use crate::oracle::generate::{family_is_damped, generate, Vehicle};

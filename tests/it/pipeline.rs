@@ -129,7 +129,7 @@ fn a_controlled_run_through_the_pipeline_equals_the_direct_one() {
         &model,
         road,
         ridelab::time::scenario::RearRoad::Flat,
-        ridelab::analysis::road::Coherence::parse("none").unwrap(),
+        ridelab::road::Coherence::parse("none").unwrap(),
     )
     .unwrap();
     let time_s = ridelab::time::time_grid(4.0, 0.001).unwrap();

@@ -12,9 +12,9 @@ use ridelab::analysis::random_response::{
     rms_exact, rms_lyapunov, rms_spectral, RoadExcitation, Tracks,
 };
 use ridelab::analysis::ride::{rms, Method};
-use ridelab::analysis::road::RoadSpectrum;
 use ridelab::lti::freqresp;
 use ridelab::lti::lyapunov::lyapunov;
+use ridelab::road::RoadSpectrum;
 use ridelab::{Model, Vehicle};
 
 struct XorShift(u64);

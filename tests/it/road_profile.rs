@@ -6,7 +6,7 @@
 use std::f64::consts::TAU;
 
 use realfft::RealFftPlanner;
-use ridelab::analysis::road::RoadSpectrum;
+use ridelab::road::RoadSpectrum;
 use ridelab::time::random_road::{
     Coherence, RandomProfile, Synthesis, FFT_NODE_SPACING_M, ISO8608_BAND_CYCLES_PER_M,
 };

@@ -7,11 +7,11 @@ use crate::common;
 
 use faer::linalg::solvers::DenseSolveCore;
 use faer::{c64, Mat};
-use ridelab::analysis::road::RoadSpectrum;
 use ridelab::lti::discretize::{discretize, Hold};
 use ridelab::lti::expm::expm;
 use ridelab::lti::random_system::random_stable;
 use ridelab::lti::{evaluate_at, freqresp};
+use ridelab::road::RoadSpectrum;
 use ridelab::time::road::{RandomProfile, ISO8608_BAND_CYCLES_PER_M};
 use ridelab::time::{simulate_linear, time_grid, RoadSignal};
 use ridelab::Model;

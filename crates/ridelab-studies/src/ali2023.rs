@@ -2,17 +2,13 @@
 //! sweep of spring rate × damping × unsprung mass on its quarter car, the effect of each parameter
 //! on the body-acceleration and tyre-deflection transmissibility, main effects on the random-road
 //! RMS, and the comfort / road-holding / travel trade-off with the Pareto front marked. The sweep
-//! itself lives in `analysis::sweep`; this module only renders it.
+//! itself lives in `sweep`; this module only renders it.
 
 use ridelab::channel::{Input, Output};
 use ridelab::report::untrusted::{md_code, md_text};
 use std::fmt::Write as _;
 use std::path::Path;
 
-use ridelab::analysis::road::RoadSpectrum;
-use ridelab::analysis::sweep::{
-    grid_points, pareto_front, Cell, MetricOptions, MetricSet, Outcome, Sweep, Variation,
-};
 use ridelab::analysis::transmissibility::magnitude;
 use ridelab::atomic;
 use ridelab::error::{Error, Result};
@@ -23,6 +19,10 @@ use ridelab::plot::line_chart::{render_stacked_svg, LineChart, Series};
 use ridelab::plot::scatter::{render_scatter_svg, Scatter};
 use ridelab::report::sweep_table::sweep_csv;
 use ridelab::report::RenderedFile;
+use ridelab::road::RoadSpectrum;
+use ridelab::sweep::{
+    grid_points, pareto_front, Cell, MetricOptions, MetricSet, Outcome, Sweep, Variation,
+};
 
 /// The default output directory of `ridelab study`.
 pub const DEFAULT_STUDY_DIR: &str = "reports/ali2023_study";
@@ -86,7 +86,7 @@ pub fn ali2023_sweep(model: &Model) -> Result<Sweep> {
             road: RoadSpectrum::class(STUDY_ROAD_CLASS)?,
             speed_m_s: STUDY_SPEED_M_S,
             road_model: ridelab::analysis::random_response::RoadModel::Default(
-                ridelab::analysis::road::Coherence::Isotropic,
+                ridelab::road::Coherence::Isotropic,
             ),
             time: None,
         },
@@ -94,7 +94,7 @@ pub fn ali2023_sweep(model: &Model) -> Result<Sweep> {
 }
 
 /// One design's metric by column name.
-fn metric(row: &[ridelab::analysis::sweep::Column], name: &str) -> Result<f64> {
+fn metric(row: &[ridelab::sweep::Column], name: &str) -> Result<f64> {
     row.iter()
         .find(|c| c.name == name)
         .and_then(|c| match c.value {

@@ -1,6 +1,6 @@
 //! Zhang et al. (2016) Fig. 7: its six panels, one SVG each, with every design overlaid.
 
-use ridelab::analysis::coupling::{DesignComparison, ZHANG_INDEXES};
+use ridelab::analysis::coupling::{DesignComparison, COUPLING_INDEXES};
 use ridelab::plot::line_chart::{render_svg, LineChart, Series};
 use ridelab::plot::transmissibility::Panel;
 use ridelab::Result;
@@ -9,7 +9,7 @@ use ridelab::Result;
 /// the paper's), else by what they show.
 pub fn fig7_panels(cmp: &DesignComparison, paper: bool) -> Result<Vec<Panel>> {
     let letters = ["a", "b", "c", "d", "e", "f"];
-    ZHANG_INDEXES
+    COUPLING_INDEXES
         .iter()
         .zip(letters)
         .map(|(spec, letter)| {

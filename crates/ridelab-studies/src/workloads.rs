@@ -5,14 +5,15 @@
 use faer::c64;
 use serde_json::{json, Value};
 
-use ridelab::analysis::road::RoadSpectrum;
-use ridelab::analysis::sweep::{grid_points, MetricOptions, MetricSet, Sweep, Variation};
 use ridelab::error::Result;
 use ridelab::lti::fast_freqresp::{ResponsePath, ResponsePlan, Threads};
 use ridelab::lti::random_system::random_stable;
 use ridelab::lti::state_space::StateSpace;
 use ridelab::model::variation::ModelTemplate;
 use ridelab::model::Model;
+use ridelab::road::RoadSpectrum;
+use ridelab::sweep::{grid_points, MetricOptions, MetricSet, Sweep, Variation};
+use ridelab::time::control::ControllerSpec;
 
 /// The 10 outputs of the half-car workloads (Zhang's indexes plus travel and tyre loads).
 pub const HALF_CAR_OUTPUTS: [&str; 10] = [
@@ -337,11 +338,9 @@ pub fn time_sweep(controller: Option<&str>, designs: usize) -> Result<Sweep> {
             freq_hz: vec![],
             road: RoadSpectrum::class('C')?,
             speed_m_s: 20.0,
-            road_model: ridelab::analysis::random_response::RoadModel::Default(
-                ridelab::analysis::road::Coherence::Isotropic,
-            ),
+            road_model: ridelab::analysis::random_response::RoadModel::default(),
             time: Some(TimeMetricOptions {
-                controller: controller.map(str::to_string),
+                controller: controller.map(ControllerSpec::parse).transpose()?,
                 road,
                 rear_delayed: true,
                 settle_s: 2.0,

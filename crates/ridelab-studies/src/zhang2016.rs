@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use ridelab::analysis::coupling::{
-    compare_designs, DesignComparison, EXCITED_INPUT, ZHANG_AMPLITUDE_M,
+    compare_designs, DesignComparison, COUPLING_AMPLITUDE_M, EXCITED_INPUT,
 };
 use ridelab::analysis::modes::design_modes;
 use ridelab::analysis::ride::ride_study;
@@ -49,7 +49,7 @@ pub fn render_coupling_report(model: &Model) -> Result<(DesignComparison, Vec<Re
     // every design realised once: the comparison, the modes, the ride study and the time runs share them
     let realised = model.realise()?;
     let grid = FrequencyGrid::linear(0.0, REPORT_FMAX_HZ, REPORT_POINTS)?;
-    let cmp = compare_designs(&realised, &grid, ZHANG_AMPLITUDE_M)?;
+    let cmp = compare_designs(&realised, &grid, COUPLING_AMPLITUDE_M)?;
     let panels = fig7_panels(&cmp, is_zhang_table1(model))?;
     let mut files: Vec<RenderedFile> = Vec::new();
     let svg_names: Vec<String> = panels

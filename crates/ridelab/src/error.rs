@@ -85,6 +85,15 @@ pub enum Error {
     /// A numerical step failed or produced a non-finite number.
     #[error("numerical failure: {0}")]
     Numerical(String),
+    /// A dense decomposition (faer's) did not converge; the source is faer's own error.
+    #[error("numerical failure: {what} did not converge")]
+    Decomposition {
+        /// What was being decomposed ("the eigenvalues of A", ...).
+        what: String,
+        /// faer's error.
+        #[source]
+        source: DecompositionError,
+    },
     /// Reading or writing a file failed.
     #[error("{path}: {source}")]
     Io {
@@ -104,12 +113,58 @@ pub enum Error {
     },
 }
 
+/// The failure of one of faer's decompositions, kept as faer reports it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum DecompositionError {
+    /// An eigendecomposition (or the eigenvalues alone).
+    #[error("eigendecomposition: {0:?}")]
+    Eigen(faer::linalg::evd::EvdError),
+    /// A singular value decomposition.
+    #[error("singular value decomposition: {0:?}")]
+    Svd(faer::linalg::svd::SvdError),
+    /// A generalised eigendecomposition (QZ).
+    #[error("generalised eigendecomposition: {0:?}")]
+    GeneralisedEigen(faer::linalg::gevd::GevdError),
+}
+
+impl Error {
+    /// A decomposition of `what` that failed with faer's error `source`.
+    pub(crate) fn decomposition(
+        what: impl Into<String>,
+        source: impl Into<DecompositionError>,
+    ) -> Self {
+        Error::Decomposition {
+            what: what.into(),
+            source: source.into(),
+        }
+    }
+}
+
+impl From<faer::linalg::evd::EvdError> for DecompositionError {
+    fn from(e: faer::linalg::evd::EvdError) -> Self {
+        DecompositionError::Eigen(e)
+    }
+}
+
+impl From<faer::linalg::svd::SvdError> for DecompositionError {
+    fn from(e: faer::linalg::svd::SvdError) -> Self {
+        DecompositionError::Svd(e)
+    }
+}
+
+impl From<faer::linalg::gevd::GevdError> for DecompositionError {
+    fn from(e: faer::linalg::gevd::GevdError) -> Self {
+        DecompositionError::GeneralisedEigen(e)
+    }
+}
+
 impl Error {
     /// True when the error comes from the user's input (model file, arguments), not from the tool.
     pub fn is_user_error(&self) -> bool {
         !matches!(
             self,
-            Error::Numerical(_) | Error::Json(_) | Error::Plot { .. }
+            Error::Numerical(_) | Error::Decomposition { .. } | Error::Json(_) | Error::Plot { .. }
         )
     }
 
@@ -219,5 +274,20 @@ mod tests {
         assert_eq!(super::short_numbers(&tiny), "mass_kg = 1e-30");
         let plain = "fmin 0.5 > fmax 0.25, seed 12345678901, v1.2.3, t = 0.10814061791462103 s";
         assert_eq!(super::short_numbers(plain), plain);
+    }
+
+    #[test]
+    fn a_decomposition_failure_keeps_faer_error_as_its_source() {
+        let e = super::Error::decomposition(
+            "the eigenvalues of A",
+            faer::linalg::evd::EvdError::NoConvergence,
+        );
+        assert_eq!(
+            e.to_string(),
+            "numerical failure: the eigenvalues of A did not converge"
+        );
+        let source = std::error::Error::source(&e).expect("a source");
+        assert!(source.to_string().contains("NoConvergence"), "{source}");
+        assert!(!e.is_user_error());
     }
 }

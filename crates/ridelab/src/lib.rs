@@ -56,14 +56,14 @@
 //! route, ISO 2631-1 weighting):
 //!
 //! ```
-//! use ridelab::analysis::random_response::{RoadExcitation, Tracks};
+//! use ridelab::analysis::random_response::{RoadExcitation, RoadModel};
 //! use ridelab::analysis::ride::{rms, Method};
-//! use ridelab::analysis::road::RoadSpectrum;
+//! use ridelab::road::{RoadClass, RoadSpectrum};
 //! let model = ridelab::Model::zhang2016();
 //! let sys = model.state_space(Some("coupled"))?;
-//! // each wheel on its own class C road at 20 m/s (Tracks::OneTrack: the rear follows the front)
-//! let exc = RoadExcitation { road: RoadSpectrum::class('C')?, speed_m_s: 20.0,
-//!                            tracks: Tracks::Independent, wheelbase_m: None };
+//! // each wheel on its own class C road at 20 m/s (RoadModel::default(): the rear follows the front)
+//! let road = RoadSpectrum::iso8608(RoadClass::C);
+//! let exc = RoadExcitation::for_model(&model, road, 20.0, RoadModel::Independent)?;
 //! let r = rms(&model, &sys, &exc, Method::Auto, 1e-8)?;
 //! assert!(r.rms("body_accel").is_some_and(|a| a > 0.1 && a < 10.0));
 //! assert!(r.comfort.is_some());
@@ -73,10 +73,15 @@
 //! Data flows one way: [`model`] (model file → vehicle → M, C, K) → [`lti`] (state space,
 //! frequency response) → [`analysis`] (transmissibility, modes, random roads, comfort) →
 //! [`plot`] and [`report`] (SVG, JSON/CSV, Markdown, HTML); [`time`] (time responses,
-//! controllers, the MR damper) sits beside [`analysis`]. Errors name the library's own
+//! controllers, the MR damper) sits beside [`analysis`], both reading roads from [`road`]
+//! (ISO 8608 spectra); [`sweep`] evaluates both over a grid of designs. Errors name the library's own
 //! parameters (`` `duration_s` ``), never a command-line flag; limits such as the memory budget
 //! are [`settings`] the caller sets. The seed papers' reproductions live in the
 //! `ridelab-studies` crate and the command line in `ridelab-cli`; nothing here depends on them.
+//!
+//! Features: `report` (default) brings [`report`] and, through `plot`, [`plot`]. A program that
+//! only wants numbers depends on `ridelab` with `default-features = false` and builds without
+//! the SVG and Markdown/HTML crates (the Python module does).
 // Every public item says what it is: a library user reads these, not the code.
 #![deny(missing_docs)]
 
@@ -87,10 +92,15 @@ pub mod channel;
 pub mod error;
 pub mod lti;
 pub mod model;
+#[cfg(feature = "plot")]
 pub mod plot;
+#[cfg(feature = "report")]
 pub mod report;
+mod rng;
+pub mod road;
 pub mod second_order;
 pub mod settings;
+pub mod sweep;
 pub mod time;
 
 pub use channel::{Channel, Input, Output};

@@ -92,6 +92,29 @@ pub struct MechanicalSystem {
     pub input_damping: Mat<f64>,
 }
 
+/// A static output feedback that closes a design's loop: the `actuators` inputs are driven by
+/// `gain` × the `sensors` outputs (u_a = G y_s) and leave the closed system.
+#[derive(Debug, Clone)]
+pub struct OutputFeedback {
+    /// The inputs driven by the loop (they are no longer inputs of the closed system).
+    pub actuators: Vec<&'static str>,
+    /// The outputs the loop reads.
+    pub sensors: Vec<&'static str>,
+    /// G (actuators × sensors).
+    pub gain: Mat<f64>,
+}
+
+/// A design as its model defines it: a second-order form, and the feedback (if any) that closes
+/// it. Every vehicle's designs come to `lti` in this one shape (`Model::design_form`), so the
+/// realisation knows nothing about kinds of vehicle.
+#[derive(Debug, Clone)]
+pub struct DesignForm {
+    /// M, C, K and the channels, before any loop is closed.
+    pub mechanical: MechanicalSystem,
+    /// The loop to close (Zhang's dual damper: wheel forces from the pitch acceleration).
+    pub feedback: Option<OutputFeedback>,
+}
+
 impl MechanicalSystem {
     /// How many DOFs.
     pub fn n_dofs(&self) -> usize {

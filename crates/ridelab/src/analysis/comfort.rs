@@ -16,6 +16,7 @@ use crate::lti::StateSpace;
 
 /// One of the weightings of ISO 2631-1.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[non_exhaustive]
 pub enum Weighting {
     /// Vertical (z) acceleration, seated.
     Wk,

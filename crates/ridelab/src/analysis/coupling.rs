@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::lti::{FrequencyGrid, Realised};
 use crate::model::{HalfCar, HalfCarDesign, Vehicle};
 
-/// One of the paper's Fig. 7 panels: which output, how it is scaled, what it is called.
+/// One coupling index (a panel of Zhang's Fig. 7): which output, how it is scaled, what it is called.
 #[derive(Debug, Clone, Copy, Serialize)]
 pub struct IndexSpec {
     /// Key in data files, e.g. `t_g`.
@@ -25,10 +25,11 @@ pub struct IndexSpec {
     pub harmonic_rms: bool,
 }
 
-/// Fig. 7 (a)–(f). Acceleration transmissibility |x''_out / x''_if| equals the displacement
-/// ratio |X_out / X_if| (both sides carry the factor −ω²), so it is computed from displacements,
-/// which keeps it defined at 0 Hz.
-pub const ZHANG_INDEXES: [IndexSpec; 6] = [
+/// The six evaluation indexes of a half car's coupling, as Zhang et al. (2016, §5.2 and their
+/// Fig. 7 (a)–(f)) define them; every half-car coupling analysis uses them. Acceleration
+/// transmissibility |x''_out / x''_if| equals the displacement ratio |X_out / X_if| (both sides
+/// carry the factor −ω²), so it is computed from displacements, which keeps it defined at 0 Hz.
+pub const COUPLING_INDEXES: [IndexSpec; 6] = [
     IndexSpec {
         key: "t_g",
         output: "body_disp",
@@ -76,8 +77,8 @@ pub const ZHANG_INDEXES: [IndexSpec; 6] = [
 /// The excited input of the study: the front tyre only (x_ir = 0).
 pub const EXCITED_INPUT: &str = "road_front";
 
-/// Harmonic amplitude of Zhang §5.1 (2.5 cm), used for RMS a_φ.
-pub const ZHANG_AMPLITUDE_M: f64 = 0.025;
+/// The harmonic road amplitude the RMS a_φ index is stated at, m: 2.5 cm, as in Zhang §5.1.
+pub const COUPLING_AMPLITUDE_M: f64 = 0.025;
 
 /// One index of one design over the grid, with its peak.
 #[derive(Debug, Clone, Serialize)]
@@ -201,7 +202,7 @@ pub fn compare_designs(
     for design in HalfCarDesign::ALL {
         let sys = realised.system(Some(design.name()))?;
         let mut indexes = Vec::new();
-        for spec in ZHANG_INDEXES {
+        for spec in COUPLING_INDEXES {
             let mag = magnitude(sys, Output(spec.output), Input(EXCITED_INPUT), f)?;
             let mut peak = refined_peak(sys, Output(spec.output), Input(EXCITED_INPUT), f)?;
             let values = if spec.harmonic_rms {

@@ -9,11 +9,9 @@ pub mod modes;
 pub mod quadrature;
 pub mod random_response;
 pub mod ride;
-pub mod road;
-pub mod sweep;
 pub mod transmissibility;
 
 pub use coupling::{
-    compare_designs, CouplingMetrics, DesignComparison, ZHANG_AMPLITUDE_M, ZHANG_INDEXES,
+    compare_designs, CouplingMetrics, DesignComparison, COUPLING_AMPLITUDE_M, COUPLING_INDEXES,
 };
 pub use transmissibility::{grid_peak, harmonic_rms, magnitude, refined_peak, Peak};

@@ -583,7 +583,7 @@ pub fn undamped_modes(model: &Model, design: Option<&str>) -> Result<Vec<Undampe
     let evd = sys
         .a
         .eigen()
-        .map_err(|e| Error::Numerical(format!("eigendecomposition of A: {e:?}")))?;
+        .map_err(|e| Error::decomposition("the eigendecomposition of A", e))?;
     let rows = coordinate_rows(&sys, &coords)?;
     let n = sys.n_states();
     let mut out: Vec<UndampedMode> = Vec::new();

@@ -14,8 +14,6 @@ use serde::Serialize;
 
 use crate::analysis::comfort::{comfort_label, Weighting, K_PITCH_M_PER_RAD, K_ROLL_M_PER_RAD};
 use crate::analysis::quadrature::integrate_log_partial;
-use crate::analysis::road::Coherence;
-use crate::analysis::road::RoadSpectrum;
 use crate::channel::Channel;
 use crate::channel::Label;
 use crate::error::{Error, Result};
@@ -26,6 +24,8 @@ use crate::lti::scaling::coordinates_for_stiff;
 use crate::lti::StateSpace;
 use crate::model::multibody::TrackLayout;
 use crate::model::RoadSite;
+use crate::road::Coherence;
+use crate::road::RoadSpectrum;
 use crate::second_order::all_finite;
 
 /// How the road excites the wheels.
@@ -123,21 +123,44 @@ pub enum RoadModel {
     /// A quarter or half car on one track (the rear reads the front's road wheelbase/speed
     /// later); a full car or multibody model on two tracks related by this left/right
     /// coherence, rear contacts delayed.
-    Default(crate::analysis::road::Coherence),
+    Default(crate::road::Coherence),
     /// Every road input on its own road, uncorrelated.
     Independent,
 }
 
+impl Default for RoadModel {
+    /// One track, or two tracks on Robson's isotropic surface: what every command takes.
+    fn default() -> Self {
+        RoadModel::Default(crate::road::Coherence::default())
+    }
+}
+
 impl RoadExcitation {
-    /// The excitation of `model` by `road` at `speed_m_s` under `road_model`.
+    /// The excitation of `model` by `road` at `speed_m_s` under `road_model`: one track with the
+    /// rear delayed by wheelbase/speed (quarter and half cars), two tracks related by a coherence
+    /// with every contact delayed by its distance behind the front-most (full cars, multibody
+    /// models), or every input on its own road ([`RoadModel::Independent`]).
+    ///
+    /// ```
+    /// use ridelab::analysis::random_response::{RoadExcitation, RoadModel, Tracks};
+    /// use ridelab::road::{RoadClass, RoadSpectrum};
+    /// let model = ridelab::Model::zhang2016();
+    /// let road = RoadSpectrum::iso8608(RoadClass::C);
+    /// let exc = RoadExcitation::for_model(&model, road, 20.0, RoadModel::default())?;
+    /// assert_eq!(exc.tracks, Tracks::OneTrack); // a half car: the rear follows the front
+    /// # Ok::<(), ridelab::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// The contacts' layout when a two-track vehicle's sites cannot be placed on two tracks
+    /// (`TwoTracks::from_sites`). The speed is checked where the RMS is computed.
     pub fn for_model(
         model: &crate::model::Model,
         road: RoadSpectrum,
         speed_m_s: f64,
         road_model: RoadModel,
     ) -> Result<RoadExcitation> {
-        use crate::model::Vehicle;
-        let two_tracks = matches!(model.vehicle, Vehicle::FullCar(_) | Vehicle::Multibody(_));
+        let two_tracks = model.on_two_tracks();
         let tracks = match road_model {
             RoadModel::Independent => Tracks::Independent,
             RoadModel::Default(c) if two_tracks => {
@@ -149,7 +172,11 @@ impl RoadExcitation {
             road,
             speed_m_s,
             tracks,
-            wheelbase_m: model.axle_distances_m().map(|(a, b)| a + b),
+            // the one-track delay's wheelbase; a two-track layout carries its own distances
+            wheelbase_m: model
+                .axle_distances_m()
+                .filter(|_| !two_tracks)
+                .map(|(a, b)| a + b),
         })
     }
 
@@ -482,10 +509,10 @@ fn static_offset_reaches(
     // at 0 Hz: the phasors are 1 and the coherence its long-wave limit, 1 for an isotropic
     // road (evaluated, ρ(n) rounds to 1 − ε and would leave a roll ε of a static response)
     let at_zero = match exc.tracks {
-        Tracks::TwoTracks(t) if t.coherence == crate::analysis::road::Coherence::Isotropic => {
+        Tracks::TwoTracks(t) if t.coherence == crate::road::Coherence::Isotropic => {
             RoadExcitation {
                 tracks: Tracks::TwoTracks(TwoTracks {
-                    coherence: crate::analysis::road::Coherence::Full,
+                    coherence: crate::road::Coherence::Full,
                     ..t
                 }),
                 ..*exc

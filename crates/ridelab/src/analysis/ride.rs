@@ -7,10 +7,10 @@ use serde::Serialize;
 use crate::analysis::random_response::{
     output_psd, rms_lyapunov, rms_spectral, RmsResult, RoadExcitation, Tracks,
 };
-use crate::analysis::road::RoadSpectrum;
 use crate::error::Result;
 use crate::lti::{Realised, StateSpace};
 use crate::model::Model;
+use crate::road::{RoadClass, RoadSpectrum};
 use crate::Error;
 
 /// Relative tolerance of the spectral integrations of a study.
@@ -18,6 +18,7 @@ pub const STUDY_TOLERANCE: f64 = 1e-7;
 
 /// How a run picks its route.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Method {
     /// Lyapunov when it is exact (w = 2, no front/rear correlation), spectral otherwise.
     Auto,
@@ -43,14 +44,14 @@ pub fn check_rel_tol(rel_tol: f64) -> Result<()> {
 /// RMS of one design under one excitation, by the chosen route.
 ///
 /// ```
-/// use ridelab::analysis::random_response::{RoadExcitation, Tracks};
+/// use ridelab::analysis::random_response::{RoadExcitation, RoadModel};
 /// use ridelab::analysis::ride::{rms, Method};
-/// use ridelab::analysis::road::RoadSpectrum;
+/// use ridelab::road::{RoadClass, RoadSpectrum};
 /// use ridelab::Model;
 /// let model = Model::zhang2016();
 /// let sys = model.state_space(Some("coupled"))?;
-/// let exc = RoadExcitation { road: RoadSpectrum::class('C')?, speed_m_s: 20.0,
-///                            tracks: Tracks::Independent, wheelbase_m: None };
+/// let road = RoadSpectrum::iso8608(RoadClass::C);
+/// let exc = RoadExcitation::for_model(&model, road, 20.0, RoadModel::Independent)?;
 /// let r = rms(&model, &sys, &exc, Method::Auto, 1e-8)?;
 /// let a = r.rms("body_accel").unwrap();
 /// assert!(a > 0.1 && a < 10.0, "{a} m/s²");
@@ -64,7 +65,7 @@ pub fn rms(
     rel_tol: f64,
 ) -> Result<RmsResult> {
     // the library's own checks: a caller that is not the CLI (Python, Rust) gets them too
-    crate::analysis::road::check_rms_speed(exc.speed_m_s)?;
+    crate::road::check_rms_speed(exc.speed_m_s)?;
     check_rel_tol(rel_tol)?;
     require_decaying(model, sys, &sys.poles()?)?;
     if exc.tracks == Tracks::OneTrack
@@ -184,7 +185,7 @@ pub const STUDY_SPEEDS_M_S: [f64; 3] = [10.0, 20.0, 30.0];
 pub fn ride_study(realised: &Realised, wheelbase_m: Option<f64>) -> Result<RideStudy> {
     let model = realised.model;
     let mut rows = Vec::new();
-    let base = RoadSpectrum::class('A')?;
+    let base = RoadSpectrum::iso8608(RoadClass::A);
     for (design, sys) in realised.designs() {
         for &speed in &STUDY_SPEEDS_M_S {
             let exc = RoadExcitation {
@@ -209,7 +210,7 @@ pub fn ride_study(realised: &Realised, wheelbase_m: Option<f64>) -> Result<RideS
     let freq_hz: Vec<f64> = (1..=400).map(|k| k as f64 * 0.05).collect();
     let mut psd = Vec::new();
     for output in ["body_accel", "pitch_accel"] {
-        let road = RoadSpectrum::class('C')?;
+        let road = RoadSpectrum::iso8608(RoadClass::C);
         let exc = RoadExcitation {
             road,
             speed_m_s: 20.0,

@@ -326,7 +326,7 @@ fn faer_pairs(a: &Mat<f64>) -> Result<Pairs> {
     let evd = a
         .as_ref()
         .eigen()
-        .map_err(|e| Error::Numerical(format!("eigendecomposition of A failed: {e:?}")))?;
+        .map_err(|e| Error::decomposition("the eigendecomposition of A", e))?;
     let lambda: Vec<c64> = evd.S().column_vector().iter().copied().collect();
     Ok((lambda, evd.U().to_owned()))
 }

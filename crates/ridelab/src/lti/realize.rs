@@ -1,77 +1,47 @@
-//! Realisation: every vehicle's second-order form (`second_order`) turned into its state space,
-//! designs with feedback closed here (Zhang's dual damper is static output feedback from
-//! `pitch_accel`). The `impl` blocks extend the model types from this layer, so `model` never
-//! imports `lti`: data flows model → second-order form → lti.
+//! Realisation: a design's form (`second_order::DesignForm`: M, C, K and the loop the model
+//! declares) turned into its state space, the loop closed here. The model layer decides what a
+//! design is; nothing here knows kinds of vehicle. The `impl` blocks extend the model types from
+//! this layer, so `model` never imports `lti`: data flows model → second-order form → lti.
 
 use crate::error::{Error, Result};
 use crate::lti::{close_static_loop, StateSpace};
-use crate::model::{HalfCar, HalfCarDesign, Model, QuarterCar, Vehicle, QUARTER_CAR_DESIGNS};
+use crate::model::{HalfCar, HalfCarDesign, Model, QuarterCar};
+use crate::second_order::DesignForm;
 
 impl Model {
-    /// The state space of a design (`None` = the default design: `passive` or `coupled`).
-    /// Refused when the model's time scales are too far apart to be resolved
-    /// (`lti::scaling::check_resolvable`).
+    /// The state space of a design (`None` = the default design: `passive` or `coupled`):
+    /// [`Model::design_form`] realised. Refused when the model's time scales are too far apart
+    /// to be resolved (`lti::scaling::check_resolvable`).
     pub fn state_space(&self, design: Option<&str>) -> Result<StateSpace> {
-        let sys = self.unchecked_state_space(design)?;
+        let sys = StateSpace::from_design(&self.design_form(design)?)?;
         crate::lti::scaling::check_resolvable(&sys)?;
         Ok(sys)
-    }
-
-    fn unchecked_state_space(&self, design: Option<&str>) -> Result<StateSpace> {
-        match &self.vehicle {
-            Vehicle::QuarterCar(q) => match design {
-                None | Some("passive") => q.state_space(),
-                Some(other) => Err(Error::UnknownDesign {
-                    name: other.to_string(),
-                    vehicle: "quarter car",
-                    available: QUARTER_CAR_DESIGNS.join(", "),
-                }),
-            },
-            Vehicle::HalfCar(h) => {
-                let d = match design {
-                    None => HalfCarDesign::Coupled,
-                    Some(name) => name.parse()?,
-                };
-                h.state_space(d)
-            }
-            Vehicle::FullCar(_) | Vehicle::Multibody(_) => match design {
-                None | Some("passive") => StateSpace::from_mechanical(&self.mechanical()?),
-                Some(other) => Err(Error::UnknownDesign {
-                    name: other.to_string(),
-                    vehicle: self.kind(),
-                    available: "passive".into(),
-                }),
-            },
-        }
     }
 }
 
 impl HalfCar {
-    /// The state space of a design with inputs `road_front`, `road_rear`; refused when a field
-    /// breaks its rule ([`HalfCar::validate`]).
+    /// The state space of a design with inputs `road_front`, `road_rear` ([`HalfCar::design_form`]
+    /// realised); refused when a field breaks its rule ([`HalfCar::validate`]).
     pub fn state_space(&self, design: HalfCarDesign) -> Result<StateSpace> {
-        self.validate()?;
-        let open = StateSpace::from_mechanical(&self.mechanical(design))?;
-        match design {
-            HalfCarDesign::DualDamper => {
-                let g = self.dual_damper_gain();
-                close_static_loop(
-                    &open,
-                    &["front_wheel_force", "rear_wheel_force"],
-                    &["pitch_accel"],
-                    &faer::mat![[g], [-g]],
-                )
-            }
-            _ => Ok(open),
-        }
+        StateSpace::from_design(&self.design_form(design)?)
     }
 }
 
 impl QuarterCar {
     /// The state space `road` → outputs; refused when a field breaks its rule.
     pub fn state_space(&self) -> Result<StateSpace> {
-        self.validate()?;
-        StateSpace::from_mechanical(&self.mechanical())
+        StateSpace::from_design(&self.design_form()?)
+    }
+}
+
+impl StateSpace {
+    /// A design's state space: its second-order form realised, and its loop (if any) closed.
+    pub fn from_design(form: &DesignForm) -> Result<StateSpace> {
+        let open = StateSpace::from_mechanical(&form.mechanical)?;
+        match &form.feedback {
+            Some(f) => close_static_loop(&open, &f.actuators, &f.sensors, &f.gain),
+            None => Ok(open),
+        }
     }
 }
 

@@ -35,12 +35,8 @@ pub fn sigma(sys: &StateSpace, freq_hz: &[f64]) -> Result<SingularValues> {
     let values = (0..freq_hz.len())
         .map(|k| {
             let h = Mat::<c64>::from_fn(ny, nu, |i, j| fr.at(k, i, j));
-            h.singular_values().map_err(|e| {
-                Error::Numerical(format!(
-                    "the SVD of H at {} Hz did not converge: {e:?}",
-                    freq_hz[k]
-                ))
-            })
+            h.singular_values()
+                .map_err(|e| Error::decomposition(format!("the SVD of H at {} Hz", freq_hz[k]), e))
         })
         .collect::<Result<Vec<_>>>()?;
     Ok(SingularValues {

@@ -377,7 +377,7 @@ impl StateSpace {
             .as_ref()
             .unwrap_or(&self.a)
             .eigenvalues()
-            .map_err(|e| Error::Numerical(format!("eigenvalues of A: {e:?}")))
+            .map_err(|e| Error::decomposition("the eigenvalues of A", e))
     }
 
     /// How well the eigenvalues are known, rad/s (`lti::eigenvalue_resolution` of the A they

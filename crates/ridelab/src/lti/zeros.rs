@@ -83,11 +83,9 @@ pub fn transmission_zeros(sys: &StateSpace) -> Result<Zeros> {
         (false, false) => -sys.e[(i - n, j - n)],
         _ => 0.0,
     });
-    let gevd = p0.generalized_eigen(&p1).map_err(|e| {
-        Error::Numerical(format!(
-            "generalised eigenvalues of the system pencil: {e:?}"
-        ))
-    })?;
+    let gevd = p0
+        .generalized_eigen(&p1)
+        .map_err(|e| Error::decomposition("the generalised eigenvalues of the system pencil", e))?;
     let (alpha, beta) = (gevd.S_a(), gevd.S_b());
     let mut candidates: Vec<c64> = Vec::new();
     for i in 0..k {
@@ -147,7 +145,7 @@ fn non_square_zeros(sys: &StateSpace) -> Result<Zeros> {
         )));
     }
     let project = |seed: u64| -> Result<StateSpace> {
-        let mut rng = crate::lti::random_system::SplitMix64::new(seed);
+        let mut rng = crate::rng::SplitMix64::new(seed);
         let mut sq = sys.clone();
         sq.second_order = None;
         if p > m {
@@ -207,10 +205,8 @@ fn pencil(sys: &StateSpace, s: c64) -> Mat<c64> {
     })
 }
 
-fn svd_failed(e: impl std::fmt::Debug) -> Error {
-    Error::Numerical(format!(
-        "the SVD of the system pencil did not converge: {e:?}"
-    ))
+fn svd_failed(e: faer::linalg::svd::SvdError) -> Error {
+    Error::decomposition("the SVD of the system pencil", e)
 }
 
 /// Relative size below which a zero is the origin (× (1 + ‖A‖_max)) or a zero's real or

@@ -14,7 +14,9 @@ use serde::{Deserialize, Serialize};
 use crate::channel::Channel;
 use crate::error::{Error, Result};
 use crate::model::multibody::{Body, Contact, Dof, End, Multibody, Spring};
-use crate::second_order::{actuator_channel, MechanicalSystem, OutputDef};
+use crate::second_order::{
+    actuator_channel, DesignForm, MechanicalSystem, OutputDef, OutputFeedback,
+};
 
 /// One axle's suspension and tyre, SI units.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -146,8 +148,30 @@ impl HalfCar {
         )
     }
 
+    /// A design's second-order form and its loop, the car validated first ([`HalfCar::validate`]):
+    /// `dual_damper` drives the two wheel-force inputs from the pitch acceleration,
+    /// F_uf = G φ'' and F_ur = −G φ'' with G = [`HalfCar::dual_damper_gain`] (Zhang eq. 19).
+    ///
+    /// # Errors
+    /// The field [`HalfCar::validate`] refuses.
+    pub fn design_form(&self, design: HalfCarDesign) -> Result<DesignForm> {
+        self.validate()?;
+        let feedback = (design == HalfCarDesign::DualDamper).then(|| {
+            let g = self.dual_damper_gain();
+            OutputFeedback {
+                actuators: vec!["front_wheel_force", "rear_wheel_force"],
+                sensors: vec!["pitch_accel"],
+                gain: faer::mat![[g], [-g]],
+            }
+        });
+        Ok(DesignForm {
+            mechanical: self.mechanical(design),
+            feedback,
+        })
+    }
+
     /// The second-order model of a design. `dual_damper` is the coupled car plus two wheel-force
-    /// inputs (`front_wheel_force`, `rear_wheel_force`); [`HalfCar::state_space`] closes its loop.
+    /// inputs (`front_wheel_force`, `rear_wheel_force`); [`HalfCar::design_form`] adds its loop.
     pub fn mechanical(&self, design: HalfCarDesign) -> MechanicalSystem {
         match design {
             HalfCarDesign::Coupled => self.coupled_mechanical(),

@@ -17,8 +17,8 @@ pub use multibody::{Multibody, RoadSite};
 pub use quarter_car::{QuarterCar, QUARTER_CAR_DESIGNS};
 
 use crate::channel::Label;
-use crate::error::Result;
-use crate::second_order::MechanicalSystem;
+use crate::error::{Error, Result};
+use crate::second_order::{DesignForm, MechanicalSystem};
 
 /// The built-in default: Zhang et al. 2016, Table 1 (the same text as `data/zhang2016_table1.json`).
 pub const ZHANG2016_JSON: &str = include_str!("../../../../data/zhang2016_table1.json");
@@ -40,6 +40,7 @@ pub struct ModalCoordinate {
 
 /// A vehicle described by a model file.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum Vehicle {
     /// A 2-DOF quarter car.
     QuarterCar(QuarterCar),
@@ -98,6 +99,12 @@ impl Model {
             Vehicle::FullCar(_) => "full car",
             Vehicle::Multibody(_) => "multibody vehicle",
         }
+    }
+
+    /// True when the road inputs lie on two tracks, left and right (a full car, any multibody
+    /// model); a quarter or half car runs on one track, its rear reading the front's road later.
+    pub fn on_two_tracks(&self) -> bool {
+        matches!(self.vehicle, Vehicle::FullCar(_) | Vehicle::Multibody(_))
     }
 
     /// The designs this model offers, default first.
@@ -237,6 +244,44 @@ impl Model {
         match &self.vehicle {
             Vehicle::HalfCar(h) => Some((h.cg_to_front_axle_m, h.cg_to_rear_axle_m)),
             _ => None,
+        }
+    }
+
+    /// A design's second-order form and the loop that closes it (`None` = the default design:
+    /// `passive`, or `coupled` for a half car), the model validated first: what
+    /// `Model::state_space` realises.
+    ///
+    /// # Errors
+    /// [`Error::UnknownDesign`] for a name the vehicle does not offer; the field a vehicle's
+    /// check refuses.
+    pub fn design_form(&self, design: Option<&str>) -> Result<DesignForm> {
+        match &self.vehicle {
+            Vehicle::QuarterCar(q) => match design {
+                None | Some("passive") => q.design_form(),
+                Some(other) => Err(Error::UnknownDesign {
+                    name: other.to_string(),
+                    vehicle: "quarter car",
+                    available: QUARTER_CAR_DESIGNS.join(", "),
+                }),
+            },
+            Vehicle::HalfCar(h) => {
+                let d = match design {
+                    None => HalfCarDesign::Coupled,
+                    Some(name) => name.parse()?,
+                };
+                h.design_form(d)
+            }
+            Vehicle::FullCar(_) | Vehicle::Multibody(_) => match design {
+                None | Some("passive") => Ok(DesignForm {
+                    mechanical: self.mechanical()?,
+                    feedback: None,
+                }),
+                Some(other) => Err(Error::UnknownDesign {
+                    name: other.to_string(),
+                    vehicle: self.kind(),
+                    available: "passive".into(),
+                }),
+            },
         }
     }
 

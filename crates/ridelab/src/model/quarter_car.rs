@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::Result;
 use crate::model::multibody::{Body, Contact, Dof, End, Multibody, OutputKind, OutputSpec, Spring};
-use crate::second_order::{actuator_channel, MechanicalSystem};
+use crate::second_order::{actuator_channel, DesignForm, MechanicalSystem};
 
 /// Physical parameters of a quarter car, SI units.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -140,6 +140,18 @@ impl QuarterCar {
             outputs,
             default_outputs: false,
         }
+    }
+
+    /// The (one, passive) design's second-order form, the car validated first.
+    ///
+    /// # Errors
+    /// The field the quarter car's check refuses.
+    pub fn design_form(&self) -> Result<DesignForm> {
+        self.validate()?;
+        Ok(DesignForm {
+            mechanical: self.mechanical(),
+            feedback: None,
+        })
     }
 
     /// M, C, K and the outputs of the quarter car, assembled from [`QuarterCar::multibody`]

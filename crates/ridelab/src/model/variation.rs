@@ -2,7 +2,7 @@
 //! `half_car.front.damping_n_s_per_m`, or by name into a multibody list:
 //! `multibody.springs.susp_fl.stiffness_n_per_m`) and re-validate with the file's own rules, so a variant is
 //! refused exactly as the same values typed into a file would be. The sweep itself lives in
-//! `analysis::sweep`.
+//! `sweep`.
 
 use serde_json::Value;
 

@@ -3,7 +3,7 @@
 
 use serde_json::{json, Value};
 
-use crate::analysis::coupling::{DesignComparison, ZHANG_INDEXES};
+use crate::analysis::coupling::{DesignComparison, COUPLING_INDEXES};
 use crate::error::{Error, Result};
 use crate::model::Model;
 
@@ -12,7 +12,7 @@ pub fn comparison_json(model: &Model, cmp: &DesignComparison) -> Result<Value> {
     let comparison = serde_json::to_value(cmp).map_err(Error::from)?;
     let doc = json!({
         "model": model.to_json(),
-        "index_definitions": ZHANG_INDEXES,
+        "index_definitions": COUPLING_INDEXES,
         "comparison": comparison,
     });
     ensure_no_null(&doc, "$")?;

@@ -12,7 +12,6 @@ use crate::analysis::modes::{modes, Mode};
 use crate::analysis::random_response::{
     rms_spectral, RmsResult, RoadExcitation, Tracks, TwoTracks,
 };
-use crate::analysis::road::{Coherence, RoadSpectrum};
 use crate::error::{Error, Result};
 use crate::lti::{freqresp, FrequencyGrid, StateSpace};
 use crate::model::full_car::{FullCar, CORNERS};
@@ -20,6 +19,7 @@ use crate::model::{Model, Vehicle};
 use crate::plot::line_chart::{render_svg, LineChart, Series};
 use crate::plot::plan_view::{plan_view_svg, PlanCorner};
 use crate::report::{html, RenderedFile, REPORT_FMAX_HZ, REPORT_POINTS};
+use crate::road::{Coherence, RoadSpectrum};
 
 /// The ISO 8608 classes of the ride table.
 pub const RIDE_CLASSES: [char; 4] = ['A', 'B', 'C', 'D'];

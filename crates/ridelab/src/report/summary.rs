@@ -4,7 +4,7 @@
 use crate::report::untrusted::md_text;
 use std::fmt::Write;
 
-use crate::analysis::coupling::{DesignComparison, ZHANG_INDEXES};
+use crate::analysis::coupling::{DesignComparison, COUPLING_INDEXES};
 use crate::model::{HalfCarDesign, Model};
 use crate::plot::units::{significant, typeset};
 
@@ -169,7 +169,7 @@ pub fn findings(cmp: &DesignComparison, paper: bool) -> Vec<String> {
 pub fn peak_rows(cmp: &DesignComparison) -> Vec<[String; 5]> {
     let mut rows = Vec::new();
     for d in &cmp.designs {
-        for spec in ZHANG_INDEXES {
+        for spec in COUPLING_INDEXES {
             let p = d.curve(spec.key).peak;
             rows.push([
                 d.design.name().to_string(),

@@ -3,14 +3,15 @@
 //! (row count, byte count, checksum), and the checks that decide whether a part can be merged
 //! or must be run again. Running shards and writing scheduler scripts is the CLI's business.
 
+use crate::sweep::MAX_SWEEP_DESIGNS;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::analysis::sweep::shard_range;
 use crate::atomic::{self, StreamFile};
 use crate::error::{Error, Result};
+use crate::sweep::shard_range;
 
 /// The manifest's file name inside a sweep directory.
 pub const MANIFEST: &str = "sweep.json";
@@ -132,9 +133,6 @@ impl Manifest {
         format!("part-{k}-of-{}.{}", self.tasks, self.format)
     }
 }
-
-/// The most designs a sweep holds (`ridelab sweep` refuses more).
-pub const MAX_SWEEP_DESIGNS: usize = 10_000_000;
 
 /// The sidecar written after a part is in place: a part without one, or whose bytes do not
 /// match it, is not merged.

@@ -1,9 +1,9 @@
 //! Sweep rows as text other tools read: CSV with each unit in the header and JSON lines. The
-//! rows themselves come from `analysis::sweep`.
+//! rows themselves come from `sweep`.
 
 use serde_json::{json, Map, Value};
 
-use crate::analysis::sweep::{Cell, Outcome};
+use crate::sweep::{Cell, Outcome};
 
 /// A CSV field (RFC 4180): quoted when it holds a comma, a quote or a line break.
 fn csv_field(s: &str) -> String {

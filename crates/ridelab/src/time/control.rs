@@ -204,6 +204,7 @@ impl From<SemiActive> for ControllerSpec {
 /// What the controller SPEC asked for.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum ControllerSpec {
     /// The model's passive dampers (the linear model; simulated exactly).
     Passive,
@@ -408,6 +409,133 @@ impl ControllerSpec {
         }
     }
 
+    /// The kind's name as the `--controller` grammar spells it (`skyhook`, `hybrid`,
+    /// `mr-semi-decoupled`, ...), read from the law itself.
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            ControllerSpec::Passive => "passive",
+            ControllerSpec::SemiActive(s) => match (s.alpha, s.rule) {
+                (1.0, SemiActiveRule::OnOff) => "skyhook",
+                (1.0, SemiActiveRule::Continuous) => "skyhook-continuous",
+                (0.0, SemiActiveRule::OnOff) => "groundhook",
+                (0.0, SemiActiveRule::Continuous) => "groundhook-continuous",
+                _ => "hybrid",
+            },
+            ControllerSpec::ActiveSkyhook { .. } => "active-skyhook",
+            ControllerSpec::StateFeedback { .. } => "state-feedback",
+            ControllerSpec::MrSemiDecoupled { .. } => "mr-semi-decoupled",
+        }
+    }
+
+    /// The numeric parameters [`ControllerSpec::with_parameters`] sets, by the grammar's key
+    /// names: a semi-active law's `alpha`, gains (`c_sky`, `c_gnd` for a continuous rule),
+    /// `c_min`, `c_max`, `sample_hz`; the active skyhook's `c_sky`; the MR law's `v_max`,
+    /// `gain_kg_m`, `sample_hz`.
+    pub fn parameter_names(&self) -> &'static [&'static str] {
+        match self {
+            ControllerSpec::SemiActive(s) if s.rule == SemiActiveRule::Continuous => {
+                &["alpha", "c_sky", "c_gnd", "c_min", "c_max", "sample_hz"]
+            }
+            ControllerSpec::SemiActive(_) => &["alpha", "c_min", "c_max", "sample_hz"],
+            ControllerSpec::ActiveSkyhook { .. } => &["c_sky"],
+            ControllerSpec::MrSemiDecoupled { .. } => &["v_max", "gain_kg_m", "sample_hz"],
+            ControllerSpec::Passive | ControllerSpec::StateFeedback { .. } => &[],
+        }
+    }
+
+    /// The same law with numeric parameters set by name (a sweep's `controller.KEY` values;
+    /// the prefix may be left on), checked as a whole afterwards.
+    ///
+    /// ```
+    /// use ridelab::time::control::{ControllerSpec, SemiActive};
+    /// let base = ControllerSpec::from(SemiActive::skyhook());
+    /// let law = base.with_parameters(&[("controller.c_max", 3500.0), ("c_min", 200.0)])?;
+    /// let ControllerSpec::SemiActive(s) = law else { unreachable!() };
+    /// assert_eq!((s.c_min_n_s_per_m, s.c_max_n_s_per_m), (200.0, 3500.0));
+    /// assert!(base.with_parameters(&[("c_sky", 1.0)]).is_err()); // an on-off law has no c_sky
+    /// # Ok::<(), ridelab::Error>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] naming `controller.KEY` for a key the law does not have, a
+    /// gain the resulting blend does not use (`c_sky` at α = 0, `c_gnd` at α = 1), or a value
+    /// [`ControllerSpec::check`] refuses.
+    pub fn with_parameters(&self, assignments: &[(&str, f64)]) -> Result<ControllerSpec> {
+        let mut law = self.clone();
+        for &(key, value) in assignments {
+            let key = key
+                .strip_prefix(crate::time::metrics::CONTROLLER_KEY_PREFIX)
+                .unwrap_or(key);
+            if !self.parameter_names().contains(&key) {
+                let accepted = self.parameter_names().join(", ");
+                return Err(Error::argument(
+                    format!("`controller.{key}`"),
+                    value,
+                    format!(
+                        "unknown key '{key}' for '{}' (accepted: {})",
+                        self.kind_name(),
+                        if accepted.is_empty() {
+                            "none"
+                        } else {
+                            &accepted
+                        }
+                    ),
+                ));
+            }
+            match &mut law {
+                ControllerSpec::SemiActive(s) => match key {
+                    "alpha" => s.alpha = value,
+                    "c_sky" => s.c_sky_n_s_per_m = value,
+                    "c_gnd" => s.c_gnd_n_s_per_m = value,
+                    "c_min" => s.c_min_n_s_per_m = value,
+                    "c_max" => s.c_max_n_s_per_m = value,
+                    _ => s.sample_hz = value,
+                },
+                ControllerSpec::ActiveSkyhook { c_sky_n_s_per_m } => *c_sky_n_s_per_m = value,
+                ControllerSpec::MrSemiDecoupled {
+                    damper,
+                    gain_kg_m,
+                    sample_hz,
+                } => match key {
+                    "v_max" => damper.v_max = value,
+                    "gain_kg_m" => *gain_kg_m = Some(value),
+                    _ => *sample_hz = value,
+                },
+                ControllerSpec::Passive | ControllerSpec::StateFeedback { .. } => {}
+            }
+        }
+        if let ControllerSpec::SemiActive(s) = &law {
+            // a gain the blend multiplies by zero would be a swept column that changes nothing
+            for &(key, value) in assignments {
+                let key = key
+                    .strip_prefix(crate::time::metrics::CONTROLLER_KEY_PREFIX)
+                    .unwrap_or(key);
+                let unused = match key {
+                    "c_sky" => s.alpha == 0.0,
+                    "c_gnd" => s.alpha == 1.0,
+                    _ => false,
+                };
+                if unused {
+                    return Err(Error::argument(
+                        format!("`controller.{key}`"),
+                        value,
+                        format!(
+                            "has no effect on this law (alpha = {}: {})",
+                            s.alpha,
+                            if s.alpha == 0.0 {
+                                "pure groundhook"
+                            } else {
+                                "pure skyhook"
+                            }
+                        ),
+                    ));
+                }
+            }
+        }
+        law.check()?;
+        Ok(law)
+    }
+
     /// A short label for plots and tables.
     pub fn label(&self) -> String {
         match self {
@@ -453,5 +581,88 @@ pub fn mr_command(
         damper.clipped_optimal(-desired_on_wheel, -measured_on_wheel)
     } else {
         0.0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Setting a parameter on the typed law gives what the grammar gives for the same SPEC
+    /// text with the key written in: two routes to one law.
+    #[test]
+    fn with_parameters_equals_the_spec_with_the_key_written_in() {
+        let cases: [(&str, &[&str]); 8] = [
+            ("skyhook", &["alpha", "c_min", "c_max", "sample_hz"]),
+            (
+                "skyhook-continuous",
+                &["c_sky", "c_min", "c_max", "sample_hz"],
+            ),
+            ("groundhook", &["c_min", "c_max", "sample_hz"]),
+            ("groundhook-continuous", &["c_gnd", "c_min", "c_max"]),
+            (
+                "hybrid",
+                &["alpha", "c_sky", "c_gnd", "c_min", "c_max", "sample_hz"],
+            ),
+            (
+                "hybrid:rule=on-off",
+                &["alpha", "c_min", "c_max", "sample_hz"],
+            ),
+            ("active-skyhook:c_sky=2000", &["c_sky"]),
+            ("mr-semi-decoupled", &["v_max", "gain_kg_m", "sample_hz"]),
+        ];
+        let mut rng = crate::rng::SplitMix64::new(35);
+        for (base, keys) in cases {
+            let typed = ControllerSpec::parse(base).unwrap();
+            for &key in keys {
+                for _ in 0..5 {
+                    let v = match key {
+                        "alpha" => 0.05 + 0.9 * rng.uniform(),
+                        "c_min" => 300.0 * rng.uniform(),
+                        "c_max" => 3000.0 + 3000.0 * rng.uniform(),
+                        _ => 1.0 + 5000.0 * rng.uniform(),
+                    };
+                    let sep = if base.contains(':') { ',' } else { ':' };
+                    let text = if key == "alpha" && !base.starts_with("hybrid") {
+                        // the grammar has no alpha on skyhook: a blend is a hybrid
+                        format!("hybrid:rule=on-off,alpha={v}")
+                    } else if base.contains(&format!("{key}=")) {
+                        format!("{}:{key}={v}", base.split(':').next().unwrap())
+                    } else {
+                        format!("{base}{sep}{key}={v}")
+                    };
+                    let want = ControllerSpec::parse(&text).unwrap();
+                    let got = typed.with_parameters(&[(&format!("controller.{key}"), v)]);
+                    assert_eq!(got.unwrap(), want, "{text}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn with_parameters_refuses_what_the_law_does_not_have_or_use() {
+        let cases = [
+            (
+                "skyhook",
+                "c_sky",
+                1000.0,
+                "unknown key 'c_sky' for 'skyhook'",
+            ),
+            ("skyhook-continuous", "c_gnd", 1000.0, "has no effect"),
+            ("groundhook-continuous", "c_sky", 1000.0, "has no effect"),
+            ("state-feedback:k=1;2;3;4", "k", 1.0, "accepted: none"),
+            ("passive", "c_min", 1.0, "unknown key 'c_min' for 'passive'"),
+            ("skyhook", "c_min", 5000.0, "must not exceed c_max"),
+            ("mr-semi-decoupled", "sample_hz", 0.0, "positive"),
+            ("hybrid", "alpha", 1.5, "[0, 1]"),
+        ];
+        for (base, key, v, want) in cases {
+            let e = ControllerSpec::parse(base)
+                .unwrap()
+                .with_parameters(&[(key, v)])
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(want) && e.contains(key), "{base} {key}: {e}");
+        }
     }
 }

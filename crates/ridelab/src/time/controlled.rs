@@ -790,7 +790,7 @@ fn refuse_unstable_feedback(plant: &StateSpace, n_road: usize, gains: &[f64]) ->
     });
     let poles = a_cl
         .eigenvalues()
-        .map_err(|e| Error::Numerical(format!("eigenvalues of the closed loop: {e:?}")))?;
+        .map_err(|e| Error::decomposition("the eigenvalues of the closed loop", e))?;
     let scale = poles.iter().map(|p| p.norm()).fold(1.0, f64::max);
     if let Some(p) = poles
         .iter()

@@ -2,14 +2,14 @@
 //! seeded road, after a settling time, for a linear design or a controller (whose SPEC keys a
 //! sweep may vary as `controller.KEY`). Runs stream through a sink that keeps only the sums, so
 //! a design costs its stepping and no memory per sample. Frequency-domain metrics live in
-//! `analysis::sweep`.
+//! `sweep`.
 
 use crate::channel::Channel;
 use crate::error::{Error, Result};
 use crate::model::{Model, Vehicle};
 use crate::time::control::ControllerSpec;
 use crate::time::response::{time_grid, SolverStats, TimeSink};
-use crate::time::road::{parse_keyed, RoadSignal};
+use crate::time::road::RoadSignal;
 use crate::time::scenario::{road_inputs, simulate_into, RearRoad, Suspension};
 
 /// The prefix of sweep keys that set a controller SPEC's keys (`controller.c_max`).
@@ -18,8 +18,10 @@ pub const CONTROLLER_KEY_PREFIX: &str = "controller.";
 /// What every design of a sweep is simulated on.
 #[derive(Debug, Clone)]
 pub struct TimeMetricOptions {
-    /// A controller SPEC (`None`: the sweep's linear design, stepped exactly).
-    pub controller: Option<String>,
+    /// A controller acting on each design's passive car (`None`: the sweep's linear design,
+    /// stepped exactly); a sweep sets its `controller.KEY` parameters per design
+    /// ([`ControllerSpec::with_parameters`]).
+    pub controller: Option<ControllerSpec>,
     /// The road under the front wheel (prepared once, shared by every design).
     pub road: RoadSignal,
     /// The rear wheel follows the front on one track (delayed by wheelbase/speed).
@@ -143,34 +145,15 @@ impl TimeSink for Accumulate {
     }
 }
 
-/// The controller SPEC with `controller.KEY` assignments applied (a key given overrides the
-/// SPEC's own value).
-pub fn controller_spec_with(base: &str, assignments: &[(&str, f64)]) -> Result<String> {
-    if assignments.is_empty() {
-        return Ok(base.to_string());
-    }
-    let (kind, keyed) = parse_keyed(base, "`controller`")?;
-    let mut pairs = keyed.pairs();
-    for (key, value) in assignments {
-        let key = key.strip_prefix(CONTROLLER_KEY_PREFIX).unwrap_or(key);
-        match pairs.iter_mut().find(|(k, _)| k == key) {
-            Some(p) => p.1 = value.to_string(),
-            None => pairs.push((key.to_string(), value.to_string())),
-        }
-    }
-    let keys: Vec<String> = pairs.iter().map(|(k, v)| format!("{k}={v}")).collect();
-    Ok(format!("{kind}:{}", keys.join(",")))
-}
-
-/// Simulates `model` (with the controller SPEC `controller`, already specialised) and measures.
+/// Simulates `model` (with `controller`, already specialised to the design) and measures.
 pub fn time_metrics(
     model: &Model,
     design: Option<&str>,
-    controller: Option<&str>,
+    controller: Option<&ControllerSpec>,
     opts: &TimeMetricOptions,
 ) -> Result<TimeMetrics> {
     let suspension = match controller {
-        Some(spec) => Suspension::Controller(ControllerSpec::parse(spec)?),
+        Some(spec) => Suspension::Controller(spec.clone()),
         None => Suspension::Design(design.map(str::to_string)),
     };
     let rear = if opts.rear_delayed && matches!(model.vehicle, Vehicle::HalfCar(_)) {

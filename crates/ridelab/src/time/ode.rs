@@ -62,6 +62,7 @@ pub trait Switched {
 
 /// Which scheme integrates.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum Method {
     /// Dormand–Prince 5(4): explicit, for any system.
     DormandPrince,

@@ -2,7 +2,7 @@
 //! frequency, seeded phase) synthesised by inverse FFT (the default: exact line spectrum,
 //! periodic, O(N log N)) or by the sum of cosines it replaced (kept as the reference), both read
 //! through one cubic-Hermite table in space; and a second track with a stated left/right
-//! coherence. The `--road` grammar lives in `time::road`, road spectra in `analysis::road`.
+//! coherence. The `--road` grammar lives in `time::road`, road spectra in `road`.
 
 use std::f64::consts::{PI, TAU};
 use std::sync::Arc;
@@ -10,10 +10,10 @@ use std::sync::Arc;
 use num_complex::Complex64;
 use realfft::RealFftPlanner;
 
-pub use crate::analysis::road::Coherence;
-use crate::analysis::road::{check_speed, RoadSpectrum};
 use crate::error::{Error, Result};
-use crate::lti::random_system::SplitMix64;
+use crate::rng::SplitMix64;
+pub use crate::road::Coherence;
+use crate::road::{check_speed, RoadSpectrum};
 
 /// ISO 8608's spatial band, cycles/m (wavelengths 90 m … 0.35 m).
 pub const ISO8608_BAND_CYCLES_PER_M: (f64, f64) = (0.011, 2.83);

@@ -1,17 +1,18 @@
 //! Road inputs in the time domain — harmonic, step, Zhang's rounded pulse (eq. 20), bump or
 //! pothole, ISO 8608 random profile, a delayed copy for the rear axle — and the `--road SPEC`
 //! grammar. Every signal has an exact rate, because tyre damping and wheel-side dampers see
-//! x_i' (no numerical differentiation). Road *spectra* live in `analysis::road`.
+//! x_i' (no numerical differentiation). Road *spectra* live in `road`.
 
 use std::collections::BTreeMap;
 use std::f64::consts::{E, PI};
 
-use crate::analysis::road::RoadSpectrum;
 use crate::error::{Error, Result};
+use crate::road::RoadSpectrum;
 pub use crate::time::random_road::{RandomProfile, Synthesis, ISO8608_BAND_CYCLES_PER_M};
 
 /// A road displacement under one tyre, m, as a function of time.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum RoadSignal {
     /// No excitation.
     Flat,
@@ -501,14 +502,6 @@ pub(crate) fn parse_keyed(spec: &str, option: &'static str) -> Result<(String, K
 }
 
 impl KeyedSpec {
-    /// The keys and values as given (sorted by key), for rewriting a SPEC.
-    pub(crate) fn pairs(&self) -> Vec<(String, String)> {
-        self.values
-            .iter()
-            .map(|(k, v)| (k.clone(), v.clone()))
-            .collect()
-    }
-
     pub(crate) fn take_f64(&mut self, key: &str, default: Option<f64>, rule: Rule) -> Result<f64> {
         self.accepted.push(key.to_string());
         let Some(text) = self.values.remove(key) else {

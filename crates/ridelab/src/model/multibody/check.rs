@@ -96,6 +96,20 @@ pub(super) fn check(mb: &Multibody, file: &str) -> Result<()> {
     if mb.bodies.is_empty() {
         return Err(parse(file, format!("{P}.bodies: needs at least one body")));
     }
+    check_names_unique(mb, file)?;
+    let cx = Refs { mb, file };
+    check_bodies(mb, file)?;
+    check_springs(&cx)?;
+    check_anti_roll_bars(mb, file)?;
+    check_contacts(&cx)?;
+    check_tracks(mb, file)?;
+    check_actuators(&cx)?;
+    check_inputs(mb, file)?;
+    check_outputs(mb, file)
+}
+
+/// Element names are unique within their kind.
+fn check_names_unique(mb: &Multibody, file: &str) -> Result<()> {
     unique(file, "bodies", mb.bodies.iter().map(|b| b.name.as_str()))?;
     unique(file, "springs", mb.springs.iter().map(|s| s.name.as_str()))?;
     unique(
@@ -114,7 +128,18 @@ pub(super) fn check(mb: &Multibody, file: &str) -> Result<()> {
         mb.actuators.iter().map(|s| s.name.as_str()),
     )?;
     unique(file, "outputs", mb.outputs.iter().map(|s| s.name.as_str()))?;
-    let body_index = |path: &str, name: &str| -> Result<usize> {
+    Ok(())
+}
+
+/// What an element refers to: a body by name, an end (ground or a point of a body).
+struct Refs<'a> {
+    mb: &'a Multibody,
+    file: &'a str,
+}
+
+impl Refs<'_> {
+    fn body_index(&self, path: &str, name: &str) -> Result<usize> {
+        let (mb, file) = (self.mb, self.file);
         mb.bodies
             .iter()
             .position(|b| b.name == name)
@@ -133,7 +158,25 @@ pub(super) fn check(mb: &Multibody, file: &str) -> Result<()> {
                     ),
                 )
             })
-    };
+    }
+
+    fn end(&self, path: &str, e: &End) -> Result<Option<usize>> {
+        match e {
+            End::Ground => Ok(None),
+            End::Body { body, at_m } => {
+                let bi = self.body_index(&format!("{path}.body"), body)?;
+                if let Some(p) = at_m {
+                    point(self.file, &format!("{path}.at_m"), p)?;
+                }
+                Ok(Some(bi))
+            }
+        }
+    }
+}
+
+/// Bodies: a name that is not `ground`, a mass, DOFs listed once, a moment of inertia for every
+/// free rotation; at most [`MAX_DOFS`] DOFs in all.
+fn check_bodies(mb: &Multibody, file: &str) -> Result<()> {
     let mut n_dofs = 0;
     for (i, b) in mb.bodies.iter().enumerate() {
         let path = format!("{P}.bodies[{i}]");
@@ -200,22 +243,17 @@ pub(super) fn check(mb: &Multibody, file: &str) -> Result<()> {
     if n_dofs > MAX_DOFS {
         return Err(parse(file, format!("{P}.bodies: {n_dofs} DOFs; a model may have at most {MAX_DOFS} (the solvers are dense)")));
     }
-    let check_end = |path: &str, e: &End| -> Result<Option<usize>> {
-        match e {
-            End::Ground => Ok(None),
-            End::Body { body, at_m } => {
-                let bi = body_index(&format!("{path}.body"), body)?;
-                if let Some(p) = at_m {
-                    point(file, &format!("{path}.at_m"), p)?;
-                }
-                Ok(Some(bi))
-            }
-        }
-    };
+    Ok(())
+}
+
+/// Springs (and dampers): two different ends, an axis, a stiffness or a damping, and a free
+/// motion to act on.
+fn check_springs(cx: &Refs) -> Result<()> {
+    let (mb, file) = (cx.mb, cx.file);
     for (i, s) in mb.springs.iter().enumerate() {
         let path = format!("{P}.springs[{i}]");
-        let a = check_end(&format!("{path}.from"), &s.from)?;
-        let b = check_end(&format!("{path}.to"), &s.to)?;
+        let a = cx.end(&format!("{path}.from"), &s.from)?;
+        let b = cx.end(&format!("{path}.to"), &s.to)?;
         ends_differ(file, &path, a, b)?;
         axis(file, &format!("{path}.axis"), &s.axis)?;
         check_value(
@@ -247,6 +285,11 @@ pub(super) fn check(mb: &Multibody, file: &str) -> Result<()> {
             ));
         }
     }
+    Ok(())
+}
+
+/// Anti-roll bars: two different springs and a stiffness.
+fn check_anti_roll_bars(mb: &Multibody, file: &str) -> Result<()> {
     for (i, r) in mb.anti_roll_bars.iter().enumerate() {
         let path = format!("{P}.anti_roll_bars[{i}]");
         for (k, name) in [("left", &r.left), ("right", &r.right)] {
@@ -274,10 +317,17 @@ pub(super) fn check(mb: &Multibody, file: &str) -> Result<()> {
             &NONNEG_STIFFNESS,
         )?;
     }
+    Ok(())
+}
+
+/// Contacts (tyres): a body, a point, a track, a road input no actuator uses (shared only at one
+/// x), a stiffness and a damping.
+fn check_contacts(cx: &Refs) -> Result<()> {
+    let (mb, file) = (cx.mb, cx.file);
     let actuator_names: HashSet<&str> = mb.actuators.iter().map(|a| a.name.as_str()).collect();
     for (i, c) in mb.contacts.iter().enumerate() {
         let path = format!("{P}.contacts[{i}]");
-        let bi = body_index(&format!("{path}.body"), &c.body)?;
+        let bi = cx.body_index(&format!("{path}.body"), &c.body)?;
         if let Some(p) = &c.at_m {
             point(file, &format!("{path}.at_m"), p)?;
         }
@@ -330,6 +380,11 @@ pub(super) fn check(mb: &Multibody, file: &str) -> Result<()> {
             }
         }
     }
+    Ok(())
+}
+
+/// The declared tracks agree with the contacts' lateral positions.
+fn check_tracks(mb: &Multibody, file: &str) -> Result<()> {
     // A contact declared on the left track must not lie right of one declared on the right:
     // the track width would be negative, and a coherence over it meaningless.
     let sites: Vec<_> = (0..mb.contacts.len())
@@ -352,13 +407,24 @@ pub(super) fn check(mb: &Multibody, file: &str) -> Result<()> {
             ));
         }
     }
+    Ok(())
+}
+
+/// Actuators: two different ends and an axis.
+fn check_actuators(cx: &Refs) -> Result<()> {
+    let (mb, file) = (cx.mb, cx.file);
     for (i, a) in mb.actuators.iter().enumerate() {
         let path = format!("{P}.actuators[{i}]");
-        let x = check_end(&format!("{path}.from"), &a.from)?;
-        let y = check_end(&format!("{path}.to"), &a.to)?;
+        let x = cx.end(&format!("{path}.from"), &a.from)?;
+        let y = cx.end(&format!("{path}.to"), &a.to)?;
         ends_differ(file, &path, x, y)?;
         axis(file, &format!("{path}.axis"), &a.axis)?;
     }
+    Ok(())
+}
+
+/// At least one input (a contact or an actuator), at most [`MAX_INPUTS`].
+fn check_inputs(mb: &Multibody, file: &str) -> Result<()> {
     let n_inputs = mb.input_names().len();
     if n_inputs == 0 {
         return Err(parse(
@@ -372,7 +438,7 @@ pub(super) fn check(mb: &Multibody, file: &str) -> Result<()> {
             format!("{P}: {n_inputs} inputs; at most {MAX_INPUTS}"),
         ));
     }
-    check_outputs(mb, file)
+    Ok(())
 }
 
 const NONNEG_STIFFNESS: crate::model::file::Rule = crate::model::file::Rule {

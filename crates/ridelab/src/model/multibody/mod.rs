@@ -208,6 +208,7 @@ pub struct Actuator {
 /// What an output measures.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum OutputKind {
     /// A body point's displacement along an axis, m.
     Displacement,

@@ -13,19 +13,21 @@ use crate::analysis::random_response::{
     rms_exact, rms_spectral, RoadExcitation, RoadModel, Tracks,
 };
 use crate::analysis::ride::require_decaying;
-use crate::analysis::road::RoadSpectrum;
 use crate::channel::ratio_unit;
 use crate::channel::Label;
 use crate::error::{Error, Result};
 use crate::lti::eigen::Eigen;
 use crate::lti::fast_freqresp::{ResponsePath, ResponsePlan, Threads};
 use crate::lti::modal::ModalForm;
-use crate::lti::random_system::SplitMix64;
 use crate::model::variation::ModelTemplate;
 use crate::model::{Model, Vehicle};
-use crate::time::metrics::{
-    controller_spec_with, time_metrics, TimeMetricOptions, CONTROLLER_KEY_PREFIX,
-};
+use crate::rng::SplitMix64;
+use crate::road::RoadSpectrum;
+use crate::time::metrics::{time_metrics, TimeMetricOptions, CONTROLLER_KEY_PREFIX};
+
+/// The most designs a sweep holds (`ridelab sweep` refuses more): the part manifests and the
+/// row indices are sized by it.
+pub const MAX_SWEEP_DESIGNS: usize = 10_000_000;
 
 /// One varied key and its values.
 #[derive(Debug, Clone, PartialEq)]
@@ -469,7 +471,7 @@ fn time_columns(
     mut row: Vec<Column>,
 ) -> Result<Vec<Column>> {
     if let Some(t) = &opts.time {
-        let m = time_metrics(model, design, t.controller.as_deref(), t)?;
+        let m = time_metrics(model, design, t.controller.as_ref(), t)?;
         for (i, c) in m.channels.iter().enumerate() {
             row.push(col(
                 format!("time_rms_{}", c.name),
@@ -579,7 +581,7 @@ impl Sweep {
         let model = self.model_at(values)?;
         match &self.options.time {
             Some(t) if !controller_keys.is_empty() => {
-                let base = t.controller.as_deref().ok_or_else(|| {
+                let base = t.controller.as_ref().ok_or_else(|| {
                     Error::argument(
                         "`vary`",
                         controller_keys[0].0,
@@ -588,7 +590,7 @@ impl Sweep {
                 })?;
                 let mut opts = self.options.clone();
                 opts.time = Some(TimeMetricOptions {
-                    controller: Some(controller_spec_with(base, &controller_keys)?),
+                    controller: Some(base.with_parameters(&controller_keys)?),
                     ..t.clone()
                 });
                 evaluate_design(&model, self.design.as_deref(), &opts)

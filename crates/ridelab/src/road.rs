@@ -1,4 +1,6 @@
-//! ISO 8608 road roughness: the displacement PSD, its classes, and its temporal form at a speed.
+//! ISO 8608 road roughness: the displacement PSD, its classes, its temporal form at a speed, and
+//! the left/right coherence of two tracks. Both the frequency-domain analysis (`analysis`, RMS on
+//! random roads) and the time domain (`time`, sampled random profiles) read roads from here.
 //!
 //! Convention: one-sided PSD in the spatial frequency n (cycles/m), G_d(n) = G_d(n0)·(n/n0)^(−w)
 //! with n0 = 0.1 cycles/m, in m³ (= m²/(cycles/m)). At speed v the temporal one-sided PSD in Hz
@@ -19,6 +21,64 @@ pub const N0_CYCLES_PER_M: f64 = 0.1;
 /// ISO 8608 class letters.
 pub const CLASSES: [char; 8] = ['A', 'B', 'C', 'D', 'E', 'F', 'G', 'H'];
 
+/// An ISO 8608 road class, from A (very good) to H (very poor).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum RoadClass {
+    /// G_d(n0) = 16e-6 m³.
+    A,
+    /// 64e-6 m³.
+    B,
+    /// 256e-6 m³.
+    C,
+    /// 1024e-6 m³.
+    D,
+    /// 4096e-6 m³.
+    E,
+    /// 16384e-6 m³.
+    F,
+    /// 65536e-6 m³.
+    G,
+    /// 262144e-6 m³.
+    H,
+}
+
+impl RoadClass {
+    /// Every class, A first.
+    pub const ALL: [RoadClass; 8] = [
+        RoadClass::A,
+        RoadClass::B,
+        RoadClass::C,
+        RoadClass::D,
+        RoadClass::E,
+        RoadClass::F,
+        RoadClass::G,
+        RoadClass::H,
+    ];
+
+    /// The class of a letter, either case (the text edge: model files, the CLI, Python).
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] naming `road` when the letter is not A to H.
+    pub fn from_letter(c: char) -> Result<RoadClass> {
+        let up = c.to_ascii_uppercase();
+        CLASSES
+            .iter()
+            .position(|&x| x == up)
+            .map(|k| RoadClass::ALL[k])
+            .ok_or_else(|| Error::argument("`road`", up, "must be an ISO 8608 class A to H"))
+    }
+
+    /// Its letter, `'A'` to `'H'`.
+    pub fn letter(self) -> char {
+        CLASSES[self as usize]
+    }
+
+    /// G_d(n0) of the class, m³: the geometric mean of its band, 4^(k+2)·1e-6.
+    pub fn gd_n0_m3(self) -> f64 {
+        4f64.powi(self as i32 + 2) * 1e-6
+    }
+}
+
 /// A road spectrum: G_d(n0) and waviness w.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct RoadSpectrum {
@@ -34,19 +94,31 @@ pub struct RoadSpectrum {
 }
 
 impl RoadSpectrum {
-    /// An ISO 8608 class (geometric mean of its band), waviness 2.
-    pub fn class(c: char) -> Result<RoadSpectrum> {
-        let c = c.to_ascii_uppercase();
-        let k = CLASSES
-            .iter()
-            .position(|&x| x == c)
-            .ok_or_else(|| Error::argument("`road`", c, "must be an ISO 8608 class A to H"))?;
-        Ok(RoadSpectrum {
-            class: Some(c),
-            gd_n0_m3: 4f64.powi(k as i32 + 2) * 1e-6,
+    /// An ISO 8608 class (geometric mean of its band), waviness 2; [`RoadSpectrum::with_waviness`]
+    /// changes w.
+    ///
+    /// ```
+    /// use ridelab::road::{RoadClass, RoadSpectrum};
+    /// let road = RoadSpectrum::iso8608(RoadClass::C);
+    /// assert!((road.gd_n0_m3 - 256e-6).abs() < 1e-18);
+    /// let wavy = road.with_waviness(2.5)?; // checked: 1 <= w <= 4
+    /// # Ok::<(), ridelab::Error>(())
+    /// ```
+    pub fn iso8608(class: RoadClass) -> RoadSpectrum {
+        RoadSpectrum {
+            class: Some(class.letter()),
+            gd_n0_m3: class.gd_n0_m3(),
             waviness: 2.0,
             n0_cycles_per_m: N0_CYCLES_PER_M,
-        })
+        }
+    }
+
+    /// The ISO 8608 class of a letter (either case), as [`RoadSpectrum::iso8608`].
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] naming `road` when the letter is not A to H.
+    pub fn class(c: char) -> Result<RoadSpectrum> {
+        RoadClass::from_letter(c).map(RoadSpectrum::iso8608)
     }
 
     /// An explicit G_d(n0) in m³ and waviness w (validated: 0 < G_d(n0) ≤ 1, 1 ≤ w ≤ 4).
@@ -68,6 +140,9 @@ impl RoadSpectrum {
     }
 
     /// The same road with waviness w (1 ≤ w ≤ 4).
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] naming `waviness` outside 1 ≤ w ≤ 4.
     pub fn with_waviness(mut self, w: f64) -> Result<RoadSpectrum> {
         if !(w.is_finite() && (1.0..=4.0).contains(&w)) {
             return Err(Error::argument(
@@ -140,8 +215,8 @@ pub fn check_speed(speed_m_s: f64) -> Result<()> {
 }
 
 /// Left/right coherence of two parallel tracks: the ratio ρ(n) of their cross-spectrum to
-/// either track's spectrum.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+/// either track's spectrum. The default is Robson's isotropic surface, as every command takes it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum Coherence {
     /// ρ = 0: two independent roads.
@@ -150,6 +225,7 @@ pub enum Coherence {
     Full,
     /// Robson's isotropic surface (Robson 1979; Cebon 1999 §4.3): for waviness 2,
     /// ρ(n) = 2π n b · K₁(2π n b), b the track width — 1 for long waves, 0 for short.
+    #[default]
     Isotropic,
 }
 
@@ -191,5 +267,36 @@ impl Coherence {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn classes_are_the_geometric_means_of_their_bands() {
+        // ISO 8608's class k (A = 0) spans 4^(k+1.5)..4^(k+2.5) 1e-6 m³; its geometric mean is 4^(k+2)
+        for (k, class) in RoadClass::ALL.into_iter().enumerate() {
+            let (lo, hi) = (
+                4f64.powf(k as f64 + 1.5) * 1e-6,
+                4f64.powf(k as f64 + 2.5) * 1e-6,
+            );
+            let g = RoadSpectrum::iso8608(class).gd_n0_m3;
+            assert!(((lo * hi).sqrt() - g).abs() <= 1e-15 * g, "{class:?}");
+            assert_eq!(
+                RoadClass::from_letter(class.letter().to_ascii_lowercase()).unwrap(),
+                class
+            );
+            assert_eq!(
+                RoadSpectrum::class(class.letter()).unwrap(),
+                RoadSpectrum::iso8608(class)
+            );
+        }
+        assert!(RoadClass::from_letter('I').is_err());
+        assert_eq!(
+            RoadClass::C.gd_n0_m3(),
+            RoadSpectrum::iso8608(RoadClass::C).gd_n0_m3
+        );
     }
 }
