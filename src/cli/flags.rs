@@ -21,6 +21,7 @@ const FLAGS: &[(&str, &str)] = &[
     ("outputs", "--outputs"),
     ("rear_road", "--rear-road"),
     ("road", "--road"),
+    ("settings.memory_limit_bytes", super::MEMORY_LIMIT_ENV),
     ("settle.max_s", "--max-settle-s"),
     ("settle.settle_s", "--settle-s"),
     ("settle.tolerance", "--tolerance"),

@@ -147,16 +147,20 @@ pub(crate) fn write_stdout(args: std::fmt::Arguments<'_>) -> Result<()> {
 /// The library's settings from this process's environment: the only place ridelab reads it.
 /// An explicit memory budget that is not a positive number of MiB is refused (it would
 /// otherwise be ignored without a word).
+/// The environment variable that sets an explicit memory budget for the run, MiB (the library's
+/// `settings.memory_limit_bytes`; its messages name that, and [`flags::as_flags`] writes it as this).
+pub(crate) const MEMORY_LIMIT_ENV: &str = "RIDELAB_MEMORY_LIMIT_MB";
+
 fn settings_from_env() -> Result<ridelab::settings::Settings> {
     use ridelab::settings::Settings;
     let var = |k: &str| std::env::var(k).ok();
-    let memory_limit_bytes = match var(ridelab::budget::MEMORY_LIMIT_ENV) {
+    let memory_limit_bytes = match var(MEMORY_LIMIT_ENV) {
         None => None,
         Some(v) => match v.trim().parse::<f64>() {
             Ok(mb) if mb.is_finite() && mb > 0.0 && mb <= 1e12 => Some(mb * (1u64 << 20) as f64),
             _ => {
                 return Err(ridelab::Error::argument(
-                    ridelab::budget::MEMORY_LIMIT_ENV,
+                    MEMORY_LIMIT_ENV,
                     ridelab::error::printable(&v),
                     "must be a positive number of MiB (the run's memory budget)",
                 ))

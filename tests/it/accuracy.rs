@@ -163,31 +163,6 @@ fn the_naturally_decoupled_car_is_decoupled_on_the_modal_path() {
     assert!(kinds.contains(&"front_wheel_hop") && kinds.contains(&"rear_wheel_hop"));
 }
 
-/// A decomposition that is well conditioned but wrong (an eigenvalue moved by 1e-6) must not
-/// reach the modal path: the probes against LU refuse it.
-#[test]
-fn a_wrong_but_well_conditioned_decomposition_is_refused() {
-    let sys = zhang().state_space(HalfCarDesign::Coupled).unwrap();
-    let mut eig = Eigen::new(sys.a()).unwrap();
-    let good = ModalForm::from_eigen(&sys, &eig).unwrap();
-    assert!(good.probe_error < 1e-11, "sound: {:e}", good.probe_error);
-    for l in eig.lambda.iter_mut() {
-        *l *= 1.0 + 1e-6;
-    }
-    assert!(
-        eig.is_well_conditioned(),
-        "κ and the stale residual look clean"
-    );
-    let bad = ModalForm::unchecked(&sys, &eig).unwrap();
-    assert!(
-        bad.probe_error > 1e-7,
-        "the probes see it: {:e}",
-        bad.probe_error
-    );
-    let e = ModalForm::from_eigen(&sys, &eig).unwrap_err();
-    assert!(e.to_string().contains("LU reference"), "{e}");
-}
-
 fn excitation(tracks: Tracks) -> RoadExcitation {
     RoadExcitation {
         road: RoadSpectrum::class('C').unwrap(),

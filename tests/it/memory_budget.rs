@@ -312,6 +312,11 @@ fn the_widest_legal_model_streams_or_is_refused_never_killed() {
         err.contains("working copies") && err.contains("of memory"),
         "{err}"
     );
+    // the library names its own setting; the command line shows the variable that sets it
+    assert!(
+        err.contains("RIDELAB_MEMORY_LIMIT_MB") && !err.contains("settings."),
+        "{err}"
+    );
     let (code, rss, err) = freqresp(300.0, "24", "csv", null);
     assert_eq!(code, Some(0), "{err}");
     let grown = (rss - base) / MB;

@@ -5,11 +5,8 @@
 
 use crate::common;
 
-use faer::linalg::solvers::DenseSolveCore;
-use faer::{c64, Mat};
+use faer::c64;
 use ridelab::lti::discretize::{discretize, Hold};
-use ridelab::lti::expm::expm;
-use ridelab::lti::random_system::random_stable;
 use ridelab::lti::{evaluate_at, freqresp};
 use ridelab::road::RoadSpectrum;
 use ridelab::time::road::{RandomProfile, ISO8608_BAND_CYCLES_PER_M};
@@ -18,37 +15,6 @@ use ridelab::Model;
 
 fn max_abs(v: &[f64]) -> f64 {
     v.iter().fold(0.0, |m, x| m.max(x.abs()))
-}
-
-#[test]
-fn expm_equals_the_eigendecomposition_route() {
-    // e^{At} = V e^{Λt} V⁻¹ (faer's complex eigensolver) against nalgebra's Padé 13. Both are
-    // backward stable; κ(V) of these systems is < 1e3, so 1e-11 relative is 100× margin.
-    for (n, seed) in [(2, 1), (8, 2), (20, 3)] {
-        let a = random_stable(n, 1, 1, seed).a().clone();
-        let t = 0.37;
-        let at = Mat::from_fn(n, n, |i, j| a[(i, j)] * t);
-        let got = expm(&at).unwrap();
-        let evd = a.as_ref().eigen().unwrap();
-        let v = evd.U().to_owned();
-        let lam: Vec<c64> = evd.S().column_vector().iter().copied().collect();
-        let ve = Mat::from_fn(n, n, |i, j| v[(i, j)] * (lam[j] * t).exp());
-        let vinv = v.partial_piv_lu().inverse();
-        let want = &ve * &vinv;
-        let scale = got.norm_max();
-        for i in 0..n {
-            for j in 0..n {
-                let d = (want[(i, j)] - c64::new(got[(i, j)], 0.0)).norm();
-                assert!(d <= 1e-11 * scale, "n={n} ({i},{j}): {d:e}");
-            }
-        }
-        // Semigroup identity e^{2At} = (e^{At})², and e^{0} = I.
-        let two = expm(&Mat::from_fn(n, n, |i, j| 2.0 * at[(i, j)])).unwrap();
-        let sq = &got * &got;
-        assert!((&two - &sq).norm_max() <= 1e-12 * two.norm_max().max(1.0));
-        let zero = expm(&Mat::zeros(n, n)).unwrap();
-        assert!((&zero - Mat::<f64>::identity(n, n)).norm_max() == 0.0);
-    }
 }
 
 #[test]

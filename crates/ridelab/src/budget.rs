@@ -5,11 +5,6 @@
 
 use crate::error::{Error, Result};
 
-/// The environment variable in which the `ridelab` binary takes an explicit memory budget, MiB
-/// (the library is given it as [`crate::settings::Settings::memory_limit_bytes`]; messages name
-/// it, since that is where a user of the command line sets it).
-pub const MEMORY_LIMIT_ENV: &str = "RIDELAB_MEMORY_LIMIT_MB";
-
 /// The limit when the machine's available memory cannot be read, and the cap otherwise.
 pub const DEFAULT_MEMORY_LIMIT_BYTES: f64 = 8.0 * (1u64 << 30) as f64;
 
@@ -25,7 +20,7 @@ pub const MAX_TOTAL_SAMPLES: f64 = 1e9;
 /// what this process's cgroup (v2 `memory.max`, v1 `memory.limit_in_bytes`, in every ancestor)
 /// leaves, what `ulimit -v` / `ulimit -d` (RLIMIT_AS, RLIMIT_DATA) leave, and
 /// [`DEFAULT_MEMORY_LIMIT_BYTES`]; the explicit setting
-/// ([`crate::settings::Settings::memory_limit_bytes`], [`MEMORY_LIMIT_ENV`] to the binary) lowers it
+/// ([`crate::settings::Settings::memory_limit_bytes`]; the binary reads it from its environment) lowers it
 /// further or, where nothing can be read, sets it. The explicit setting is for the whole run:
 /// what the process has grown by since its first check counts against it, so buffers that
 /// are checked one by one (a road table, then the response) add up. A Slurm job, a container or a limited shell
@@ -160,7 +155,7 @@ pub fn check_bytes(what: &str, bytes: usize) -> Result<()> {
         return Ok(());
     }
     Err(Error::Refused(format!(
-        "{what} needs about {} of memory, more than the {} this process may use (3/4 of the least of the memory available, the cgroup limit, ulimit -v / -d, or {MEMORY_LIMIT_ENV}); ask for fewer points or channels",
+        "{what} needs about {} of memory, more than the {} this process may use (3/4 of the least of the memory available, the cgroup limit, ulimit -v / -d, or the explicit `settings.memory_limit_bytes`); ask for fewer points or channels",
         human_bytes(bytes as f64),
         human_bytes(limit)
     )))
@@ -195,7 +190,7 @@ pub fn check_memory(
         value,
         format!(
             "{what} needs about {} of memory, more than the limit of {} (3/4 of the least of \
-             the memory available, the cgroup limit and ulimit -v / -d, or {MEMORY_LIMIT_ENV}); \
+             the memory available, the cgroup limit and ulimit -v / -d, or the explicit `settings.memory_limit_bytes`); \
              make {option} smaller",
             human_bytes(bytes),
             human_bytes(limit)

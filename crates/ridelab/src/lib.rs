@@ -70,6 +70,8 @@
 //! # Ok::<(), ridelab::Error>(())
 //! ```
 //!
+//! [`prelude`] imports all of the above at once.
+//!
 //! Data flows one way: [`model`] (model file → vehicle → M, C, K) → [`lti`] (state space,
 //! frequency response) → [`analysis`] (transmissibility, modes, random roads, comfort) →
 //! [`plot`] and [`report`] (SVG, JSON/CSV, Markdown, HTML); [`time`] (time responses,
@@ -105,13 +107,45 @@ pub mod time;
 
 pub use channel::{Channel, Input, Output};
 pub use error::{Error, Result};
+/// faer, the linear algebra the library is built on: a [`StateSpace`] is built from, and gives,
+/// `faer::Mat`s of this version.
 pub use faer;
 pub use faer::c64;
 pub use lti::{freqresp, FrequencyGrid, FrequencyResponse, StateSpace};
 pub use model::half_car::Corner;
 pub use model::{FullCar, HalfCar, HalfCarDesign, Model, Multibody, QuarterCar, Vehicle};
 
+/// The front API in one import: models, systems, frequency responses, modes, roads and RMS,
+/// controllers. Everything else is reachable by its module path.
+///
+/// ```
+/// use ridelab::prelude::*;
+/// let model = Model::zhang2016();
+/// let sys = model.state_space(None)?;
+/// let h = freqresp(&sys, FrequencyGrid::linear(0.5, 20.0, 40)?.freq_hz())?;
+/// let road = RoadSpectrum::iso8608(RoadClass::B);
+/// let exc = RoadExcitation::for_model(&model, road, 25.0, RoadModel::default())?;
+/// let r = rms(&model, &sys, &exc, Method::Auto, 1e-8)?;
+/// assert!(h.channel(Output("body_accel"), Input("road_front"))?.len() == 40);
+/// assert!(r.rms("body_accel").is_some());
+/// # Ok::<(), Error>(())
+/// ```
+pub mod prelude {
+    pub use crate::analysis::modes::modes;
+    pub use crate::analysis::random_response::{RoadExcitation, RoadModel, Tracks};
+    pub use crate::analysis::ride::{rms, Method};
+    pub use crate::lti::{freqresp, FrequencyGrid, FrequencyResponse, StateSpace};
+    pub use crate::road::{Coherence, RoadClass, RoadSpectrum};
+    pub use crate::time::control::{ControllerSpec, SemiActive};
+    pub use crate::{c64, Error, Input, Model, Output, Result, Vehicle};
+}
+
 /// The README's Rust examples, run by `cargo test` as doc-tests.
 #[cfg(doctest)]
 #[doc = include_str!("../../../README.md")]
 pub struct ReadmeDoctests;
+
+/// docs/library.md's Rust example, run as a doc-test like the README's.
+#[cfg(doctest)]
+#[doc = include_str!("../../../docs/library.md")]
+pub struct LibraryDocDoctests;

@@ -121,3 +121,109 @@ pub fn lyapunov(a: &Mat<f64>, q: &Mat<f64>) -> Result<LyapunovSolution> {
         eigenvalues: (0..n).map(|k| r[(k, k)]).collect(),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    //! The solver against closed forms, a Kronecker solve (nalgebra's LU, another route) and its
+    //! own residual.
+    use super::lyapunov;
+    use nalgebra::{DMatrix, DVector};
+
+    struct XorShift(u64);
+    impl XorShift {
+        fn next(&mut self) -> f64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            (self.0 >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        }
+    }
+
+    /// A seeded random Hurwitz matrix: random entries, diagonal shifted left by its Gershgorin radius.
+    fn random_stable(n: usize, seed: u64) -> faer::Mat<f64> {
+        let mut r = XorShift(seed);
+        let mut a = faer::Mat::<f64>::from_fn(n, n, |_, _| r.next());
+        for i in 0..n {
+            let radius: f64 = (0..n).filter(|&j| j != i).map(|j| a[(i, j)].abs()).sum();
+            a[(i, i)] -= radius + 0.1 + r.next().abs();
+        }
+        a
+    }
+
+    #[test]
+    fn lyapunov_residuals_on_random_stable_systems() {
+        for (n, seed) in [(3, 1), (17, 2), (60, 3), (200, 4)] {
+            let a = random_stable(n, seed);
+            let mut r = XorShift(seed + 100);
+            let b = faer::Mat::<f64>::from_fn(n, 2, |_, _| r.next());
+            let q = &b * b.transpose();
+            let sol = lyapunov(&a, &q).unwrap();
+            assert!(
+                sol.relative_residual < 1e-13,
+                "n = {n}: residual {:e}",
+                sol.relative_residual
+            );
+            // X is the covariance: symmetric positive semi-definite
+            let x = DMatrix::from_fn(n, n, |i, j| sol.x[(i, j)]);
+            assert!((&x - x.transpose()).amax() == 0.0);
+            let eig = x.symmetric_eigen().eigenvalues;
+            assert!(
+                eig.iter().all(|&l| l > -1e-12 * eig.amax()),
+                "n = {n}: X is PSD"
+            );
+        }
+    }
+
+    #[test]
+    fn lyapunov_matches_a_kronecker_solve() {
+        // (I ⊗ A + A ⊗ I) vec X = −vec Q with nalgebra's LU: an independent route, 1e-11 relative.
+        let n = 7;
+        let a = random_stable(n, 9);
+        let mut r = XorShift(10);
+        let g = faer::Mat::<f64>::from_fn(n, n, |_, _| r.next());
+        let q = &g * g.transpose();
+        let x = lyapunov(&a, &q).unwrap().x;
+        let an = DMatrix::from_fn(n, n, |i, j| a[(i, j)]);
+        let big = DMatrix::from_fn(n * n, n * n, |r, c| {
+            let (i, j, k, l) = (r % n, r / n, c % n, c / n); // vec is column-major: index = i + n j
+            (if j == l { an[(i, k)] } else { 0.0 }) + (if i == k { an[(j, l)] } else { 0.0 })
+        });
+        let rhs = DVector::from_fn(n * n, |r, _| -q[(r % n, r / n)]);
+        let v = big.lu().solve(&rhs).unwrap();
+        for i in 0..n {
+            for j in 0..n {
+                assert!(
+                    (x[(i, j)] - v[i + n * j]).abs() <= 1e-11 * v.amax(),
+                    "X[{i},{j}]"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn one_dof_oscillator_under_white_noise() {
+        // x'' + 2ζω x' + ω² x = w, E[w(t)w(τ)] = q δ(t − τ): σ²_x = q/(4ζω³), σ²_v = q/(4ζω).
+        for (zeta, w, q) in [(0.05, 2.0, 1.0), (0.3, 60.0, 3.5), (0.9, 7.0, 0.2)] {
+            let a = faer::mat![[0.0, 1.0], [-w * w, -2.0 * zeta * w]];
+            let qq = faer::mat![[0.0, 0.0], [0.0, q]];
+            let x = lyapunov(&a, &qq).unwrap().x;
+            let want: f64 = q / (4.0 * zeta * w * w * w);
+            assert!(
+                (x[(0, 0)] / want - 1.0).abs() < 1e-12,
+                "{} vs {want}",
+                x[(0, 0)]
+            );
+            assert!((x[(1, 1)] / (q / (4.0 * zeta * w)) - 1.0).abs() < 1e-12);
+            assert!(x[(0, 1)].abs() < 1e-12 * want, "x and x' are uncorrelated");
+        }
+    }
+
+    #[test]
+    fn an_unstable_matrix_is_refused() {
+        let a = faer::mat![[0.1, 1.0], [-4.0, 0.0]];
+        let err = lyapunov(&a, &faer::mat![[1.0, 0.0], [0.0, 1.0]])
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("not asymptotically stable"), "{err}");
+    }
+}

@@ -77,7 +77,7 @@ impl ModalForm {
     }
 
     /// The modal form without the accuracy gate (the tests measure what the gate prevents).
-    pub fn unchecked(sys: &StateSpace, eig: &Eigen) -> Result<ModalForm> {
+    pub(crate) fn unchecked(sys: &StateSpace, eig: &Eigen) -> Result<ModalForm> {
         let n = sys.n_states();
         let (ny, nu) = (sys.outputs.len(), sys.inputs.len());
         let lambda = &eig.lambda;
@@ -624,5 +624,32 @@ mod tests {
         let mut out = vec![c64::new(0.0, 0.0); omega.len() * 6];
         let mut acc = vec![0.0; form.scratch_len()];
         assert!(!form.evaluate_into(&omega, &mut out, &mut acc));
+    }
+
+    /// A decomposition that is well conditioned but wrong (an eigenvalue moved by 1e-6) must not
+    /// reach the modal path: the probes against LU refuse it.
+    #[test]
+    fn a_wrong_but_well_conditioned_decomposition_is_refused() {
+        let sys = crate::Model::zhang2016()
+            .state_space(Some("coupled"))
+            .unwrap();
+        let mut eig = crate::lti::eigen::Eigen::new(sys.a()).unwrap();
+        let good = ModalForm::from_eigen(&sys, &eig).unwrap();
+        assert!(good.probe_error < 1e-11, "sound: {:e}", good.probe_error);
+        for l in eig.lambda.iter_mut() {
+            *l *= 1.0 + 1e-6;
+        }
+        assert!(
+            eig.is_well_conditioned(),
+            "κ and the stale residual look clean"
+        );
+        let bad = ModalForm::unchecked(&sys, &eig).unwrap();
+        assert!(
+            bad.probe_error > 1e-7,
+            "the probes see it: {:e}",
+            bad.probe_error
+        );
+        let e = ModalForm::from_eigen(&sys, &eig).unwrap_err();
+        assert!(e.to_string().contains("LU reference"), "{e}");
     }
 }
