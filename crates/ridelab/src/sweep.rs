@@ -414,7 +414,9 @@ pub fn evaluate_design(
         };
         let r = match exact {
             Ok(r) if !unsure(&r) => r,
-            Ok(_) | Err(Error::Numerical(_)) => rms_spectral(&full, &exc, &loads, 1e-8)?,
+            Ok(_) | Err(Error::Numerical(_) | Error::Decomposition { .. }) => {
+                rms_spectral(&full, &exc, &loads, 1e-8)?
+            }
             Err(e) => return Err(e),
         };
         // A row never drops a column silently: an RMS no route can vouch for refuses the

@@ -57,6 +57,12 @@ pub fn check_rel_tol(rel_tol: f64) -> Result<()> {
 /// assert!(a > 0.1 && a < 10.0, "{a} m/s²");
 /// # Ok::<(), ridelab::Error>(())
 /// ```
+///
+/// # Errors
+/// [`Error::InvalidArgument`] for a speed outside 0.5–150 m/s, a tolerance outside
+/// 1e-12–1e-2, a one-track excitation of a two-track vehicle, or a model with a mode that does
+/// not decay (an undamped or unstable mode has no stationary random-road RMS). An output that
+/// is infinite, or that the route cannot vouch for, is `None` with a reason, not an error.
 pub fn rms(
     model: &Model,
     sys: &StateSpace,
@@ -68,12 +74,7 @@ pub fn rms(
     crate::road::check_rms_speed(exc.speed_m_s)?;
     check_rel_tol(rel_tol)?;
     require_decaying(model, sys, &sys.poles()?)?;
-    if exc.tracks == Tracks::OneTrack
-        && matches!(
-            model.vehicle,
-            crate::model::Vehicle::FullCar(_) | crate::model::Vehicle::Multibody(_)
-        )
-    {
+    if exc.tracks == Tracks::OneTrack && model.on_two_tracks() {
         // one track has no place for left and right wheels: all four would see one road at once
         return Err(Error::argument(
             "tracks",
@@ -104,7 +105,9 @@ pub fn rms(
     };
     match exact {
         Ok(r) if method == Method::Auto && unsure(&r) => rms_spectral(sys, exc, &loads, rel_tol),
-        Err(Error::Numerical(_)) if method == Method::Auto => {
+        // a failed step of the exact route (its eigen- or Schur decomposition included) hands
+        // over to the spectral route, which needs neither
+        Err(Error::Numerical(_) | Error::Decomposition { .. }) if method == Method::Auto => {
             rms_spectral(sys, exc, &loads, rel_tol)
         }
         other => other,

@@ -139,6 +139,9 @@ impl FrequencyResponse {
     }
 
     /// One channel over the grid, by name.
+    ///
+    /// # Errors
+    /// [`Error::UnknownChannel`] for a name the system does not have, listing those it has.
     pub fn channel(&self, Output(output): Output, Input(input): Input) -> Result<Vec<c64>> {
         let i = index_of(&self.outputs, output, "output")?;
         let j = index_of(&self.inputs, input, "input")?;
@@ -242,6 +245,10 @@ pub fn refuse_poles_on_grid(sys: &StateSpace, freq_hz: &[f64]) -> Result<()> {
 /// assert!(heave[0].im.abs() < 1e-12);
 /// # Ok::<(), ridelab::Error>(())
 /// ```
+///
+/// # Errors
+/// [`Error::PoleOnGrid`] as above; [`Error::BadlyScaled`] when no route resolves the response
+/// to its stated accuracy; [`Error::Refused`] when the response would not fit in memory.
 pub fn freqresp(sys: &StateSpace, freq_hz: &[f64]) -> Result<FrequencyResponse> {
     PreparedResponse::new(sys)?.response(freq_hz)
 }

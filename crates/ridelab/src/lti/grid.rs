@@ -92,6 +92,10 @@ impl FrequencyGrid {
     }
 
     /// `points` evenly spaced frequencies, Hz (0 allowed).
+    ///
+    /// # Errors
+    /// [`Error::InvalidArgument`] for a non-finite or negative end, `fmin_hz > fmax_hz`, or a
+    /// count outside 1 to the most a grid holds.
     pub fn linear(fmin_hz: f64, fmax_hz: f64, points: usize) -> Result<Self> {
         Self::spaced(fmin_hz, fmax_hz, points, Spacing::Linear)
     }

@@ -12,6 +12,10 @@ impl Model {
     /// The state space of a design (`None` = the default design: `passive` or `coupled`):
     /// [`Model::design_form`] realised. Refused when the model's time scales are too far apart
     /// to be resolved (`lti::scaling::check_resolvable`).
+    ///
+    /// # Errors
+    /// [`Error::UnknownDesign`]; the field a vehicle's check refuses; [`Error::BadlyScaled`]
+    /// when the time scales cannot be resolved in double precision.
     pub fn state_space(&self, design: Option<&str>) -> Result<StateSpace> {
         let sys = StateSpace::from_design(&self.design_form(design)?)?;
         crate::lti::scaling::check_resolvable(&sys)?;

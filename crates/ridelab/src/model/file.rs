@@ -144,6 +144,11 @@ impl Model {
     /// assert!(err.starts_with("bad.json: quarter_car.sprung_mass_kg = -1: must be > 0"));
     /// # Ok::<(), ridelab::Error>(())
     /// ```
+    ///
+    /// # Errors
+    /// [`Error::Io`] when the file cannot be read (or is larger than a model file may be);
+    /// [`Error::Parse`] for text that is not UTF-8 JSON of the documented shape;
+    /// [`Error::InvalidField`] naming the field, the value and the rule it breaks.
     pub fn from_file(path: &Path) -> Result<Model> {
         let label = path.display().to_string();
         let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
@@ -197,6 +202,9 @@ impl Model {
     }
 
     /// Parses model-file text; `file` is the name used in error messages.
+    ///
+    /// # Errors
+    /// As [`Model::from_file`], without the reading.
     pub fn from_json_str(text: &str, file: &str) -> Result<Model> {
         // a key that holds a raw newline or other control character is quoted in messages, so
         // every message stays one line
