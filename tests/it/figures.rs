@@ -146,6 +146,32 @@ fn read(p: &Path) -> String {
     std::fs::read_to_string(p).unwrap()
 }
 
+/// Reports stay light: a figure draws what its pixels can show (`plot::line_chart`'s
+/// `visible_points`), grid lines are one path, so every committed SVG is at most 200 kB and every
+/// page at most 1 MB; the data files keep every sample.
+#[test]
+fn committed_figures_and_pages_are_light() {
+    let mut pages = Vec::new();
+    for dir in [
+        "reports/zhang2016",
+        "reports/controlled_suspensions",
+        "reports/ali2023_study",
+        "reports/full_car_seat",
+    ] {
+        pages.push(repo_path(dir).join("index.html"));
+    }
+    for p in committed_svgs() {
+        let size = std::fs::metadata(&p).unwrap().len();
+        assert!(size <= 200_000, "{}: {size} bytes", p.display());
+        let svg = read(&p);
+        assert!(!svg.contains("99999999"), "{}: float noise", p.display());
+    }
+    for p in pages {
+        let size = std::fs::metadata(&p).unwrap().len();
+        assert!(size <= 1_000_000, "{}: {size} bytes", p.display());
+    }
+}
+
 #[test]
 fn no_committed_legend_covers_data() {
     let mut legends = 0;

@@ -145,6 +145,10 @@ const PALETTE: [RGBColor; 6] = [
 const DASHES: [Option<(f64, f64)>; 4] =
     [None, Some((8.0, 5.0)), Some((2.0, 3.0)), Some((16.0, 5.0))];
 
+/// The opacity a dashed curve is drawn with to mark its pattern (`DASHES[k]`) until
+/// [`display_size`] writes it as `stroke-dasharray`; no drawn element has such an opacity.
+const DASH_MARK_ALPHA: [f64; 4] = [0.99990, 0.99991, 0.99992, 0.99993];
+
 const TITLE_PX: f64 = 15.0;
 const NOTE_PX: f64 = 12.0;
 const TICK_PX: f64 = 12.0;
@@ -282,15 +286,207 @@ fn legend_entries(chart: &LineChart) -> Vec<usize> {
         .collect()
 }
 
-/// Declares the SVG's displayed size (the viewBox keeps the backend's).
+/// Declares the SVG's displayed size (the viewBox keeps the backend's) and writes its font
+/// sizes with the digits the drawing resolves (plotters writes `119.35483870967742`).
 pub(crate) fn display_size(svg: String, (w, h): (u32, u32)) -> String {
     let (bw, bh) = (w * SCALE as u32, h * SCALE as u32);
-    svg.replacen(
+    let mut svg = tidy_font_sizes(&svg.replacen(
         &format!("<svg width=\"{bw}\" height=\"{bh}\""),
         &format!("<svg width=\"{w}\" height=\"{h}\""),
         1,
-    )
+    ));
+    svg = merge_mesh(&svg);
+    for (alpha, dash) in DASH_MARK_ALPHA.iter().zip(DASHES) {
+        if let Some((on, off)) = dash {
+            let (on, off) = (s(on), s(off));
+            svg = svg.replace(
+                &format!("opacity=\"{alpha}\""),
+                &format!("opacity=\"1\" stroke-dasharray=\"{on},{off}\""),
+            );
+        }
+    }
+    svg
 }
+
+/// The grid lines and tick marks (plotters writes one element each, a third of a figure's
+/// bytes) as one `<path>` per run of identically styled marks; what is drawn does not change.
+fn merge_mesh(svg: &str) -> String {
+    // (the element's text before its coordinates, where its coordinates start)
+    let mesh = |line: &str| -> Option<(usize, [f64; 4])> {
+        let grey = ["#F2F2F2", "#DEDEDE", "#3C3C3C"]
+            .iter()
+            .any(|c| line.contains(&format!("stroke=\"{c}\"")));
+        if !grey || !line.ends_with("/>") {
+            return None;
+        }
+        let num = |key: &str| -> Option<f64> {
+            let at = line.find(&format!(" {key}=\""))? + key.len() + 3;
+            line[at..].split('"').next()?.parse().ok()
+        };
+        if line.starts_with("<line ") {
+            let at = line.find(" x1=\"")?;
+            Some((at, [num("x1")?, num("y1")?, num("x2")?, num("y2")?]))
+        } else if line.starts_with("<polyline ") {
+            let at = line.find(" points=\"")?;
+            let pts: Vec<f64> = line[at + 9..]
+                .trim_end_matches("/>")
+                .trim_end_matches([' ', '"'])
+                .split([' ', ','])
+                .filter(|t| !t.is_empty())
+                .map(str::parse)
+                .collect::<std::result::Result<_, _>>()
+                .ok()?;
+            (pts.len() == 4).then(|| (at, [pts[0], pts[1], pts[2], pts[3]]))
+        } else {
+            None
+        }
+    };
+    let mut out = String::with_capacity(svg.len());
+    let mut run: Option<(String, String)> = None; // (style attributes, path data)
+    let flush = |run: &mut Option<(String, String)>, out: &mut String| {
+        if let Some((style, d)) = run.take() {
+            out.push_str(&format!("<path fill=\"none\"{style} d=\"{d}\"/>\n"));
+        }
+    };
+    for line in svg.lines() {
+        match mesh(line) {
+            Some((at, [x1, y1, x2, y2])) => {
+                let tag_end = line.find(' ').unwrap_or(0);
+                let style = line[tag_end..at].replace(" fill=\"none\"", "");
+                let seg = if x1 == x2 {
+                    format!("M{x1} {y1}V{y2}")
+                } else if y1 == y2 {
+                    format!("M{x1} {y1}H{x2}")
+                } else {
+                    format!("M{x1} {y1}L{x2} {y2}")
+                };
+                match &mut run {
+                    Some((s, d)) if *s == style => d.push_str(&seg),
+                    _ => {
+                        flush(&mut run, &mut out);
+                        run = Some((style, seg));
+                    }
+                }
+            }
+            None => {
+                flush(&mut run, &mut out);
+                out.push_str(line);
+                out.push('\n');
+            }
+        }
+    }
+    flush(&mut run, &mut out);
+    if !svg.ends_with('\n') {
+        out.pop();
+    }
+    out
+}
+
+/// Every `font-size="X"` rounded to 0.1 backend px (0.01 px displayed), trailing zeros dropped.
+fn tidy_font_sizes(svg: &str) -> String {
+    const KEY: &str = "font-size=\"";
+    let mut out = String::with_capacity(svg.len());
+    let mut rest = svg;
+    while let Some(at) = rest.find(KEY) {
+        let start = at + KEY.len();
+        out.push_str(&rest[..start]);
+        let end = rest[start..].find('"').map_or(rest.len(), |e| start + e);
+        let value = &rest[start..end];
+        match value.parse::<f64>() {
+            Ok(v) if v.is_finite() => {
+                let r = format!("{:.1}", (v * 10.0).round() / 10.0);
+                out.push_str(r.strip_suffix(".0").unwrap_or(&r));
+            }
+            _ => out.push_str(value),
+        }
+        rest = &rest[end..];
+    }
+    out.push_str(rest);
+    out
+}
+
+/// The points of a curve a display can show. `to_px` maps a point to backend pixels
+/// ([`SCALE`] per displayed pixel). Two passes:
+///
+/// 1. one displayed pixel column at a time: of each run of consecutive points in one column,
+///    the first, the lowest, the highest and the last, in their order;
+/// 2. a point within [`THIN_PX`] (backend px) of the straight line between its kept neighbours
+///    is dropped, unless it is a local extreme (a peak, a trough, the corner of a jump) — those
+///    stay exactly where they were, as do both ends.
+///
+/// A curve of a million samples draws as a few points per pixel and a smooth one as far fewer;
+/// nothing a reader could see moves by more than a tenth of a pixel. The data files keep every
+/// sample.
+pub(crate) fn visible_points(
+    points: &[(f64, f64)],
+    to_px: impl Fn(&(f64, f64)) -> (f64, f64),
+) -> Vec<(f64, f64)> {
+    let px: Vec<(f64, f64)> = points.iter().map(&to_px).collect();
+    let column = |k: usize| (px[k].0 / f64::from(SCALE)).floor();
+    // 1: per column
+    let mut kept: Vec<usize> = Vec::with_capacity(points.len().min(8192));
+    let mut k = 0;
+    while k < points.len() {
+        let mut end = k + 1;
+        while end < points.len() && column(end) == column(k) {
+            end += 1;
+        }
+        if end - k <= 4 {
+            kept.extend(k..end);
+        } else {
+            let pick = |better: fn(f64, f64) -> bool| {
+                (k..end).fold(
+                    k,
+                    |best, i| if better(px[i].1, px[best].1) { i } else { best },
+                )
+            };
+            let mut four = [k, pick(|a, b| a < b), pick(|a, b| a > b), end - 1];
+            four.sort_unstable();
+            for i in four {
+                if kept.last() != Some(&i) {
+                    kept.push(i);
+                }
+            }
+        }
+        k = end;
+    }
+    // 2: straight stretches
+    let n = kept.len();
+    if n <= 2 {
+        return kept.iter().map(|&i| points[i]).collect();
+    }
+    let at = |j: usize| px[kept[j]];
+    let extreme = |j: usize| {
+        let (a, b, c) = (at(j - 1).1, at(j).1, at(j + 1).1);
+        (b - a) * (c - b) <= 0.0 && (b != a || b != c)
+    };
+    let off_line = |a: (f64, f64), b: (f64, f64), p: (f64, f64)| {
+        let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+        let len = dx.hypot(dy);
+        if len == 0.0 {
+            (p.0 - a.0).hypot(p.1 - a.1)
+        } else {
+            ((p.0 - a.0) * dy - (p.1 - a.1) * dx).abs() / len
+        }
+    };
+    let mut out = vec![points[kept[0]]];
+    let mut anchor = 0;
+    for j in 1..n - 1 {
+        let straight = !extreme(j)
+            && j - anchor < 512
+            && (anchor + 1..=j).all(|m| off_line(at(anchor), at(j + 1), at(m)) <= THIN_PX);
+        if !straight {
+            out.push(points[kept[j]]);
+            anchor = j;
+        }
+    }
+    out.push(points[kept[n - 1]]);
+    out
+}
+
+/// How far (backend px, a tenth of a displayed pixel) a dropped point may lie from the line drawn
+/// in its place.
+pub(crate) const THIN_PX: f64 = 1.0;
 
 fn plot_error(chart: &LineChart, e: &dyn std::fmt::Display) -> Error {
     Error::Plot {
@@ -554,17 +750,29 @@ fn draw_panel<DB: DrawingBackend>(
                 match series.mark {
                     Mark::Line => match dash_of(series, i) {
                         None => {
-                            ctx.draw_series(LineSeries::new(p.iter().copied(), style))
+                            let p = visible_points(p, |q| {
+                                let (x, y) = ctx.backend_coord(q);
+                                (f64::from(x), f64::from(y))
+                            });
+                            ctx.draw_series(LineSeries::new(p, style))
                                 .map_err(|e| fail(&e))?;
                         }
-                        Some((on, off)) => {
-                            ctx.draw_series(DashedLineSeries::new(
-                                p.iter().copied(),
-                                s(on),
-                                s(off),
-                                style,
-                            ))
-                            .map_err(|e| fail(&e))?;
+                        Some(_) => {
+                            // one polyline with a dash pattern, not a polyline per dash
+                            // (plotters' dashed series): `display_size` turns the marker
+                            // opacity into the SVG's stroke-dasharray
+                            let p = visible_points(p, |q| {
+                                let (x, y) = ctx.backend_coord(q);
+                                (f64::from(x), f64::from(y))
+                            });
+                            let c = style.color;
+                            let k = series.dash.unwrap_or(i) % DASHES.len();
+                            let marked = ShapeStyle {
+                                color: RGBAColor(c.0, c.1, c.2, DASH_MARK_ALPHA[k]),
+                                ..style
+                            };
+                            ctx.draw_series(LineSeries::new(p, marked))
+                                .map_err(|e| fail(&e))?;
                         }
                     },
                     Mark::Dots => {
@@ -810,4 +1018,202 @@ fn padded_free(lo: f64, hi: f64) -> (f64, f64) {
         return (lo - d, hi + d);
     }
     (lo - 0.06 * span, hi + 0.06 * span)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{tidy_font_sizes, visible_points, SCALE, THIN_PX};
+
+    /// A seeded curve with spikes, a jump and flat stretches, sampled far finer than columns.
+    fn curve(n: usize, seed: u64) -> Vec<(f64, f64)> {
+        let mut r = crate::rng::SplitMix64::new(seed);
+        (0..n)
+            .map(|k| {
+                let t = k as f64 / n as f64;
+                let spike = if r.uniform() < 0.002 {
+                    50.0 * (r.uniform() - 0.5)
+                } else {
+                    0.0
+                };
+                let jump = if t > 0.5 { 3.0 } else { 0.0 };
+                let flat = if (0.2..0.3).contains(&t) {
+                    0.0
+                } else {
+                    (40.0 * t).sin()
+                };
+                (t, flat + jump + spike + 0.01 * r.uniform())
+            })
+            .collect()
+    }
+
+    /// Backend pixels of a `width_px` wide, 300 px high plot (y down, as an SVG's).
+    fn to_px(width_px: f64) -> impl Fn(&(f64, f64)) -> (f64, f64) {
+        move |q| {
+            let s = f64::from(SCALE);
+            (
+                (q.0 * width_px * s).round(),
+                ((30.0 - q.1) * 10.0 * s).round(),
+            )
+        }
+    }
+
+    fn distance_to_polyline(p: (f64, f64), line: &[(f64, f64)]) -> f64 {
+        line.windows(2)
+            .map(|w| {
+                let (a, b) = (w[0], w[1]);
+                let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+                let l2 = dx * dx + dy * dy;
+                let t = if l2 == 0.0 {
+                    0.0
+                } else {
+                    (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / l2).clamp(0.0, 1.0)
+                };
+                (p.0 - a.0 - t * dx).hypot(p.1 - a.1 - t * dy)
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    #[test]
+    fn what_is_drawn_lies_within_a_pixel_of_every_sample_and_keeps_every_peak() {
+        for (n, width, seed) in [(30_000, 900.0, 1), (5_000, 700.0, 2), (1_000, 2_000.0, 3)] {
+            let p = curve(n, seed);
+            let px = to_px(width);
+            let kept = visible_points(&p, &px);
+            assert!(
+                kept.len() <= 4 * (width as usize + 1),
+                "{} points",
+                kept.len()
+            );
+            assert!(n < 30_000 || kept.len() < n / 8, "{n} -> {}", kept.len());
+            // a subsequence of the original, in order, ends included
+            let mut at = 0;
+            for q in &kept {
+                at += p[at..]
+                    .iter()
+                    .position(|x| x == q)
+                    .expect("kept points are original points");
+            }
+            assert_eq!((kept.first(), kept.last()), (p.first(), p.last()));
+            let drawn: Vec<(f64, f64)> = kept.iter().map(&px).collect();
+            // every sample within one displayed pixel of the drawn line (a column's samples
+            // are spanned by its first, lowest, highest and last)
+            for q in &p {
+                let d = distance_to_polyline(px(q), &drawn);
+                assert!(
+                    d <= f64::from(SCALE),
+                    "a sample {d} backend px off the line"
+                );
+            }
+            // every column's highest and lowest sample is drawn to a tenth of a pixel
+            let column = |q: &(f64, f64)| (px(q).0 / f64::from(SCALE)).floor() as i64;
+            for c in 0..=width as i64 {
+                let ys: Vec<f64> = p
+                    .iter()
+                    .filter(|q| column(q) == c)
+                    .map(|q| px(q).1)
+                    .collect();
+                if ys.is_empty() {
+                    continue;
+                }
+                for y in [
+                    ys.iter().copied().fold(f64::INFINITY, f64::min),
+                    ys.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                ] {
+                    let near = drawn.iter().any(|d| {
+                        (d.1 - y).abs() <= THIN_PX
+                            && (d.0 / f64::from(SCALE)).floor() as i64 >= c - 1
+                            && (d.0 / f64::from(SCALE)).floor() as i64 <= c + 1
+                    }) || p
+                        .iter()
+                        .filter(|q| column(q) == c && px(q).1 == y)
+                        .any(|q| distance_to_polyline(px(q), &drawn) <= THIN_PX);
+                    assert!(near, "column {c}: extreme {y} not drawn");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_spike_is_drawn_exactly() {
+        let mut p: Vec<(f64, f64)> = (0..10_000).map(|k| (k as f64 / 10_000.0, 0.0)).collect();
+        p[4321].1 = 7.5;
+        p[8000].1 = -3.0;
+        let kept = visible_points(&p, to_px(800.0));
+        assert!(kept.contains(&p[4321]) && kept.contains(&p[8000]));
+        assert!(
+            kept.len() < 20,
+            "a flat line with two spikes: {} points",
+            kept.len()
+        );
+    }
+
+    #[test]
+    fn a_straight_line_is_two_points_and_short_curves_keep_their_corners() {
+        let line: Vec<(f64, f64)> = (0..1000)
+            .map(|k| (k as f64 / 1000.0, k as f64 / 100.0))
+            .collect();
+        // one straight stretch is judged at most 512 points at a time (the cost stays linear)
+        let kept = visible_points(&line, to_px(600.0));
+        assert!(kept.len() <= 3 && kept[0] == line[0] && kept[kept.len() - 1] == line[999]);
+        let zigzag: Vec<(f64, f64)> = (0..50).map(|k| (k as f64 / 50.0, (k % 2) as f64)).collect();
+        assert_eq!(visible_points(&zigzag, to_px(600.0)), zigzag);
+        assert!(visible_points(&[], to_px(600.0)).is_empty());
+    }
+
+    #[test]
+    fn a_dashed_curve_is_one_polyline_with_its_dash_pattern() {
+        let x: Vec<f64> = (0..2000).map(|k| k as f64 * 0.01).collect();
+        let y: Vec<f64> = x.iter().map(|t| t.sin()).collect();
+        let chart = super::LineChart {
+            series: vec![
+                super::Series::xy("solid", &x, &y),
+                super::Series::xy("dashed", &x, &y.iter().map(|v| 0.5 * v).collect::<Vec<_>>()),
+            ],
+            size_px: (600, 300),
+            ..Default::default()
+        };
+        let svg = super::render_svg(&chart).unwrap();
+        let dashed: Vec<&str> = svg
+            .split("<polyline")
+            .filter(|p| p.contains("stroke-dasharray"))
+            .collect();
+        assert_eq!(dashed.len(), 1, "one polyline for the dashed series");
+        assert!(
+            dashed[0].contains("stroke-dasharray=\"80,50\"") && dashed[0].contains("opacity=\"1\"")
+        );
+        assert!(!svg.contains("0.9999"), "no marker opacity is left");
+    }
+
+    #[test]
+    fn grid_lines_and_ticks_merge_into_paths_with_the_same_geometry() {
+        let svg = concat!(
+            "<svg>\n",
+            "<line opacity=\"1\" stroke=\"#F2F2F2\" stroke-width=\"10\" x1=\"969\" y1=\"2839\" x2=\"969\" y2=\"1040\"/>\n",
+            "<line opacity=\"1\" stroke=\"#F2F2F2\" stroke-width=\"10\" x1=\"100\" y1=\"50\" x2=\"900\" y2=\"50\"/>\n",
+            "<line opacity=\"1\" stroke=\"#DEDEDE\" stroke-width=\"10\" x1=\"1\" y1=\"2\" x2=\"3\" y2=\"4\"/>\n",
+            "<polyline fill=\"none\" opacity=\"1\" stroke=\"#3C3C3C\" stroke-width=\"10\" points=\"5587,5440 5587,5490 \"/>\n",
+            "<polyline fill=\"none\" opacity=\"1\" stroke=\"#1F77B4\" stroke-width=\"20\" points=\"1,1 2,2 \"/>\n",
+            "</svg>"
+        );
+        assert_eq!(
+            super::merge_mesh(svg),
+            concat!(
+                "<svg>\n",
+                "<path fill=\"none\" opacity=\"1\" stroke=\"#F2F2F2\" stroke-width=\"10\" d=\"M969 2839V1040M100 50H900\"/>\n",
+                "<path fill=\"none\" opacity=\"1\" stroke=\"#DEDEDE\" stroke-width=\"10\" d=\"M1 2L3 4\"/>\n",
+                "<path fill=\"none\" opacity=\"1\" stroke=\"#3C3C3C\" stroke-width=\"10\" d=\"M5587 5440V5490\"/>\n",
+                "<polyline fill=\"none\" opacity=\"1\" stroke=\"#1F77B4\" stroke-width=\"20\" points=\"1,1 2,2 \"/>\n",
+                "</svg>"
+            )
+        );
+    }
+
+    #[test]
+    fn font_sizes_lose_their_float_noise_and_nothing_else() {
+        let svg = r#"<text font-size="119.35483870967742" x="3">a</text><text font-size="110">b</text><text font-size="99.96">c</text>"#;
+        assert_eq!(
+            tidy_font_sizes(svg),
+            r#"<text font-size="119.4" x="3">a</text><text font-size="110">b</text><text font-size="100">c</text>"#
+        );
+    }
 }
