@@ -5,14 +5,14 @@ use std::path::PathBuf;
 
 use serde_json::{json, Map};
 
-use ridelab::plot::time_series::time_series_svg;
+use ridelab::plot::time_series::{settled_end_s, time_series_svg};
 use ridelab::report::time_table::{time_csv, write_time_json, TimeCsv};
 use ridelab::time::control::CONTROLLER_GRAMMAR;
 use ridelab::time::response::Collect;
 use ridelab::time::road::ROAD_GRAMMAR;
 use ridelab::time::scenario::{road_inputs_with, simulate_into, RearRoad, Suspension};
 use ridelab::time::{time_grid, RoadSignal};
-use ridelab::Result;
+use ridelab::{Error, Result};
 
 use super::DataFormat;
 
@@ -61,9 +61,13 @@ pub struct Args {
     /// Write the data here (default: stdout).
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
-    /// Also plot the chosen outputs over time as SVG.
+    /// Also plot the chosen outputs over time as SVG (the whole run; see --plot-until-s).
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+    /// End the plot's time axis at S seconds (the plot's title then says how much of the run it
+    /// shows); `--plot-until-s settled` ends it a little after the last output settles to within 5 %.
+    #[arg(long, value_name = "S", requires = "plot")]
+    plot_until_s: Option<String>,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -82,6 +86,20 @@ pub fn run(a: Args) -> Result<()> {
     if let Some(p) = &a.plot {
         super::require_extension(p, "--plot", "svg")?;
     }
+    let plot_until = match a.plot_until_s.as_deref() {
+        None => None,
+        Some("settled") => Some(PlotEnd::Settled),
+        Some(v) => match v.parse::<f64>() {
+            Ok(t) if t.is_finite() && t > 0.0 => Some(PlotEnd::At(t)),
+            _ => {
+                return Err(Error::argument(
+                    "--plot-until-s",
+                    v,
+                    "must be a positive number of seconds or `settled`",
+                ))
+            }
+        },
+    };
     let suspension = a.suspension.suspension()?;
     let coherence = ridelab::road::Coherence::parse(&a.coherence)?;
     let roads = road_inputs_with(&model, front, rear, coherence)?;
@@ -171,10 +189,17 @@ pub fn run(a: Args) -> Result<()> {
         } else {
             a.outputs.clone()
         };
+        let runs = [(label, &resp)];
+        let end_s = match plot_until {
+            None => None,
+            Some(PlotEnd::At(t)) => Some(t),
+            Some(PlotEnd::Settled) => Some(settled_end_s(&runs, &shown)?),
+        };
         let svg = time_series_svg(
             &format!("{} — {}", model.name, a.road),
-            &[(label, &resp)],
+            &runs,
             &shown,
+            end_s,
         )?;
         plot_svg = Some((p.as_path(), svg));
     }
@@ -185,6 +210,13 @@ pub fn run(a: Args) -> Result<()> {
         eprintln!("wrote {}", p.display());
     }
     Ok(())
+}
+
+/// Where `--plot-until-s` ends the time axis.
+#[derive(Debug, Clone, Copy)]
+enum PlotEnd {
+    At(f64),
+    Settled,
 }
 
 /// With no `--outputs`, the plot shows what engineers read first (not all ~30 channels).

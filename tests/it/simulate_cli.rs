@@ -394,3 +394,54 @@ fn equivalent_of_a_linear_design_is_its_frequency_response() {
         assert!(err.contains(want), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn a_plot_reaches_the_end_of_the_run_unless_told_where_to_stop() {
+    let dir = scratch_dir("simulate-plot-end");
+    let plot = |name: &str, extra: &[&str]| {
+        let svg = dir.join(name);
+        let mut args = vec![
+            "simulate",
+            "--road",
+            "bump:height_m=0.05,length_m=0.5,speed_m_s=10",
+            "--duration-s",
+            "3",
+            "--outputs",
+            "body_disp,front_travel",
+            "--out",
+        ];
+        let csv = dir.join(format!("{name}.csv"));
+        args.push(csv.to_str().unwrap());
+        args.extend(["--plot", svg.to_str().unwrap()]);
+        args.extend(extra);
+        ok_stdout(&args);
+        std::fs::read_to_string(&svg).unwrap()
+    };
+    let whole = plot("whole.svg", &[]);
+    assert!(!whole.contains("s run)"), "the whole run needs no note");
+    let settled = plot("settled.svg", &["--plot-until-s", "settled"]);
+    assert!(
+        settled.contains("of the 3 s run)"),
+        "the title says where the axis stops"
+    );
+    let at = plot("at.svg", &["--plot-until-s", "1.2"]);
+    assert!(at.contains("(the first 1.2 s of the 3 s run)"));
+    for bad in ["0", "-1", "soon", "NaN"] {
+        let out = run_cli(&[
+            "simulate",
+            "--road",
+            "pulse",
+            "--duration-s",
+            "1",
+            "--plot",
+            dir.join("bad.svg").to_str().unwrap(),
+            &format!("--plot-until-s={bad}"),
+        ]);
+        assert_eq!(out.status.code(), Some(2), "{bad}");
+        assert!(
+            String::from_utf8_lossy(&out.stderr).contains("--plot-until-s"),
+            "{bad}"
+        );
+        assert!(!dir.join("bad.svg").exists());
+    }
+}

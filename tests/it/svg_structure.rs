@@ -66,20 +66,23 @@ fn six_panels_with_three_labelled_series() {
         6 + 3 + 1 + 2 + 4,
         "all panels, mode shapes, the pole-zero map, the two PSDs and the 4 time figures inlined"
     );
+    // the only links are the table of contents' links into the page itself
     assert!(
-        !html.contains("src=\"") && !html.contains("href=\""),
+        !html.contains("src=\"")
+            && html.matches("href=\"").count() == html.matches("href=\"#").count(),
         "self-contained: no external references"
     );
+    assert!(html.contains("<nav class=\"toc\""), "a table of contents");
     for w in [
         "113.1971 kg m",
         "0.7126",
         "<table>",
         "Findings",
         "not</strong> motionless",
-        "<h2>Modes</h2>",
+        "<h2 id=\"modes\">Modes</h2>",
         "body_pitch",
         "pitch centre",
-        "<h2>Ride on ISO 8608 roads</h2>",
+        "<h2 id=\"ride-on-iso-8608-roads\">Ride on ISO 8608 roads</h2>",
         "not uncomfortable",
     ] {
         assert!(html.contains(w), "index.html lacks '{w}'");

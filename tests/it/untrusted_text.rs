@@ -15,7 +15,7 @@ const ALLOWED: &[&str] = &[
     "html", "head", "meta", "title", "style", "body", "h1", "h2", "h3", "h4", "p", "ul", "ol",
     "li", "table", "thead", "tbody", "tr", "th", "td", "code", "strong", "em", "b", "div",
     "figure", "pre", "svg", "g", "path", "text", "tspan", "line", "rect", "polyline", "polygon",
-    "circle", "defs", "clipPath", "a",
+    "circle", "defs", "clipPath", "a", "nav",
 ];
 
 fn tags(html: &str) -> Vec<String> {

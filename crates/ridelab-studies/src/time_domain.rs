@@ -15,7 +15,7 @@ use ridelab::error::{Error, Result};
 use ridelab::lti::Realised;
 use ridelab::model::Model;
 use ridelab::plot::line_chart::{render_stacked_svg, LineChart, Mark, Series};
-use ridelab::plot::time_series::time_series_svg;
+use ridelab::plot::time_series::{settled_end_s, time_series_svg};
 use ridelab::plot::units::{readable, significant, typeset};
 use ridelab::report::data::ensure_no_null;
 use ridelab::report::html::escape;
@@ -44,7 +44,14 @@ fn svg_file(set: &RunSet) -> Result<RenderedFile> {
         set.runs.iter().map(|(l, r)| (l.clone(), r)).collect();
     Ok((
         format!("{}.svg", set.key),
-        time_series_svg(&set.title, &runs, &set.outputs)?.into_bytes(),
+        // the transient, as the papers' figures show it; the title says where it stops
+        time_series_svg(
+            &set.title,
+            &runs,
+            &set.outputs,
+            Some(settled_end_s(&runs, &set.outputs)?),
+        )?
+        .into_bytes(),
     ))
 }
 

@@ -44,11 +44,125 @@ fn inline_markdown(s: &str) -> String {
     out
 }
 
-const STYLE: &str = "body{font-family:sans-serif;max-width:1600px;margin:2em auto;padding:0 1em;color:#222}\n\
-table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:3px 9px;text-align:right}\n\
-th{background:#f3f3f3}td:first-child,th:first-child{text-align:left}\n\
-.panels{display:grid;grid-template-columns:repeat(auto-fill,minmax(560px,1fr));gap:12px}figure{margin:0}svg{max-width:100%;height:auto}\n\
+const STYLE: &str = "body{font-family:sans-serif;max-width:1600px;margin:2em auto;padding:0 1em;color:#222;line-height:1.4}\n\
+table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #ccc;padding:3px 9px;text-align:left;vertical-align:top}\n\
+th{background:#f3f3f3}td.n{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}\n\
+.panels{display:grid;grid-template-columns:repeat(auto-fill,minmax(560px,1fr));gap:12px}figure{margin:1em 0}\n\
+svg{max-width:100%;height:auto}body>figure svg{width:100%;max-width:1200px}\n\
+nav.toc{background:#f7f7f7;border:1px solid #ddd;padding:.3em 1.2em;display:inline-block}nav.toc ul{margin:.3em 0}\n\
 code{background:#f3f3f3;padding:0 3px}\n";
+
+/// The finishing every page gets: an `id` on each `<h2>` and, on a page with three or more, a
+/// table of contents after the title; table cells that hold a number (with or without a unit)
+/// marked `class="n"` (right-aligned, tabular figures), every other cell read as text, left.
+pub(crate) fn finish_page(page: &str) -> String {
+    let page = number_cells(page);
+    let mut out = String::with_capacity(page.len() + 2048);
+    let mut toc = Vec::new();
+    let mut used = std::collections::HashSet::new();
+    let mut rest = page.as_str();
+    while let Some(at) = rest.find("<h2>") {
+        let Some(len) = rest[at..].find("</h2>") else {
+            break;
+        };
+        let inner = &rest[at + 4..at + len];
+        let text = strip_tags(inner);
+        let base: String = text
+            .to_lowercase()
+            .chars()
+            .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
+            .collect::<String>()
+            .split('-')
+            .filter(|p| !p.is_empty())
+            .collect::<Vec<_>>()
+            .join("-");
+        let base = if base.is_empty() {
+            "section".to_string()
+        } else {
+            base
+        };
+        let mut id = base.clone();
+        let mut k = 2;
+        while !used.insert(id.clone()) {
+            id = format!("{base}-{k}");
+            k += 1;
+        }
+        out.push_str(&rest[..at]);
+        let _ = write!(out, "<h2 id=\"{id}\">{inner}</h2>");
+        toc.push((id, inner.to_string()));
+        rest = &rest[at + len + 5..];
+    }
+    out.push_str(rest);
+    if toc.len() < 3 {
+        return out;
+    }
+    let mut nav = String::from(
+        "<nav class=\"toc\" aria-label=\"Contents\">\n<strong>Contents</strong>\n<ul>\n",
+    );
+    for (id, inner) in &toc {
+        let _ = writeln!(nav, "<li><a href=\"#{id}\">{}</a></li>", strip_tags(inner));
+    }
+    nav.push_str("</ul>\n</nav>\n");
+    match out.find("</h1>") {
+        Some(at) => {
+            let after = at + 5 + out[at + 5..].find('\n').map_or(0, |n| n + 1);
+            out.insert_str(after, &nav);
+        }
+        None => {
+            if let Some(at) = out.find("<body>\n") {
+                out.insert_str(at + 7, &nav);
+            }
+        }
+    }
+    out
+}
+
+/// `html` without its tags (the text of a heading; entities stay as they are).
+fn strip_tags(html: &str) -> String {
+    let mut out = String::with_capacity(html.len());
+    let mut in_tag = false;
+    for c in html.chars() {
+        match c {
+            '<' => in_tag = true,
+            '>' => in_tag = false,
+            c if !in_tag => out.push(c),
+            _ => {}
+        }
+    }
+    out
+}
+
+/// True for a cell that reads as a number: its first word is one (`1.174`, `−8.9 %`, `2.5e-6`,
+/// `+22 %`), and at most three words follow (a unit, a qualifier).
+fn is_number_cell(text: &str) -> bool {
+    let t = text.trim().replace('\u{2212}', "-");
+    let mut words = t.split_whitespace();
+    let Some(first) = words.next() else {
+        return false;
+    };
+    let first = first.trim_end_matches(['%', ',']);
+    let first = first.strip_prefix('+').unwrap_or(first);
+    first.parse::<f64>().is_ok_and(f64::is_finite) && words.count() <= 3
+}
+
+/// Every plain `<td>` whose text is a number gets `class="n"`.
+fn number_cells(page: &str) -> String {
+    let mut out = String::with_capacity(page.len() + 1024);
+    let mut rest = page;
+    while let Some(at) = rest.find("<td>") {
+        out.push_str(&rest[..at]);
+        let cell_end = rest[at..].find("</td>").map_or(rest.len(), |e| at + e);
+        let text = strip_tags(&rest[at + 4..cell_end]);
+        out.push_str(if is_number_cell(&text) {
+            "<td class=\"n\">"
+        } else {
+            "<td>"
+        });
+        rest = &rest[at + 4..];
+    }
+    out.push_str(rest);
+    out
+}
 
 fn head(title: &str) -> String {
     format!(
@@ -102,7 +216,10 @@ pub fn page_from_markdown(
     }
     let mut body = String::new();
     html::push_html(&mut body, events.into_iter());
-    Ok(format!("{}{body}</body>\n</html>\n", head(title)))
+    Ok(finish_page(&format!(
+        "{}{body}</body>\n</html>\n",
+        head(title)
+    )))
 }
 
 /// The page; `modes_section` is ready-made HTML from `report::modes`; `paper` when the model is
@@ -189,5 +306,62 @@ pub fn index_html(
         );
     }
     let _ = writeln!(h, "</div>\n{modes_section}</body>\n</html>");
-    h
+    finish_page(&h)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{finish_page, is_number_cell};
+
+    #[test]
+    fn numbers_are_right_aligned_and_text_is_not() {
+        for n in [
+            "1.174",
+            "−8.9 %",
+            "+22 %",
+            "2.5e-6 m",
+            "113.2 kg m",
+            "0",
+            "-3",
+        ] {
+            assert!(is_number_cell(n), "{n}");
+        }
+        for t in [
+            "coupled",
+            "the stiffer spring gives more tyre deflection than the softer one",
+            "",
+            "n/a",
+            "1.2 Hz below the 1.5 Hz the paper gives",
+        ] {
+            assert!(!is_number_cell(t), "{t}");
+        }
+        let page = finish_page("<table><tr><td>design</td><td>1.5 Hz</td><td><code>x</code> is long text here too</td></tr></table>");
+        assert!(
+            page.contains("<td>design</td><td class=\"n\">1.5 Hz</td><td><code>x</code>"),
+            "{page}"
+        );
+    }
+
+    #[test]
+    fn three_sections_get_a_table_of_contents_whose_links_land() {
+        let page = finish_page("<body>\n<h1>T</h1>\n<h2>Findings</h2>\n<p>a</p>\n<h2>Peaks <code>&amp;</code> more</h2>\n<h2>Findings</h2>\n</body>");
+        for id in ["findings", "peaks-amp-more", "findings-2"] {
+            assert!(page.contains(&format!("<h2 id=\"{id}\">")), "{id}: {page}");
+        }
+        let links: Vec<&str> = page
+            .split("href=\"#")
+            .skip(1)
+            .map(|s| s.split('"').next().unwrap())
+            .collect();
+        assert_eq!(links.len(), 3, "{page}");
+        for l in &links {
+            assert!(
+                page.contains(&format!("<h2 id=\"{l}\">")),
+                "{l} has no target: {page}"
+            );
+        }
+        assert!(page.find("<nav").unwrap() > page.find("</h1>").unwrap());
+        let two = finish_page("<h1>T</h1>\n<h2>A</h2>\n<h2>B</h2>\n");
+        assert!(!two.contains("<nav"), "two sections need no contents");
+    }
 }
