@@ -546,6 +546,16 @@ fn axes(chart: &LineChart, pts: &[Vec<(f64, f64)>]) -> Result<Axes> {
     } else {
         (x.0 - 1.0, x.0 + 1.0)
     };
+    // a marker at the data's first or last x would be cut in half by the plot's edge
+    let markers = chart.series.iter().any(|s| s.mark != Mark::Line);
+    let x = match (markers && chart.x_range.is_none(), chart.x_log) {
+        (false, _) => x,
+        (true, true) => {
+            let pad = (x.1 / x.0).powf(0.04);
+            (x.0 / pad, x.1 * pad)
+        }
+        (true, false) => (x.0 - 0.04 * (x.1 - x.0), x.1 + 0.04 * (x.1 - x.0)),
+    };
     let (ymin, ymax) = bounds(all.iter().map(|p| p.1));
     let y = if chart.y_log {
         let (lo, hi) = if ymax > ymin {
@@ -1206,6 +1216,42 @@ mod tests {
                 "</svg>"
             )
         );
+    }
+
+    #[test]
+    fn markers_at_the_ends_of_the_data_are_drawn_whole() {
+        use super::{render_chart, LineChart, Mark, Series};
+        let x = [0.5, 0.9, 1.3, 2.0];
+        let y = [3.0, 1.0, 2.5, 0.2];
+        let chart = LineChart {
+            series: vec![Series::marked("designs", &x, &y, Mark::Circles)],
+            size_px: (500, 300),
+            ..Default::default()
+        };
+        let r = render_chart(&chart).unwrap();
+        let plot = &r.panels[0].plot;
+        let circles: Vec<(f64, f64, f64)> = r
+            .svg
+            .split("<circle")
+            .skip(1)
+            .map(|c| {
+                let num = |k: &str| -> f64 {
+                    let at = c.find(&format!(" {k}=\"")).unwrap() + k.len() + 3;
+                    c[at..].split('"').next().unwrap().parse::<f64>().unwrap() / f64::from(SCALE)
+                };
+                (num("cx"), num("cy"), num("r"))
+            })
+            .collect();
+        assert_eq!(circles.len(), 4);
+        for (cx, cy, rad) in circles {
+            assert!(
+                cx - rad >= plot.x0
+                    && cx + rad <= plot.x1
+                    && cy - rad >= plot.y0
+                    && cy + rad <= plot.y1,
+                "a marker at ({cx}, {cy}) crosses the plot's edge {plot:?}"
+            );
+        }
     }
 
     #[test]

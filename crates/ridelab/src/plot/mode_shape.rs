@@ -14,6 +14,9 @@ use crate::plot::line_chart::{display_size, font, s, SCALE};
 const BODY_Y: f64 = 1.0;
 const WHEEL_Y: f64 = 0.35;
 const SWING: f64 = 0.22;
+/// Where the axle names hang from: under the ground line (0.05), which the lowest wheel
+/// (WHEEL_Y − SWING, less its radius) stays above.
+const LABEL_Y: f64 = 0.02;
 
 /// One panel per mode, side by side. `axles` = (a, b) for a half car, `None` for a quarter car.
 pub fn mode_shapes_svg(title: &str, modes: &[Mode], axles: Option<(f64, f64)>) -> Result<String> {
@@ -73,7 +76,8 @@ fn draw_mode<DB: DrawingBackend>(
             let mut chart = ChartBuilder::on(area)
                 .caption(caption, ("sans-serif", font(12.0)))
                 .margin(s(10.0))
-                .build_cartesian_2d(-0.15 * l..1.15 * l, 0.0..1.45)
+                // below 0: the axle names, under the ground line, where no wheel reaches
+                .build_cartesian_2d(-0.15 * l..1.15 * l, LABEL_Y - 0.1..1.45)
                 .map_err(e)?;
             // x along the car from the front axle (left) to the rear axle (right)
             let (xg, phi) = (component(m, "body_disp"), component(m, "pitch"));
@@ -156,11 +160,7 @@ fn draw_mode<DB: DrawingBackend>(
                 .pos(Pos::new(HPos::Center, VPos::Top));
             for (x, end) in [(0.0, "front"), (l, "rear")] {
                 chart
-                    .draw_series(std::iter::once(Text::new(
-                        end,
-                        (x, WHEEL_Y - 0.14),
-                        under.clone(),
-                    )))
+                    .draw_series(std::iter::once(Text::new(end, (x, LABEL_Y), under.clone())))
                     .map_err(e)?;
             }
             if let Some(pc) = &m.pitch_centre {
@@ -220,4 +220,51 @@ fn draw_mode<DB: DrawingBackend>(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::mode_shapes_svg;
+    use crate::Model;
+
+    /// The axle names sit under every wheel, however far a mode moves it down.
+    #[test]
+    fn no_wheel_is_drawn_over_its_axle_name() {
+        let model = Model::zhang2016();
+        let sys = model.state_space(None).unwrap();
+        let modes = crate::analysis::modes::modes(
+            &sys,
+            &model.modal_coordinates(),
+            model.axle_distances_m(),
+        )
+        .unwrap();
+        let svg = mode_shapes_svg("t", &modes, model.axle_distances_m()).unwrap();
+        let num = |el: &str, k: &str| -> f64 {
+            let at = el.find(&format!(" {k}=\"")).unwrap() + k.len() + 3;
+            el[at..].split('"').next().unwrap().parse().unwrap()
+        };
+        let lowest_wheel = svg
+            .split("<circle")
+            .skip(1)
+            .map(|c| num(c, "cy") + num(c, "r"))
+            .fold(f64::NEG_INFINITY, f64::max);
+        let labels: Vec<f64> = svg
+            .split("<text")
+            .skip(1)
+            .filter(|t| {
+                t.contains(">\nrear\n<")
+                    || t.contains(">\nfront\n<")
+                    || t.contains(">rear<")
+                    || t.contains(">front<")
+            })
+            .map(|t| num(t, "y"))
+            .collect();
+        assert!(!labels.is_empty(), "the axle names are drawn");
+        for y in labels {
+            assert!(
+                y > lowest_wheel,
+                "an axle name at y = {y} is above a wheel reaching {lowest_wheel}"
+            );
+        }
+    }
 }
