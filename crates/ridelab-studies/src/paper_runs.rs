@@ -441,6 +441,10 @@ pub fn patil(realised: &Realised, freq_hz: &[f64]) -> Result<RigStudy> {
         runs: set,
         exact_body_transmissibility: exact,
         active_equivalent: eq,
+        systems: vec![
+            ("passive".to_string(), passive.clone()),
+            ("active_skyhook".to_string(), closed),
+        ],
     })
 }
 
@@ -454,4 +458,7 @@ pub struct RigStudy {
     pub exact_body_transmissibility: Vec<(String, Vec<f64>)>,
     /// The active design's harmonic tests.
     pub active_equivalent: EquivalentTransmissibility,
+    /// (design, its linear system: the passive rig and the closed active loop), for curves on
+    /// any grid.
+    pub systems: Vec<(String, ridelab::lti::StateSpace)>,
 }

@@ -492,17 +492,22 @@ pub fn render_controlled_report(
         )?
         .into_bytes(),
     ));
+    // the exact curves drawn on the fine grid (the test grid's ~20 points made polylines)
+    let fine = fine_grid();
+    let rig_curve = |k: usize| -> Result<Vec<f64>> {
+        Ok(ridelab::lti::freqresp(&study.systems[k].1, &fine)?
+            .channel(Output("body_disp"), Input("road"))?
+            .iter()
+            .map(|z| z.norm())
+            .collect())
+    };
     let rig_chart = LineChart {
         title: "Seed 002 rig: body transmissibility, passive vs active skyhook".into(),
         x_label: "frequency [Hz]".into(),
         y_label: "body_disp / road [-]".into(),
         series: vec![
-            Series::xy("passive |H|", &eq_grid, &rig_exact[0].1),
-            Series::xy(
-                "active skyhook |H| (closed loop)",
-                &eq_grid,
-                &rig_exact[1].1,
-            ),
+            Series::xy("passive |H|", &fine, &rig_curve(0)?),
+            Series::xy("active skyhook |H| (closed loop)", &fine, &rig_curve(1)?),
             Series::xy(
                 "active skyhook, harmonic test (integrated)",
                 &rig_eq.freq_hz,
