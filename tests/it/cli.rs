@@ -237,6 +237,33 @@ fn check_prints_what_it_understood() {
     }
     let text = ok_stdout(&["check"]);
     assert!(text.contains("design dual_damper: 8 states") && text.contains("road_front [m]"));
+    // what an engineer reads first: the modes, the static loads, a half car's K_c and DI, each
+    // the number the library computes
+    let model = ridelab::Model::zhang2016();
+    let ridelab::Vehicle::HalfCar(h) = &model.vehicle else {
+        unreachable!()
+    };
+    let sys = model.state_space(None).unwrap();
+    let modes =
+        ridelab::analysis::modes::modes(&sys, &model.modal_coordinates(), model.axle_distances_m())
+            .unwrap();
+    let sig = ridelab::plot::units::significant;
+    let bounce = modes.iter().find(|m| m.kind == "body_bounce").unwrap();
+    for w in [
+        format!("mode body_bounce: {} Hz", sig(bounce.natural_freq_hz, 4)),
+        format!("K_c = {} kg m", sig(h.coupling_coefficient_kg_m(), 5)),
+        format!("DI = {}", sig(h.dynamic_index(), 4)),
+        "static tyre loads: front_tyre_load".to_string(),
+    ] {
+        assert!(text.contains(&w), "{w}: {text}");
+    }
+    assert!(text.contains("K_c = 113.2 kg m"), "Zhang's K_c");
+    let full = ok_stdout(&["check", "--model", "data/full_car_seat.json"]);
+    assert!(
+        full.contains("mode body_roll:") && full.contains("rear_right_tyre_load"),
+        "{full}"
+    );
+    assert!(!full.contains("K_c"), "K_c is a half car's");
 }
 
 #[test]
