@@ -8,6 +8,7 @@ use serde_json::{json, Map};
 use ridelab::plot::time_series::{settled_end_s, time_series_svg};
 use ridelab::report::time_table::{time_csv, write_time_json, TimeCsv};
 use ridelab::time::control::CONTROLLER_GRAMMAR;
+use ridelab::time::lift_off::{LiftOff, WatchLiftOff};
 use ridelab::time::response::Collect;
 use ridelab::time::road::ROAD_GRAMMAR;
 use ridelab::time::scenario::{road_inputs_with, simulate_into, RearRoad, Suspension};
@@ -139,13 +140,22 @@ pub fn run(a: Args) -> Result<()> {
             DataFormat::Csv => {
                 // formatted and written on the second core while the run goes on
                 let mut csv = TimeCsv::new(&mut put);
+                let mut lifted = Vec::new();
                 ridelab::time::pipeline::pipelined(&mut csv, |sink| {
-                    simulate_into(&model, &suspension, roads, &time_s, &a.outputs, sink)
+                    let mut watch = WatchLiftOff::new(sink, model.static_tyre_loads_n());
+                    let run =
+                        simulate_into(&model, &suspension, roads, &time_s, &a.outputs, &mut watch);
+                    lifted = watch.lift_offs();
+                    run
                 })?;
+                warn_lift_off(&lifted);
             }
             DataFormat::Json => {
                 let mut all = Collect::with_capacity(time_s.len());
-                simulate_into(&model, &suspension, roads, &time_s, &a.outputs, &mut all)?;
+                let lifted =
+                    run_watched(&model, &suspension, roads, &time_s, &a.outputs, &mut all)?;
+                warn_lift_off(&lifted);
+                context.insert("lift_off".into(), json!(lifted));
                 write_time_json(&all.into_response(), &context, &mut put)?;
             }
         }
@@ -153,7 +163,9 @@ pub fn run(a: Args) -> Result<()> {
     }
 
     let mut all = Collect::with_capacity(time_s.len());
-    simulate_into(&model, &suspension, roads, &time_s, &a.outputs, &mut all)?;
+    let lifted = run_watched(&model, &suspension, roads, &time_s, &a.outputs, &mut all)?;
+    warn_lift_off(&lifted);
+    context.insert("lift_off".into(), json!(lifted));
     let resp = all.into_response();
     // with a plot, the data file and the SVG are written together (all or none), so the text
     // is built whole first (about 24 bytes a number)
@@ -210,6 +222,27 @@ pub fn run(a: Args) -> Result<()> {
         eprintln!("wrote {}", p.display());
     }
     Ok(())
+}
+
+/// Runs into `sink` while watching every tyre for lift-off (the linear model's limit).
+fn run_watched(
+    model: &ridelab::Model,
+    suspension: &Suspension,
+    roads: Vec<RoadSignal>,
+    time_s: &[f64],
+    outputs: &[String],
+    sink: &mut dyn ridelab::time::response::TimeSink,
+) -> Result<Vec<LiftOff>> {
+    let mut watch = WatchLiftOff::new(sink, model.static_tyre_loads_n());
+    simulate_into(model, suspension, roads, time_s, outputs, &mut watch)?;
+    Ok(watch.lift_offs())
+}
+
+/// One warning line per tyre that would have left the road.
+fn warn_lift_off(lifted: &[LiftOff]) {
+    for l in lifted {
+        eprintln!("warning: {}", l.describe());
+    }
 }
 
 /// Where `--plot-until-s` ends the time axis.

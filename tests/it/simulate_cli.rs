@@ -445,3 +445,72 @@ fn a_plot_reaches_the_end_of_the_run_unless_told_where_to_stop() {
         assert!(!dir.join("bad.svg").exists());
     }
 }
+
+/// A linear tyre pulls on the road; where its total load would go below zero, the run says so
+/// (stderr for every format, and a `lift_off` list in JSON) instead of passing the numbers off
+/// as the car's.
+#[test]
+fn a_linear_run_says_where_a_wheel_would_leave_the_road() {
+    let tall = "bump:height_m=0.15,length_m=0.3,speed_m_s=15,start_s=0.5";
+    let run = |road: &str, format: &str| {
+        let out = run_cli(&[
+            "simulate",
+            "--road",
+            road,
+            "--duration-s",
+            "3",
+            "--format",
+            format,
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        (
+            String::from_utf8(out.stdout).unwrap(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    let (json, err) = run(tall, "json");
+    let v: Value = serde_json::from_str(&json).unwrap();
+    let lifted = v["lift_off"].as_array().unwrap();
+    let front = lifted
+        .iter()
+        .find(|l| l["output"] == "front_tyre_load")
+        .expect("the front wheel lifts");
+    // the same instant from the data: the first sample whose total load is below zero
+    let t: Vec<f64> = v["time_s"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    let load: Vec<f64> = v["outputs"]["front_tyre_load"]
+        .as_array()
+        .expect("front_tyre_load is an output")
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    let k = load
+        .iter()
+        .position(|x| *x < -front["static_load_n"].as_f64().unwrap())
+        .unwrap();
+    assert_eq!(front["first_time_s"].as_f64().unwrap(), t[k]);
+    assert!(
+        err.contains("warning: front_tyre_load") && err.contains("would leave the road"),
+        "{err}"
+    );
+    let (_, err) = run(tall, "csv");
+    assert!(
+        err.contains("would leave the road"),
+        "csv runs warn too: {err}"
+    );
+    let (json, err) = run(
+        "bump:height_m=0.005,length_m=0.5,speed_m_s=10,start_s=0.5",
+        "json",
+    );
+    let v: Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["lift_off"], serde_json::json!([]));
+    assert!(!err.contains("warning"), "{err}");
+}

@@ -7,6 +7,7 @@
 pub mod control;
 pub mod controlled;
 pub mod equivalent;
+pub mod lift_off;
 pub mod linear;
 pub mod metrics;
 pub mod mr_damper;
