@@ -461,11 +461,18 @@ impl ControllerSpec {
     /// gain the resulting blend does not use (`c_sky` at α = 0, `c_gnd` at α = 1), or a value
     /// [`ControllerSpec::check`] refuses.
     pub fn with_parameters(&self, assignments: &[(&str, f64)]) -> Result<ControllerSpec> {
+        // the grammar's key names, the sweep's `controller.` prefix taken off once
+        let assignments: Vec<(&str, f64)> = assignments
+            .iter()
+            .map(|&(k, v)| {
+                let k = k
+                    .strip_prefix(crate::time::metrics::CONTROLLER_KEY_PREFIX)
+                    .unwrap_or(k);
+                (k, v)
+            })
+            .collect();
         let mut law = self.clone();
-        for &(key, value) in assignments {
-            let key = key
-                .strip_prefix(crate::time::metrics::CONTROLLER_KEY_PREFIX)
-                .unwrap_or(key);
+        for &(key, value) in &assignments {
             if !self.parameter_names().contains(&key) {
                 let accepted = self.parameter_names().join(", ");
                 return Err(Error::argument(
@@ -506,10 +513,7 @@ impl ControllerSpec {
         }
         if let ControllerSpec::SemiActive(s) = &law {
             // a gain the blend multiplies by zero would be a swept column that changes nothing
-            for &(key, value) in assignments {
-                let key = key
-                    .strip_prefix(crate::time::metrics::CONTROLLER_KEY_PREFIX)
-                    .unwrap_or(key);
+            for &(key, value) in &assignments {
                 let unused = match key {
                     "c_sky" => s.alpha == 0.0,
                     "c_gnd" => s.alpha == 1.0,
