@@ -11,6 +11,7 @@ const FLAGS: &[(&str, &str)] = &[
     ("controller", "--controller"),
     ("dt_s", "--dt-s"),
     ("duration_s", "--duration-s"),
+    ("fmax_hz", "--fmax-hz"),
     ("force", "--force"),
     ("freq_hz", "--freq-hz"),
     ("gd_n0", "--gd-n0"),
@@ -30,6 +31,7 @@ const FLAGS: &[(&str, &str)] = &[
     ("shard", "--shard"),
     ("speed_m_s", "--speed-m-s"),
     ("tolerance", "--tolerance"),
+    ("travel_limit_m", "--travel-limit-m"),
     ("vary", "--vary"),
     ("waviness", "--waviness"),
 ];

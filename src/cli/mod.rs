@@ -56,7 +56,7 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// Write the coupled vs decoupled half-car report (Zhang et al. 2016 Fig. 7 and tables).
+    /// Write a report: the built-in half car's coupling study (Zhang et al. 2016), or the ride report of --model FILE.
     Report(report::Args),
     /// Complex frequency response H(j2πf) of chosen channels, as JSON or CSV.
     Freqresp(freqresp::Args),

@@ -1,4 +1,5 @@
-//! `ridelab report`: the coupled vs decoupled study written under `reports/`.
+//! `ridelab report`: the built-in car's coupling study (with the seeds' controlled
+//! suspensions) written under `reports/`, or a model file's ride report.
 
 use std::path::PathBuf;
 
@@ -7,7 +8,7 @@ use ridelab_studies::time_domain::CONTROLLED_REPORT_DIR;
 use ridelab_studies::{render_coupling_report, DEFAULT_REPORT_DIR};
 
 /// Shown at the end of `ridelab report --help` (each is run by the tests).
-pub const EXAMPLES: &str = "Examples:\n  ridelab report\n  ridelab report --model data/thuan_half_car.json --out reports/thuan\n  ridelab report --model data/full_car_seat.json";
+pub const EXAMPLES: &str = "Examples:\n  ridelab report\n  ridelab report --model data/full_car_seat.json\n  ridelab report --model data/truck_3axle_cab.json --fmax-hz 30\n  ridelab report --model data/thuan_half_car.json --out reports/thuan\n  ridelab report --model data/thuan_half_car.json --coupling-study --out reports/thuan_coupling";
 
 #[derive(Debug, clap::Args)]
 #[command(after_help = EXAMPLES)]
@@ -23,6 +24,19 @@ pub struct Args {
     /// i.e. reports/controlled_suspensions).
     #[arg(long, value_name = "DIR")]
     controlled_out: Option<PathBuf>,
+    /// A model file's ride report: the transmissibility band's upper end, Hz.
+    #[arg(long, value_name = "HZ", default_value_t = 20.0)]
+    fmax_hz: f64,
+    /// A model file's ride report: the suspension travel a 3σ excursion is held against, m.
+    #[arg(long, value_name = "M", default_value_t = 0.10)]
+    travel_limit_m: f64,
+    /// A model file's ride report: the speed of its budgets, PSDs and coherence figure, m/s.
+    #[arg(long, value_name = "V", default_value_t = 20.0)]
+    speed_m_s: f64,
+    /// A half-car model file: write Zhang et al.'s coupling study of it (coupled, dual damper,
+    /// ideal decoupled; Fig. 7 style) instead of its ride report.
+    #[arg(long)]
+    coupling_study: bool,
     /// Write into an existing directory that ridelab did not create (nothing is deleted), or
     /// replace a report of another model.
     #[arg(long)]
@@ -53,14 +67,43 @@ pub fn run(a: Args) -> Result<()> {
     };
     // refused before the minutes of work, not after
     ridelab::report::check_report_dir(&out, &model.name, a.force)?;
-    if matches!(model.vehicle, ridelab::Vehicle::FullCar(_)) {
+    let builtin = a.model.path.is_none();
+    let ride_options_given = a.fmax_hz != 20.0 || a.travel_limit_m != 0.10 || a.speed_m_s != 20.0;
+    if builtin && ride_options_given {
+        return Err(ridelab::Error::argument(
+            "--fmax-hz/--travel-limit-m/--speed-m-s",
+            "given without --model",
+            "they shape a model file's ride report; the built-in car's report is the paper's reproduction (0–20 Hz): give --model FILE",
+        ));
+    }
+    let half_car = matches!(model.vehicle, ridelab::Vehicle::HalfCar(_));
+    if a.coupling_study && !half_car {
+        return Err(ridelab::Error::argument(
+            "--coupling-study",
+            model.kind(),
+            "the coupling study compares half-car designs: give a half_car model, or leave it out for the ride report",
+        ));
+    }
+    if !builtin && !a.coupling_study {
+        let opts = ridelab::report::ride_report::RideReportOptions {
+            fmax_hz: a.fmax_hz,
+            travel_limit_m: a.travel_limit_m,
+            speed_m_s: a.speed_m_s,
+            ..Default::default()
+        };
+        opts.check()?;
         eprintln!(
-            "ridelab: computing modes, corner transmissibility and ride on two tracks at {} classes x {} speeds for '{}' ...",
-            ridelab::report::full_car::RIDE_CLASSES.len(),
-            ridelab::report::full_car::RIDE_SPEEDS_M_S.len(),
+            "ridelab: computing modes, transmissibility, ride on {} classes x {} speeds, budgets{} for '{}' ...",
+            ridelab::report::ride_report::RIDE_CLASSES.len(),
+            ridelab::report::ride_report::COMFORT_SPEEDS_M_S.len(),
+            if model.on_two_tracks() {
+                " and the left/right coherence"
+            } else {
+                ""
+            },
             ridelab::error::printable(&model.name)
         );
-        let files = ridelab::report::write_full_car_report(&model, &out, a.force)?;
+        let files = ridelab::report::write_ride_report(&model, &opts, &out, a.force)?;
         say!(
             "wrote {} files to {}; open {}/index.html",
             files.len(),
@@ -82,7 +125,6 @@ pub fn run(a: Args) -> Result<()> {
     }
     // The built-in car's report comes with the seeds' controlled suspensions: both are rendered
     // at once (their serial stretches overlap), then written one after the other.
-    let builtin = a.model.path.is_none();
     let (coupling, controlled) = rayon::join(
         || render_coupling_report(&model),
         || builtin.then(ridelab_studies::render_controlled_report),

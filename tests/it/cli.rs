@@ -103,7 +103,7 @@ fn report_writes_every_file_and_nothing_else() {
 }
 
 #[test]
-fn report_refuses_a_quarter_car() {
+fn a_quarter_car_gets_a_ride_report_and_no_coupling_study() {
     let dir = scratch_dir("cli-report-q");
     let out_dir = dir.join("r");
     fails_with(
@@ -111,12 +111,60 @@ fn report_refuses_a_quarter_car() {
             "report",
             "--model",
             "data/patil2012_lab_rig.json",
+            "--coupling-study",
             "--out",
             out_dir.to_str().unwrap(),
         ],
-        &["needs a half car"],
+        &["--coupling-study", "half_car"],
     );
     assert!(!out_dir.exists(), "nothing written on error");
+    let stdout = ok_stdout(&[
+        "report",
+        "--model",
+        "data/zhang2016_front_quarter.json",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert!(stdout.contains("wrote"), "{stdout}");
+    let md = std::fs::read_to_string(out_dir.join("summary.md")).unwrap();
+    for section in [
+        "## The car at a glance",
+        "## Modes",
+        "## Transmissibility",
+        "## Ride and comfort on ISO 8608 roads",
+        "## Tyre-load and travel budgets",
+    ] {
+        assert!(md.contains(section), "{section}: {md}");
+    }
+    assert!(
+        !md.contains("## Left and right tracks"),
+        "one track: no coherence section"
+    );
+    // the band and the budget options reach the report; nonsense is refused naming the flag
+    ok_stdout(&[
+        "report",
+        "--model",
+        "data/zhang2016_front_quarter.json",
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--fmax-hz",
+        "35",
+        "--force",
+    ]);
+    let md = std::fs::read_to_string(out_dir.join("summary.md")).unwrap();
+    assert!(md.contains("Peak over 0–35 Hz"), "{md}");
+    fails_with(
+        &[
+            "report",
+            "--model",
+            "data/zhang2016_front_quarter.json",
+            "--out",
+            dir.join("x").to_str().unwrap(),
+            "--fmax-hz=-1",
+        ],
+        &["--fmax-hz", "-1"],
+    );
+    fails_with(&["report", "--fmax-hz", "30"], &["--model"]);
 }
 
 #[test]

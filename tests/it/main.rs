@@ -33,6 +33,7 @@ mod quarter_car;
 mod random_road;
 mod refusals_round3;
 mod reports_current;
+mod ride_report;
 mod road_profile;
 mod second_order_route;
 mod simulate_cli;

@@ -624,11 +624,29 @@ fn a_sweep_varies_a_multibody_spring_by_name() {
 fn the_full_car_report_is_symmetric_where_the_car_is() {
     // data/full_car.json is left/right symmetric: mirrored corners must see mirrored peaks
     let model = Model::from_file(&repo_path("data/full_car.json")).unwrap();
-    let files = ridelab::report::full_car::render_full_car_report(&model).unwrap();
+    let files = ridelab::report::ride_report::render_ride_report(
+        &model,
+        &ridelab::report::ride_report::RideReportOptions::default(),
+    )
+    .unwrap();
     let data: serde_json::Value =
         serde_json::from_slice(&files.iter().find(|(n, _)| n == "data.json").unwrap().1).unwrap();
     let peaks = data["transmissibility_peaks"].as_array().unwrap();
-    let p = |row: usize, col: usize| peaks[row]["peaks"][col]["peak"].as_f64().unwrap();
+    let corners = ["front_left", "front_right", "rear_left", "rear_right"];
+    // the body point above corner `row` for a road input under corner `col`
+    let p = |row: usize, col: usize| {
+        let out = format!("{}_body_disp", corners[row]);
+        let r = peaks.iter().find(|r| r["output"] == out.as_str()).unwrap();
+        let inp = format!("road_{}", corners[col]);
+        r["peaks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["input"] == inp.as_str())
+            .unwrap()["peak"]
+            .as_f64()
+            .unwrap()
+    };
     // rows and columns: fl, fr, rl, rr; mirror swaps fl<->fr and rl<->rr
     let mirror = [1, 0, 3, 2];
     for r in 0..4 {
@@ -730,7 +748,11 @@ fn a_full_car_runs_end_to_end_from_the_command_line() {
         "summary.md",
         "modes_plan.svg",
         "data.json",
-        "transmissibility_front_left_input.svg",
+        "transmissibility_road_front_left.svg",
+        "transmissibility_road_rear_right.svg",
+        "psd_comfort.svg",
+        "comfort_against_speed.svg",
+        "coherence.svg",
     ] {
         assert!(out.join(f).is_file(), "{f}");
     }

@@ -36,10 +36,29 @@ fn committed_controlled_report_is_current() {
 #[test]
 fn committed_full_car_report_is_current() {
     let model = Model::from_file(&repo_path("data/full_car_seat.json")).unwrap();
-    let files = ridelab::report::full_car::render_full_car_report(&model).unwrap();
+    let files = ridelab::report::ride_report::render_ride_report(
+        &model,
+        &ridelab::report::ride_report::RideReportOptions::default(),
+    )
+    .unwrap();
     assert_report_dir_current(
         "reports/full_car_seat",
         &files,
         "regenerate with `cargo run --release -- report --model data/full_car_seat.json` and commit",
+    );
+}
+
+#[test]
+fn committed_truck_report_is_current() {
+    let model = Model::from_file(&repo_path("data/truck_3axle_cab.json")).unwrap();
+    let files = ridelab::report::ride_report::render_ride_report(
+        &model,
+        &ridelab::report::ride_report::RideReportOptions::default(),
+    )
+    .unwrap();
+    assert_report_dir_current(
+        "reports/truck_3axle_cab",
+        &files,
+        "regenerate with `cargo run --release -- report --model data/truck_3axle_cab.json` and commit",
     );
 }

@@ -497,3 +497,77 @@ fn sweep_time_options_are_checked_before_any_work() {
         assert!(!out.exists());
     }
 }
+
+/// A sweep's time row says where a measured wheel would leave the road, at the instant the
+/// run's own data say (the first sample whose total tyre load is below zero), and says nothing
+/// on a road that keeps every wheel down.
+#[test]
+fn sweep_time_rows_flag_a_wheel_leaving_the_road() {
+    let dir = scratch_dir("sweep-lift-off");
+    for (road, lifts) in [
+        (
+            "bump:height_m=0.15,length_m=0.3,speed_m_s=15,start_s=0.5",
+            true,
+        ),
+        (
+            "bump:height_m=0.005,length_m=0.5,speed_m_s=10,start_s=0.5",
+            false,
+        ),
+    ] {
+        let out = dir.join(format!("s{lifts}.csv"));
+        ok_stdout(&[
+            "sweep",
+            "--vary",
+            "half_car.body_mass_kg=575:600:2",
+            "--metrics",
+            "time",
+            "--time-road",
+            road,
+            "--time-rear-road",
+            "flat",
+            "--settle-s",
+            "0",
+            "--duration-s",
+            "3",
+            "--time-outputs",
+            "front_tyre_load,rear_tyre_load",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let text = std::fs::read_to_string(&out).unwrap();
+        let rows: Vec<Vec<String>> = text
+            .lines()
+            .map(|l| l.split(',').map(str::to_string).collect())
+            .collect();
+        let col = |name: &str| rows[0].iter().position(|h| h.starts_with(name)).unwrap();
+        let count: usize = rows[1][col("time_lift_off_tyres")].parse().unwrap();
+        let first = &rows[1][col("time_first_lift_off_s")];
+        // the same run by simulate: its JSON says which wheel lifts and when
+        let json = ok_stdout(&[
+            "simulate",
+            "--road",
+            road,
+            "--rear-road",
+            "flat",
+            "--duration-s",
+            "3",
+            "--outputs",
+            "front_tyre_load,rear_tyre_load",
+            "--format",
+            "json",
+        ]);
+        let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+        let lifted = v["lift_off"].as_array().unwrap();
+        assert_eq!(count, lifted.len(), "{road}");
+        assert_eq!(lifts, count > 0, "{road}");
+        if lifts {
+            let t = lifted
+                .iter()
+                .map(|l| l["first_time_s"].as_f64().unwrap())
+                .fold(f64::INFINITY, f64::min);
+            assert_eq!(first.parse::<f64>().unwrap(), t, "{road}");
+        } else {
+            assert!(first.is_empty(), "{road}: {first}");
+        }
+    }
+}

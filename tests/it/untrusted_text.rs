@@ -15,8 +15,18 @@ const ALLOWED: &[&str] = &[
     "html", "head", "meta", "title", "style", "body", "h1", "h2", "h3", "h4", "p", "ul", "ol",
     "li", "table", "thead", "tbody", "tr", "th", "td", "code", "strong", "em", "b", "div",
     "figure", "pre", "svg", "g", "path", "text", "tspan", "line", "rect", "polyline", "polygon",
-    "circle", "defs", "clipPath", "a", "nav",
+    "circle", "defs", "clipPath", "a", "nav", "metadata",
 ];
+
+/// `html` without ridelab's own page script (the one `<script>` a page may hold: exactly
+/// `report::html::INTERACTIVE_JS`); any other script stays in and is a problem.
+fn without_own_script(html: &str) -> String {
+    let own = format!(
+        "<script>\n{}</script>\n",
+        ridelab::report::html::INTERACTIVE_JS
+    );
+    html.replacen(&own, "", 1)
+}
 
 fn tags(html: &str) -> Vec<String> {
     html.match_indices('<')
@@ -32,6 +42,8 @@ fn tags(html: &str) -> Vec<String> {
 
 /// Problems with a page: foreign elements, event handlers, unsafe links.
 fn page_problems(html: &str) -> Vec<String> {
+    let page = without_own_script(html);
+    let html = page.as_str();
     let mut bad = Vec::new();
     for t in tags(html) {
         if !ALLOWED.contains(&t.as_str()) {
@@ -84,13 +96,24 @@ fn the_page_check_finds_what_it_looks_for() {
 #[test]
 fn hostile_model_text_stays_text_in_every_report_page() {
     let dir = scratch_dir("untrusted-report");
-    for (model, files) in [
-        ("tests/cases/hostile/full_car_xss.json", 4),
-        ("tests/cases/hostile/half_car_xss.json", 18),
+    for (model, extra, files) in [
+        ("tests/cases/hostile/full_car_xss.json", None, 4),
+        ("tests/cases/hostile/half_car_xss.json", None, 8),
+        // the coupling study of a half car has pages and panels of its own
+        (
+            "tests/cases/hostile/half_car_xss.json",
+            Some("--coupling-study"),
+            18,
+        ),
     ] {
-        let out = dir.join(model.rsplit('/').next().unwrap());
+        let out = dir.join(format!(
+            "{}{}",
+            model.rsplit('/').next().unwrap(),
+            extra.unwrap_or("")
+        ));
         let o = Command::new(bin())
             .args(["report", "--model", model, "--out", out.to_str().unwrap()])
+            .args(extra)
             .current_dir(repo_path(""))
             .output()
             .unwrap();

@@ -262,6 +262,7 @@ pub fn render_ali2023_study(model: &Model) -> Result<Vec<RenderedFile>> {
     )?;
     files.push(("index.html".into(), page.into_bytes()));
     files.push(("summary.md".into(), md.into_bytes()));
+    ridelab::report::strip_figure_data(&mut files);
     Ok(files)
 }
 

@@ -14,6 +14,7 @@ use ridelab::time::control::ControllerSpec;
 use ridelab::time::equivalent::{
     equivalent_transmissibility, EquivalentTransmissibility, HarmonicTest,
 };
+use ridelab::time::lift_off::{lift_offs_in, LiftOff};
 use ridelab::time::response::{time_grid, TimeResponse};
 use ridelab::time::road::RoadSignal;
 use ridelab::time::scenario::{road_inputs, simulate_realised, RearRoad, Suspension};
@@ -39,6 +40,18 @@ pub struct RunSet {
     pub extremes_from_s: f64,
     /// Values the paper does not give, with what was used.
     pub assumptions: Vec<String>,
+    /// Where a run's wheel would leave the road (its total tyre load below zero).
+    pub lift_off: Vec<RunLiftOff>,
+}
+
+/// A run's wheel leaving the road.
+#[derive(Debug, Clone, Serialize)]
+pub struct RunLiftOff {
+    /// The run's label.
+    pub run: String,
+    /// Which tyre, when, how far.
+    #[serde(flatten)]
+    pub lift_off: LiftOff,
 }
 
 /// Max, min and RMS of one output of one run.
@@ -101,7 +114,21 @@ impl RunSet {
             extremes,
             extremes_from_s,
             assumptions,
+            lift_off: Vec::new(),
         })
+    }
+
+    /// The set with every run's lift-offs found against `model`'s static tyre loads.
+    fn watch_lift_off(mut self, model: &Model) -> Result<RunSet> {
+        for (label, r) in &self.runs {
+            for l in lift_offs_in(r, model.static_tyre_loads_n())? {
+                self.lift_off.push(RunLiftOff {
+                    run: label.clone(),
+                    lift_off: l,
+                });
+            }
+        }
+        Ok(self)
     }
 
     /// The extremes of one run and output.
@@ -209,7 +236,8 @@ pub fn zhang_fig6(realised: &Realised) -> Result<RunSet> {
         vec![("coupled".into(), r)],
         vec![],
         2.0,
-    )
+    )?
+    .watch_lift_off(model)
 }
 
 /// Fig. 8: the rounded pulse on the front tyre, coupled vs the two decoupled designs, 0–2 s.
@@ -234,7 +262,8 @@ pub fn zhang_fig8(realised: &Realised) -> Result<RunSet> {
         runs,
         vec![],
         0.0,
-    )
+    )?
+    .watch_lift_off(model)
 }
 
 /// The semi-decoupled design of §5.4 (MR dampers on the wheels, Spencer 1997 parameters).
@@ -275,7 +304,7 @@ pub fn zhang_fig11(realised: &Realised) -> Result<RunSet> {
         runs,
         semi_decoupled_assumptions(),
         0.0,
-    )
+    )?.watch_lift_off(model)
 }
 
 /// The semi-decoupled design's equivalent transmissibility (2.5 cm, front tyre) for T_g, T_sr
@@ -354,7 +383,8 @@ pub fn thuan(realised: &Realised, step: bool) -> Result<RunSet> {
         vec![("passive".into(), passive), ("semi_active".into(), semi)],
         thuan_assumptions(),
         if step { 0.0 } else { 2.0 },
-    )
+    )?
+    .watch_lift_off(realised.model)
 }
 
 /// Seed 002's cam: r(t) = 0.03 sin(ωt); the motor speed is not given, 3 Hz is used.
@@ -404,7 +434,7 @@ pub fn patil(realised: &Realised, freq_hz: &[f64]) -> Result<RigStudy> {
             "tyre stiffness: 70 kN/m assumed (see the model file)".into(),
         ],
         1.0,
-    )?;
+    )?.watch_lift_off(model)?;
     // Exact transmissibility of both: the active loop is linear, so close it as a state space.
     let open = ridelab::lti::StateSpace::from_mechanical(&q.actuated_mechanical())?;
     let closed = close_static_loop(

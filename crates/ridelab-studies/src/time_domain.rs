@@ -94,6 +94,21 @@ fn extremes_markdown(set: &RunSet) -> String {
     for e in &set.extremes {
         let _ = writeln!(s, "| {} |", extremes_cells(set, e).join(" | "));
     }
+    s.push('\n');
+    s.push_str(&lift_off_text(set));
+    s
+}
+
+/// Where these linear runs stop describing the car: every wheel that would leave the road, or
+/// that none does.
+fn lift_off_text(set: &RunSet) -> String {
+    if set.lift_off.is_empty() {
+        return "Every tyre's total load stays above zero in these runs: no wheel leaves the road, and the linear tyre holds.\n".into();
+    }
+    let mut s = String::from("Where a wheel would leave the road (the linear tyre pulls; the run's numbers after that instant are not the car's):\n\n");
+    for l in &set.lift_off {
+        let _ = writeln!(s, "- `{}`: {}", l.run, l.lift_off.describe());
+    }
     s
 }
 
@@ -107,6 +122,12 @@ fn extremes_html(set: &RunSet) -> String {
         let _ = writeln!(h, "<tr><td>{}</td></tr>", cells.join("</td><td>"));
     }
     h.push_str("</table>\n");
+    let lift = lift_off_text(set);
+    let _ = writeln!(
+        h,
+        "<p>{}</p>",
+        escape(&lift).replace("\n- ", "<br>").replace('`', "")
+    );
     h
 }
 
@@ -605,6 +626,7 @@ pub fn render_controlled_report(
     )?;
     files.push(("index.html".into(), page.into_bytes()));
     files.push(("summary.md".into(), md.into_bytes()));
+    ridelab::report::strip_figure_data(&mut files);
     Ok(files)
 }
 

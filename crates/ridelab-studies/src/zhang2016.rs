@@ -129,6 +129,7 @@ pub fn render_coupling_report(model: &Model) -> Result<(DesignComparison, Vec<Re
         "index.html".into(),
         html::index_html(model, &cmp, &panels, &modes_html, paper).into_bytes(),
     ));
+    ridelab::report::strip_figure_data(&mut files);
     Ok((cmp, files))
 }
 

@@ -486,6 +486,17 @@ fn time_columns(
                 Cell::Num(m.peak_abs[i]),
             ));
         }
+        // a linear run past a wheel's lift-off is not the car's: say where it starts
+        row.push(col("time_lift_off_tyres", "", Cell::Int(m.lift_off.len())));
+        row.push(col(
+            "time_first_lift_off_s",
+            "s",
+            m.lift_off
+                .iter()
+                .map(|l| l.first_time_s)
+                .min_by(f64::total_cmp)
+                .map_or(Cell::Empty, Cell::Num),
+        ));
     }
     if let Some(c) = row
         .iter()

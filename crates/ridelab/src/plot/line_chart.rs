@@ -13,6 +13,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::error::{Error, Result};
 use crate::plot::axis::{linear_ticks, log_ticks, TickFormat, Ticks};
+use crate::plot::figure_data::{figure_data, SeriesStyle};
 use crate::plot::legend::{place_inside, Drawn, Rect};
 use crate::plot::units::typeset;
 
@@ -118,6 +119,10 @@ pub struct PanelLayout {
     pub legend_outside: bool,
     /// The series as drawn.
     pub drawn: Drawn,
+    /// The x axis' range (data units; the plot area's left and right edges).
+    pub x_range: (f64, f64),
+    /// The y axis' range (bottom and top edges).
+    pub y_range: (f64, f64),
 }
 
 /// An SVG document and the layout of its panels.
@@ -241,8 +246,33 @@ pub fn render_figure(title: &str, charts: &[LineChart], size_px: (u32, u32)) -> 
         }
         root.present().map_err(|e| plot_error(first, &e))?;
     }
+    let styles: Vec<Vec<SeriesStyle>> = charts
+        .iter()
+        .map(|c| {
+            c.series
+                .iter()
+                .enumerate()
+                .map(|(i, s)| {
+                    let c = color_of(s, i);
+                    SeriesStyle {
+                        color: format!("#{:02x}{:02x}{:02x}", c.0, c.1, c.2),
+                        dash: if s.mark == Mark::Line {
+                            dash_of(s, i)
+                        } else {
+                            None
+                        },
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let mut svg = display_size(svg, size_px);
+    // the numbers behind the figure, for the page's script (hover, toggle, zoom)
+    if let Some(end) = svg.rfind("</svg>") {
+        svg.insert_str(end, &figure_data(size_px, charts, &panels, &styles));
+    }
     Ok(Rendered {
-        svg: display_size(svg, size_px),
+        svg,
         panels,
         legend: row.map(|r| r.frame),
     })
@@ -827,6 +857,8 @@ fn draw_panel<DB: DrawingBackend>(
                 legend,
                 legend_outside: outside,
                 drawn,
+                x_range: ax.x,
+                y_range: ax.y,
             })
         }};
     }

@@ -7,6 +7,7 @@
 
 pub mod axis;
 pub mod bode;
+pub(crate) mod figure_data;
 pub mod legend;
 pub mod line_chart;
 pub mod mode_shape;

@@ -52,6 +52,11 @@ svg{max-width:100%;height:auto}body>figure svg{width:100%;max-width:1200px}\n\
 nav.toc{background:#f7f7f7;border:1px solid #ddd;padding:.3em 1.2em;display:inline-block}nav.toc ul{margin:.3em 0}\n\
 code{background:#f3f3f3;padding:0 3px}\n";
 
+/// The page's one script (hover readouts, series toggles, axis zoom), inlined into every page
+/// with a figure that carries its data (`plot::figure_data`). Without it the page is the same
+/// static figures.
+pub const INTERACTIVE_JS: &str = include_str!("interactive.js");
+
 /// The finishing every page gets: an `id` on each `<h2>` and, on a page with three or more, a
 /// table of contents after the title; table cells that hold a number (with or without a unit)
 /// marked `class="n"` (right-aligned, tabular figures), every other cell read as text, left.
@@ -93,6 +98,11 @@ pub(crate) fn finish_page(page: &str) -> String {
         rest = &rest[at + len + 5..];
     }
     out.push_str(rest);
+    if out.contains("<metadata class=\"ridelab-data\">") {
+        if let Some(at) = out.rfind("</body>") {
+            out.insert_str(at, &format!("<script>\n{INTERACTIVE_JS}</script>\n"));
+        }
+    }
     if toc.len() < 3 {
         return out;
     }

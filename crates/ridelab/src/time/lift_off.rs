@@ -6,7 +6,7 @@ use serde::Serialize;
 
 use crate::channel::{Channel, Label};
 use crate::error::Result;
-use crate::time::response::{SolverStats, TimeSink};
+use crate::time::response::{SolverStats, TimeResponse, TimeSink};
 
 /// A tyre whose linear load fell below zero in total: the wheel would have left the road.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -31,6 +31,35 @@ impl LiftOff {
             self.output, self.min_dynamic_load_n, self.static_load_n, self.first_time_s, self.first_time_s
         )
     }
+}
+
+/// The lift-offs of a run already held (the same watch as a streamed run's, replayed over its
+/// samples): every channel named in `static_loads` whose total load fell below zero.
+pub fn lift_offs_in(run: &TimeResponse, static_loads: Vec<(Label, f64)>) -> Result<Vec<LiftOff>> {
+    /// Takes every block and keeps nothing: the watch is what is wanted.
+    struct Discard;
+    impl TimeSink for Discard {
+        fn start(&mut self, _: &[Channel], _: &str) -> Result<()> {
+            Ok(())
+        }
+        fn block(&mut self, _: &[f64], _: &[f64]) -> Result<bool> {
+            Ok(true)
+        }
+        fn finish(&mut self, _: SolverStats) -> Result<()> {
+            Ok(())
+        }
+    }
+    let mut sink = Discard;
+    let mut watch = WatchLiftOff::new(&mut sink, static_loads);
+    watch.start(&run.channels, &run.method)?;
+    let width = run.channels.len();
+    let mut row_major = Vec::with_capacity(width * run.time_s.len());
+    for k in 0..run.time_s.len() {
+        row_major.extend(run.values.iter().map(|c| c[k]));
+    }
+    watch.block(&run.time_s, &row_major)?;
+    watch.finish(run.stats)?;
+    Ok(watch.lift_offs())
 }
 
 /// Passes every block on to `inner` and watches the tyre-load channels named in
@@ -151,7 +180,11 @@ mod tests {
         let least = load.iter().copied().fold(f64::INFINITY, f64::min);
         assert_eq!(front.min_dynamic_load_n, least);
         assert!(front.describe().contains("would leave the road"));
-        let (none, _) = run("bump:height_m=0.005,length_m=0.5,speed_m_s=10,start_s=0.5");
+        let (none, quiet) = run("bump:height_m=0.005,length_m=0.5,speed_m_s=10,start_s=0.5");
         assert!(none.is_empty(), "{none:?}");
+        // a held run replayed gives what the stream gave
+        let loads = Model::zhang2016().static_tyre_loads_n();
+        assert_eq!(super::lift_offs_in(&resp, loads.clone()).unwrap(), found);
+        assert!(super::lift_offs_in(&quiet, loads).unwrap().is_empty());
     }
 }

@@ -1,5 +1,5 @@
 //! Time-domain metrics of one design for sweeps: RMS and peak |y| of simulated outputs over a
-//! seeded road, after a settling time, for a linear design or a controller (whose SPEC keys a
+//! seeded road, after a settling time, and where a measured tyre would have left the road, for a linear design or a controller (whose SPEC keys a
 //! sweep may vary as `controller.KEY`). Runs stream through a sink that keeps only the sums, so
 //! a design costs its stepping and no memory per sample. Frequency-domain metrics live in
 //! `sweep`.
@@ -8,6 +8,7 @@ use crate::channel::Channel;
 use crate::error::{Error, Result};
 use crate::model::{Model, Vehicle};
 use crate::time::control::ControllerSpec;
+use crate::time::lift_off::{LiftOff, WatchLiftOff};
 use crate::time::response::{time_grid, SolverStats, TimeSink};
 use crate::time::road::RoadSignal;
 use crate::time::scenario::{road_inputs, simulate_into, RearRoad, Suspension};
@@ -96,6 +97,10 @@ pub struct TimeMetrics {
     pub method: String,
     /// What the run cost (adaptive runs).
     pub stats: SolverStats,
+    /// The measured tyre loads that fell below zero in total at some instant of the run
+    /// (settling included): the wheel would have left the road, which a linear tyre does not
+    /// represent. Empty when every measured tyre stayed on the road.
+    pub lift_off: Vec<LiftOff>,
 }
 
 /// A [`TimeSink`] keeping Σy², max |y| and where, from `settle_s` on.
@@ -178,10 +183,16 @@ pub fn time_metrics(
             samples: 0,
             method: String::new(),
             stats: SolverStats::default(),
+            lift_off: vec![],
         },
         sum_sq: vec![],
     };
-    simulate_into(model, &suspension, roads, &time_s, &outputs, &mut acc)?;
+    let lifted = {
+        let mut watch = WatchLiftOff::new(&mut acc, model.static_tyre_loads_n());
+        simulate_into(model, &suspension, roads, &time_s, &outputs, &mut watch)?;
+        watch.lift_offs()
+    };
+    acc.out.lift_off = lifted;
     if acc.out.samples == 0 {
         return Err(Error::argument(
             "`settle_s`",
