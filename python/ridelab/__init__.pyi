@@ -1,5 +1,5 @@
 from os import PathLike
-from typing import Optional, Sequence, TypedDict
+from typing import Any, Optional, Sequence, TypedDict
 
 import numpy as np
 import numpy.typing as npt
@@ -79,4 +79,17 @@ def sweep(
     fmax_hz: float = 20.0,
     points: int = 400,
 ) -> dict[str, npt.NDArray[np.float64] | list[str]]: ...
+def optimize(
+    model: Model,
+    vary: dict[str, tuple[float, float]],
+    minimize: str,
+    subject_to: Optional[Sequence[str]] = None,
+    design: Optional[str] = None,
+    road: str = "C",
+    speed_m_s: float = 20.0,
+    starts: int = 4,
+    max_evaluations: int = 400,
+    seed: int = 1,
+    tolerance: float = 1e-4,
+) -> dict[str, Any]: ...
 def to_control(sys: StateSpace): ...

@@ -376,6 +376,98 @@ fn rms<'py>(
     Ok(d)
 }
 
+/// The design in a box of model keys that minimises one sweep metric subject to bounds on
+/// others (`ridelab optimize`): `vary` maps a key to its `(lo, hi)`, `subject_to` holds
+/// `"METRIC<=VALUE"` or `"METRIC>=VALUE"` strings. A dict: `status` ("confirmed", "local" or
+/// "infeasible"), `keys`, `best` and `start` (values, objective, constrained metrics), `active`,
+/// `starts`, `check`, `evaluations` — the JSON `ridelab optimize --format json` prints.
+#[pyfunction]
+#[pyo3(signature = (model, vary, minimize, subject_to=None, design=None, road="C", speed_m_s=20.0, starts=4, max_evaluations=400, seed=1, tolerance=1e-4))]
+#[allow(clippy::too_many_arguments)]
+fn optimize<'py>(
+    py: Python<'py>,
+    model: &Model,
+    vary: &Bound<'py, PyDict>,
+    minimize: &str,
+    subject_to: Option<Vec<String>>,
+    design: Option<&str>,
+    road: &str,
+    speed_m_s: f64,
+    starts: usize,
+    max_evaluations: usize,
+    seed: u64,
+    tolerance: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    use ridelab::model::variation::ModelTemplate;
+    use ridelab::optimize::{
+        metric_groups, optimize as run, Bound as KeyBound, Constraint, Problem,
+    };
+    use ridelab::sweep::{MetricOptions, Sweep};
+    let bounds: Vec<KeyBound> = vary
+        .iter()
+        .map(|(k, v)| {
+            let key = k.extract::<String>()?;
+            let (lo, hi) = v.extract::<(f64, f64)>()?;
+            Ok(KeyBound { key, lo, hi })
+        })
+        .collect::<PyResult<_>>()?;
+    let subject_to = subject_to
+        .unwrap_or_default()
+        .iter()
+        .map(|c| Constraint::parse(c))
+        .collect::<ridelab::Result<Vec<_>>>()
+        .map_err(err)?;
+    let template = ModelTemplate::new(&model.inner, &model.inner.name);
+    for b in &bounds {
+        template.check_key(&b.key).map_err(err)?;
+    }
+    let names: Vec<&str> = std::iter::once(minimize)
+        .chain(subject_to.iter().map(|c| c.metric.as_str()))
+        .collect();
+    let (mut metrics, time) = metric_groups(&names);
+    if time {
+        return Err(Error::new_err(
+            "minimize: time metrics are not offered from Python yet; use `ridelab optimize`",
+        ));
+    }
+    if !matches!(model.inner.vehicle, ridelab::Vehicle::HalfCar(_)) {
+        metrics.coupling = false;
+    }
+    check_speed(speed_m_s)?;
+    let class = one_class(road)?;
+    let problem = Problem {
+        sweep: Sweep {
+            template,
+            keys: bounds.iter().map(|b| b.key.clone()).collect(),
+            points: vec![],
+            design: design.map(String::from),
+            options: MetricOptions {
+                metrics,
+                freq_hz: ridelab::FrequencyGrid::linear(0.1, 20.0, 400)
+                    .map_err(err)?
+                    .freq_hz()
+                    .to_vec(),
+                road: RoadSpectrum::class(class).map_err(err)?,
+                speed_m_s,
+                road_model: RoadModel::default(),
+                time: None,
+            },
+        },
+        bounds,
+        minimize: minimize.to_string(),
+        subject_to,
+        starts,
+        max_evaluations,
+        seed,
+        tolerance,
+    };
+    let text = interruptible(py, move |_stop| {
+        let r = run(&problem, &|_, _| {})?;
+        serde_json::to_string(&r).map_err(ridelab::Error::from)
+    })?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
 /// Every combination of the `vary` values (a full grid, first key slowest), each design
 /// evaluated for the metric groups named ("modes", "peaks", "rms", "coupling"): a dict of
 /// columns, floats as numpy arrays, labels as lists; the varied keys come first.
@@ -558,6 +650,7 @@ fn _ridelab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(modes, m)?)?;
     m.add_function(wrap_pyfunction!(rms, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
+    m.add_function(wrap_pyfunction!(optimize, m)?)?;
     m.add("Error", m.py().get_type::<Error>())?;
     Ok(())
 }

@@ -235,3 +235,26 @@ def test_ctrl_c_interrupts_a_long_call_at_once():
     assert out.startswith("interrupted after"), (out, err)
     assert "PanicException" not in err, err
     assert float(out.split()[2]) < 10.0, out
+
+
+def test_optimize_finds_the_quarter_cars_closed_form_and_equals_the_cli():
+    front = pathlib.Path(__file__).resolve().parents[2] / "data" / "zhang2016_front_quarter.json"
+    m = ridelab.Model.from_file(str(front))
+    got = ridelab.optimize(m, vary={"quarter_car.damping_n_s_per_m": (200.0, 5000.0)},
+                           minimize="rms_body_accel")
+    assert got["status"] == "confirmed"
+    # the comfort optimum under white road velocity: c* = k_s sqrt((m_s + m_u) / k_t)
+    c_star = 16812.0 * ((1.36 / 2.74 * 575.0 + 60.0) / 190000.0) ** 0.5
+    assert abs(got["best"]["values"][0] / c_star - 1.0) < 1e-3
+    out = subprocess.run(
+        [cli(), "optimize", "--model", str(front), "--vary", "quarter_car.damping_n_s_per_m=200:5000",
+         "--minimize", "rms_body_accel", "--format", "json"],
+        check=True, capture_output=True, text=True,
+    ).stdout
+    cli_result = json.loads(out)
+    # the same library, the same starts: the same design and numbers
+    assert cli_result["best"]["values"] == got["best"]["values"]
+    assert cli_result["best"]["objective"] == got["best"]["objective"]
+    with pytest.raises(ridelab.Error, match="METRIC<=VALUE"):
+        ridelab.optimize(m, vary={"quarter_car.damping_n_s_per_m": (200.0, 5000.0)},
+                         minimize="rms_body_accel", subject_to=["rms_travel<0.01"])

@@ -29,6 +29,7 @@ pub(crate) mod flags;
 mod freqresp;
 mod grid;
 mod modes;
+mod optimize;
 mod report;
 mod rms;
 mod simulate;
@@ -76,6 +77,8 @@ enum Command {
     Channels(channels::Args),
     /// Evaluate many model variants (grid or Latin hypercube) in parallel, as CSV or JSON lines.
     Sweep(Box<sweep::Args>),
+    /// The design in a box of model keys that minimises one metric subject to bounds on others.
+    Optimize(Box<optimize::Args>),
     /// Write seed 001's quarter-car parameter study (27 designs, effects, Pareto front).
     Study(study::Args),
     /// Time response to a road (pulse, sine, step, bump, ISO 8608), linear or controlled.
@@ -99,6 +102,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Check(a) => check::run(a),
         Command::Channels(a) => channels::run(a),
         Command::Sweep(a) => sweep::run(*a),
+        Command::Optimize(a) => optimize::run(*a),
         Command::Bench(a) => bench::run(a),
         Command::Study(a) => study::run(a),
         Command::Simulate(a) => simulate::run(a),

@@ -115,7 +115,7 @@ pub struct Args {
 
 /// The `time` metric group: every design simulated on one seeded road.
 #[derive(Debug, clap::Args)]
-struct TimeArgs {
+pub(crate) struct TimeArgs {
     /// Time metrics: a controller SPEC acting on each design's passive car (as `simulate
     /// --controller`); its keys can be varied as `--vary controller.KEY=...`.
     #[arg(long, value_name = "SPEC", allow_hyphen_values = true)]
@@ -159,7 +159,8 @@ struct TimeArgs {
 }
 
 impl TimeArgs {
-    fn options(
+    /// The time metrics' options these flags give.
+    pub(crate) fn options(
         &self,
         model: &ridelab::Model,
         road_class: char,

@@ -1260,7 +1260,11 @@ fn every_subcommand_shows_examples_that_run() {
             }
             let args: Vec<String> = ex
                 .split_whitespace()
-                .map(|a| a.replace("data/", &repo_path("data/").to_string_lossy()))
+                // as a shell reads them: a quoted word ('a<=b') loses its quotes
+                .map(|a| {
+                    a.trim_matches('\'')
+                        .replace("data/", &repo_path("data/").to_string_lossy())
+                })
                 .collect();
             let out = Command::new(bin())
                 .args(&args)

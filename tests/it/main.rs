@@ -22,6 +22,7 @@ mod memory_budget;
 mod model_file;
 mod modes;
 mod multibody;
+mod optimize;
 // the independent reference, written apart from the code under test: its style is its own
 #[allow(clippy::all)]
 mod oracle;

@@ -94,6 +94,7 @@ pub mod channel;
 pub mod error;
 pub mod lti;
 pub mod model;
+pub mod optimize;
 #[cfg(feature = "plot")]
 pub mod plot;
 #[cfg(feature = "report")]

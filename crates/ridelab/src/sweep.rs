@@ -553,7 +553,7 @@ impl Sweep {
             .enumerate()
             .map(|(i, values)| {
                 let index = range.start + i;
-                let out = self.evaluate_point(values);
+                let out = self.evaluate(values);
                 progress();
                 match out {
                     Ok(row) => Outcome::Done {
@@ -583,7 +583,12 @@ impl Sweep {
         self.template.variant(&assignments)
     }
 
-    fn evaluate_point(&self, values: &[f64]) -> Result<Vec<Column>> {
+    /// The metric columns of one design point (`values` in the order of `keys`; `controller.`
+    /// keys set the controller SPEC's keys): one sweep row.
+    ///
+    /// # Errors
+    /// A design the model file's rules or an analysis refuse.
+    pub fn evaluate(&self, values: &[f64]) -> Result<Vec<Column>> {
         let controller_keys: Vec<(&str, f64)> = self
             .keys
             .iter()

@@ -49,6 +49,23 @@ impl ModelTemplate {
         }
     }
 
+    /// The value `key` has in the template (the design a search starts from).
+    pub fn value(&self, key: &str) -> Result<f64> {
+        self.check_key(key)?;
+        let mut node = &self.doc;
+        for part in key.split('.') {
+            node = match node {
+                Value::Array(items) => items
+                    .iter()
+                    .find(|v| v.get("name").and_then(Value::as_str) == Some(part)),
+                other => other.get(part),
+            }
+            .ok_or_else(|| Error::Numerical(format!("model document lacks '{part}'")))?;
+        }
+        node.as_f64()
+            .ok_or_else(|| Error::Numerical(format!("'{key}' is not a number in the model")))
+    }
+
     /// The model with `assignments` applied; errors carry the file's field rules.
     pub fn variant(&self, assignments: &[(&str, f64)]) -> Result<Model> {
         let mut doc = self.doc.clone();
