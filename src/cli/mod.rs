@@ -24,6 +24,7 @@ mod bode;
 mod channels;
 mod check;
 mod coupling;
+mod decouple;
 mod equivalent;
 pub(crate) mod flags;
 mod freqresp;
@@ -77,6 +78,8 @@ enum Command {
     Channels(channels::Args),
     /// Evaluate many model variants (grid or Latin hypercube) in parallel, as CSV or JSON lines.
     Sweep(Box<sweep::Args>),
+    /// What would stop a half car's front road from reaching its rear: DI = 1 inertia or centre of gravity, the dual damper's best gain.
+    Decouple(decouple::Args),
     /// The design in a box of model keys that minimises one metric subject to bounds on others.
     Optimize(Box<optimize::Args>),
     /// Write seed 001's quarter-car parameter study (27 designs, effects, Pareto front).
@@ -103,6 +106,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Channels(a) => channels::run(a),
         Command::Sweep(a) => sweep::run(*a),
         Command::Optimize(a) => optimize::run(*a),
+        Command::Decouple(a) => decouple::run(a),
         Command::Bench(a) => bench::run(a),
         Command::Study(a) => study::run(a),
         Command::Simulate(a) => simulate::run(a),

@@ -10,6 +10,7 @@ mod architecture;
 mod bad_inputs;
 mod claims;
 mod cli;
+mod decouple;
 mod decoupling;
 mod eigen_routes;
 mod fast_freqresp;

@@ -127,7 +127,10 @@ fn a_streamed_sweep_refused_part_way_leaves_the_old_file() {
         "--out",
         out.to_str().unwrap(),
     ])
-    .env("RIDELAB_MEMORY_LIMIT_MB", "4");
+    // small enough that the 6 000 rows (about 29 MB) must stream; 4 MB was so small that the
+    // run's own growth (rows in flight on a loaded machine) spent the budget before the
+    // invalid design was reached, and the run was refused for memory instead
+    .env("RIDELAB_MEMORY_LIMIT_MB", "8");
     let (code, _, err) = run_measured(&mut cmd, &dir.join("s.stdout"));
     assert_eq!(code, Some(2), "{err}");
     assert!(

@@ -115,13 +115,18 @@ pub fn render_coupling_report(model: &Model) -> Result<(DesignComparison, Vec<Re
         _ => (String::new(), String::new()),
     };
     let paper = is_zhang_table1(model);
+    // what would decouple it: the answer beside the question the study asks
+    let decoupling =
+        ridelab::report::decoupling::decoupling_markdown(&ridelab::decouple::decouple(model)?);
     let summary = summary::summary_markdown(model, &cmp, &svg_names, paper)
+        + &decoupling
         + &claims_md
         + &modes::modes_markdown(&all_modes, &mode_svg_names)
         + &ride::ride_markdown(&study, &ride_svg_names)
         + &time.markdown;
     files.push(("summary.md".into(), summary.into_bytes()));
-    let modes_html = claims_html
+    let modes_html = html::fragment_from_markdown(&decoupling)
+        + &claims_html
         + &modes::modes_html(&all_modes, &mode_svgs)
         + &ride::ride_html(&study, &ride_svgs)
         + &time.html;

@@ -91,6 +91,7 @@ pub mod analysis;
 pub mod atomic;
 pub mod budget;
 pub mod channel;
+pub mod decouple;
 pub mod error;
 pub mod lti;
 pub mod model;

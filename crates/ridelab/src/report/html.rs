@@ -232,6 +232,19 @@ pub fn page_from_markdown(
     )))
 }
 
+/// A Markdown fragment (a section with tables) as HTML, raw HTML in it shown as text: for the
+/// hand-built pages' sections that are written as Markdown for `summary.md`.
+pub fn fragment_from_markdown(markdown: &str) -> String {
+    use pulldown_cmark::{html, Event, Options, Parser};
+    let events = Parser::new_ext(markdown, Options::ENABLE_TABLES).map(|ev| match ev {
+        Event::Html(raw) | Event::InlineHtml(raw) => Event::Text(raw),
+        ev => ev,
+    });
+    let mut out = String::new();
+    html::push_html(&mut out, events);
+    out
+}
+
 /// The page; `modes_section` is ready-made HTML from `report::modes`; `paper` when the model is
 /// the paper's own car (as in [`summary_markdown`](crate::report::summary::summary_markdown)).
 pub fn index_html(

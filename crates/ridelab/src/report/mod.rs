@@ -5,6 +5,7 @@
 //! suspensions, Ali et al.'s study) and their claims ledgers are in the `ridelab-studies` crate.
 
 pub mod data;
+pub mod decoupling;
 pub(crate) mod full_car;
 pub mod html;
 pub mod modes;

@@ -360,7 +360,10 @@ pub fn render_ride_report(model: &Model, opts: &RideReportOptions) -> Result<Vec
                 m.equivalent_sprung_mass_front_kg,
                 m.equivalent_sprung_mass_rear_kg
             );
+            let d = crate::decouple::decouple(model)?;
+            md += &crate::report::decoupling::decoupling_markdown(&d);
             coupling_doc = json!({
+                "decoupling": d,
                 "coupling_coefficient_kg_m": m.coupling_coefficient,
                 "dynamic_index": m.dynamic_index,
                 "equivalent_sprung_mass_front_kg": m.equivalent_sprung_mass_front_kg,
