@@ -7,9 +7,9 @@ random-road RMS, computed by the Rust library (``ridelab._ridelab``).
 >>> H = ridelab.freqresp(sys, np.linspace(0.0, 20.0, 401))   # (401, outputs, inputs)
 """
 
-from ._ridelab import Error, Model, StateSpace, freqresp, modes, optimize, rms, sweep
+from ._ridelab import Error, Model, StateSpace, freqresp, modes, optimize, pareto, rms, sweep
 
-__all__ = ["Error", "Model", "StateSpace", "freqresp", "modes", "optimize", "rms", "sweep", "to_control"]
+__all__ = ["Error", "Model", "StateSpace", "freqresp", "modes", "optimize", "pareto", "rms", "sweep", "to_control"]
 
 
 def to_control(sys):

@@ -92,4 +92,18 @@ def optimize(
     seed: int = 1,
     tolerance: float = 1e-4,
 ) -> dict[str, Any]: ...
+def pareto(
+    model: Model,
+    vary: dict[str, tuple[float, float]],
+    metrics: tuple[str, str],
+    points: int = 9,
+    subject_to: Optional[Sequence[str]] = None,
+    design: Optional[str] = None,
+    road: str = "C",
+    speed_m_s: float = 20.0,
+    starts: int = 4,
+    max_evaluations: int = 400,
+    seed: int = 1,
+    tolerance: float = 1e-4,
+) -> dict[str, Any]: ...
 def to_control(sys: StateSpace): ...

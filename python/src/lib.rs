@@ -376,19 +376,14 @@ fn rms<'py>(
     Ok(d)
 }
 
-/// The design in a box of model keys that minimises one sweep metric subject to bounds on
-/// others (`ridelab optimize`): `vary` maps a key to its `(lo, hi)`, `subject_to` holds
-/// `"METRIC<=VALUE"` or `"METRIC>=VALUE"` strings. A dict: `status` ("confirmed", "local" or
-/// "infeasible"), `keys`, `best` and `start` (values, objective, constrained metrics), `active`,
-/// `starts`, `check`, `evaluations` — the JSON `ridelab optimize --format json` prints.
-#[pyfunction]
-#[pyo3(signature = (model, vary, minimize, subject_to=None, design=None, road="C", speed_m_s=20.0, starts=4, max_evaluations=400, seed=1, tolerance=1e-4))]
+/// The optimisation problem of `optimize` and `pareto`: `vary` maps a key to its `(lo, hi)`;
+/// `names` are every metric the problem reads (they choose the metric groups).
 #[allow(clippy::too_many_arguments)]
-fn optimize<'py>(
-    py: Python<'py>,
+fn problem_of(
     model: &Model,
-    vary: &Bound<'py, PyDict>,
+    vary: &Bound<'_, PyDict>,
     minimize: &str,
+    names: &[&str],
     subject_to: Option<Vec<String>>,
     design: Option<&str>,
     road: &str,
@@ -397,11 +392,9 @@ fn optimize<'py>(
     max_evaluations: usize,
     seed: u64,
     tolerance: f64,
-) -> PyResult<Bound<'py, PyAny>> {
+) -> PyResult<ridelab::optimize::Problem> {
     use ridelab::model::variation::ModelTemplate;
-    use ridelab::optimize::{
-        metric_groups, optimize as run, Bound as KeyBound, Constraint, Problem,
-    };
+    use ridelab::optimize::{metric_groups, Bound as KeyBound, Constraint, Problem};
     use ridelab::sweep::{MetricOptions, Sweep};
     let bounds: Vec<KeyBound> = vary
         .iter()
@@ -421,10 +414,12 @@ fn optimize<'py>(
     for b in &bounds {
         template.check_key(&b.key).map_err(err)?;
     }
-    let names: Vec<&str> = std::iter::once(minimize)
+    let all: Vec<&str> = names
+        .iter()
+        .copied()
         .chain(subject_to.iter().map(|c| c.metric.as_str()))
         .collect();
-    let (mut metrics, time) = metric_groups(&names);
+    let (mut metrics, time) = metric_groups(&all);
     if time {
         return Err(Error::new_err(
             "minimize: time metrics are not offered from Python yet; use `ridelab optimize`",
@@ -435,7 +430,7 @@ fn optimize<'py>(
     }
     check_speed(speed_m_s)?;
     let class = one_class(road)?;
-    let problem = Problem {
+    Ok(Problem {
         sweep: Sweep {
             template,
             keys: bounds.iter().map(|b| b.key.clone()).collect(),
@@ -460,9 +455,91 @@ fn optimize<'py>(
         max_evaluations,
         seed,
         tolerance,
-    };
+    })
+}
+
+/// The design in a box of model keys that minimises one sweep metric subject to bounds on
+/// others (`ridelab optimize`): `vary` maps a key to its `(lo, hi)`, `subject_to` holds
+/// `"METRIC<=VALUE"` or `"METRIC>=VALUE"` strings. A dict: `status` ("confirmed", "local" or
+/// "infeasible"), `keys`, `best` and `start` (values, objective, constrained metrics), `active`,
+/// `starts`, `check`, `evaluations` — the JSON `ridelab optimize --format json` prints.
+#[pyfunction]
+#[pyo3(signature = (model, vary, minimize, subject_to=None, design=None, road="C", speed_m_s=20.0, starts=4, max_evaluations=400, seed=1, tolerance=1e-4))]
+#[allow(clippy::too_many_arguments)]
+fn optimize<'py>(
+    py: Python<'py>,
+    model: &Model,
+    vary: &Bound<'py, PyDict>,
+    minimize: &str,
+    subject_to: Option<Vec<String>>,
+    design: Option<&str>,
+    road: &str,
+    speed_m_s: f64,
+    starts: usize,
+    max_evaluations: usize,
+    seed: u64,
+    tolerance: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let problem = problem_of(
+        model,
+        vary,
+        minimize,
+        &[minimize],
+        subject_to,
+        design,
+        road,
+        speed_m_s,
+        starts,
+        max_evaluations,
+        seed,
+        tolerance,
+    )?;
     let text = interruptible(py, move |_stop| {
-        let r = run(&problem, &|_, _| {})?;
+        let r = ridelab::optimize::optimize(&problem, &|_, _| {})?;
+        serde_json::to_string(&r).map_err(ridelab::Error::from)
+    })?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+/// The trade-off between two metrics (`ridelab optimize --pareto A,B --format json`): `metrics`
+/// is `(A, B)`, both minimised under `subject_to`, on `points` points. A dict: `metrics`,
+/// `units`, `keys`, `points` (each `values`, `objectives`, `bound`, `status`), `dominated`,
+/// `evaluations`.
+#[pyfunction]
+#[pyo3(signature = (model, vary, metrics, points=9, subject_to=None, design=None, road="C", speed_m_s=20.0, starts=4, max_evaluations=400, seed=1, tolerance=1e-4))]
+#[allow(clippy::too_many_arguments)]
+fn pareto<'py>(
+    py: Python<'py>,
+    model: &Model,
+    vary: &Bound<'py, PyDict>,
+    metrics: (String, String),
+    points: usize,
+    subject_to: Option<Vec<String>>,
+    design: Option<&str>,
+    road: &str,
+    speed_m_s: f64,
+    starts: usize,
+    max_evaluations: usize,
+    seed: u64,
+    tolerance: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (a, b) = metrics;
+    let problem = problem_of(
+        model,
+        vary,
+        &a,
+        &[&a, &b],
+        subject_to,
+        design,
+        road,
+        speed_m_s,
+        starts,
+        max_evaluations,
+        seed,
+        tolerance,
+    )?;
+    let text = interruptible(py, move |_stop| {
+        let r = ridelab::optimize::pareto(&problem, &b, points, &|_, _| {})?;
         serde_json::to_string(&r).map_err(ridelab::Error::from)
     })?;
     py.import("json")?.call_method1("loads", (text,))
@@ -651,6 +728,7 @@ fn _ridelab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(rms, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;
     m.add_function(wrap_pyfunction!(optimize, m)?)?;
+    m.add_function(wrap_pyfunction!(pareto, m)?)?;
     m.add("Error", m.py().get_type::<Error>())?;
     Ok(())
 }

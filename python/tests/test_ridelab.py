@@ -258,3 +258,22 @@ def test_optimize_finds_the_quarter_cars_closed_form_and_equals_the_cli():
     with pytest.raises(ridelab.Error, match="METRIC<=VALUE"):
         ridelab.optimize(m, vary={"quarter_car.damping_n_s_per_m": (200.0, 5000.0)},
                          minimize="rms_body_accel", subject_to=["rms_travel<0.01"])
+
+
+def test_pareto_equals_the_cli_front():
+    front_model = pathlib.Path(__file__).resolve().parents[2] / "data" / "zhang2016_front_quarter.json"
+    m = ridelab.Model.from_file(str(front_model))
+    got = ridelab.pareto(m, vary={"quarter_car.damping_n_s_per_m": (200.0, 5000.0)},
+                         metrics=("rms_body_accel", "rms_travel"), points=4)
+    out = subprocess.run(
+        [cli(), "optimize", "--model", str(front_model), "--vary", "quarter_car.damping_n_s_per_m=200:5000",
+         "--pareto", "rms_body_accel,rms_travel", "--points", "4", "--format", "json"],
+        check=True, capture_output=True, text=True,
+    ).stdout
+    want = json.loads(out)
+    assert got["units"] == ["m/s^2", "m"]
+    assert [p["objectives"] for p in got["points"]] == [p["objectives"] for p in want["points"]]
+    # comfort rises as travel falls along the front
+    a = [p["objectives"][0] for p in got["points"]]
+    t = [p["objectives"][1] for p in got["points"]]
+    assert a == sorted(a) and t == sorted(t, reverse=True)

@@ -6,7 +6,8 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use ridelab::model::variation::ModelTemplate;
-use ridelab::optimize::{optimize, Bound, Constraint, Optimum, Problem, Status};
+use ridelab::optimize::{optimize, pareto, Bound, Constraint, Optimum, Problem, Status};
+use ridelab::plot::{render_svg, LineChart, Mark, Series};
 use ridelab::road::RoadSpectrum;
 use ridelab::sweep::{MetricOptions, Sweep};
 use ridelab::{Error, Result};
@@ -14,7 +15,7 @@ use ridelab::{Error, Result};
 use super::sweep::TimeArgs;
 
 /// Shown at the end of `ridelab optimize --help` (each is run by the tests).
-pub const EXAMPLES: &str = "Examples:\n  ridelab optimize --vary half_car.front.damping_n_s_per_m=500:3000 --vary half_car.rear.damping_n_s_per_m=500:3000 --minimize comfort_combined_m_s2 --subject-to 'rms_front_travel<=0.0123' --subject-to 'rms_rear_travel<=0.0131' --out best.json\n  ridelab optimize --model data/zhang2016_front_quarter.json --vary quarter_car.damping_n_s_per_m=200:5000 --minimize rms_body_accel --independent-tracks --format json";
+pub const EXAMPLES: &str = "Examples:\n  ridelab optimize --vary half_car.front.damping_n_s_per_m=500:3000 --vary half_car.rear.damping_n_s_per_m=500:3000 --minimize comfort_combined_m_s2 --subject-to 'rms_front_travel<=0.01246' --subject-to 'rms_rear_travel<=0.0161' --out best.json\n  ridelab optimize --model data/zhang2016_front_quarter.json --vary quarter_car.damping_n_s_per_m=200:5000 --minimize rms_body_accel --format json\n  ridelab optimize --model data/zhang2016_front_quarter.json --vary quarter_car.damping_n_s_per_m=200:5000 --pareto rms_body_accel,rms_travel --points 7 --plot front.svg";
 
 #[derive(Debug, clap::Args)]
 #[command(after_help = EXAMPLES)]
@@ -31,8 +32,8 @@ pub struct Args {
     vary: Vec<String>,
     /// The metric minimised: a column of `ridelab sweep` (rms_body_accel,
     /// comfort_combined_m_s2, mode1_freq_hz, peak_..., time_rms_..., dynamic_index, ...).
-    #[arg(long, value_name = "METRIC")]
-    minimize: String,
+    #[arg(long, value_name = "METRIC", required_unless_present = "pareto")]
+    minimize: Option<String>,
     /// METRIC<=VALUE or METRIC>=VALUE, a bound on another sweep column. Repeatable.
     #[arg(
         long = "subject-to",
@@ -49,9 +50,20 @@ pub struct Args {
     /// Highest frequency of the peak metrics' grid, Hz.
     #[arg(long, value_name = "HZ", default_value_t = 20.0)]
     fmax_hz: f64,
-    /// Points of the peak metrics' grid.
+    /// Points of the peak metrics' grid (`sweep --points`; here `--points` counts the Pareto
+    /// front's points).
     #[arg(long, value_name = "N", default_value_t = 400)]
+    grid_points: usize,
+    /// METRIC_A,METRIC_B: trace the trade-off between two metrics (both minimised, under every
+    /// --subject-to) instead of one optimum, on --points points.
+    #[arg(long, value_name = "METRICS", value_delimiter = ',')]
+    pareto: Vec<String>,
+    /// Points of the Pareto front.
+    #[arg(long, value_name = "N", default_value_t = 9)]
     points: usize,
+    /// With --pareto: the front as an SVG figure.
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
     /// ISO 8608 road class of the RMS metrics.
     #[arg(long, value_name = "CLASS", default_value = "C")]
     road: char,
@@ -118,6 +130,24 @@ fn bound(spec: &str) -> Result<Bound> {
     })
 }
 
+/// The metric minimised: --minimize, or the first of --pareto.
+fn objective(a: &Args) -> Result<String> {
+    match (&a.minimize, a.pareto.as_slice()) {
+        (Some(m), []) => Ok(m.clone()),
+        (None, [first, _]) => Ok(first.clone()),
+        (Some(_), [_, ..]) => Err(Error::argument(
+            "--minimize",
+            a.minimize.as_deref().unwrap_or_default(),
+            "goes with one optimum; --pareto names both metrics of a trade-off",
+        )),
+        (None, list) => Err(Error::argument(
+            "--pareto",
+            list.join(","),
+            "takes two metrics, METRIC_A,METRIC_B (three-way fronts are not built yet)",
+        )),
+    }
+}
+
 fn problem(a: &Args, model: &ridelab::Model) -> Result<Problem> {
     let bounds = a
         .vary
@@ -140,7 +170,9 @@ fn problem(a: &Args, model: &ridelab::Model) -> Result<Problem> {
     for b in &bounds {
         template.check_key(&b.key)?;
     }
-    let names: Vec<&str> = std::iter::once(a.minimize.as_str())
+    let minimize = objective(a)?;
+    let names: Vec<&str> = std::iter::once(minimize.as_str())
+        .chain(a.pareto.iter().map(String::as_str))
         .chain(subject_to.iter().map(|c| c.metric.as_str()))
         .collect();
     let (mut metrics, time) = ridelab::optimize::metric_groups(&names);
@@ -153,7 +185,7 @@ fn problem(a: &Args, model: &ridelab::Model) -> Result<Problem> {
         model.state_space(Some(d))?;
     }
     ridelab::road::check_rms_speed(a.speed_m_s)?;
-    let grid = ridelab::lti::FrequencyGrid::linear(a.fmin_hz, a.fmax_hz, a.points)?;
+    let grid = ridelab::lti::FrequencyGrid::linear(a.fmin_hz, a.fmax_hz, a.grid_points)?;
     let options = MetricOptions {
         metrics,
         freq_hz: grid.freq_hz().to_vec(),
@@ -181,7 +213,7 @@ fn problem(a: &Args, model: &ridelab::Model) -> Result<Problem> {
             options,
         },
         bounds,
-        minimize: a.minimize.clone(),
+        minimize,
         subject_to,
         starts: a.starts,
         max_evaluations: a.max_evaluations,
@@ -208,6 +240,23 @@ pub fn run(a: Args) -> Result<()> {
             );
         }
     };
+    if let [_, second] = a.pareto.as_slice() {
+        eprintln!(
+            "ridelab: optimize: tracing {} points of {} against {} ({} searches) ...",
+            a.points, p.minimize, second, a.points
+        );
+        return run_pareto(&a, &model, &p, second, &|_, _| {});
+    }
+    if a.plot.is_some() {
+        return Err(Error::argument(
+            "--plot",
+            a.plot
+                .as_ref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_default(),
+            "draws a Pareto front: give --pareto A,B",
+        ));
+    }
     let result = optimize(&p, &progress)?;
     if let Some(out) = &a.out {
         let best = ridelab::optimize::model_of(&p, &result.best.values)?;
@@ -297,4 +346,82 @@ fn table(p: &Problem, r: &Optimum) -> String {
         );
     }
     s
+}
+
+fn run_pareto(
+    a: &Args,
+    model: &ridelab::Model,
+    p: &Problem,
+    second: &str,
+    progress: &(dyn Fn(usize, Option<f64>) + Sync),
+) -> Result<()> {
+    if a.out.is_some() {
+        return Err(Error::argument(
+            "--out",
+            a.out
+                .as_ref()
+                .map(|p| p.display().to_string())
+                .unwrap_or_default(),
+            "writes one optimum's model file; a front's designs are in its JSON (--format json)",
+        ));
+    }
+    if let Some(plot) = &a.plot {
+        super::require_extension(plot, "--plot", "svg")?;
+    }
+    let front = pareto(p, second, a.points, progress)?;
+    if let Some(plot) = &a.plot {
+        let x: Vec<f64> = front.points.iter().map(|q| q.objectives[0]).collect();
+        let y: Vec<f64> = front.points.iter().map(|q| q.objectives[1]).collect();
+        let chart = LineChart {
+            title: format!("Trade-off of {}", model.name),
+            x_label: format!("{} [{}]", front.metrics[0], front.units[0]),
+            y_label: format!("{} [{}]", front.metrics[1], front.units[1]),
+            series: vec![
+                Series::xy("", &x, &y),
+                Series::marked("Pareto-optimal designs", &x, &y, Mark::Dots),
+            ],
+            note: Some(format!(
+                "each point minimises {} with {} bounded; {} designs evaluated",
+                front.metrics[0], front.metrics[1], front.evaluations
+            )),
+            size_px: (760, 460),
+            ..Default::default()
+        };
+        ridelab::atomic::write(plot, render_svg(&chart)?.as_bytes())?;
+    }
+    let text = match a.format {
+        Format::Json => {
+            let mut doc = serde_json::to_value(&front).map_err(Error::from)?;
+            doc["model"] = serde_json::json!(model.name);
+            doc["subject_to"] = serde_json::json!(p.subject_to);
+            doc["bounds"] = serde_json::json!(p.bounds);
+            serde_json::to_string_pretty(&doc).map_err(Error::from)? + "\n"
+        }
+        Format::Table => {
+            let mut s = format!(
+                "{} Pareto-optimal designs of {} against {} ({} found dominated, {} designs evaluated)\n",
+                front.points.len(),
+                front.metrics[0],
+                front.metrics[1],
+                front.dominated,
+                front.evaluations
+            );
+            let _ = writeln!(
+                s,
+                "columns: {}, {}, {}",
+                front.metrics[0],
+                front.metrics[1],
+                front.keys.join(", ")
+            );
+            for q in &front.points {
+                let _ = write!(s, "{:>14.6} {:>14.6}", q.objectives[0], q.objectives[1]);
+                for v in &q.values {
+                    let _ = write!(s, " {v:>14.4}");
+                }
+                s.push('\n');
+            }
+            s
+        }
+    };
+    super::write_stdout(format_args!("{text}"))
 }

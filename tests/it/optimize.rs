@@ -334,3 +334,100 @@ fn bad_optimize_arguments_exit_2_naming_the_flag() {
         assert_eq!(err.trim_end().lines().count(), 1, "{err}");
     }
 }
+
+/// The quarter car's comfort–travel trade-off over its damping is the branch c ≥ c* (below c*
+/// both get worse): every point of the front lies on it, the front is monotone, and no design
+/// of a dense scan beats a front point in both metrics.
+#[test]
+fn the_pareto_front_of_comfort_and_travel_is_the_branch_above_the_optimum() {
+    use ridelab::optimize::pareto;
+    let model = quarter_car(285.4, 60.0, 16812.0, 1000.0, 190000.0);
+    let p = problem(&model, damping(200.0, 5000.0), "rms_body_accel", vec![]);
+    let front = pareto(&p, "rms_travel", 6, &|_, _| {}).unwrap();
+    assert_eq!(front.units, ["m/s^2".to_string(), "m".to_string()]);
+    let c_star = 16812.0 * ((285.4f64 + 60.0) / 190000.0).sqrt();
+    assert!(front.points.len() >= 5, "{:?}", front.points);
+    for w in front.points.windows(2) {
+        assert!(w[0].objectives[0] < w[1].objectives[0]);
+        assert!(w[0].objectives[1] > w[1].objectives[1]);
+    }
+    for q in &front.points {
+        assert!(q.values[0] >= c_star * (1.0 - 1e-3), "{q:?}");
+    }
+    // a scan by the exact route, apart from the optimiser
+    let metric = |c: f64| {
+        let m = quarter_car(285.4, 60.0, 16812.0, c, 190000.0);
+        let sys = m.state_space(None).unwrap();
+        let exc = RoadExcitation::for_model(
+            &m,
+            RoadSpectrum::iso8608(RoadClass::C),
+            20.0,
+            RoadModel::default(),
+        )
+        .unwrap();
+        let r = rms(&m, &sys, &exc, Method::Lyapunov, 1e-10).unwrap();
+        (r.rms("body_accel").unwrap(), r.rms("travel").unwrap())
+    };
+    for k in 0..=60 {
+        let c = 200.0 + 4800.0 * k as f64 / 60.0;
+        let (a, t) = metric(c);
+        for q in &front.points {
+            let beats = a < q.objectives[0] * (1.0 - 1e-6) && t < q.objectives[1] * (1.0 - 1e-6);
+            assert!(!beats, "c = {c} ({a}, {t}) beats the front point {q:?}");
+        }
+    }
+}
+
+#[test]
+fn a_pareto_front_takes_two_metrics_and_draws_them() {
+    let dir = scratch_dir("optimize-pareto");
+    let plot = dir.join("front.svg");
+    let args = [
+        "optimize",
+        "--model",
+        "data/zhang2016_front_quarter.json",
+        "--vary",
+        "quarter_car.damping_n_s_per_m=200:5000",
+    ];
+    let mut ok: Vec<&str> = args.to_vec();
+    ok.extend([
+        "--pareto",
+        "rms_body_accel,rms_travel",
+        "--points",
+        "4",
+        "--format",
+        "json",
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    let v: serde_json::Value = serde_json::from_str(&ok_stdout(&ok)).unwrap();
+    assert!(v["points"].as_array().unwrap().len() >= 3, "{v}");
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    assert!(svg.contains("rms_travel [m]"), "the axis says its unit");
+    for (extra, want) in [
+        (
+            vec!["--pareto", "rms_body_accel,rms_travel,rms_tyre_load"],
+            "two metrics",
+        ),
+        (
+            vec![
+                "--pareto",
+                "rms_body_accel,rms_travel",
+                "--minimize",
+                "rms_travel",
+            ],
+            "--minimize",
+        ),
+        (
+            vec!["--minimize", "rms_travel", "--plot", "x.svg"],
+            "--pareto",
+        ),
+    ] {
+        let mut a: Vec<&str> = args.to_vec();
+        a.extend(extra.iter());
+        let o = run_cli(&a);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{a:?}: {err}");
+        assert!(err.contains(want), "{a:?}: {err}");
+    }
+}

@@ -482,6 +482,175 @@ pub fn optimize(
     })
 }
 
+/// One point of a trade-off.
+#[derive(Debug, Clone, Serialize)]
+pub struct ParetoPoint {
+    /// The keys' values.
+    pub values: Vec<f64>,
+    /// The two metrics there, in the order of [`ParetoFront::metrics`].
+    pub objectives: [f64; 2],
+    /// The bound on the second metric this point was found under (`None`: the two ends).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bound: Option<f64>,
+    /// Its search's status.
+    pub status: Status,
+}
+
+/// The trade-off between two metrics: the designs no other found design beats in both.
+#[derive(Debug, Clone, Serialize)]
+pub struct ParetoFront {
+    /// The varied keys.
+    pub keys: Vec<String>,
+    /// The two metrics, both minimised.
+    pub metrics: [String; 2],
+    /// Their units.
+    pub units: [String; 2],
+    /// The non-dominated points, by the first metric.
+    pub points: Vec<ParetoPoint>,
+    /// Points found but dominated by another (a search that stopped short), dropped.
+    pub dominated: usize,
+    /// Designs evaluated over every search.
+    pub evaluations: usize,
+}
+
+/// The trade-off between `problem.minimize` and `second` (both minimised, under
+/// `problem.subject_to`) on `points` points, by ε-constraints: the two single-metric optima
+/// give the ends, and each point between minimises the first metric with the second bounded
+/// at an even step between its ends.
+///
+/// # Errors
+/// As [`optimize`]; fewer than 2 or more than 200 points; no feasible end.
+pub fn pareto(
+    problem: &Problem,
+    second: &str,
+    points: usize,
+    progress: &(dyn Fn(usize, Option<f64>) + Sync),
+) -> Result<ParetoFront> {
+    if !(2..=200).contains(&points) {
+        return Err(Error::argument("`points`", points, "must be 2 to 200"));
+    }
+    let mut evaluations = 0;
+    let mut run = |p: &Problem| -> Result<Optimum> {
+        let r = optimize(p, progress)?;
+        evaluations += r.evaluations;
+        Ok(r)
+    };
+    let second_of = |r: &Optimum, p: &Problem| -> Result<f64> {
+        // the second metric at the design found: evaluated as a constraint would be
+        let row = p.sweep.evaluate(&r.best.values)?;
+        row.iter()
+            .find(|c| c.name == second)
+            .and_then(|c| match c.value {
+                Cell::Num(v) if v.is_finite() => Some(v),
+                _ => None,
+            })
+            .ok_or_else(|| {
+                Error::argument(
+                    "`pareto`",
+                    second,
+                    "has no value at a design of the front (is it a metric of this sweep?)",
+                )
+            })
+    };
+    // the second metric's own optimum: the front's low end in it
+    let mut by_second = problem.clone();
+    by_second.minimize = second.to_string();
+    let low = run(&by_second)?;
+    let first_end = run(problem)?;
+    for (r, what) in [(&low, second), (&first_end, problem.minimize.as_str())] {
+        if r.status == Status::Infeasible {
+            return Err(Error::argument(
+                "`subject_to`",
+                what,
+                "leaves no feasible design to minimise: the trade-off has no end",
+            ));
+        }
+    }
+    let low_first = first_of(&low, problem)?;
+    let (b_lo, b_hi) = (
+        low.best.objective.unwrap_or(f64::NAN),
+        second_of(&first_end, problem)?,
+    );
+    let mut found = vec![
+        ParetoPoint {
+            values: first_end.best.values.clone(),
+            objectives: [first_end.best.objective.unwrap_or(f64::NAN), b_hi],
+            bound: None,
+            status: first_end.status,
+        },
+        ParetoPoint {
+            values: low.best.values.clone(),
+            objectives: [low_first, b_lo],
+            bound: None,
+            status: low.status,
+        },
+    ];
+    for k in 1..points.saturating_sub(1) {
+        let eps = b_hi + (b_lo - b_hi) * k as f64 / (points - 1) as f64;
+        let mut p = problem.clone();
+        p.subject_to.push(Constraint {
+            metric: second.to_string(),
+            relation: Relation::AtMost,
+            limit: eps,
+        });
+        let r = run(&p)?;
+        if r.status == Status::Infeasible {
+            continue;
+        }
+        let b = r
+            .best
+            .constrained
+            .last()
+            .copied()
+            .flatten()
+            .unwrap_or(f64::NAN);
+        found.push(ParetoPoint {
+            values: r.best.values.clone(),
+            objectives: [r.best.objective.unwrap_or(f64::NAN), b],
+            bound: Some(eps),
+            status: r.status,
+        });
+    }
+    let row = problem.sweep.evaluate(&first_end.best.values)?;
+    let unit = |name: &str| {
+        row.iter()
+            .find(|c| c.name == name)
+            .map_or(String::new(), |c| c.unit.clone())
+    };
+    let units = [unit(&problem.minimize), unit(second)];
+    let objectives: Vec<Vec<f64>> = found.iter().map(|p| p.objectives.to_vec()).collect();
+    let keep = crate::sweep::pareto_front(&objectives);
+    let dominated = found.len() - keep.len();
+    let mut front: Vec<ParetoPoint> = keep.into_iter().map(|i| found[i].clone()).collect();
+    front.sort_by(|a, b| a.objectives[0].total_cmp(&b.objectives[0]));
+    Ok(ParetoFront {
+        keys: problem.sweep.keys.clone(),
+        metrics: [problem.minimize.clone(), second.to_string()],
+        units,
+        points: front,
+        dominated,
+        evaluations,
+    })
+}
+
+/// The first metric at the design an optimum of another metric found.
+fn first_of(r: &Optimum, p: &Problem) -> Result<f64> {
+    let row = p.sweep.evaluate(&r.best.values)?;
+    row.iter()
+        .find(|c| c.name == p.minimize)
+        .and_then(|c| match c.value {
+            Cell::Num(v) if v.is_finite() => Some(v),
+            _ => None,
+        })
+        .ok_or_else(|| {
+            Error::argument(
+                "`minimize`",
+                &p.minimize,
+                "has no value at an end of the front",
+            )
+        })
+}
+
 /// `values` in the box's unit coordinates.
 fn unit(problem: &Problem, values: &[f64]) -> Vec<f64> {
     problem
