@@ -535,23 +535,6 @@ pub fn pareto(
         evaluations += r.evaluations;
         Ok(r)
     };
-    let second_of = |r: &Optimum, p: &Problem| -> Result<f64> {
-        // the second metric at the design found: evaluated as a constraint would be
-        let row = p.sweep.evaluate(&r.best.values)?;
-        row.iter()
-            .find(|c| c.name == second)
-            .and_then(|c| match c.value {
-                Cell::Num(v) if v.is_finite() => Some(v),
-                _ => None,
-            })
-            .ok_or_else(|| {
-                Error::argument(
-                    "`pareto`",
-                    second,
-                    "has no value at a design of the front (is it a metric of this sweep?)",
-                )
-            })
-    };
     // the second metric's own optimum: the front's low end in it
     let mut by_second = problem.clone();
     by_second.minimize = second.to_string();
@@ -566,11 +549,9 @@ pub fn pareto(
             ));
         }
     }
-    let low_first = first_of(&low, problem)?;
-    let (b_lo, b_hi) = (
-        low.best.objective.unwrap_or(f64::NAN),
-        second_of(&first_end, problem)?,
-    );
+    let (low_first, _) = metric_at(problem, &low.best.values, &problem.minimize)?;
+    let (b_hi, second_unit) = metric_at(problem, &first_end.best.values, second)?;
+    let b_lo = low.best.objective.unwrap_or(f64::NAN);
     let mut found = vec![
         ParetoPoint {
             values: first_end.best.values.clone(),
@@ -611,13 +592,8 @@ pub fn pareto(
             status: r.status,
         });
     }
-    let row = problem.sweep.evaluate(&first_end.best.values)?;
-    let unit = |name: &str| {
-        row.iter()
-            .find(|c| c.name == name)
-            .map_or(String::new(), |c| c.unit.clone())
-    };
-    let units = [unit(&problem.minimize), unit(second)];
+    let (_, first_unit) = metric_at(problem, &first_end.best.values, &problem.minimize)?;
+    let units = [first_unit, second_unit];
     let objectives: Vec<Vec<f64>> = found.iter().map(|p| p.objectives.to_vec()).collect();
     let keep = crate::sweep::pareto_front(&objectives);
     let dominated = found.len() - keep.len();
@@ -633,20 +609,21 @@ pub fn pareto(
     })
 }
 
-/// The first metric at the design an optimum of another metric found.
-fn first_of(r: &Optimum, p: &Problem) -> Result<f64> {
-    let row = p.sweep.evaluate(&r.best.values)?;
+/// The metric `name` (value, unit) at the design `values`: an end of a front, read as
+/// `optimize` reads it.
+fn metric_at(p: &Problem, values: &[f64], name: &str) -> Result<(f64, String)> {
+    let row = p.sweep.evaluate(values)?;
     row.iter()
-        .find(|c| c.name == p.minimize)
+        .find(|c| c.name == name)
         .and_then(|c| match c.value {
-            Cell::Num(v) if v.is_finite() => Some(v),
+            Cell::Num(v) if v.is_finite() => Some((v, c.unit.clone())),
             _ => None,
         })
         .ok_or_else(|| {
             Error::argument(
-                "`minimize`",
-                &p.minimize,
-                "has no value at an end of the front",
+                "`pareto`",
+                name,
+                "has no value at an end of the front (is it a metric of this sweep?)",
             )
         })
 }
